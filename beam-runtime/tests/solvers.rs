@@ -287,10 +287,16 @@ fn statistics_add_up() {
     for analytic in [true, false] {
         for (mut sys, r) in stiff_test_set(analytic) {
             let n = sys.size();
-            for method in [Method::Ndf, Method::Bdf] {
+            for (method, propagated) in [
+                (Method::Ndf, false),
+                (Method::Bdf, false),
+                (Method::Ndf, true),
+                (Method::Bdf, true),
+            ] {
                 let o = Options {
                     rtol: 1e-5,
                     atol: test_set_atol(r.name, 1e-5),
+                    propagated_estimate: propagated,
                     ..Default::default()
                 };
                 let s = integrate(method, &mut &mut *sys, r.t0, r.tf, &r.y0, &o)
@@ -305,7 +311,20 @@ fn statistics_add_up() {
                 // Every Newton iteration is one evaluation and one solve; the start costs F(t0)
                 // and one more for the initial step; each later Jacobian re-evaluates F(t, y);
                 // a finite-difference Jacobian costs n evaluations.
-                assert_eq!(s.solves, s.newton_iters, "{} {method}", r.name);
+                // The propagated estimate costs one solve per error test (steps and error-test
+                // failures), at most one more after a failure (order k-1) and at most five more
+                // per step in the order selection (orders k-1 and k+1, the stability caps).
+                if propagated {
+                    let tests = s.steps + s.failed - s.newton_failures;
+                    let extra = s.solves - s.newton_iters;
+                    assert!(
+                        extra >= tests && extra <= 6 * s.steps + 2 * tests,
+                        "{} {method}: {s:?}",
+                        r.name
+                    );
+                } else {
+                    assert_eq!(s.solves, s.newton_iters, "{} {method}", r.name);
+                }
                 // (Finite differences may retry a column whose differences are lost in rounding.)
                 let base = s.newton_iters + 2 + (s.jacobians - 1);
                 if analytic {

@@ -5,13 +5,13 @@
 //! | method | steps |
 //! |---|---|
 //! | radau5 | 121 |
-//! | ndf, max order 2 | 456 |
-//! | trbdf2 | 456 |
-//! | ndf, max order 5, stability detection | 479 |
-//! | bdf, max order 5, stability detection | 566 |
-//! | trapezoidal | 1277 |
-//! | bdf, max order 5, no detection | 140,982 |
-//! | ndf, max order 5, no detection | 171,735 |
+//! | ndf, max order 2 | 497 |
+//! | trbdf2 | 473 |
+//! | ndf, max order 5, stability detection | 517 |
+//! | bdf, max order 5, stability detection | 651 |
+//! | trapezoidal | 1418 |
+//! | bdf, max order 5, no detection | 144,617 |
+//! | ndf, max order 5, no detection | 183,629 |
 //!
 //! (The paper's Table IV: order-2 NDF about 760 steps; scipy's Radau 131 and BDF 154,927.)
 

@@ -26,6 +26,7 @@ pub(crate) struct Config {
     pub fixed_step: Option<f64>,
     pub stability_detection: bool,
     pub proportional_tolerance: bool,
+    pub propagated_estimate: bool,
 }
 
 impl Config {
@@ -184,6 +185,7 @@ pub(crate) fn validate(
         fixed_step: None,
         stability_detection: options.stability_detection,
         proportional_tolerance: options.proportional_tolerance,
+        propagated_estimate: options.propagated_estimate,
     })
 }
 

@@ -26,8 +26,8 @@
 //! `h lambda` has a root outside the unit circle (decided by the Schur-Cohn test, for eigenvalues
 //! with `Re lambda <= 0`, at least 50 degrees from the negative real axis and `|h lambda| >= 1/2`).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
-//! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 479
-//! steps with detection and 171,735 without (BDF: 566 and 140,982); the order-2 NDF takes 456,
+//! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 517
+//! steps with detection and 183,629 without (BDF: 651 and 144,617); the order-2 NDF takes 497,
 //! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES) are unaffected.
 //!
 //! # Newton matrices

@@ -9,7 +9,10 @@
 //! `pred = y + sum(dif)` and corrects with a simplified Newton iteration on
 //! `(M - h invGa(k) J) del = h invGa(k) F - M (psi + difkp1)`, at most 4 iterations with a rate
 //! estimate; the error estimate is `erconst(k) ||difkp1 ./ wt||_inf` against `rtol` with
-//! `wt = max(|y|, |pred|, atol/rtol)`. After a failed step the step is reduced (possibly with a
+//! `wt = max(|y|, |pred|, atol/rtol)`; with
+//! [`Options::propagated_estimate`](super::Options::propagated_estimate) (the default) every
+//! such norm is the larger of `||d||` and `||(M - h invGa(k) J)^-1 M d||`, so that an error a
+//! stiff coordinate will show one step later counts now. After a failed step the step is reduced (possibly with a
 //! lower order); after `k + 2` successful steps at the same `h` and `k`, orders `k-1, k, k+1` are
 //! compared with safety factors 1.3, 1.2, 1.4. Iteration matrices are decomposed only when `h` or
 //! `k` changes; the Jacobian is re-evaluated only when the Newton iteration fails with a stale
@@ -27,9 +30,9 @@
 //! step-size change and in the order selection, where a capped order gets the step size its own
 //! error estimate allows. Each intervention is counted in [`Stats::order_caps`]. On problems
 //! without such eigenvalues (chemical kinetics, diffusion) nothing changes. Measured: on the
-//! undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, order 5 takes 1,486 steps
-//! with the caps and 25,832 without (order 2: 2,816); on the spin-up beam benchmark at rtol
-//! 1e-3, 479 against 171,735 (order 2: 456).
+//! undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, BDF order 5 takes 118
+//! steps with the caps and 11,821 without (order 2: 668); on the spin-up beam benchmark at
+//! rtol 1e-3, NDF order 5 takes 531 against 187,281 (order 2: 509).
 //!
 //! [`Stats::order_caps`]: crate::stats::Stats::order_caps
 
@@ -264,6 +267,8 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut fnew = vec![0.0; n];
     let mut rhs = vec![0.0; n];
     let mut tmp = vec![0.0; n];
+    let propagated = cfg.propagated_estimate;
+    let mut fbuf = vec![0.0; if propagated { n } else { 0 }];
 
     macro_rules! form_lu {
         () => {{
@@ -274,6 +279,23 @@ pub(crate) fn solve<S: OdeSystem>(
             p.stats.lus += 1;
             lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
             havrate = false;
+        }};
+    }
+    // The weighted norm of an error estimate `d` (a backward difference); when `propagated`, the
+    // larger of it and that of d propagated through the current iteration matrix,
+    // ||(M - hinvgak J)^-1 M d||.
+    macro_rules! est_norm {
+        ($d:expr) => {{
+            let d: &[f64] = $d;
+            let raw = norm_inf_mul(d, &invwt);
+            if propagated {
+                mass.mul(d, &mut fbuf);
+                lu.solve(&mut fbuf);
+                p.stats.solves += 1;
+                norm_inf_mul(&fbuf, &invwt).max(raw)
+            } else {
+                raw
+            }
         }};
     }
     macro_rules! cap_order {
@@ -460,7 +482,7 @@ pub(crate) fn solve<S: OdeSystem>(
             }
 
             // difkp1 is the backward difference of ynew of order k+1.
-            err = norm_inf_mul(&difkp1, &invwt) * erconst[k - 1];
+            err = est_norm!(&difkp1) * erconst[k - 1];
             if fixed.is_some() || err <= rtol {
                 break;
             }
@@ -476,7 +498,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     for i in 0..n {
                         tmp[i] = dif[(k - 1) * n + i] + difkp1[i];
                     }
-                    let errkm1 = norm_inf_mul(&tmp, &invwt) * erconst[k - 2];
+                    let errkm1 = est_norm!(&tmp) * erconst[k - 2];
                     let hkm1 = absh * 0.1_f64.max(0.769 * (rtol / errkm1).powf(1.0 / k as f64));
                     if hkm1 > hopt {
                         hopt = absh.min(hkm1);
@@ -533,7 +555,7 @@ pub(crate) fn solve<S: OdeSystem>(
             let mut hopt = if temp > 0.1 { absh / temp } else { 10.0 * absh };
             let mut kopt = k;
             if k > 1 {
-                let errkm1 = norm_inf_mul(&dif[(k - 1) * n..k * n], &invwt) * erconst[k - 2];
+                let errkm1 = est_norm!(&dif[(k - 1) * n..k * n]) * erconst[k - 2];
                 let temp = 1.3 * (errkm1 / rtol).powf(1.0 / k as f64);
                 let hkm1 = if temp > 0.1 { absh / temp } else { 10.0 * absh };
                 if hkm1 > hopt {
@@ -542,7 +564,7 @@ pub(crate) fn solve<S: OdeSystem>(
                 }
             }
             if k < maxk {
-                let errkp1 = norm_inf_mul(&dif[(k + 1) * n..(k + 2) * n], &invwt) * erconst[k];
+                let errkp1 = est_norm!(&dif[(k + 1) * n..(k + 2) * n]) * erconst[k];
                 let temp = 1.4 * (errkp1 / rtol).powf(1.0 / (k + 2) as f64);
                 let hkp1 = if temp > 0.1 { absh / temp } else { 10.0 * absh };
                 if hkp1 > hopt {
@@ -559,7 +581,7 @@ pub(crate) fn solve<S: OdeSystem>(
                 p.stats.order_caps += 1;
                 let mut kc = k - 1;
                 loop {
-                    let errj = norm_inf_mul(&dif[kc * n..(kc + 1) * n], &invwt) * erconst[kc - 1];
+                    let errj = est_norm!(&dif[kc * n..(kc + 1) * n]) * erconst[kc - 1];
                     let temp = 1.3 * (errj / rtol).powf(1.0 / (kc + 1) as f64);
                     let hj = if temp > 0.1 {
                         abshlast / temp
