@@ -8,105 +8,26 @@
 
 use nalgebra::{Complex, DMatrix};
 
-/// LU factorization `P A = L U` of a real square matrix, storage reused between decompositions.
+/// LU factorization `P A = L U` of a real square matrix given as a `DMatrix`, storage reused
+/// between decompositions.
 #[derive(Clone, Debug)]
-pub(crate) struct Lu {
-    n: usize,
-    a: Vec<f64>,
-    piv: Vec<usize>,
-}
+pub(crate) struct Lu(DenseLu<f64>);
 
 impl Lu {
     /// Storage for matrices of size `n`.
     pub(crate) fn new(n: usize) -> Self {
-        Lu {
-            n,
-            a: vec![0.0; n * n],
-            piv: vec![0; n],
-        }
+        Lu(DenseLu::new(n))
     }
 
     /// Factorizes a copy of `m`. Returns `false` when it is singular.
     pub(crate) fn factor(&mut self, m: &DMatrix<f64>) -> bool {
-        let n = self.n;
-        for j in 0..n {
-            for i in 0..n {
-                self.a[j * n + i] = m[(i, j)];
-            }
-        }
-        self.factor_in_place()
-    }
-
-    fn factor_in_place(&mut self) -> bool {
-        let n = self.n;
-        let a = &mut self.a;
-        for k in 0..n {
-            let mut p = k;
-            let mut best = a[k * n + k].abs();
-            for i in k + 1..n {
-                let v = a[k * n + i].abs();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            self.piv[k] = p;
-            if best == 0.0 || !best.is_finite() {
-                return false;
-            }
-            if p != k {
-                for j in 0..n {
-                    a.swap(j * n + k, j * n + p);
-                }
-            }
-            let inv = 1.0 / a[k * n + k];
-            for i in k + 1..n {
-                a[k * n + i] *= inv;
-            }
-            for j in k + 1..n {
-                let akj = a[j * n + k];
-                if akj != 0.0 {
-                    let (left, right) = a.split_at_mut(j * n);
-                    let colk = &left[k * n..k * n + n];
-                    let colj = &mut right[..n];
-                    for i in k + 1..n {
-                        colj[i] -= colk[i] * akj;
-                    }
-                }
-            }
-        }
-        true
+        self.0.a_mut().copy_from_slice(m.as_slice());
+        self.0.factor()
     }
 
     /// Solves `A x = b` in place.
     pub(crate) fn solve(&self, b: &mut [f64]) {
-        let n = self.n;
-        let a = &self.a;
-        for k in 0..n {
-            let p = self.piv[k];
-            if p != k {
-                b.swap(k, p);
-            }
-        }
-        for k in 0..n {
-            let bk = b[k];
-            if bk != 0.0 {
-                let col = &a[k * n..k * n + n];
-                for i in k + 1..n {
-                    b[i] -= col[i] * bk;
-                }
-            }
-        }
-        for k in (0..n).rev() {
-            let col = &a[k * n..k * n + n];
-            b[k] /= col[k];
-            let bk = b[k];
-            if bk != 0.0 {
-                for i in 0..k {
-                    b[i] -= col[i] * bk;
-                }
-            }
-        }
+        self.0.solve(b);
     }
 }
 
@@ -213,7 +134,10 @@ impl<T: Field> DenseLu<T> {
                     a.swap(j * n + k, j * n + p);
                 }
             }
+            // U's diagonal is stored as its reciprocals: the back substitution then
+            // multiplies, keeping a division's latency off its critical path.
             let inv = T::ONE / a[k * n + k];
+            a[k * n + k] = inv;
             for i in k + 1..n {
                 a[k * n + i] = a[k * n + i] * inv;
             }
@@ -221,10 +145,10 @@ impl<T: Field> DenseLu<T> {
                 let akj = a[j * n + k];
                 if akj != T::ZERO {
                     let (left, right) = a.split_at_mut(j * n);
-                    let colk = &left[k * n..k * n + n];
-                    let colj = &mut right[..n];
-                    for i in k + 1..n {
-                        colj[i] -= colk[i] * akj;
+                    let colk = &left[k * n + k + 1..k * n + n];
+                    let colj = &mut right[k + 1..n];
+                    for (x, l) in colj.iter_mut().zip(colk) {
+                        *x -= *l * akj;
                     }
                 }
             }
@@ -242,22 +166,26 @@ impl<T: Field> DenseLu<T> {
                 b.swap(k, p);
             }
         }
+        // Slices and zips rather than indices: no bounds checks in the inner loops, which
+        // dominate the cost of the small systems the integrators solve at every iteration.
+        let b = &mut b[..n];
         for k in 0..n {
-            let bk = b[k];
+            let (head, tail) = b.split_at_mut(k + 1);
+            let bk = head[k];
             if bk != T::ZERO {
-                let col = &a[k * n..k * n + n];
-                for i in k + 1..n {
-                    b[i] -= col[i] * bk;
+                for (x, l) in tail.iter_mut().zip(&a[k * n + k + 1..k * n + n]) {
+                    *x -= *l * bk;
                 }
             }
         }
         for k in (0..n).rev() {
-            let col = &a[k * n..k * n + n];
-            b[k] = b[k] / col[k];
-            let bk = b[k];
+            let col = &a[k * n..k * n + k];
+            let (head, tail) = b.split_at_mut(k);
+            let bk = tail[0] * a[k * n + k];
+            tail[0] = bk;
             if bk != T::ZERO {
-                for i in 0..k {
-                    b[i] -= col[i] * bk;
+                for (x, u) in head.iter_mut().zip(col) {
+                    *x -= *u * bk;
                 }
             }
         }
@@ -314,9 +242,9 @@ impl Band {
             if xj != T::ZERO {
                 let lo = j.saturating_sub(ku);
                 let hi = (j + kl).min(n - 1);
-                let col = &self.a[j * ld + ku - j..];
-                for i in lo..=hi {
-                    out[i] += xj.scale(col[i]);
+                let col = &self.a[j * ld + ku + lo - j..j * ld + ku + hi + 1 - j];
+                for (o, c) in out[lo..=hi].iter_mut().zip(col) {
+                    *o += xj.scale(*c);
                 }
             }
         }
@@ -437,17 +365,21 @@ impl<T: Field> BandLu<T> {
                     a.swap(o + j, o + j + jp);
                 }
             }
+            // U's diagonal stored as reciprocals, as in `DenseLu`.
             let inv = T::ONE / a[base];
-            for r in 1..=km {
-                a[base + r] = a[base + r] * inv;
+            a[base] = inv;
+            for l in &mut a[base + 1..=base + km] {
+                *l = *l * inv;
             }
             for c in j + 1..=ju {
                 let o = c * ld + kv + j - c;
                 let ajc = a[o];
                 if ajc != T::ZERO {
-                    for r in 1..=km {
-                        let l = a[base + r];
-                        a[o + r] -= l * ajc;
+                    // Column c's storage lies after column j's multipliers.
+                    let (left, right) = a.split_at_mut(o + 1);
+                    let lcol = &left[base + 1..=base + km];
+                    for (x, l) in right[..km].iter_mut().zip(lcol) {
+                        *x -= *l * ajc;
                     }
                 }
             }
@@ -469,18 +401,19 @@ impl<T: Field> BandLu<T> {
             if bj != T::ZERO {
                 let km = kl.min(n - 1 - j);
                 let base = j * ld + kv;
-                for r in 1..=km {
-                    b[j + r] -= a[base + r] * bj;
+                for (x, l) in b[j + 1..=j + km].iter_mut().zip(&a[base + 1..=base + km]) {
+                    *x -= *l * bj;
                 }
             }
         }
         for j in (0..n).rev() {
             let o = j * ld + kv - j;
-            b[j] = b[j] / a[o + j];
-            let bj = b[j];
+            let bj = b[j] * a[o + j];
+            b[j] = bj;
             if bj != T::ZERO {
-                for i in j.saturating_sub(kv)..j {
-                    b[i] -= a[o + i] * bj;
+                let lo = j.saturating_sub(kv);
+                for (x, u) in b[lo..j].iter_mut().zip(&a[o + lo..o + j]) {
+                    *x -= *u * bj;
                 }
             }
         }

@@ -350,8 +350,8 @@ impl<T: Field> NewtonMatrix<T> {
                         let x = r1[j].scale(cj);
                         if x != T::ZERO {
                             let col = &self.jq_dense[j * m..(j + 1) * m];
-                            for i in 0..m {
-                                w[i] += x.scale(col[i]);
+                            for (wi, c) in w[..m].iter_mut().zip(col) {
+                                *wi += x.scale(*c);
                             }
                         }
                     }

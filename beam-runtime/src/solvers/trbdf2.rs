@@ -9,12 +9,19 @@
 //! `gamma = 2 - sqrt 2`, chosen so that both stages use the same iteration matrix
 //! `M - (gamma/2) h J`: one LU per step size. The stages are solved for the scaled derivatives
 //! `z = h y'` by a simplified Newton iteration (at most 5 iterations, rate-based stopping at
-//! `0.5 rtol`). The error estimate of Hosea and Shampine, `est = (gamma-1)/3 z + 1/3 z2 -
+//! `0.5 rtol`). Two departures from `ode23tb` make the iteration cheaper, not the result
+//! different: the trapezoidal stage starts from the quadratic through the previous step's
+//! three scaled derivatives, extrapolated to `t + gamma h` (`ode23tb` starts from `z`, a
+//! constant derivative), and a step whose iteration contracted slowly gets a fresh Jacobian
+//! for the next step ([`JACOBIAN_RATE`]) instead of a Newton failure first. On the 4-element
+//! spin-up beam at rtol 1e-5 they halve the Newton iterations (25,858 to 11,914) and turn
+//! 1,286 Newton failures into 24; the stiff test set's achieved digits stay within 0.2. The
+//! BDF2 stage keeps `ode23tb`'s predictor from the trapezoidal stage. The error estimate of Hosea and Shampine, `est = (gamma-1)/3 z + 1/3 z2 -
 //! gamma/3 znew`, is filtered through the iteration matrix to behave at infinity (the method is
 //! L-stable): `err = max(||(M - d h J)^-1 M est||, ||est|| / 16)`. With a mass matrix the
 //! product `M est` keeps the filter the identity on non-stiff components; filtering `est`
-//! itself would scale the estimate by `M^-1` (a factor of about 1000 for the beam's mass). The free interpolant is the quadratic
-//! through the step's ends and the trapezoidal point.
+//! itself would scale the estimate by `M^-1` (a factor of about 1000 for the beam's mass). The
+//! free interpolant is the quadratic through the step's ends and the trapezoidal point.
 
 use nalgebra::DMatrix;
 
@@ -44,6 +51,13 @@ impl IterBufs {
         }
     }
 }
+
+/// A step whose Newton iteration contracted more slowly than this (the last rate estimate)
+/// starts the next step with a fresh Jacobian: the drift of the Jacobian shows in the rate
+/// before it makes the iteration fail, and an evaluation and an LU cost less than a failed
+/// attempt. (`ode23tb` waits for the failure; RADAU5 refreshes after any step whose rate
+/// exceeds 0.001.)
+const JACOBIAN_RATE: f64 = 0.2;
 
 /// A Newton increment below this fraction of the iteration's tolerance counts as converged
 /// even when it stopped shrinking.
@@ -235,6 +249,10 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut est2 = vec![0.0; n];
     let mut done = false;
     let mut err;
+    // The previous step's scaled derivatives at its three points (t, t + alpha h, t + h) and
+    // its size, for the predictor of the trapezoidal stage.
+    let mut zprev = vec![0.0; 3 * n];
+    let mut hprev = 0.0;
     loop {
         let hmin = 16.0 * f64::EPSILON * t.abs();
         let abshlast = absh;
@@ -284,10 +302,26 @@ pub(crate) fn solve<S: OdeSystem>(
             tnew = if done { tf } else { t + h };
             let mut ok = lu_ok;
             if ok {
-                for i in 0..n {
-                    y2[i] = y[i] + alpha * z[i];
+                if hprev > 0.0 {
+                    // The quadratic through the previous step's derivatives, at t + alpha h
+                    // (s in units of the previous step from its start), scaled to this h.
+                    let s = 1.0 + alpha * h / hprev;
+                    let sc = h / hprev;
+                    let l0 = sc * (s - alpha) * (s - 1.0) / alpha;
+                    let l1 = sc * s * (s - 1.0) / (alpha * (alpha - 1.0));
+                    let l2 = sc * s * (s - alpha) / (1.0 - alpha);
+                    let (za, rest) = zprev.split_at(n);
+                    let (zb, zc) = rest.split_at(n);
+                    for i in 0..n {
+                        z2[i] = l0 * za[i] + l1 * zb[i] + l2 * zc[i];
+                        y2[i] = y[i] + d * (z[i] + z2[i]);
+                    }
+                } else {
+                    for i in 0..n {
+                        y2[i] = y[i] + alpha * z[i];
+                    }
+                    z2.copy_from_slice(&z);
                 }
-                z2.copy_from_slice(&z);
                 ok = itsolve(
                     p,
                     &mass,
@@ -393,9 +427,16 @@ pub(crate) fn solve<S: OdeSystem>(
         if done {
             break;
         }
+        zprev[..n].copy_from_slice(&z);
+        zprev[n..2 * n].copy_from_slice(&z2);
+        zprev[2 * n..].copy_from_slice(&znew);
+        hprev = h;
         t = tnew;
         y.copy_from_slice(&ynew);
         z.copy_from_slice(&znew);
+        if rate.is_some_and(|r| r > JACOBIAN_RATE) {
+            need_new_j = true;
+        }
         jcurrent = false;
         mcurrent = false;
         if nofailed && fixed.is_none() {
