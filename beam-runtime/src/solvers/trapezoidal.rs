@@ -28,6 +28,7 @@ pub(crate) fn solve<S: OdeSystem>(
     y0: &[f64],
 ) -> Result<Solution, Error> {
     let n = p.n;
+    let noise_rtol = cfg.rtol;
     // The tolerances of the local error control (tolerance proportionality).
     let cfg = &cfg.second_order_local();
     let rtol = cfg.rtol;
@@ -141,6 +142,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     gamma,
                     h,
                     rtol,
+                    noise_rtol,
                     &wt,
                     &mut rate,
                     &mut bufs,

@@ -59,12 +59,15 @@ impl IterBufs {
 /// exceeds 0.001.)
 const JACOBIAN_RATE: f64 = 0.2;
 
-/// A Newton increment below this fraction of the iteration's tolerance counts as converged
-/// even when it stopped shrinking.
+/// A Newton increment below this fraction of the iteration's rounding tolerance counts as
+/// converged even when it stopped shrinking.
 const ROUNDOFF_FRACTION: f64 = 0.5;
 
 /// Solves `M z = h F(t, v + d z)`, `y = v + d z` (with `v` folded into the predicted `y`) by
 /// the simplified Newton iteration of `ode23t`/`ode23tb`. Returns whether it converged.
+///
+/// `rtol` is the local error tolerance the iteration converges to; `noise_rtol` (the user's
+/// tolerance, at least `rtol`) bounds the increments accepted once they stop shrinking.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn itsolve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
@@ -76,6 +79,7 @@ pub(crate) fn itsolve<S: OdeSystem>(
     d: f64,
     h: f64,
     rtol: f64,
+    noise_rtol: f64,
     wt: &[f64],
     rate: &mut Option<f64>,
     b: &mut IterBufs,
@@ -127,10 +131,16 @@ pub(crate) fn itsolve<S: OdeSystem>(
                 None => *rate = Some(0.0),
             }
         } else if newnrm > 0.9 * oldnrm {
-            // An increment far below the tolerance that no longer shrinks is rounding noise
-            // in the residual (large cancelling stiffness forces), not divergence: the iterate
-            // is as converged as the arithmetic allows.
-            return Ok(newnrm <= ROUNDOFF_FRACTION * kappa * rtol);
+            // An increment that no longer shrinks is rounding noise in the residual (large
+            // cancelling stiffness forces over small inertias, as the shear moments on a
+            // beam's rotations), not divergence: the iterate is as converged as the
+            // arithmetic allows. It is measured against the user's tolerance: the local
+            // tolerance is tighter (tolerance proportionality) to offset the coherent
+            // accumulation of truncation errors, which noise does not share, and the noise
+            // of `h F` shrinks only with `h`. (16-element beam at rtol 1e-6: 63,676 steps
+            // instead of 92,465 and a fifth of the Newton failures; the error estimate, which
+            // carries the same noise, still holds the step near 3e-5 s there.)
+            return Ok(newnrm <= ROUNDOFF_FRACTION * kappa * noise_rtol);
         } else {
             let r = (0.9 * rate.unwrap_or(0.0)).max(newnrm / oldnrm);
             *rate = Some(r);
@@ -200,6 +210,7 @@ pub(crate) fn solve<S: OdeSystem>(
     y0: &[f64],
 ) -> Result<Solution, Error> {
     let n = p.n;
+    let noise_rtol = cfg.rtol;
     // The tolerances of the local error control (tolerance proportionality).
     let cfg = &cfg.second_order_local();
     let rtol = cfg.rtol;
@@ -332,6 +343,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     d,
                     h,
                     rtol,
+                    noise_rtol,
                     &wt,
                     &mut rate,
                     &mut bufs,
@@ -354,6 +366,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     d,
                     h,
                     rtol,
+                    noise_rtol,
                     &wt,
                     &mut rate,
                     &mut bufs,
