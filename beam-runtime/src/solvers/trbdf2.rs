@@ -16,7 +16,12 @@
 //! for the next step ([`JACOBIAN_RATE`]) instead of a Newton failure first. On the 4-element
 //! spin-up beam at rtol 1e-5 they halve the Newton iterations (25,858 to 11,914) and turn
 //! 1,286 Newton failures into 24; the stiff test set's achieved digits stay within 0.2. The
-//! BDF2 stage keeps `ode23tb`'s predictor from the trapezoidal stage. The error estimate of Hosea and Shampine, `est = (gamma-1)/3 z + 1/3 z2 -
+//! BDF2 stage keeps `ode23tb`'s predictor from the trapezoidal stage. A good predictor makes
+//! acceptance after a single increment (on the strength of a rate measured earlier) common,
+//! so a step that fails its error test after such an acceptance is redone once at the same
+//! size with the rate forgotten before the step size is reduced: on the beam on `t` in
+//! `[0, 3]` a stage accepted with an increment ten times the tolerance otherwise made the
+//! step collapse from 0.1 to 5e-5 s (570 steps instead of 55). The error estimate of Hosea and Shampine, `est = (gamma-1)/3 z + 1/3 z2 -
 //! gamma/3 znew`, is filtered through the iteration matrix to behave at infinity (the method is
 //! L-stable): `err = max(||(M - d h J)^-1 M est||, ||est|| / 16)`. With a mass matrix the
 //! product `M est` keeps the filter the identity on non-stiff components; filtering `est`
@@ -33,6 +38,9 @@ use crate::system::{MassKind, OdeSystem};
 
 /// Scratch of the stage iteration.
 pub(crate) struct IterBufs {
+    /// Set when an iteration was accepted after its first increment on the strength of the
+    /// rate estimate alone (reset by the caller).
+    pub(crate) first_iterate: bool,
     f: Vec<f64>,
     rhs: Vec<f64>,
     mstage: DMatrix<f64>,
@@ -41,6 +49,7 @@ pub(crate) struct IterBufs {
 impl IterBufs {
     pub(crate) fn new(n: usize, state_mass: bool) -> Self {
         IterBufs {
+            first_iterate: false,
             f: vec![0.0; n],
             rhs: vec![0.0; n],
             mstage: if state_mass {
@@ -125,6 +134,7 @@ pub(crate) fn itsolve<S: OdeSystem>(
                 Some(r) => {
                     let errit = newnrm * r / (1.0 - r);
                     if errit <= 0.1 * kappa * rtol {
+                        b.first_iterate = true;
                         return Ok(true);
                     }
                 }
@@ -283,6 +293,7 @@ pub(crate) fn solve<S: OdeSystem>(
             need_new_lu = true;
         }
         let mut nofailed = true;
+        let mut redone = false;
         let mut t2;
         let mut tnew;
         loop {
@@ -311,6 +322,7 @@ pub(crate) fn solve<S: OdeSystem>(
             }
             t2 = t + alpha * h;
             tnew = if done { tf } else { t + h };
+            bufs.first_iterate = false;
             let mut ok = lu_ok;
             if ok {
                 if hprev > 0.0 {
@@ -413,6 +425,17 @@ pub(crate) fn solve<S: OdeSystem>(
                 break;
             }
             p.stats.failed += 1;
+            if bufs.first_iterate && !redone {
+                redone = true;
+                // A stage accepted after one increment on a rate measured earlier may be
+                // converged less well than the rate says, and the estimate then measures the
+                // iteration rather than the formula: redo the step at the same size with the
+                // rate forgotten (at least two increments per stage) before shrinking it.
+                rate = None;
+                bufs.first_iterate = false;
+                nofailed = false;
+                continue;
+            }
             if absh <= hmin {
                 return Err(p.too_small(t, absh));
             }
