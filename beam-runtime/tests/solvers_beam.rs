@@ -66,3 +66,71 @@ fn order_five_without_detection_crawls() {
         }
     }
 }
+
+/// Tip lateral displacement at the end of a run.
+fn tip_uy(beam: &NumericBeam, sol: &Solution) -> f64 {
+    let q = sol.y.last().unwrap();
+    // The last node's lateral displacement (3 coordinates per node: axial, lateral, rotation).
+    q[beam.size() / 2 - 2]
+}
+
+#[test]
+fn the_propagated_estimate_spares_the_steps_a_fine_mesh_costs_ode15s() {
+    // 64 elements, t in [0, 3], order <= 2: ode15s's estimate sees the axial stretch of the
+    // tip only one step late and answers with cascades of order-1 rejections (161 steps
+    // measured), the propagated estimate takes 94; both end on the same tip displacement to
+    // within the tolerance.
+    let cfg = NumericConfig {
+        elements: 64,
+        ..Default::default()
+    };
+    let run = |propagated: bool| {
+        let mut beam = NumericBeam::new(cfg.clone()).unwrap();
+        let y0 = vec![0.0; beam.size()];
+        let o = Options {
+            rtol: 1e-3,
+            atol: AbsTol::Scalar(1e-6),
+            max_order: 2,
+            propagated_estimate: propagated,
+            ..Default::default()
+        };
+        let sol = integrate(Method::Ndf, &mut beam, 0.0, 3.0, &y0, &o).unwrap();
+        (sol.stats, tip_uy(&beam, &sol))
+    };
+    let (raw, raw_tip) = run(false);
+    let (prop, prop_tip) = run(true);
+    assert!(
+        10 * prop.steps <= 7 * raw.steps,
+        "propagated {prop:?}, ode15s {raw:?}"
+    );
+    assert!(
+        (prop_tip - raw_tip).abs() <= 1e-2 * raw_tip.abs(),
+        "tips {prop_tip} and {raw_tip}"
+    );
+}
+
+#[test]
+fn trbdf2_newton_iteration_rarely_fails() {
+    // The extrapolated predictor, the Jacobian refresh after slow contraction and the capped
+    // first-increment acceptance: measured 55 steps / 1 Newton failure on [0, 3] and 323 / 6
+    // on [0, 15]; with ode23tb's constant predictor and Jacobian policy 66 / 35 and 468 / 112,
+    // with the predictor but ode23tb's acceptance test 570 and 1,347 steps (collapses to
+    // 5e-5 s after a stage accepted unconverged).
+    for (tf, max_steps) in [(3.0, 80), (15.0, 400)] {
+        let mut beam = NumericBeam::new(NumericConfig::default()).unwrap();
+        let y0 = vec![0.0; beam.size()];
+        let o = Options {
+            rtol: 1e-3,
+            atol: AbsTol::Scalar(1e-6),
+            ..Default::default()
+        };
+        let s = integrate(Method::TrBdf2, &mut beam, 0.0, tf, &y0, &o)
+            .unwrap()
+            .stats;
+        assert!(s.steps <= max_steps, "t in [0, {tf}]: {s:?}");
+        assert!(
+            20 * s.newton_failures <= s.steps + s.failed,
+            "t in [0, {tf}]: {s:?}"
+        );
+    }
+}

@@ -143,6 +143,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     h,
                     rtol,
                     noise_rtol,
+                    f64::INFINITY,
                     &wt,
                     &mut rate,
                     &mut bufs,

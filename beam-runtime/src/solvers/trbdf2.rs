@@ -9,20 +9,19 @@
 //! `gamma = 2 - sqrt 2`, chosen so that both stages use the same iteration matrix
 //! `M - (gamma/2) h J`: one LU per step size. The stages are solved for the scaled derivatives
 //! `z = h y'` by a simplified Newton iteration (at most 5 iterations, rate-based stopping at
-//! `0.5 rtol`). Two departures from `ode23tb` make the iteration cheaper, not the result
-//! different: the trapezoidal stage starts from the quadratic through the previous step's
-//! three scaled derivatives, extrapolated to `t + gamma h` (`ode23tb` starts from `z`, a
-//! constant derivative), and a step whose iteration contracted slowly gets a fresh Jacobian
-//! for the next step ([`JACOBIAN_RATE`]) instead of a Newton failure first. On the 4-element
-//! spin-up beam at rtol 1e-5 they halve the Newton iterations (25,858 to 11,914) and turn
-//! 1,286 Newton failures into 24; the stiff test set's achieved digits stay within 0.2. The
-//! BDF2 stage keeps `ode23tb`'s predictor from the trapezoidal stage. A good predictor makes
-//! acceptance after a single increment (on the strength of a rate measured earlier) common,
-//! so a step that fails its error test after such an acceptance is redone once at the same
-//! size with the rate forgotten before the step size is reduced: on the beam on `t` in
-//! `[0, 3]` a stage accepted with an increment ten times the tolerance otherwise made the
-//! step collapse from 0.1 to 5e-5 s (570 steps instead of 55). The error estimate of Hosea and Shampine, `est = (gamma-1)/3 z + 1/3 z2 -
-//! gamma/3 znew`, is filtered through the iteration matrix to behave at infinity (the method is
+//! `0.5 rtol`). Three departures from `ode23tb` make the iteration cheaper and steadier, not
+//! the formula different: the trapezoidal stage starts from the quadratic through the
+//! previous step's three scaled derivatives, extrapolated to `t + gamma h` (`ode23tb` starts
+//! from `z`, a constant derivative); a step whose iteration contracted slowly gets a fresh
+//! Jacobian for the next step ([`JACOBIAN_RATE`]) instead of a Newton failure first; and the
+//! BDF2 stage, whose result becomes the state, accepts a first increment on the strength of
+//! an earlier rate only when it is within [`FIRST_INCREMENT_CAP`] tolerances (a step that
+//! fails its error test after such an acceptance is also redone once at the same size with
+//! the rate forgotten before the step size is reduced). On the 4-element spin-up beam at
+//! rtol 1e-5 the Newton iterations drop from 25,858 to 15,172 and the Newton failures from
+//! 1,286 to a handful; the stiff test set's achieved digits stay within 0.2. The BDF2 stage
+//! keeps `ode23tb`'s predictor from the trapezoidal stage. The error estimate of Hosea and
+//! Shampine, `est = (gamma-1)/3 z + 1/3 z2 - gamma/3 znew`, is filtered through the iteration matrix to behave at infinity (the method is
 //! L-stable): `err = max(||(M - d h J)^-1 M est||, ||est|| / 16)`. With a mass matrix the
 //! product `M est` keeps the filter the identity on non-stiff components; filtering `est`
 //! itself would scale the estimate by `M^-1` (a factor of about 1000 for the beam's mass). The
@@ -68,6 +67,16 @@ impl IterBufs {
 /// exceeds 0.001.)
 const JACOBIAN_RATE: f64 = 0.2;
 
+/// The largest first increment (in units of the tolerance) of the BDF2 stage, whose result
+/// becomes the new state, accepted on the strength of a rate estimate from an earlier stage.
+/// `ode23tb`'s test alone accepts up to about ten times the tolerance when the rate is small;
+/// a stage left unconverged in a stiff component puts the state off its slow manifold and
+/// the steps after it collapse while that transient decays. Measured on the 4-element beam
+/// (rtol 1e-3, `t` in `[0, 15]`): 321 steps with the cap, 702 without; at rtol 1e-5 the cap
+/// costs 24% more Newton iterations (15,172 against 12,194). The trapezoidal stage is not
+/// capped: its result only feeds the BDF2 stage.
+const FIRST_INCREMENT_CAP: f64 = 2.0;
+
 /// A Newton increment below this fraction of the iteration's rounding tolerance counts as
 /// converged even when it stopped shrinking.
 const ROUNDOFF_FRACTION: f64 = 0.5;
@@ -76,7 +85,9 @@ const ROUNDOFF_FRACTION: f64 = 0.5;
 /// the simplified Newton iteration of `ode23t`/`ode23tb`. Returns whether it converged.
 ///
 /// `rtol` is the local error tolerance the iteration converges to; `noise_rtol` (the user's
-/// tolerance, at least `rtol`) bounds the increments accepted once they stop shrinking.
+/// tolerance, at least `rtol`) bounds the increments accepted once they stop shrinking;
+/// `first_cap` bounds, in units of `rtol`, a first increment accepted on the strength of an
+/// earlier rate estimate (`f64::INFINITY`: `ode23tb`'s test alone).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn itsolve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
@@ -89,6 +100,7 @@ pub(crate) fn itsolve<S: OdeSystem>(
     h: f64,
     rtol: f64,
     noise_rtol: f64,
+    first_cap: f64,
     wt: &[f64],
     rate: &mut Option<f64>,
     b: &mut IterBufs,
@@ -133,7 +145,7 @@ pub(crate) fn itsolve<S: OdeSystem>(
             match *rate {
                 Some(r) => {
                     let errit = newnrm * r / (1.0 - r);
-                    if errit <= 0.1 * kappa * rtol {
+                    if errit <= 0.1 * kappa * rtol && newnrm <= first_cap * rtol {
                         b.first_iterate = true;
                         return Ok(true);
                     }
@@ -356,6 +368,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     h,
                     rtol,
                     noise_rtol,
+                    f64::INFINITY,
                     &wt,
                     &mut rate,
                     &mut bufs,
@@ -379,6 +392,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     h,
                     rtol,
                     noise_rtol,
+                    FIRST_INCREMENT_CAP,
                     &wt,
                     &mut rate,
                     &mut bufs,
