@@ -270,20 +270,8 @@ fn main() {
     for method in [Method::Ndf, Method::TrBdf2] {
         rows.push(solve_time(Blade4::default, 4, method, SCALING_TF, r));
         rows.push(solve_time(Blade16::default, 16, method, SCALING_TF, r));
-        rows.push(solve_time(
-            Blade64::default,
-            64,
-            method,
-            SCALING_TF,
-            r.min(5),
-        ));
-        rows.push(solve_time(
-            Blade256::default,
-            256,
-            method,
-            SCALING_TF,
-            r.min(3),
-        ));
+        rows.push(solve_time(Blade64::default, 64, method, SCALING_TF, r));
+        rows.push(solve_time(Blade256::default, 256, method, SCALING_TF, r));
     }
     md.push_str("\n## Solve time (rtol 1e-3, atol 1e-6, output every 0.05 s)\n\n| elements | DOF | t span | method | median time | faster than real time | steps | failed | f-evals | Jacobians | LUs | solves |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in scene.iter().chain(&rows) {

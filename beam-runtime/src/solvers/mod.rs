@@ -61,6 +61,22 @@
 //! that the digits follow `-log10 rtol` (TR-BDF2 at rtol 1e-6: 4.2-5.5 digits on ROBER, HIRES,
 //! VDPOL and OREGO, 3.2-4.5 with MATLAB's control). At rtol 1e-3 and above nothing changes.
 //!
+//! # Where the methods depart from MATLAB's
+//!
+//! Each departure is an option or a documented constant, measured on the beam and on the stiff
+//! test set, and none changes a formula or its order:
+//!
+//! - NDF/BDF: the propagated error estimate ([`Options::propagated_estimate`], default on),
+//!   the larger of `ode15s`'s and the estimate carried through the iteration matrix; it keeps
+//!   a fine mesh's stiff axial coordinates from driving the order-1 rejection cascades of
+//!   `ode15s` (64 elements: 94 steps instead of 161; the undamped stiff oscillator at rtol
+//!   1e-5: 1,473 steps instead of 13,498, and closer to the exact solution).
+//! - Trapezoidal rule and TR-BDF2: tolerance proportionality (above); Newton increments that
+//!   stop shrinking are rounding noise, judged against the user's tolerance.
+//! - TR-BDF2: the trapezoidal stage predicted by extrapolating the previous step's
+//!   derivatives, a fresh Jacobian after a slowly contracting step, and a capped
+//!   first-increment acceptance for the BDF2 stage (see the `trbdf2` module).
+//!
 //! Every method takes the same [`Options`] and returns a [`Solution`] with MATLAB statistics.
 //! Jacobians are the system's own when it has one, otherwise forward differences (whose function
 //! evaluations count as `fevals`). Invalid input, a non-finite state, right-hand side or Jacobian,
