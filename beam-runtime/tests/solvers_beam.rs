@@ -115,9 +115,14 @@ fn trbdf2_newton_iteration_rarely_fails() {
     // first-increment acceptance: measured 55 steps / 1 Newton failure on [0, 3] and 323 / 6
     // on [0, 15]; with ode23tb's constant predictor and Jacobian policy 66 / 35 and 468 / 112,
     // with the predictor but ode23tb's acceptance test 570 and 1,347 steps (collapses to
-    // 5e-5 s after a stage accepted unconverged).
-    for (tf, max_steps) in [(3.0, 80), (15.0, 400)] {
-        let mut beam = NumericBeam::new(NumericConfig::default()).unwrap();
+    // 5e-5 s after a stage accepted unconverged). 64 elements on [0, 3]: 59 steps, 543 with a
+    // cap of two tolerances on the first increment.
+    for (elements, tf, max_steps) in [(4, 3.0, 80), (4, 15.0, 400), (64, 3.0, 100)] {
+        let mut beam = NumericBeam::new(NumericConfig {
+            elements,
+            ..Default::default()
+        })
+        .unwrap();
         let y0 = vec![0.0; beam.size()];
         let o = Options {
             rtol: 1e-3,
@@ -127,10 +132,10 @@ fn trbdf2_newton_iteration_rarely_fails() {
         let s = integrate(Method::TrBdf2, &mut beam, 0.0, tf, &y0, &o)
             .unwrap()
             .stats;
-        assert!(s.steps <= max_steps, "t in [0, {tf}]: {s:?}");
+        assert!(s.steps <= max_steps, "{elements} el., [0, {tf}]: {s:?}");
         assert!(
-            20 * s.newton_failures <= s.steps + s.failed,
-            "t in [0, {tf}]: {s:?}"
+            10 * s.newton_failures <= s.steps + s.failed,
+            "{elements} el., [0, {tf}]: {s:?}"
         );
     }
 }

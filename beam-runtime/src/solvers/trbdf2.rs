@@ -15,17 +15,18 @@
 //! from `z`, a constant derivative); a step whose iteration contracted slowly gets a fresh
 //! Jacobian for the next step ([`JACOBIAN_RATE`]) instead of a Newton failure first; and the
 //! BDF2 stage, whose result becomes the state, accepts a first increment on the strength of
-//! an earlier rate only when it is within [`FIRST_INCREMENT_CAP`] tolerances (a step that
+//! an earlier rate only when it is within the tolerance ([`FIRST_INCREMENT_CAP`]; a step that
 //! fails its error test after such an acceptance is also redone once at the same size with
 //! the rate forgotten before the step size is reduced). On the 4-element spin-up beam at
-//! rtol 1e-5 the Newton iterations drop from 25,858 to 15,172 and the Newton failures from
+//! rtol 1e-5 the Newton iterations drop from 25,858 to 19,372 and the Newton failures from
 //! 1,286 to a handful; the stiff test set's achieved digits stay within 0.2. The BDF2 stage
 //! keeps `ode23tb`'s predictor from the trapezoidal stage. The error estimate of Hosea and
-//! Shampine, `est = (gamma-1)/3 z + 1/3 z2 - gamma/3 znew`, is filtered through the iteration matrix to behave at infinity (the method is
-//! L-stable): `err = max(||(M - d h J)^-1 M est||, ||est|| / 16)`. With a mass matrix the
-//! product `M est` keeps the filter the identity on non-stiff components; filtering `est`
-//! itself would scale the estimate by `M^-1` (a factor of about 1000 for the beam's mass). The
-//! free interpolant is the quadratic through the step's ends and the trapezoidal point.
+//! Shampine, `est = (gamma-1)/3 z + 1/3 z2 - gamma/3 znew`, is filtered through the iteration
+//! matrix to behave at infinity (the method is L-stable):
+//! `err = max(||(M - d h J)^-1 M est||, ||est|| / 16)`. With a mass matrix the product
+//! `M est` keeps the filter the identity on non-stiff components; filtering `est` itself would
+//! scale the estimate by `M^-1` (a factor of about 1000 for the beam's mass). The free
+//! interpolant is the quadratic through the step's ends and the trapezoidal point.
 
 use nalgebra::DMatrix;
 
@@ -69,13 +70,15 @@ const JACOBIAN_RATE: f64 = 0.2;
 
 /// The largest first increment (in units of the tolerance) of the BDF2 stage, whose result
 /// becomes the new state, accepted on the strength of a rate estimate from an earlier stage.
-/// `ode23tb`'s test alone accepts up to about ten times the tolerance when the rate is small;
-/// a stage left unconverged in a stiff component puts the state off its slow manifold and
-/// the steps after it collapse while that transient decays. Measured on the 4-element beam
-/// (rtol 1e-3, `t` in `[0, 15]`): 321 steps with the cap, 702 without; at rtol 1e-5 the cap
-/// costs 24% more Newton iterations (15,172 against 12,194). The trapezoidal stage is not
-/// capped: its result only feeds the BDF2 stage.
-const FIRST_INCREMENT_CAP: f64 = 2.0;
+/// `ode23tb`'s test alone accepts up to about ten times the tolerance when that rate is small;
+/// a stage left unconverged in a stiff component (the beam's axial tip velocity) puts the
+/// state off its slow manifold, and the steps after it collapse while that transient decays.
+/// Measured (rtol 1e-3): the 4-element beam on `t` in `[0, 15]` takes 324 steps with the cap
+/// and 702 without; 64 elements on `[0, 3]` 59 steps, against 543 with a cap of two
+/// tolerances. At rtol 1e-5 the cap costs 59% more Newton iterations than no cap (19,372
+/// against 12,194 on 4 elements), still fewer than `ode23tb`'s 25,858. The trapezoidal stage
+/// is not capped: its result only feeds the BDF2 stage.
+const FIRST_INCREMENT_CAP: f64 = 1.0;
 
 /// A Newton increment below this fraction of the iteration's rounding tolerance counts as
 /// converged even when it stopped shrinking.
