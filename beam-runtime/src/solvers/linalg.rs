@@ -200,7 +200,14 @@ pub(crate) struct Band {
     ku: usize,
     ld: usize,
     a: Vec<f64>,
+    /// The matrix again, dense column-major, when it is small (`n <= DENSE_PRODUCT_MAX`):
+    /// products then run over whole columns of fixed length, where the band's short columns
+    /// of varying length cost more in loop overhead than they save in arithmetic.
+    dense: Vec<f64>,
 }
+
+/// Largest band matrix whose products use a dense copy.
+const DENSE_PRODUCT_MAX: usize = 24;
 
 impl Band {
     pub(crate) fn new(n: usize, kl: usize, ku: usize) -> Self {
@@ -211,6 +218,7 @@ impl Band {
             ku,
             ld,
             a: vec![0.0; ld * n],
+            dense: vec![0.0; if n <= DENSE_PRODUCT_MAX { n * n } else { 0 }],
         }
     }
 
@@ -225,6 +233,9 @@ impl Band {
             for i in lo..=hi {
                 self.a[j * ld + ku + i - j] = col[r0 + i];
             }
+            if !self.dense.is_empty() {
+                self.dense[j * n..(j + 1) * n].copy_from_slice(&col.as_slice()[r0..r0 + n]);
+            }
         }
     }
 
@@ -237,6 +248,16 @@ impl Band {
     /// `out += s * A x` over a [`Field`].
     pub(crate) fn mul_add<T: Field>(&self, x: &[T], s: T, out: &mut [T]) {
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld);
+        if !self.dense.is_empty() {
+            let out = &mut out[..n];
+            for (j, col) in self.dense.chunks_exact(n).enumerate() {
+                let xj = x[j] * s;
+                for (o, c) in out.iter_mut().zip(col) {
+                    *o += xj.scale(*c);
+                }
+            }
+            return;
+        }
         for j in 0..n {
             let xj = x[j] * s;
             if xj != T::ZERO {
