@@ -190,13 +190,21 @@ struct Point {
     secs: f64,
 }
 
-/// The result and median time over up to `reps` runs (one run when it takes over a second).
+/// Wall time each point's repeats span at least (unless a single run takes over a second), so
+/// that the median of a short solve is not one burst of machine noise.
+const MIN_SPAN_SECS: f64 = 0.5;
+
+/// The result and median time over at least `reps` runs, more for short solves until they
+/// span [`MIN_SPAN_SECS`] (at most 201); one run when it takes over a second.
 fn timed<R>(reps: usize, mut f: impl FnMut() -> R) -> (R, f64) {
     let mut ts = Vec::new();
     let t = Instant::now();
     let mut last = f();
     ts.push(t.elapsed().as_secs_f64());
-    while ts.len() < reps && ts[0] < 1.0 {
+    while ts[0] < 1.0
+        && ts.len() < 201
+        && (ts.len() < reps || ts.iter().sum::<f64>() < MIN_SPAN_SECS)
+    {
         let t = Instant::now();
         last = f();
         ts.push(t.elapsed().as_secs_f64());
@@ -347,7 +355,7 @@ fn write_section(name: &str, body: &str) {
 
 fn main() {
     let mut md = String::from(
-        "## Peer: diffsol (same generated RHS, analytic Jacobian, mass matrix)\n\nError: largest tip-displacement deviation on a 0.1 s grid from Radau IIA at rtol 1e-11, relative to the peak |u_y|; time: median wall time of the whole solve; ratio: diffsol's time at flexbeam's achieved error (log-log interpolation along diffsol's curve) over flexbeam's time.\n",
+        "## Peer: diffsol (same generated RHS, analytic Jacobian, mass matrix)\n\nError: largest tip-displacement deviation on a 0.1 s grid from Radau IIA at rtol 1e-11, relative to the peak |u_y|; time: median wall time of the whole solve over repeats spanning at least 0.5 s (7 runs at least for 4 elements, 3 for 16; one for a solve over 1 s); ratio: diffsol's time at flexbeam's achieved error (log-log interpolation along diffsol's curve) over flexbeam's time.\n",
     );
     // diffsol's BDF is more accurate than flexbeam's NDF at equal rtol, its TR-BDF2 less
     // accurate than flexbeam's (whose local tolerance is proportional): its sweeps reach

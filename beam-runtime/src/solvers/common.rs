@@ -27,6 +27,7 @@ pub(crate) struct Config {
     pub stability_detection: bool,
     pub proportional_tolerance: bool,
     pub propagated_estimate: bool,
+    pub rounding_floor: bool,
 }
 
 impl Config {
@@ -186,6 +187,7 @@ pub(crate) fn validate(
         stability_detection: options.stability_detection,
         proportional_tolerance: options.proportional_tolerance,
         propagated_estimate: options.propagated_estimate,
+        rounding_floor: options.rounding_floor,
     })
 }
 

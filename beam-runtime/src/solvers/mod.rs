@@ -91,6 +91,7 @@ mod dopri5;
 mod linalg;
 mod ndf_bdf;
 mod newton;
+mod noise;
 mod options;
 mod radau5;
 mod stability;

@@ -43,6 +43,7 @@ use super::common::{
 };
 use super::linalg::{bandwidth, pattern_bandwidth};
 use super::newton::NewtonMatrix;
+use super::noise::AccelNoise;
 use super::options::Solution;
 use super::stability::{Spectrum, G, KAPPA};
 use crate::error::Error;
@@ -201,6 +202,8 @@ pub(crate) fn solve<S: OdeSystem>(
     mass.solve(p, &mut yp);
     let mut jac = lazy_zeros(n, n);
     p.jacobian(t, &y, &f0, &mut jac, 0.0)?;
+    let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && cfg.fixed_step.is_none());
+    noise.update(&jac, p.analytic_pattern(), &y, &mass);
     let mut jcurrent = true;
     let mut mcurrent = true;
 
@@ -362,6 +365,7 @@ pub(crate) fn solve<S: OdeSystem>(
                 for i in 0..n {
                     invwt[i] = 1.0 / y[i].abs().max(ynew[i].abs()).max(threshold[i]);
                 }
+                noise.floor_inverse_weights(&mut invwt, h, rtol);
                 let minnrm = 100.0
                     * f64::EPSILON
                     * ynew
@@ -445,6 +449,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     if !jcurrent {
                         p.rhs(t, &y, &mut f0, h)?;
                         p.jacobian(t, &y, &f0, &mut jac, h)?;
+                        noise.update(&jac, p.analytic_pattern(), &y, &mass);
                         jcurrent = true;
                         if state_mass && !mcurrent {
                             p.mass(t, &y, &mut mass.m, h)?;

@@ -119,6 +119,17 @@ pub struct Options {
     /// estimate. `false` gives `ode15s`'s estimate, step for step. Ignored by the other
     /// methods.
     pub propagated_estimate: bool,
+    /// Rounding floor for second-order systems (default `true`): the error weight of each
+    /// velocity is raised to ten times the rounding noise a step of size `h` puts into it,
+    /// estimated from the Jacobian as `|M_q^-1 eps |J| |y||` (see the `noise` module). A beam's
+    /// rotation coordinates carry accelerations whose noise is a relative 1e-4 (large shear
+    /// moments over a small rotary inertia); without the floor, tolerances below that noise
+    /// make the step size crawl, as no step size passes an error test on rounding noise.
+    /// Measured on the 16-element spin-up beam at rtol 1e-6: TR-BDF2 63,676 steps without
+    /// the floor and 5,8xx with it. Where the tolerance asks for more than the noise, nothing
+    /// changes; systems without the `diag(I, M_q)` mass structure are never affected.
+    /// Ignored by Dopri5 and Radau5.
+    pub rounding_floor: bool,
 }
 
 impl Default for Options {
@@ -134,6 +145,7 @@ impl Default for Options {
             stability_detection: true,
             proportional_tolerance: true,
             propagated_estimate: true,
+            rounding_floor: true,
         }
     }
 }

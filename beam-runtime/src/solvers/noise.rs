@@ -1,0 +1,116 @@
+//! The rounding noise of a second-order system's accelerations, and the floor it sets under
+//! the error weights of the velocities.
+//!
+//! A beam's accelerations are small differences of large elastic forces: the shear moments on
+//! the rotation coordinates, divided by a small rotary inertia, change by a relative 1e-4 when
+//! the state changes by one unit in the last place (16 elements, tip rotation: 1.2e-6 rad/s^2
+//! on 5.9e-3). Every evaluation of the right-hand side carries that noise, so a step of size
+//! `h` puts about `h` times it into each velocity, whatever the method. An error test that asks
+//! the velocity of such a coordinate for less than that can only be passed by shrinking `h`
+//! until the noise fits the tolerance: the integration crawls (16 elements, TR-BDF2 at rtol
+//! 1e-6: steps near 3e-5 s over seconds of simulated time), although the noise adds up
+//! incoherently and harms nothing. The floor raises the weight of velocity `i` to
+//! `NOISE_MARGIN h a_i / rtol`, where `a = |M_q^-1 eps (|J| |y|)|` estimates the noise from the
+//! Jacobian (the rounding of `Q = sum_j J_ij y_j`, measured 2 to 9 times below the noise of the
+//! generated beam's accelerations under random one-ulp perturbations of the state, hence the
+//! margin). Where the tolerance asks for more than the noise it changes nothing.
+
+use nalgebra::DMatrix;
+
+use super::common::Mass;
+
+/// The floor's factor over the estimated noise (see the module documentation).
+const NOISE_MARGIN: f64 = 100.0;
+
+/// Estimated rounding noise of the accelerations of a second-order system.
+pub(crate) struct AccelNoise {
+    /// Coordinates (0: no second-order structure, or the floor switched off).
+    m: usize,
+    /// Noise of each acceleration.
+    a: Vec<f64>,
+    buf: Vec<f64>,
+}
+
+impl AccelNoise {
+    /// The estimate for a system whose mass has the `diag(I, M_q)` structure (none otherwise,
+    /// or when `enabled` is false).
+    pub(crate) fn new(mass: &Mass, enabled: bool) -> Self {
+        let m = if enabled {
+            mass.coordinates().unwrap_or(0)
+        } else {
+            0
+        };
+        AccelNoise {
+            m,
+            a: vec![0.0; m],
+            buf: vec![0.0; 2 * m],
+        }
+    }
+
+    /// Re-estimates the noise from the Jacobian `jac` at the state `y` (over its structural
+    /// non-zeros `pattern` when given).
+    pub(crate) fn update(
+        &mut self,
+        jac: &DMatrix<f64>,
+        pattern: Option<&[(usize, usize)]>,
+        y: &[f64],
+        mass: &Mass,
+    ) {
+        let m = self.m;
+        if m == 0 {
+            return;
+        }
+        let b = &mut self.buf;
+        b.iter_mut().for_each(|v| *v = 0.0);
+        match pattern {
+            Some(pt) => {
+                for &(i, j) in pt {
+                    if i >= m {
+                        b[i] += (jac[(i, j)] * y[j]).abs();
+                    }
+                }
+            }
+            None => {
+                for (j, col) in jac.column_iter().enumerate() {
+                    let yj = y[j].abs();
+                    for i in m..2 * m {
+                        b[i] += col[i].abs() * yj;
+                    }
+                }
+            }
+        }
+        b.iter_mut().for_each(|v| *v *= f64::EPSILON);
+        mass.solve_uncounted(b);
+        for (a, v) in self.a.iter_mut().zip(&b[m..]) {
+            *a = v.abs();
+        }
+    }
+
+    /// Raises the weights of the velocities (`wt[m..2m]`) to the noise a step of size `h`
+    /// puts into them, for the tolerance `rtol`.
+    pub(crate) fn floor_weights(&self, wt: &mut [f64], h: f64, rtol: f64) {
+        let m = self.m;
+        if m == 0 {
+            return;
+        }
+        let c = NOISE_MARGIN * h.abs() / rtol;
+        for (w, a) in wt[m..2 * m].iter_mut().zip(&self.a) {
+            *w = w.max(c * a);
+        }
+    }
+
+    /// [`floor_weights`](Self::floor_weights) for inverse weights.
+    pub(crate) fn floor_inverse_weights(&self, invwt: &mut [f64], h: f64, rtol: f64) {
+        let m = self.m;
+        if m == 0 {
+            return;
+        }
+        let c = NOISE_MARGIN * h.abs() / rtol;
+        for (w, a) in invwt[m..2 * m].iter_mut().zip(&self.a) {
+            let floor = c * a;
+            if floor * *w > 1.0 {
+                *w = 1.0 / floor;
+            }
+        }
+    }
+}
