@@ -11,9 +11,14 @@
 //! 1e-6: steps near 3e-5 s over seconds of simulated time), although the noise adds up
 //! incoherently and harms nothing. The floor raises the weight of velocity `i` to
 //! `NOISE_MARGIN h a_i / rtol`, where `a = |M_q^-1 eps (|J| |y|)|` estimates the noise from the
-//! Jacobian (the rounding of `Q = sum_j J_ij y_j`, measured 2 to 9 times below the noise of the
-//! generated beam's accelerations under random one-ulp perturbations of the state, hence the
-//! margin). Where the tolerance asks for more than the noise it changes nothing.
+//! Jacobian (the rounding of `Q = sum_j J_ij y_j`). The margin of 100 covers two factors: the
+//! estimate lies 2 to 9 times below the noise measured on the generated beam's accelerations
+//! under random one-ulp perturbations of the state, and the error estimates amplify white
+//! noise (backward differences of order `k + 1`, TR-BDF2's three-stage combination). Margins
+//! of 10 and 30 left TR-BDF2 at rtol 1e-6 on 16 elements with 34,491 and 15,766 steps, and
+//! the NDF at rtol 1e-8 crawling; 100 gives 15,195 and 33,517 steps, the counts the looser
+//! tolerances extrapolate to. Where the tolerance asks for more than the noise it changes
+//! nothing.
 
 use nalgebra::DMatrix;
 
