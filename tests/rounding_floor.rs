@@ -4,9 +4,13 @@
 //!
 //! Measured (successful steps): TR-BDF2 at rtol 1e-6 takes 7,612 steps with the floor and
 //! 53,951 (12,062 failed) without it, crawling near 3e-5 s; the NDF (order <= 5) at rtol 1e-7
-//! takes 7,926 with the floor and 46,585 (24,122 failed) without. With the floor they end
-//! 6.9e-8 m and 2.6e-7 m from Radau IIA's tip displacement at rtol 1e-8 (-0.511 m; rtol
-//! 1e-9 moves it by 1e-9 m), without it 4.3e-8 m and 4.0e-7 m: the floor costs no accuracy.
+//! takes 7,926 with the floor and 46,585 (24,122 failed) without; Radau IIA at rtol 1e-9 441
+//! with the floor and 65,771 (64,508 failed) without, and at rtol 1e-10 749 where it hits a
+//! 300,000-step cap without. With the floor TR-BDF2 and the NDF end 6.9e-8 m and 2.6e-7 m from
+//! the tip displacement of Radau IIA at rtol 1e-8 without the floor (-0.511 m), without it
+//! 4.3e-8 m and 4.0e-7 m; Radau IIA's own tips at rtol 1e-8, 1e-9, 1e-10 with the floor step
+//! by 8.6e-10 and 4.2e-10 m, and the floorless 1e-9 run lies within 3.3e-10 m of its floored
+//! counterpart. The floor costs no accuracy.
 
 use flexbeam::prelude::*;
 use flexbeam::{integrate, AbsTol, Error, OdeSystem, Options, Solution};
@@ -39,10 +43,14 @@ fn tip(sol: &Solution) -> f64 {
 
 #[test]
 fn tight_tolerances_do_not_crawl_on_rounding_noise() {
-    let reference = tip(&run(Method::Radau5, 1e-8, true, 100_000).unwrap());
-    for (method, rtol) in [(Method::TrBdf2, 1e-6), (Method::Ndf, 1e-7)] {
+    let reference = tip(&run(Method::Radau5, 1e-10, true, 100_000).unwrap());
+    for (method, rtol, steps) in [
+        (Method::TrBdf2, 1e-6, 12_000),
+        (Method::Ndf, 1e-7, 12_000),
+        (Method::Radau5, 1e-9, 1_000),
+    ] {
         let with = run(method, rtol, true, 100_000).unwrap();
-        assert!(with.stats.steps <= 12_000, "{method}: {:?}", with.stats);
+        assert!(with.stats.steps <= steps, "{method}: {:?}", with.stats);
         let err = (tip(&with) - reference).abs();
         assert!(
             err <= 20.0 * rtol * reference.abs(),

@@ -122,17 +122,17 @@ pub struct Options {
     /// Rounding floor for second-order systems (default `true`): the error weight of each
     /// velocity is raised to the rounding noise a step of size `h` puts into it (with a
     /// margin of 100), estimated from the Jacobian as `|M_q^-1 eps |J| |y||` (see the `noise`
-    /// module), in the error tests and Newton iterations of the NDF/BDF family and TR-BDF2.
+    /// module), in the error tests and Newton iterations of every implicit method.
     /// A beam's rotation coordinates carry accelerations whose noise is a
     /// relative 1e-4 (large shear moments over a small rotary inertia); without the floor a
     /// tolerance below that noise makes the step size crawl, since no step passes an error
     /// test on rounding noise. Measured on the 16-element spin-up beam (`t` in `[0, 15.2]`):
     /// TR-BDF2 at rtol 1e-6 takes 15,195 steps with the floor and 65,921 without; the NDF at
     /// rtol 1e-8 finishes in 33,517 steps with it and hits a 1,000,000-step cap at t = 6.35
-    /// without; the tip displacement is as accurate either way (`tests/rounding_floor.rs`).
-    /// Where the tolerance asks for more than the noise nothing changes, and systems without
-    /// the `diag(I, M_q)` mass structure are never affected. Ignored by the trapezoidal rule,
-    /// Radau5 and Dopri5.
+    /// without; Radau5 at rtol 1e-8 takes 609 steps instead of 3,283 (3,224 failed). The tip
+    /// displacement is as accurate either way (`tests/rounding_floor.rs`). Where the
+    /// tolerance asks for more than the noise nothing changes, and systems without the
+    /// `diag(I, M_q)` mass structure are never affected. Ignored by Dopri5.
     pub rounding_floor: bool,
 }
 

@@ -21,6 +21,7 @@ use nalgebra::DMatrix;
 
 use super::common::{lazy_zeros, state_mass_vec, Config, Mass, Output, Problem};
 use super::newton::{ComplexNewton, NewtonMatrix};
+use super::noise::AccelNoise;
 use super::options::Solution;
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
@@ -155,6 +156,8 @@ pub(crate) fn solve<S: OdeSystem>(
 
     let mut jac = lazy_zeros(n, n);
     p.jacobian(x, &y, &fx, &mut jac, h)?;
+    let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && fixed.is_none());
+    noise.update(&jac, p.analytic_pattern(), &y, &mass);
     let mut e1 = NewtonMatrix::<f64>::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
     let mut e2 = ComplexNewton::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
     let mut mstage = if state_mass {
@@ -190,6 +193,7 @@ pub(crate) fn solve<S: OdeSystem>(
         match next {
             Next::Jacobian => {
                 p.jacobian(x, &y, &fx, &mut jac, h)?;
+                noise.update(&jac, p.analytic_pattern(), &y, &mass);
                 caljac = true;
                 if state_mass && !mcurrent {
                     p.mass(x, &y, &mut mass.m, h)?;
@@ -234,6 +238,12 @@ pub(crate) fn solve<S: OdeSystem>(
         if 0.1 * h.abs() <= x.abs() * eps {
             return Err(p.too_small(x, h));
         }
+        // Scales of this attempt: the velocities' floored at the rounding noise of a step h
+        // (the scales are absolute, the error test `rms(err / scal) <= 1`).
+        for i in 0..n {
+            scal[i] = atol[i] + rtol * y[i].abs();
+        }
+        noise.floor_weights(&mut scal, h, 1.0);
         let xph = if last { tf } else { x + h };
         let alphn = k.alph / h;
         let betan = k.beta / h;

@@ -16,6 +16,7 @@
 
 use super::common::{lazy_zeros, Config, Mass, Output, Problem};
 use super::newton::NewtonMatrix;
+use super::noise::AccelNoise;
 use super::options::Solution;
 use super::trbdf2::{initial_step, itsolve, IterBufs};
 use crate::error::Error;
@@ -49,6 +50,8 @@ pub(crate) fn solve<S: OdeSystem>(
     mass.solve(p, &mut yp);
     let mut jac = lazy_zeros(n, n);
     p.jacobian(t, &y, &f0, &mut jac, 0.0)?;
+    let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && fixed.is_none());
+    noise.update(&jac, p.analytic_pattern(), &y, &mass);
     let mut jcurrent = true;
     let mut need_new_j = false;
     let mut mcurrent = true;
@@ -98,9 +101,11 @@ pub(crate) fn solve<S: OdeSystem>(
             for i in 0..n {
                 wt[i] = y[i].abs().max(threshold[i]);
             }
+            noise.floor_weights(&mut wt, h, rtol);
             if need_new_j {
                 p.rhs(t, &y, &mut f0, h)?;
                 p.jacobian(t, &y, &f0, &mut jac, h)?;
+                noise.update(&jac, p.analytic_pattern(), &y, &mass);
                 jcurrent = true;
                 need_new_j = false;
                 need_new_lu = true;
