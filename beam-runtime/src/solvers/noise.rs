@@ -94,28 +94,27 @@ impl AccelNoise {
     /// Raises the weights of the velocities (`wt[m..2m]`) to the noise a step of size `h`
     /// puts into them, for the tolerance `rtol`.
     pub(crate) fn floor_weights(&self, wt: &mut [f64], h: f64, rtol: f64) {
-        let m = self.m;
-        if m == 0 {
-            return;
-        }
-        let c = NOISE_MARGIN * h.abs() / rtol;
-        for (w, a) in wt[m..2 * m].iter_mut().zip(&self.a) {
-            *w = w.max(c * a);
-        }
+        self.each_floor(wt, h, rtol, |w, floor| *w = w.max(floor));
     }
 
     /// [`floor_weights`](Self::floor_weights) for inverse weights.
     pub(crate) fn floor_inverse_weights(&self, invwt: &mut [f64], h: f64, rtol: f64) {
+        self.each_floor(invwt, h, rtol, |w, floor| {
+            if floor * *w > 1.0 {
+                *w = 1.0 / floor;
+            }
+        });
+    }
+
+    /// Calls `apply(weight, floor)` for each velocity's entry of `v`.
+    fn each_floor(&self, v: &mut [f64], h: f64, rtol: f64, apply: impl Fn(&mut f64, f64)) {
         let m = self.m;
         if m == 0 {
             return;
         }
         let c = NOISE_MARGIN * h.abs() / rtol;
-        for (w, a) in invwt[m..2 * m].iter_mut().zip(&self.a) {
-            let floor = c * a;
-            if floor * *w > 1.0 {
-                *w = 1.0 / floor;
-            }
+        for (w, a) in v[m..2 * m].iter_mut().zip(&self.a) {
+            apply(w, c * a);
         }
     }
 }
