@@ -19,7 +19,7 @@
 //! fails its error test after such an acceptance is also redone once at the same size with
 //! the rate forgotten before the step size is reduced). On the 4-element spin-up beam at
 //! rtol 1e-5 the Newton iterations drop from 25,858 to 19,372 and the Newton failures from
-//! 1,286 to a handful; the stiff test set's achieved digits stay within 0.2. The BDF2 stage
+//! 1,286 to 5; the stiff test set's achieved digits stay within 0.2. The BDF2 stage
 //! keeps `ode23tb`'s predictor from the trapezoidal stage. The error estimate of Hosea and
 //! Shampine, `est = (gamma-1)/3 z + 1/3 z2 - gamma/3 znew`, is filtered through the iteration
 //! matrix to behave at infinity (the method is L-stable):
