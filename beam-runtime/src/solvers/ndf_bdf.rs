@@ -12,8 +12,10 @@
 //! `wt = max(|y|, |pred|, atol/rtol)`; with
 //! [`Options::propagated_estimate`](super::Options::propagated_estimate) (the default) every
 //! such norm is the larger of `||d||` and `||(M - h invGa(k) J)^-1 M d||`, so that an error a
-//! stiff coordinate will show one step later counts now. After a failed step the step is reduced (possibly with a
-//! lower order); after `k + 2` successful steps at the same `h` and `k`, orders `k-1, k, k+1` are
+//! stiff coordinate will show one step later counts now, and with
+//! [`Options::rounding_floor`](super::Options::rounding_floor) the velocities of a
+//! second-order system are not weighted beyond the rounding noise of a step. After a failed
+//! step the step is reduced (possibly with a lower order); after `k + 2` successful steps at the same `h` and `k`, orders `k-1, k, k+1` are
 //! compared with safety factors 1.3, 1.2, 1.4. Iteration matrices are decomposed only when `h` or
 //! `k` changes; the Jacobian is re-evaluated only when the Newton iteration fails with a stale
 //! one. For a state-dependent mass matrix `M(t, y)` is evaluated at every iterate of the residual

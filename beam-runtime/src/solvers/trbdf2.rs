@@ -163,9 +163,9 @@ pub(crate) fn itsolve<S: OdeSystem>(
             // arithmetic allows. It is measured against the user's tolerance: the local
             // tolerance is tighter (tolerance proportionality) to offset the coherent
             // accumulation of truncation errors, which noise does not share, and the noise
-            // of `h F` shrinks only with `h`. (16-element beam at rtol 1e-6: 63,676 steps
-            // instead of 92,465 and a fifth of the Newton failures; the error estimate, which
-            // carries the same noise, still holds the step near 3e-5 s there.)
+            // of `h F` shrinks only with `h`. (16-element beam at rtol 1e-6, without the
+            // rounding floor of the weights: 63,676 steps instead of 92,465, a fifth of the
+            // Newton failures.)
             return Ok(newnrm <= ROUNDOFF_FRACTION * kappa * noise_rtol);
         } else {
             let r = (0.9 * rate.unwrap_or(0.0)).max(newnrm / oldnrm);
