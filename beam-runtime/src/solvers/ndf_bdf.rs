@@ -18,9 +18,10 @@
 //! step the step is reduced (possibly with a lower order); after `k + 2` successful steps at
 //! the same `h` and `k`, orders `k-1, k, k+1` are compared with safety factors 1.3, 1.2, 1.4.
 //! Iteration matrices are decomposed only when `h` or `k` changes; the Jacobian is re-evaluated
-//! only when the Newton iteration fails with a stale one. For a state-dependent mass matrix `M(t, y)` is evaluated at every iterate of the residual
-//! and at `(t_n, y_n)` in the iteration matrix, neglecting `dM/dy` (MATLAB's `MStateDependence`
-//! `weak`). Output between steps uses the backward-difference interpolant (`ntrp15s`).
+//! only when the Newton iteration fails with a stale one. For a state-dependent mass matrix
+//! `M(t, y)` is evaluated at every iterate of the residual and at `(t_n, y_n)` in the iteration
+//! matrix, neglecting `dM/dy` (MATLAB's `MStateDependence` `weak`). Output between steps uses
+//! the backward-difference interpolant (`ntrp15s`).
 //!
 //! # Stability-limit detection
 //!
