@@ -35,7 +35,7 @@
 //! without such eigenvalues (chemical kinetics, diffusion) nothing changes. Measured: on the
 //! undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, BDF order 5 takes 118
 //! steps with the caps and 11,821 without (order 2: 668); on the spin-up beam benchmark at
-//! rtol 1e-3, NDF order 5 takes 531 against 187,281 (order 2: 509).
+//! rtol 1e-3, NDF order 5 takes 531 against 187,386 (order 2: 509).
 //!
 //! [`Stats::order_caps`]: crate::stats::Stats::order_caps
 
@@ -44,8 +44,7 @@ use nalgebra::DMatrix;
 use super::common::{
     lazy_zeros, mat_vec, norm_inf_div, state_mass_vec, Config, Mass, Output, Problem,
 };
-use super::linalg::{bandwidth, pattern_bandwidth};
-use super::newton::NewtonMatrix;
+use super::newton::{jacobian_bandwidth, NewtonMatrix};
 use super::noise::AccelNoise;
 use super::options::Solution;
 use super::stability::{Spectrum, G, KAPPA};
@@ -119,14 +118,7 @@ fn update_spectrum(
         });
         match coords {
             Some(m) => {
-                let ((a, b), (c, d)) = match pattern {
-                    Some(pt) => (
-                        pattern_bandwidth(pt, m, 0, m),
-                        pattern_bandwidth(pt, m, m, m),
-                    ),
-                    None => (bandwidth(jac, m, 0, m), bandwidth(jac, m, m, m)),
-                };
-                let (kl, ku) = (a.max(c), b.max(d));
+                let (kl, ku) = jacobian_bandwidth(jac, pattern, m);
                 spec.update_bound(|x, ax| {
                     ax[..m].copy_from_slice(&x[m..]);
                     ax[m..].iter_mut().for_each(|v| *v = 0.0);

@@ -74,10 +74,20 @@ fn block_form(
     jac_ok && mass.is_none_or(|mm| second_order_mass(mm, mass_pattern, m))
 }
 
-/// The band of the Jacobian blocks `J_q`, `J_v`.
-fn jacobian_bandwidth(jac: &DMatrix<f64>, m: usize) -> (usize, usize) {
-    let (a, b) = bandwidth(jac, m, 0, m);
-    let (c, d) = bandwidth(jac, m, m, m);
+/// The band of the Jacobian blocks `J_q`, `J_v` of a second-order system with `m`
+/// coordinates: from the structural non-zeros when given, otherwise from a scan of `jac`.
+pub(crate) fn jacobian_bandwidth(
+    jac: &DMatrix<f64>,
+    pattern: Option<&[(usize, usize)]>,
+    m: usize,
+) -> (usize, usize) {
+    let ((a, b), (c, d)) = match pattern {
+        Some(pt) => (
+            pattern_bandwidth(pt, m, 0, m),
+            pattern_bandwidth(pt, m, m, m),
+        ),
+        None => (bandwidth(jac, m, 0, m), bandwidth(jac, m, m, m)),
+    };
     (a.max(c), b.max(d))
 }
 
@@ -130,10 +140,11 @@ impl<T: Field> NewtonMatrix<T> {
         jac_count: usize,
     ) -> Self {
         let n = jac.nrows();
+        // The pattern describes the system's own Jacobian, not finite differences.
+        let jac_pattern = sys.jacobian_pattern().filter(|_| sys.has_jacobian());
         let reduced = match sys.second_order() {
             Some(so) => {
                 let m = so.coordinates;
-                let jac_pattern = sys.jacobian_pattern().filter(|_| sys.has_jacobian());
                 2 * m == n && block_form(mass, sys.mass_pattern(), jac, jac_pattern, m)
             }
             None => false,
@@ -170,27 +181,9 @@ impl<T: Field> NewtonMatrix<T> {
             (Some(mm), None) => bandwidth(mm, m, m, m),
             (None, _) => (0, 0),
         };
-        let (kl, ku) = match sys.jacobian_pattern() {
-            Some(pattern) if sys.has_jacobian() => {
-                nm.from_pattern = true;
-                let (mut kl, mut ku) = nm.mass_band;
-                for &(i, j) in pattern {
-                    if i >= m {
-                        let (r, c) = (i - m, j % m);
-                        if r > c {
-                            kl = kl.max(r - c);
-                        } else {
-                            ku = ku.max(c - r);
-                        }
-                    }
-                }
-                (kl, ku)
-            }
-            _ => {
-                let (a, b) = jacobian_bandwidth(jac, m);
-                (a.max(nm.mass_band.0), b.max(nm.mass_band.1))
-            }
-        };
+        nm.from_pattern = jac_pattern.is_some();
+        let (a, b) = jacobian_bandwidth(jac, jac_pattern, m);
+        let (kl, ku) = (a.max(nm.mass_band.0), b.max(nm.mass_band.1));
         nm.set_band(kl, ku);
         nm
     }
@@ -270,7 +263,7 @@ impl<T: Field> NewtonMatrix<T> {
                 if jac_count != self.jac_seen {
                     self.jac_seen = jac_count;
                     if self.layout == Layout::ReducedBand && !self.from_pattern {
-                        let (a, b) = jacobian_bandwidth(jac, m);
+                        let (a, b) = jacobian_bandwidth(jac, None, m);
                         let (kl, ku) = (a.max(self.mass_band.0), b.max(self.mass_band.1));
                         let (ol, ou) = self.band.widths();
                         if kl > ol || ku > ou {

@@ -455,7 +455,6 @@ pub(crate) fn solve<S: OdeSystem>(
             }
             hacc = h;
             erracc = err.max(1e-2);
-            let xold = x;
             hold = h;
             x = xph;
             for i in 0..n {
@@ -479,10 +478,6 @@ pub(crate) fn solve<S: OdeSystem>(
                             + s * (c[1][i] + (s - k.c2m1) * (c[2][i] + (s - k.c1m1) * c[3][i]));
                     }
                 });
-            }
-            let _ = xold;
-            for i in 0..n {
-                scal[i] = atol[i] + rtol * y[i].abs();
             }
             caljac = false;
             mcurrent = false;
