@@ -174,6 +174,25 @@ fn pattern_tokens(v: &[(usize, usize)]) -> TokenStream {
 pub fn emit(cfg: &Config, prog: &Program) -> TokenStream {
     let rt = quote!(::flexbeam::__private);
     let name = &cfg.ident;
+    // The `OdeSystem` methods both state layouts share: the second-order structure over
+    // `coords` coordinates and the structural non-zeros of Jacobian and mass.
+    let structure_methods = |coords: TokenStream| {
+        quote! {
+            fn second_order(&self) -> ::core::option::Option<#rt::SecondOrder> {
+                ::core::option::Option::Some(#rt::SecondOrder { coordinates: #coords })
+            }
+
+            fn jacobian_pattern(&self) -> ::core::option::Option<&[(usize, usize)]> {
+                ::core::option::Option::Some(#name::jacobian_pattern())
+            }
+
+            fn mass_pattern(&self) -> ::core::option::Option<&[(usize, usize)]> {
+                ::core::option::Option::Some(#name::mass_pattern())
+            }
+        }
+    };
+    let structure_free = structure_methods(quote!(Self::COORDINATES));
+    let structure_prescribed = structure_methods(quote!(Self::DOF));
     let vis = &cfg.vis;
     let attrs = &cfg.attrs;
     let n_el = cfg.elements;
@@ -694,17 +713,7 @@ pub fn emit(cfg: &Config, prog: &Program) -> TokenStream {
 
                         #jac
 
-                        fn second_order(&self) -> ::core::option::Option<#rt::SecondOrder> {
-                            ::core::option::Option::Some(#rt::SecondOrder { coordinates: Self::COORDINATES })
-                        }
-
-                        fn jacobian_pattern(&self) -> ::core::option::Option<&[(usize, usize)]> {
-                            ::core::option::Option::Some(#name::jacobian_pattern())
-                        }
-
-                        fn mass_pattern(&self) -> ::core::option::Option<&[(usize, usize)]> {
-                            ::core::option::Option::Some(#name::mass_pattern())
-                        }
+                        #structure_free
                     }
 
                     impl #rt::BeamModel for #name {
@@ -862,17 +871,7 @@ pub fn emit(cfg: &Config, prog: &Program) -> TokenStream {
                     #jac_has
                     #jac_impl
 
-                    fn second_order(&self) -> ::core::option::Option<#rt::SecondOrder> {
-                        ::core::option::Option::Some(#rt::SecondOrder { coordinates: Self::DOF })
-                    }
-
-                    fn jacobian_pattern(&self) -> ::core::option::Option<&[(usize, usize)]> {
-                        ::core::option::Option::Some(#name::jacobian_pattern())
-                    }
-
-                    fn mass_pattern(&self) -> ::core::option::Option<&[(usize, usize)]> {
-                        ::core::option::Option::Some(#name::mass_pattern())
-                    }
+                    #structure_prescribed
                 }
 
                 impl #rt::BeamModel for #name {
