@@ -18,6 +18,9 @@
 //! written to `report/performance.md`, section `scaling`). `FLEXBEAM_BENCH_QUICK=1` takes
 //! fewer repeats.
 
+#[path = "common/report_section.rs"]
+mod report_section;
+
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -192,27 +195,6 @@ fn fmt_time(s: f64) -> String {
     }
 }
 
-/// Replaces (or appends) the section between `<!-- begin NAME -->` and `<!-- end NAME -->` of
-/// `report/performance.md`.
-fn write_section(name: &str, body: &str) {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("report");
-    let _ = std::fs::create_dir_all(&dir);
-    let path = dir.join("performance.md");
-    let old = std::fs::read_to_string(&path)
-        .unwrap_or_else(|_| "# flexbeam performance\n\nWritten by `cargo bench --bench solvers` (section `scaling`) and `cargo run --release -p bench-peer` (section `peer`).\n".to_string());
-    let (b, e) = (
-        format!("<!-- begin {name} -->"),
-        format!("<!-- end {name} -->"),
-    );
-    let block = format!("{b}\n{body}\n{e}");
-    let new = match (old.find(&b), old.find(&e)) {
-        (Some(i), Some(j)) if j > i => format!("{}{}{}", &old[..i], block, &old[j + e.len()..]),
-        _ => format!("{}\n{}\n", old.trim_end(), block),
-    };
-    std::fs::write(&path, new).expect("write report/performance.md");
-    println!("wrote {}", path.display());
-}
-
 fn main() {
     // `cargo bench` passes `--bench`; `cargo test --benches` passes nothing: run quickly then.
     let quick =
@@ -336,6 +318,10 @@ fn main() {
     ));
     println!("{md}");
     if !quick {
-        write_section("scaling", &md);
+        report_section::write_section(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("report"),
+            "scaling",
+            &md,
+        );
     }
 }

@@ -20,6 +20,9 @@
 //!
 //! Run: `cargo run --release -p bench-peer` (writes section `peer` of `report/performance.md`).
 
+#[path = "../../benches/common/report_section.rs"]
+mod report_section;
+
 use std::cell::RefCell;
 use std::time::Instant;
 
@@ -334,25 +337,6 @@ fn scene<B: BeamModel>(make: &dyn Fn() -> B, elements: usize, sweep: &Sweep, md:
     }
 }
 
-fn write_section(name: &str, body: &str) {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../report");
-    let _ = std::fs::create_dir_all(&dir);
-    let path = dir.join("performance.md");
-    let old =
-        std::fs::read_to_string(&path).unwrap_or_else(|_| "# flexbeam performance\n".to_string());
-    let (b, e) = (
-        format!("<!-- begin {name} -->"),
-        format!("<!-- end {name} -->"),
-    );
-    let block = format!("{b}\n{body}\n{e}");
-    let new = match (old.find(&b), old.find(&e)) {
-        (Some(i), Some(j)) if j > i => format!("{}{}{}", &old[..i], block, &old[j + e.len()..]),
-        _ => format!("{}\n\n{}\n", old.trim_end(), block),
-    };
-    std::fs::write(&path, new).expect("write report/performance.md");
-    println!("wrote {}", path.display());
-}
-
 fn main() {
     let mut md = String::from(
         "## Peer: diffsol (same generated RHS, analytic Jacobian, mass matrix)\n\nError: largest tip-displacement deviation on a 0.1 s grid from Radau IIA at rtol 1e-11, relative to the peak |u_y|; time: median wall time of the whole solve over repeats spanning at least 0.5 s (7 runs at least for 4 elements, 3 for 16; one for a solve over 1 s); ratio: diffsol's time at flexbeam's achieved error (log-log interpolation along diffsol's curve) over flexbeam's time.\n",
@@ -384,5 +368,9 @@ fn main() {
         &mut md,
     );
     println!("{md}");
-    write_section("peer", &md);
+    report_section::write_section(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../report"),
+        "peer",
+        &md,
+    );
 }
