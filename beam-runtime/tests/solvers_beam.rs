@@ -6,12 +6,12 @@
 //! |---|---|
 //! | radau5 | 121 |
 //! | ndf, max order 2 | 497 |
-//! | trbdf2 | 473 |
+//! | trbdf2 | 324 |
 //! | ndf, max order 5, stability detection | 517 |
 //! | bdf, max order 5, stability detection | 651 |
-//! | trapezoidal | 1418 |
-//! | bdf, max order 5, no detection | 144,617 |
-//! | ndf, max order 5, no detection | 183,629 |
+//! | trapezoidal | 1411 |
+//! | bdf, max order 5, no detection | 144,275 |
+//! | ndf, max order 5, no detection | 183,790 |
 //!
 //! (The paper's Table IV: order-2 NDF about 760 steps; scipy's Radau 131 and BDF 154,927.)
 
@@ -77,7 +77,7 @@ fn tip_uy(beam: &NumericBeam, sol: &Solution) -> f64 {
 #[test]
 fn the_propagated_estimate_spares_the_steps_a_fine_mesh_costs_ode15s() {
     // 64 elements, t in [0, 3], order <= 2: ode15s's estimate sees the axial stretch of the
-    // tip only one step late and answers with cascades of order-1 rejections (161 steps
+    // tip only one step late and answers with cascades of order-1 rejections (163 steps
     // measured), the propagated estimate takes 94; both end on the same tip displacement to
     // within the tolerance.
     let cfg = NumericConfig {
@@ -112,7 +112,7 @@ fn the_propagated_estimate_spares_the_steps_a_fine_mesh_costs_ode15s() {
 #[test]
 fn trbdf2_newton_iteration_rarely_fails() {
     // The extrapolated predictor, the Jacobian refresh after slow contraction and the capped
-    // first-increment acceptance: measured 55 steps / 1 Newton failure on [0, 3] and 323 / 6
+    // first-increment acceptance: measured 55 steps / 1 Newton failure on [0, 3] and 324 / 10
     // on [0, 15]; with ode23tb's constant predictor and Jacobian policy 66 / 35 and 468 / 112,
     // with the predictor but ode23tb's acceptance test 570 and 1,347 steps (collapses to
     // 5e-5 s after a stage accepted unconverged). 64 elements on [0, 3]: 59 steps, 543 with a

@@ -2,19 +2,19 @@
 //! RADAU5 reference solutions, with finite-difference Jacobians as MATLAB's default.
 //!
 //! Accuracy at rtol = 1e-6 (atol per `test_set_atol`), significant correct digits (scd, the
-//! minimum over components) as measured:
+//! minimum over components) as measured by `cargo run --release --example stiff_test_set`:
 //!
 //! | | ROBER | HIRES | VDPOL | OREGO |
 //! |---|---|---|---|---|
-//! | ndf | 6.07 | 6.48 | 4.91 | 4.34 |
-//! | bdf | 5.32 | 6.04 | 5.04 | 4.34 |
+//! | ndf | 5.54 | 6.48 | 4.96 | 4.32 |
+//! | bdf | 5.62 | 5.70 | 5.04 | 4.31 |
 //! | trapezoidal | 5.74 | 5.30 | 5.60 | 4.18 |
-//! | trbdf2 | 5.49 | 4.83 | 5.11 | 4.24 |
+//! | trbdf2 | 5.59 | 4.81 | 5.11 | 4.24 |
 //! | radau5 | 7.68 | 6.41 | 6.72 | 5.99 |
 //!
 //! The second-order methods control their local error per step; with the tolerances of MATLAB's
 //! ode23t/ode23tb (`proportional_tolerance: false`) their global error grows like `rtol^(2/3)`
-//! and is 10-50 times rtol at 1e-6 (TR-BDF2: 4.45 / 3.72 / 4.09 / 3.19 digits). By default they
+//! and is 10-50 times rtol at 1e-6 (TR-BDF2: 4.59 / 3.72 / 4.09 / 3.22 digits). By default they
 //! control it to `10^1.5 rtol^1.5` below rtol 1e-3, and the digits follow `-log10 rtol`.
 
 use beam_runtime::solvers::test_problems::{stiff_test_set, test_set_atol};
@@ -81,7 +81,7 @@ fn trapezoidal_four_digits_at_rtol_1e_6() {
 }
 
 /// Over two decades of rtol (1e-4 to 1e-6) TR-BDF2 gains about 2 digits with proportional
-/// tolerances (measured 2.01-2.14) and about 4/3 with MATLAB's per-step control (1.32-1.37),
+/// tolerances (measured 1.97-2.13) and about 4/3 with MATLAB's per-step control (1.34-1.39),
 /// as `h ~ tol^(1/3)` and a global error `~ h^2` predict.
 #[test]
 fn trbdf2_digits_follow_the_tolerance() {

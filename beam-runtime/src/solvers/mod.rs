@@ -27,7 +27,7 @@
 //! with `Re lambda <= 0`, at least 50 degrees from the negative real axis and `|h lambda| >= 1/2`).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
 //! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 517
-//! steps with detection and 183,629 without (BDF: 651 and 144,617); the order-2 NDF takes 497,
+//! steps with detection and 183,790 without (BDF: 651 and 144,275); the order-2 NDF takes 497,
 //! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES) are unaffected.
 //!
 //! # Newton matrices
@@ -58,8 +58,8 @@
 //! do; their global error then grows like `rtol^(2/3)` and is 10-50 times rtol at 1e-6 on the
 //! stiff test set. With [`Options::proportional_tolerance`] (the default) they control it below
 //! rtol 1e-3 to `10^1.5 rtol^1.5` instead, RADAU5's device for tolerance proportionality, so
-//! that the digits follow `-log10 rtol` (TR-BDF2 at rtol 1e-6: 4.2-5.5 digits on ROBER, HIRES,
-//! VDPOL and OREGO, 3.2-4.5 with MATLAB's control). At rtol 1e-3 and above nothing changes.
+//! that the digits follow `-log10 rtol` (TR-BDF2 at rtol 1e-6: 4.2-5.6 digits on ROBER, HIRES,
+//! VDPOL and OREGO, 3.2-4.6 with MATLAB's control). At rtol 1e-3 and above nothing changes.
 //!
 //! # Where the methods depart from MATLAB's
 //!
@@ -69,7 +69,7 @@
 //! - NDF/BDF: the propagated error estimate ([`Options::propagated_estimate`], default on),
 //!   the larger of `ode15s`'s and the estimate carried through the iteration matrix; it keeps
 //!   a fine mesh's stiff axial coordinates from driving the order-1 rejection cascades of
-//!   `ode15s` (64 elements: 94 steps instead of 161; the undamped stiff oscillator at rtol
+//!   `ode15s` (64 elements: 94 steps instead of 163; the undamped stiff oscillator at rtol
 //!   1e-5: 1,473 steps instead of 13,498, and closer to the exact solution).
 //! - Trapezoidal rule and TR-BDF2: tolerance proportionality (above); Newton increments that
 //!   stop shrinking are rounding noise, judged against the user's tolerance.
