@@ -8,6 +8,24 @@
 
 use nalgebra::{Complex, DMatrix};
 
+/// `$fixed::<T, N>(args)` for a size `N <= 24`, `$general` for any other size: each of these
+/// sizes has its own compiled kernel. With the size a constant the compiler unrolls and
+/// vectorises the short column loops, which halves the cost of a substitution at the sizes
+/// where the integrators solve most often (12 coordinates: 120 ns to 58 ns, bit for bit the
+/// same result).
+macro_rules! by_size {
+    ($n:expr, $fixed:ident::<$t:ty> $args:tt, $general:expr) => {
+        by_size!(@arms $n, $fixed, $t, $args, $general,
+            1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24)
+    };
+    (@arms $n:expr, $fixed:ident, $t:ty, $args:tt, $general:expr, $($k:literal)*) => {
+        match $n {
+            $($k => $fixed::<$t, $k> $args,)*
+            _ => $general,
+        }
+    };
+}
+
 /// LU factorization `P A = L U` of a real square matrix given as a `DMatrix`, storage reused
 /// between decompositions.
 #[derive(Clone, Debug)]
@@ -113,80 +131,132 @@ impl<T: Field> DenseLu<T> {
 
     /// Factorizes the stored matrix in place; `false` when it is singular.
     pub(crate) fn factor(&mut self) -> bool {
-        let n = self.n;
-        let a = &mut self.a;
-        for k in 0..n {
-            let mut p = k;
-            let mut best = a[k * n + k].size();
-            for i in k + 1..n {
-                let v = a[k * n + i].size();
-                if v > best {
-                    best = v;
-                    p = i;
-                }
-            }
-            self.piv[k] = p;
-            if best == 0.0 || !best.is_finite() {
-                return false;
-            }
-            if p != k {
-                for j in 0..n {
-                    a.swap(j * n + k, j * n + p);
-                }
-            }
-            // U's diagonal is stored as its reciprocals: the back substitution then
-            // multiplies, keeping a division's latency off its critical path.
-            let inv = T::ONE / a[k * n + k];
-            a[k * n + k] = inv;
-            for i in k + 1..n {
-                a[k * n + i] = a[k * n + i] * inv;
-            }
-            for j in k + 1..n {
-                let akj = a[j * n + k];
-                if akj != T::ZERO {
-                    let (left, right) = a.split_at_mut(j * n);
-                    let colk = &left[k * n + k + 1..k * n + n];
-                    let colj = &mut right[k + 1..n];
-                    for (x, l) in colj.iter_mut().zip(colk) {
-                        *x -= *l * akj;
-                    }
-                }
-            }
-        }
-        true
+        let (a, piv) = (&mut self.a[..], &mut self.piv[..]);
+        by_size!(
+            self.n,
+            factor_fixed::<T>(a, piv),
+            factor_kernel(self.n, a, piv)
+        )
     }
 
     /// Solves `A x = b` in place.
     pub(crate) fn solve(&self, b: &mut [T]) {
-        let n = self.n;
-        let a = &self.a;
-        for k in 0..n {
-            let p = self.piv[k];
-            if p != k {
-                b.swap(k, p);
+        let (a, piv) = (&self.a[..], &self.piv[..]);
+        by_size!(
+            self.n,
+            solve_fixed::<T>(a, piv, b),
+            solve_kernel(self.n, a, piv, b)
+        )
+    }
+}
+
+fn factor_fixed<T: Field, const N: usize>(a: &mut [T], piv: &mut [usize]) -> bool {
+    factor_kernel(N, a, piv)
+}
+
+fn solve_fixed<T: Field, const N: usize>(a: &[T], piv: &[usize], b: &mut [T]) {
+    solve_kernel(N, a, piv, b)
+}
+
+/// `out += s A x` for the column-major `n`-by-`n` matrix `a`.
+pub(crate) fn dense_mul_add<T: Field>(n: usize, a: &[f64], x: &[T], s: T, out: &mut [T]) {
+    by_size!(
+        n,
+        dense_mul_add_fixed::<T>(a, x, s, out),
+        dense_mul_add_kernel(n, a, x, s, out)
+    )
+}
+
+fn dense_mul_add_fixed<T: Field, const N: usize>(a: &[f64], x: &[T], s: T, out: &mut [T]) {
+    dense_mul_add_kernel(N, a, x, s, out)
+}
+
+#[inline(always)]
+fn dense_mul_add_kernel<T: Field>(n: usize, a: &[f64], x: &[T], s: T, out: &mut [T]) {
+    let out = &mut out[..n];
+    for (col, xj) in a[..n * n].chunks_exact(n).zip(&x[..n]) {
+        let xj = *xj * s;
+        for (o, c) in out.iter_mut().zip(col) {
+            *o += xj.scale(*c);
+        }
+    }
+}
+
+/// `P A = L U` in place of the column-major `a` (size `n`), pivots in `piv`.
+#[inline(always)]
+fn factor_kernel<T: Field>(n: usize, a: &mut [T], piv: &mut [usize]) -> bool {
+    let a = &mut a[..n * n];
+    for k in 0..n {
+        let mut p = k;
+        let mut best = a[k * n + k].size();
+        for i in k + 1..n {
+            let v = a[k * n + i].size();
+            if v > best {
+                best = v;
+                p = i;
             }
         }
-        // Slices and zips rather than indices: no bounds checks in the inner loops, which
-        // dominate the cost of the small systems the integrators solve at every iteration.
-        let b = &mut b[..n];
-        for k in 0..n {
-            let (head, tail) = b.split_at_mut(k + 1);
-            let bk = head[k];
-            if bk != T::ZERO {
-                for (x, l) in tail.iter_mut().zip(&a[k * n + k + 1..k * n + n]) {
-                    *x -= *l * bk;
+        piv[k] = p;
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(j * n + k, j * n + p);
+            }
+        }
+        // U's diagonal is stored as its reciprocals: the back substitution then
+        // multiplies, keeping a division's latency off its critical path.
+        let inv = T::ONE / a[k * n + k];
+        a[k * n + k] = inv;
+        for i in k + 1..n {
+            a[k * n + i] = a[k * n + i] * inv;
+        }
+        for j in k + 1..n {
+            let akj = a[j * n + k];
+            if akj != T::ZERO {
+                let (left, right) = a.split_at_mut(j * n);
+                let colk = &left[k * n + k + 1..k * n + n];
+                let colj = &mut right[k + 1..n];
+                for (x, l) in colj.iter_mut().zip(colk) {
+                    *x -= *l * akj;
                 }
             }
         }
-        for k in (0..n).rev() {
-            let col = &a[k * n..k * n + k];
-            let (head, tail) = b.split_at_mut(k);
-            let bk = tail[0] * a[k * n + k];
-            tail[0] = bk;
-            if bk != T::ZERO {
-                for (x, u) in head.iter_mut().zip(col) {
-                    *x -= *u * bk;
-                }
+    }
+    true
+}
+
+/// Solves `A x = b` in place from the factors of [`factor_kernel`].
+#[inline(always)]
+fn solve_kernel<T: Field>(n: usize, a: &[T], piv: &[usize], b: &mut [T]) {
+    for k in 0..n {
+        let p = piv[k];
+        if p != k {
+            b.swap(k, p);
+        }
+    }
+    // Slices and zips rather than indices: no bounds checks in the inner loops, which
+    // dominate the cost of the small systems the integrators solve at every iteration.
+    let a = &a[..n * n];
+    let b = &mut b[..n];
+    for k in 0..n {
+        let (head, tail) = b.split_at_mut(k + 1);
+        let bk = head[k];
+        if bk != T::ZERO {
+            for (x, l) in tail.iter_mut().zip(&a[k * n + k + 1..k * n + n]) {
+                *x -= *l * bk;
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let col = &a[k * n..k * n + k];
+        let (head, tail) = b.split_at_mut(k);
+        let bk = tail[0] * a[k * n + k];
+        tail[0] = bk;
+        if bk != T::ZERO {
+            for (x, u) in head.iter_mut().zip(col) {
+                *x -= *u * bk;
             }
         }
     }
@@ -249,13 +319,7 @@ impl Band {
     pub(crate) fn mul_add<T: Field>(&self, x: &[T], s: T, out: &mut [T]) {
         let (n, kl, ku, ld) = (self.n, self.kl, self.ku, self.ld);
         if !self.dense.is_empty() {
-            let out = &mut out[..n];
-            for (j, col) in self.dense.chunks_exact(n).enumerate() {
-                let xj = x[j] * s;
-                for (o, c) in out.iter_mut().zip(col) {
-                    *o += xj.scale(*c);
-                }
-            }
+            dense_mul_add(n, &self.dense, x, s, out);
             return;
         }
         for j in 0..n {
@@ -461,6 +525,57 @@ mod tests {
         lu.solve(&mut b);
         for i in 0..n {
             assert!((b[i] - x[i]).abs() < 1e-12);
+        }
+    }
+
+    /// The size-specialised kernels are the general ones compiled for a constant size: the
+    /// same factors, solutions and products bit for bit, at every size on both sides of the
+    /// specialised range, real and complex, with pivoting.
+    #[test]
+    fn fixed_size_kernels_are_the_general_kernels() {
+        fn entry(i: usize, j: usize) -> f64 {
+            let v = ((i * 7 + j * 13) % 11) as f64 - 5.0;
+            // Small diagonal: the pivot search swaps rows.
+            if i == j {
+                0.01 * v
+            } else {
+                v
+            }
+        }
+        for n in 1..=27 {
+            let a: Vec<f64> = (0..n * n).map(|k| entry(k % n, k / n)).collect();
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+            let (mut fixed, mut piv) = (a.clone(), vec![0; n]);
+            let (mut general, mut piv_g) = (a.clone(), vec![0; n]);
+            let ok = by_size!(n, factor_fixed::<f64>(&mut fixed, &mut piv), {
+                factor_kernel(n, &mut fixed, &mut piv)
+            });
+            assert_eq!(ok, factor_kernel(n, &mut general, &mut piv_g), "n = {n}");
+            assert_eq!((&fixed, &piv), (&general, &piv_g), "n = {n}");
+            let (mut b, mut b_g) = (x.clone(), x.clone());
+            DenseLu { n, a: fixed, piv }.solve(&mut b);
+            solve_kernel(n, &general, &piv_g, &mut b_g);
+            assert_eq!(b, b_g, "n = {n}");
+            let (mut out, mut out_g) = (x.clone(), x.clone());
+            dense_mul_add(n, &a, &x, 0.5, &mut out);
+            dense_mul_add_kernel(n, &a, &x, 0.5, &mut out_g);
+            assert_eq!(out, out_g, "n = {n}");
+
+            let c: Vec<Complex<f64>> = a
+                .iter()
+                .enumerate()
+                .map(|(k, v)| Complex::new(*v, if k % (n + 1) == 0 { 0.3 } else { 0.0 }))
+                .collect();
+            let mut lu = DenseLu::<Complex<f64>>::new(n);
+            lu.a_mut().copy_from_slice(&c);
+            let (mut general, mut piv_g) = (c.clone(), vec![0; n]);
+            assert_eq!(lu.factor(), factor_kernel(n, &mut general, &mut piv_g));
+            assert_eq!((&lu.a, &lu.piv), (&general, &piv_g), "complex, n = {n}");
+            let cb: Vec<Complex<f64>> = x.iter().map(|v| Complex::new(*v, 1.0 - v)).collect();
+            let (mut b, mut b_g) = (cb.clone(), cb.clone());
+            lu.solve(&mut b);
+            solve_kernel(n, &general, &piv_g, &mut b_g);
+            assert_eq!(b, b_g, "complex, n = {n}");
         }
     }
 

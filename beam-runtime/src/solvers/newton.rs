@@ -34,7 +34,7 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::common::second_order_mass;
-use super::linalg::{bandwidth, pattern_bandwidth, Band, BandLu, DenseLu, Field};
+use super::linalg::{bandwidth, dense_mul_add, pattern_bandwidth, Band, BandLu, DenseLu, Field};
 use crate::system::{MassKind, OdeSystem};
 
 /// Smallest number of coordinates for which the banded factorization is used. Measured with the
@@ -339,15 +339,7 @@ impl<T: Field> NewtonMatrix<T> {
                     w[i] = self.cm * r2[i];
                 }
                 if self.layout == Layout::ReducedDense {
-                    for j in 0..m {
-                        let x = r1[j].scale(cj);
-                        if x != T::ZERO {
-                            let col = &self.jq_dense[j * m..(j + 1) * m];
-                            for (wi, c) in w[..m].iter_mut().zip(col) {
-                                *wi += x.scale(*c);
-                            }
-                        }
-                    }
+                    dense_mul_add(m, &self.jq_dense, r1, T::real(cj), w);
                     self.dense.solve(w);
                 } else {
                     self.jq_band.mul_add(r1, T::real(cj), w);
