@@ -2,13 +2,13 @@
 //! 16-element benchmark beam, `t` in `[0, 7.5]`, where the tip rotation's acceleration carries
 //! rounding noise of a relative 1e-4 (shear moments over a small rotary inertia).
 //!
-//! Measured (successful steps): TR-BDF2 at rtol 1e-6 takes 7,612 steps with the floor and
-//! 53,951 (12,062 failed) without it, crawling near 3e-5 s; the NDF (order <= 5) at rtol 1e-7
+//! Measured (successful steps): TR-BDF2 at rtol 1e-6 takes 8,511 steps with the floor and
+//! 48,373 (8,156 failed) without it, crawling near 3e-5 s; the NDF (order <= 5) at rtol 1e-7
 //! takes 7,926 with the floor and 46,585 (24,122 failed) without; Radau IIA at rtol 1e-9 441
 //! with the floor and 65,771 (64,508 failed) without, and at rtol 1e-10 749 where it hits a
-//! 300,000-step cap without. With the floor TR-BDF2 and the NDF end 6.9e-8 m and 2.6e-7 m from
+//! 300,000-step cap without. With the floor TR-BDF2 and the NDF end 5.1e-8 m and 2.6e-7 m from
 //! the tip displacement of Radau IIA at rtol 1e-8 without the floor (-0.511 m), without it
-//! 4.3e-8 m and 4.0e-7 m; Radau IIA's own tips at rtol 1e-8, 1e-9, 1e-10 with the floor step
+//! 4.0e-8 m and 4.0e-7 m; Radau IIA's own tips at rtol 1e-8, 1e-9, 1e-10 with the floor step
 //! by 8.6e-10 and 4.2e-10 m, and the floorless 1e-9 run lies within 3.3e-10 m of its floored
 //! counterpart. The floor costs no accuracy.
 

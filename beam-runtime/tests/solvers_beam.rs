@@ -6,7 +6,7 @@
 //! |---|---|
 //! | radau5 | 121 |
 //! | ndf, max order 2 | 497 |
-//! | trbdf2 | 324 |
+//! | trbdf2 | 346 |
 //! | ndf, max order 5, stability detection | 517 |
 //! | bdf, max order 5, stability detection | 651 |
 //! | trapezoidal | 1411 |
@@ -111,12 +111,13 @@ fn the_propagated_estimate_spares_the_steps_a_fine_mesh_costs_ode15s() {
 
 #[test]
 fn trbdf2_newton_iteration_rarely_fails() {
-    // The extrapolated predictor, the Jacobian refresh after slow contraction and the capped
-    // first-increment acceptance: measured 55 steps / 1 Newton failure on [0, 3] and 324 / 10
-    // on [0, 15]; with ode23tb's constant predictor and Jacobian policy 66 / 35 and 468 / 112,
-    // with the predictor but ode23tb's acceptance test 570 and 1,347 steps (collapses to
-    // 5e-5 s after a stage accepted unconverged). 64 elements on [0, 3]: 59 steps, 543 with a
-    // cap of two tolerances on the first increment.
+    // The extrapolated predictors, the Jacobian refresh after slow contraction and the capped
+    // acceptance of the BDF2 stage: measured 57 steps / 3 Newton failures on [0, 3] and
+    // 346 / 6 on [0, 15], 56 steps on 64 elements on [0, 3]. Before the BDF2 stage had its
+    // quadratic predictor: with ode23tb's constant predictor and Jacobian policy 66 / 35 and
+    // 468 / 112, with the trapezoidal stage's predictor but ode23tb's acceptance test 570 and
+    // 1,347 steps (collapses to 5e-5 s after a stage accepted unconverged); 64 elements 543
+    // steps with a cap of two tolerances on the first increment.
     for (elements, tf, max_steps) in [(4, 3.0, 80), (4, 15.0, 400), (64, 3.0, 100)] {
         let mut beam = NumericBeam::new(NumericConfig {
             elements,

@@ -9,12 +9,12 @@
 //! | ndf | 5.54 | 6.48 | 4.96 | 4.32 |
 //! | bdf | 5.62 | 5.70 | 5.04 | 4.31 |
 //! | trapezoidal | 5.74 | 5.30 | 5.60 | 4.18 |
-//! | trbdf2 | 5.59 | 4.81 | 5.11 | 4.24 |
+//! | trbdf2 | 5.58 | 4.83 | 5.12 | 4.29 |
 //! | radau5 | 7.68 | 6.41 | 6.72 | 5.99 |
 //!
 //! The second-order methods control their local error per step; with the tolerances of MATLAB's
 //! ode23t/ode23tb (`proportional_tolerance: false`) their global error grows like `rtol^(2/3)`
-//! and is 10-50 times rtol at 1e-6 (TR-BDF2: 4.59 / 3.72 / 4.09 / 3.22 digits). By default they
+//! and is 10-50 times rtol at 1e-6 (TR-BDF2: 4.58 / 3.73 / 4.08 / 3.21 digits). By default they
 //! control it to `10^1.5 rtol^1.5` below rtol 1e-3, and the digits follow `-log10 rtol`.
 
 use beam_runtime::solvers::test_problems::{stiff_test_set, test_set_atol};

@@ -344,7 +344,7 @@ fn main() {
     // diffsol's BDF is more accurate than flexbeam's NDF at equal rtol, its TR-BDF2 less
     // accurate than flexbeam's (whose local tolerance is proportional): its sweeps reach
     // further in those directions.
-    let wide: Vec<f64> = (1..=10).map(|k| 10f64.powi(-k)).collect();
+    let wide: Vec<f64> = (1..=12).map(|k| 10f64.powi(-k)).collect();
     scene(
         &Blade4::default,
         4,

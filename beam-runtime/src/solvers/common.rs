@@ -634,9 +634,38 @@ pub(crate) fn mat_vec_add(m: &DMatrix<f64>, x: &[f64], out: &mut [f64]) {
 /// Max norm of `v ./ w`.
 #[inline]
 pub(crate) fn norm_inf_div(v: &[f64], w: &[f64]) -> f64 {
-    v.iter()
-        .zip(w)
-        .fold(0.0_f64, |acc, (a, b)| acc.max((a / b).abs()))
+    let w = &w[..v.len()];
+    max_of(v.len(), |i| (v[i] / w[i]).abs())
+}
+
+/// `max_i |v_i| / max(w_i, |y_i|)`, the increment norm of `ode23t`'s and `ode23tb`'s iterations.
+pub(crate) fn norm_inf_div_max(v: &[f64], w: &[f64], y: &[f64]) -> f64 {
+    let (w, y) = (&w[..v.len()], &y[..v.len()]);
+    max_of(v.len(), |i| (v[i] / w[i].max(y[i].abs())).abs())
+}
+
+/// `max_i |v_i w_i|`.
+pub(crate) fn norm_inf_mul(v: &[f64], w: &[f64]) -> f64 {
+    let w = &w[..v.len()];
+    max_of(v.len(), |i| (v[i] * w[i]).abs())
+}
+
+/// `max(0, f(0), ..., f(n - 1))` (NaNs ignored, as by `f64::max`) over four running maxima: a
+/// single one is a chain of dependent operations, the critical path of the Newton loops at
+/// small sizes. The maximum does not depend on the order, so the result is the serial fold's.
+#[inline(always)]
+fn max_of(n: usize, f: impl Fn(usize) -> f64) -> f64 {
+    let mut m = [0.0_f64; 4];
+    let full = n - n % 4;
+    for i in (0..full).step_by(4) {
+        for (l, ml) in m.iter_mut().enumerate() {
+            *ml = ml.max(f(i + l));
+        }
+    }
+    for i in full..n {
+        m[0] = m[0].max(f(i));
+    }
+    m[0].max(m[1]).max(m[2].max(m[3]))
 }
 
 /// Collects the output of a run: every step, or the requested times through an interpolant.

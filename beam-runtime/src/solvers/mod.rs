@@ -73,9 +73,10 @@
 //!   1e-5: 1,473 steps instead of 13,498, and closer to the exact solution).
 //! - Trapezoidal rule and TR-BDF2: tolerance proportionality (above); Newton increments that
 //!   stop shrinking are rounding noise, judged against the user's tolerance.
-//! - TR-BDF2: the trapezoidal stage predicted by extrapolating the previous step's
-//!   derivatives, a fresh Jacobian after a slowly contracting step, and a capped
-//!   first-increment acceptance for the BDF2 stage (see the `trbdf2` module).
+//! - TR-BDF2: both stages predicted by extrapolating the derivatives of the previous step
+//!   with this one's, a fresh Jacobian after a slowly contracting step, and the BDF2 stage
+//!   accepted only once its last increment is within the tolerance (see the `trbdf2`
+//!   module).
 //!
 //! Every method takes the same [`Options`] and returns a [`Solution`] with MATLAB statistics.
 //! Jacobians are the system's own when it has one, otherwise forward differences (whose function

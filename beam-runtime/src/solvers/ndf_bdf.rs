@@ -42,7 +42,7 @@
 use nalgebra::DMatrix;
 
 use super::common::{
-    lazy_zeros, mat_vec, norm_inf_div, state_mass_vec, Config, Mass, Output, Problem,
+    lazy_zeros, mat_vec, norm_inf_div, norm_inf_mul, state_mass_vec, Config, Mass, Output, Problem,
 };
 use super::newton::{jacobian_bandwidth, NewtonMatrix};
 use super::noise::AccelNoise;
@@ -361,12 +361,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     invwt[i] = 1.0 / y[i].abs().max(ynew[i].abs()).max(threshold[i]);
                 }
                 noise.floor_inverse_weights(&mut invwt, h, rtol);
-                let minnrm = 100.0
-                    * f64::EPSILON
-                    * ynew
-                        .iter()
-                        .zip(&invwt)
-                        .fold(0.0_f64, |m, (a, b)| m.max((a * b).abs()));
+                let minnrm = 100.0 * f64::EPSILON * norm_inf_mul(&ynew, &invwt);
 
                 let mut tooslow = !lu_ok;
                 let mut oldnrm = 0.0;
@@ -390,9 +385,8 @@ pub(crate) fn solve<S: OdeSystem>(
                         }
                         lu.solve(&mut rhs);
                         p.stats.solves += 1;
-                        let mut newnrm = 0.0_f64;
+                        let newnrm = norm_inf_mul(&rhs, &invwt);
                         for i in 0..n {
-                            newnrm = newnrm.max((rhs[i] * invwt[i]).abs());
                             difkp1[i] += rhs[i];
                             ynew[i] = pred[i] + difkp1[i];
                         }
@@ -604,13 +598,6 @@ pub(crate) fn solve<S: OdeSystem>(
         mcurrent = false;
     }
     Ok(out.finish(p.stats))
-}
-
-/// Max norm of `v .* w`.
-fn norm_inf_mul(v: &[f64], w: &[f64]) -> f64 {
-    v.iter()
-        .zip(w)
-        .fold(0.0_f64, |acc, (a, b)| acc.max((a * b).abs()))
 }
 
 /// The backward-difference interpolant of `ode15s` (`ntrp15s`).

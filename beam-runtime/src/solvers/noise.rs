@@ -15,8 +15,8 @@
 //! estimate lies 2 to 9 times below the noise measured on the generated beam's accelerations
 //! under random one-ulp perturbations of the state, and the error estimates amplify white
 //! noise (backward differences of order `k + 1`, TR-BDF2's three-stage combination). Margins
-//! of 10 and 30 left TR-BDF2 at rtol 1e-6 on 16 elements with 34,491 and 15,766 steps, and
-//! the NDF at rtol 1e-8 crawling; 100 gives 15,195 and 33,517 steps, the counts the looser
+//! of 10 and 30 left TR-BDF2 at rtol 1e-6 on 16 elements with 21,655 and 20,232 steps, and
+//! the NDF at rtol 1e-8 crawling; 100 gives 18,772 and 33,517 steps, the counts the looser
 //! tolerances extrapolate to. Where the tolerance asks for more than the noise it changes
 //! nothing.
 

@@ -127,7 +127,7 @@ pub struct Options {
     /// relative 1e-4 (large shear moments over a small rotary inertia); without the floor a
     /// tolerance below that noise makes the step size crawl, since no step passes an error
     /// test on rounding noise. Measured on the 16-element spin-up beam (`t` in `[0, 15.2]`):
-    /// TR-BDF2 at rtol 1e-6 takes 15,195 steps with the floor and 65,921 without; the NDF at
+    /// TR-BDF2 at rtol 1e-6 takes 18,772 steps with the floor and 62,247 without; the NDF at
     /// rtol 1e-8 finishes in 33,517 steps with it and hits a 1,000,000-step cap at t = 6.35
     /// without; Radau5 at rtol 1e-8 takes 609 steps instead of 3,283 (3,224 failed). The tip
     /// displacement is as accurate either way (`tests/rounding_floor.rs`). Where the

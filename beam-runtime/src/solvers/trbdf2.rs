@@ -9,18 +9,28 @@
 //! `gamma = 2 - sqrt 2`, chosen so that both stages use the same iteration matrix
 //! `M - (gamma/2) h J`: one LU per step size. The stages are solved for the scaled derivatives
 //! `z = h y'` by a simplified Newton iteration (at most 5 iterations, rate-based stopping at
-//! `0.5 rtol`). Three departures from `ode23tb` make the iteration cheaper and steadier, not
-//! the formula different: the trapezoidal stage starts from the quadratic through the
-//! previous step's three scaled derivatives, extrapolated to `t + gamma h` (`ode23tb` starts
-//! from `z`, a constant derivative); a step whose iteration contracted slowly gets a fresh
-//! Jacobian for the next step ([`JACOBIAN_RATE`]) instead of a Newton failure first; and the
-//! BDF2 stage, whose result becomes the state, accepts a first increment on the strength of
-//! an earlier rate only when it is within the tolerance ([`FIRST_INCREMENT_CAP`]; a step that
-//! fails its error test after such an acceptance is also redone once at the same size with
-//! the rate forgotten before the step size is reduced). On the 4-element spin-up beam at
-//! rtol 1e-5 the Newton iterations drop from 25,858 to 19,372 and the Newton failures from
-//! 1,286 to 5; the stiff test set's achieved digits stay within 0.2. The BDF2 stage
-//! keeps `ode23tb`'s predictor from the trapezoidal stage. The error estimate of Hosea and
+//! `0.5 rtol`). Four departures from `ode23tb` make the iteration cheaper and steadier, not
+//! the formula different:
+//! - the trapezoidal stage starts from the quadratic through the previous step's three scaled
+//!   derivatives, extrapolated to `t + gamma h` (`ode23tb` starts from `z`, a constant
+//!   derivative);
+//! - the BDF2 stage starts from the quadratic through the derivatives at the previous step's
+//!   trapezoidal point, at `t` and at `t + gamma h`, extrapolated to `t + h`. `ode23tb`
+//!   extrapolates linearly from `t` and `t + gamma h`, and that line is exactly the one the
+//!   error estimate measures against: `est = -gamma/3 (znew - zpred)`. An iteration stopped
+//!   once its increments are small then also leaves the estimate short by what it has not
+//!   yet moved, and the step-size control follows the iteration rather than the formula (on
+//!   the 4-element beam at rtol 1e-8, 3,330 error-test failures in 157,191 steps, against 10
+//!   in 129,243);
+//! - a step whose iteration contracted slowly gets a fresh Jacobian for the next step
+//!   ([`JACOBIAN_RATE`]) instead of a Newton failure first;
+//! - the BDF2 stage, whose result becomes the state, is accepted only with a last increment
+//!   within the tolerance ([`INCREMENT_CAP`]); a step that fails its error test after a stage
+//!   accepted on its first increment is redone once at the same size with the rate forgotten
+//!   before the step size is reduced.
+//!
+//! On the 4-element spin-up beam at rtol 1e-5 the Newton iterations drop from 25,858 to
+//! 18,264 and the Newton failures from 1,286 to 2. The error estimate of Hosea and
 //! Shampine, `est = (gamma-1)/3 z + 1/3 z2 - gamma/3 znew`, is filtered through the iteration
 //! matrix to behave at infinity (the method is L-stable):
 //! `err = max(||(M - d h J)^-1 M est||, ||est|| / 16)`. With a mass matrix the product
@@ -30,7 +40,9 @@
 
 use nalgebra::DMatrix;
 
-use super::common::{lazy_zeros, norm_inf_div, state_mass_vec, Config, Mass, Output, Problem};
+use super::common::{
+    lazy_zeros, norm_inf_div, norm_inf_div_max, state_mass_vec, Config, Mass, Output, Problem,
+};
 use super::newton::NewtonMatrix;
 use super::noise::AccelNoise;
 use super::options::Solution;
@@ -69,17 +81,19 @@ impl IterBufs {
 /// exceeds 0.001.)
 const JACOBIAN_RATE: f64 = 0.2;
 
-/// The largest first increment (in units of the tolerance) of the BDF2 stage, whose result
-/// becomes the new state, accepted on the strength of a rate estimate from an earlier stage.
-/// `ode23tb`'s test alone accepts up to about ten times the tolerance when that rate is small;
-/// a stage left unconverged in a stiff component (the beam's axial tip velocity) puts the
-/// state off its slow manifold, and the steps after it collapse while that transient decays.
-/// Measured (rtol 1e-3): the 4-element beam on `t` in `[0, 15]` takes 324 steps with the cap
-/// and 702 without; 64 elements on `[0, 3]` 59 steps, against 543 with a cap of two
-/// tolerances. At rtol 1e-5 the cap costs 59% more Newton iterations than no cap (19,372
-/// against 12,194 on 4 elements), still fewer than `ode23tb`'s 25,858. The trapezoidal stage
-/// is not capped: its result only feeds the BDF2 stage.
-const FIRST_INCREMENT_CAP: f64 = 1.0;
+/// The largest last increment (in units of the tolerance) with which the BDF2 stage, whose
+/// result becomes the new state, is accepted. `ode23tb`'s test alone accepts up to about ten
+/// times the tolerance after one increment when an earlier rate is small, and three times
+/// after two at a rate of 0.14; the rate is the contraction of the whole increment, and a
+/// stiff component (the beam's axial tip velocity) can converge more slowly under a stale
+/// Jacobian. Left unconverged it puts the state off its slow manifold, and the steps after it
+/// collapse while that transient decays. Measured at rtol 1e-3 with `ode23tb`'s predictor of
+/// the BDF2 stage: the 4-element beam on `t` in `[0, 15]` takes 324 steps with a cap on first
+/// increments and 702 without; 64 elements on `[0, 3]` 59 steps, against 543 with a cap of two
+/// tolerances. With the quadratic predictor, 256 elements on `[0, 3]` at rtol 1e-4 take 271
+/// steps with the cap on every increment and 1,957 with the cap on first increments only. The
+/// trapezoidal stage is not capped: its result only feeds the BDF2 stage.
+const INCREMENT_CAP: f64 = 1.0;
 
 /// A Newton increment below this fraction of the iteration's rounding tolerance counts as
 /// converged even when it stopped shrinking.
@@ -90,8 +104,8 @@ const ROUNDOFF_FRACTION: f64 = 0.5;
 ///
 /// `rtol` is the local error tolerance the iteration converges to; `noise_rtol` (the user's
 /// tolerance, at least `rtol`) bounds the increments accepted once they stop shrinking;
-/// `first_cap` bounds, in units of `rtol`, a first increment accepted on the strength of an
-/// earlier rate estimate (`f64::INFINITY`: `ode23tb`'s test alone).
+/// `cap` bounds, in units of `rtol`, the last increment of an accepted iteration
+/// (`f64::INFINITY`: `ode23tb`'s test alone).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn itsolve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
@@ -104,7 +118,7 @@ pub(crate) fn itsolve<S: OdeSystem>(
     h: f64,
     rtol: f64,
     noise_rtol: f64,
-    first_cap: f64,
+    cap: f64,
     wt: &[f64],
     rate: &mut Option<f64>,
     b: &mut IterBufs,
@@ -133,13 +147,12 @@ pub(crate) fn itsolve<S: OdeSystem>(
         }
         lu.solve(&mut b.rhs);
         p.stats.solves += 1;
-        let mut newnrm = 0.0_f64;
         for i in 0..n {
             let del = b.rhs[i];
             z[i] += del;
             y[i] += d * del;
-            newnrm = newnrm.max((del / wt[i].max(y[i].abs())).abs());
         }
+        let newnrm = norm_inf_div_max(&b.rhs, wt, y);
         if !newnrm.is_finite() {
             return Ok(false);
         }
@@ -149,7 +162,7 @@ pub(crate) fn itsolve<S: OdeSystem>(
             match *rate {
                 Some(r) => {
                     let errit = newnrm * r / (1.0 - r);
-                    if errit <= 0.1 * kappa * rtol && newnrm <= first_cap * rtol {
+                    if errit <= 0.1 * kappa * rtol && newnrm <= cap * rtol {
                         b.first_iterate = true;
                         return Ok(true);
                     }
@@ -171,7 +184,7 @@ pub(crate) fn itsolve<S: OdeSystem>(
             let r = (0.9 * rate.unwrap_or(0.0)).max(newnrm / oldnrm);
             *rate = Some(r);
             let errit = newnrm * r / (1.0 - r);
-            if errit <= kappa * rtol {
+            if errit <= kappa * rtol && newnrm <= cap * rtol {
                 return Ok(true);
             } else if iter == maxiter
                 || (!fixed && kappa * rtol < errit * r.powi((maxiter - iter) as i32))
@@ -386,7 +399,25 @@ pub(crate) fn solve<S: OdeSystem>(
             if ok {
                 for i in 0..n {
                     wt[i] = wt[i].max(y2[i].abs());
-                    znew[i] = p31 * z[i] + p32 * z2[i] + p33 * (y2[i] - y[i]);
+                }
+                if hprev > 0.0 {
+                    // The quadratic through the derivatives at the previous step's
+                    // trapezoidal point, at t and at t + alpha h, extrapolated to t + h (s in
+                    // units of this step from t).
+                    let sb = -(1.0 - alpha) * hprev / h;
+                    let lb = (h / hprev) * (1.0 - alpha) / (sb * (sb - alpha));
+                    let l0 = (1.0 - sb) * (1.0 - alpha) / (sb * alpha);
+                    let la = (1.0 - sb) / ((alpha - sb) * alpha);
+                    let zb = &zprev[n..2 * n];
+                    for i in 0..n {
+                        znew[i] = lb * zb[i] + l0 * z[i] + la * z2[i];
+                    }
+                } else {
+                    for i in 0..n {
+                        znew[i] = p31 * z[i] + p32 * z2[i] + p33 * (y2[i] - y[i]);
+                    }
+                }
+                for i in 0..n {
                     ynew[i] = y[i] + gg * (z[i] + z2[i]) + d * znew[i];
                 }
                 ok = itsolve(
@@ -400,7 +431,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     h,
                     rtol,
                     noise_rtol,
-                    FIRST_INCREMENT_CAP,
+                    INCREMENT_CAP,
                     &wt,
                     &mut rate,
                     &mut bufs,
