@@ -43,6 +43,12 @@ beam_system! {
 const TF: f64 = 15.2;
 /// Tolerances of the sweep.
 const TOLS: [f64; 6] = [1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8];
+/// diffsol BDF's tolerances at 4 elements: 1-2-5 steps where its error would meet flexbeam's
+/// loosest (it fails from rtol 1e-2 to 2e-3, and is far more accurate than flexbeam's NDF at
+/// equal rtol below), decades below.
+const BDF_SWEEP_4: [f64; 12] = [
+    1e-1, 5e-2, 2e-2, 1e-2, 5e-3, 2e-3, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8,
+];
 
 fn grid() -> Vec<f64> {
     (0..=152).map(|k| (k as f64 * 0.1).min(TF)).collect()
@@ -301,13 +307,43 @@ fn scene<B: BeamModel>(make: &dyn Fn() -> B, elements: usize, sweep: &Sweep, md:
             } else {
                 None
             };
-            let (at_s, ratio) = match at {
-                Some(t) => (format!("{:.3} ms", t * 1e3), format!("{:.1}x", t / f.secs)),
-                None if d_secs.is_finite() => (
+            // diffsol's most accurate run, when even that is less accurate than flexbeam's.
+            let best = dsol
+                .iter()
+                .filter(|d| d.err.is_finite())
+                .min_by(|a, b| a.err.total_cmp(&b.err))
+                .filter(|d| f.err < d.err);
+            // Where the interpolation has no bracket (a failed tolerance in between), the
+            // fastest diffsol run whose error is at most flexbeam's.
+            let at_least = dsol
+                .iter()
+                .filter(|d| d.err <= f.err)
+                .min_by(|a, b| a.secs.total_cmp(&b.secs));
+            let (at_s, ratio) = match (at, best, at_least) {
+                (Some(t), _, _) => (format!("{:.3} ms", t * 1e3), format!("{:.1}x", t / f.secs)),
+                (None, Some(b), _) => (
+                    format!(
+                        "beyond diffsol's reach (its most accurate run: {:.2e} in {:.3} ms, rtol {:.0e})",
+                        b.err,
+                        b.secs * 1e3,
+                        b.rtol
+                    ),
+                    format!("more accurate, {:.1}x faster", b.secs / f.secs),
+                ),
+                (None, None, Some(b)) => (
+                    format!(
+                        "no bracket; its fastest run at least as accurate: {:.2e} in {:.3} ms (rtol {:.0e})",
+                        b.err,
+                        b.secs * 1e3,
+                        b.rtol
+                    ),
+                    format!("{:.1}x against that run", b.secs / f.secs),
+                ),
+                (None, None, None) if d_secs.is_finite() => (
                     "outside diffsol's range".to_string(),
                     format!("({:.1}x at equal rtol)", d_secs / f.secs),
                 ),
-                None => ("outside diffsol's range".to_string(), "-".to_string()),
+                (None, None, None) => ("outside diffsol's range".to_string(), "-".to_string()),
             };
             md.push_str(&format!(
                 "| {:.0e} | {:.2e} | {:.3} ms | {:.2e} | {:.3} ms | {} | {} |\n",
@@ -339,7 +375,7 @@ fn scene<B: BeamModel>(make: &dyn Fn() -> B, elements: usize, sweep: &Sweep, md:
 
 fn main() {
     let mut md = String::from(
-        "## Peer: diffsol (same generated RHS, analytic Jacobian, mass matrix)\n\nError: largest tip-displacement deviation on a 0.1 s grid from Radau IIA at rtol 1e-11, relative to the peak |u_y|; time: median wall time of the whole solve over repeats spanning at least 0.5 s (7 runs at least for 4 elements, 3 for 16; one for a solve over 1 s); ratio: diffsol's time at flexbeam's achieved error (log-log interpolation along diffsol's curve) over flexbeam's time.\n",
+        "## Peer: diffsol (same generated RHS, analytic Jacobian, mass matrix)\n\nError: largest tip-displacement deviation on a 0.1 s grid from Radau IIA at rtol 1e-11, relative to the peak |u_y|; time: median wall time of the whole solve over repeats spanning at least 0.5 s (7 runs at least for 4 elements, 3 for 16; one for a solve over 1 s); ratio: diffsol's time at flexbeam's achieved error (log-log interpolation along diffsol's curve) over flexbeam's time; where flexbeam's error is below every error diffsol reaches, diffsol's most accurate run is quoted instead, and where no pair of neighbouring diffsol points brackets flexbeam's error (a failed tolerance in between), diffsol's fastest run at least as accurate.\n",
     );
     // diffsol's BDF is more accurate than flexbeam's NDF at equal rtol, its TR-BDF2 less
     // accurate than flexbeam's (whose local tolerance is proportional): its sweeps reach
@@ -350,7 +386,7 @@ fn main() {
         4,
         &Sweep {
             flexbeam: &TOLS,
-            bdf: &wide[..8],
+            bdf: &BDF_SWEEP_4,
             tr_bdf2: &wide[2..],
         },
         &mut md,
