@@ -89,6 +89,7 @@
 
 mod common;
 mod dopri5;
+mod eigen;
 mod linalg;
 mod ndf_bdf;
 mod newton;

@@ -35,12 +35,15 @@
 
 use nalgebra::{Complex, DMatrix};
 
+use super::eigen;
+
 /// Largest state size for which the eigenvalues are computed; above it, a bound (see the module
 /// documentation). Measured on the 16-element beam (96 states, NDF up to order 5, rtol 1e-3
 /// to 1e-6): the bound takes exactly the same order decisions (the same steps and order caps)
 /// as the eigenvalues, which cost about 2 ms per Jacobian there and 75 % of the run time
-/// (350 ms against 15 ms at rtol 1e-3, measured when the limit was lowered from 200; the
-/// 15 ms are the 16-element NDF row of `cargo run --release -p bench-peer`).
+/// (350 ms against 15 ms at rtol 1e-3, measured with `nalgebra`'s Schur decomposition when
+/// the limit was lowered from 200; the eigenvalue-only iteration of the `eigen` module is
+/// about 1.5 times faster, which leaves the bound far ahead).
 pub(crate) const DENSE_MAX: usize = 64;
 
 /// Power iterations for the spectral-radius bound.
@@ -74,22 +77,25 @@ impl Spectrum {
             return;
         }
         // Gershgorin's bound on the spectral radius, kept in case the QR iteration does not
-        // converge within LAPACK's budget of 30 sweeps per eigenvalue: then the check falls back
+        // converge within EISPACK's budget of 30 sweeps per eigenvalue: then the check falls back
         // to `h rho < Z_MIN` (as for large systems) instead of iterating on.
         let gershgorin = a
             .row_iter()
             .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
             .fold(0.0, f64::max);
-        let Some(schur) = nalgebra::Schur::try_new(a, f64::EPSILON, 30 * n.max(10)) else {
+        let mut a = a;
+        let mut all = std::mem::take(&mut self.eigs);
+        if !eigen::eigenvalues(a.as_mut_slice(), n, &mut all) {
             self.bound = Some(gershgorin);
+            all.clear();
+            self.eigs = all;
             return;
-        };
-        self.bound = None;
-        for l in schur.complex_eigenvalues().iter() {
-            if l.re <= 1e-12 * scale && l.im.abs() >= SECTOR * (-l.re).max(0.0) && l.norm() > 0.0 {
-                self.eigs.push(*l);
-            }
         }
+        self.bound = None;
+        all.retain(|l| {
+            l.re <= 1e-12 * scale && l.im.abs() >= SECTOR * (-l.re).max(0.0) && l.norm() > 0.0
+        });
+        self.eigs = all;
     }
 
     /// Storage for the power iteration of a system of size `n` (nothing below [`DENSE_MAX`]).
