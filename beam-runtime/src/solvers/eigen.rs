@@ -7,9 +7,10 @@
 //!
 //! Only eigenvalues are wanted, so neither the orthogonal transformations nor the full Schur
 //! form are kept: the iteration updates the rows and columns of the active block only.
-//! Measured on a random 24-by-24 matrix: 44 µs against 65 µs for `nalgebra::Schur`; on the
-//! 4-element beam's NDF (order <= 5, stability detection, 24 states) the whole solve takes
-//! 3.3 ms instead of 7.1 ms at rtol 1e-3, with the same steps and order decisions. The
+//! Measured on a random 24-by-24 matrix: 39 µs (6 µs of it the reduction) against 65 µs for
+//! `nalgebra::Schur`; on the 4-element beam's NDF (order <= 5, stability detection, 24
+//! states) the whole solve takes 3.1 ms instead of 7.1 ms at rtol 1e-3, with the same steps
+//! and order decisions. The
 //! iteration has a budget of [`MAX_ITERATIONS`] sweeps per eigenvalue and reports failure
 //! instead of iterating on (`nalgebra`'s eigenvalue-only path has no budget).
 
@@ -220,23 +221,41 @@ fn hqr(h: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) -> bool {
             let (vx, vy, vz) = (p / s, q / s, r / s);
             q /= p;
             r /= p;
-            for j in k..=e {
-                let mut t = at!(k, j) + q * at!(k + 1, j);
-                if k + 1 != e {
-                    t += r * at!(k + 2, j);
-                    at!(k + 2, j) -= t * vz;
+            // Rows k..k+2 of columns k..=e, then columns k..k+2 of rows l..=min(e, k+3);
+            // slices keep the bounds checks out of these loops, where the iteration spends
+            // its time.
+            let rows = l..=e.min(k + 3);
+            if k + 1 != e {
+                for j in k..=e {
+                    let c = &mut h[j * n + k..j * n + k + 3];
+                    let t = c[0] + q * c[1] + r * c[2];
+                    c[2] -= t * vz;
+                    c[1] -= t * vy;
+                    c[0] -= t * vx;
                 }
-                at!(k + 1, j) -= t * vy;
-                at!(k, j) -= t * vx;
-            }
-            for i in l..=e.min(k + 3) {
-                let mut t = vx * at!(i, k) + vy * at!(i, k + 1);
-                if k + 1 != e {
-                    t += vz * at!(i, k + 2);
-                    at!(i, k + 2) -= t * r;
+                let (ck, rest) = h[k * n..].split_at_mut(n);
+                let (ck1, rest) = rest.split_at_mut(n);
+                let ck2 = &mut rest[..n];
+                for i in rows {
+                    let t = vx * ck[i] + vy * ck1[i] + vz * ck2[i];
+                    ck2[i] -= t * r;
+                    ck1[i] -= t * q;
+                    ck[i] -= t;
                 }
-                at!(i, k + 1) -= t * q;
-                at!(i, k) -= t;
+            } else {
+                for j in k..=e {
+                    let c = &mut h[j * n + k..j * n + k + 2];
+                    let t = c[0] + q * c[1];
+                    c[1] -= t * vy;
+                    c[0] -= t * vx;
+                }
+                let (ck, rest) = h[k * n..].split_at_mut(n);
+                let ck1 = &mut rest[..n];
+                for i in rows {
+                    let t = vx * ck[i] + vy * ck1[i];
+                    ck1[i] -= t * q;
+                    ck[i] -= t;
+                }
             }
         }
     }
