@@ -8,9 +8,8 @@
 //! Jacobian whose non-zeros widen the detected band of the Newton matrix (re-allocated, three
 //! allocations per matrix; Radau IIA has two matrices).
 //!
-//! Excluded by design: the eigen-decomposition of the NDF/BDF stability mechanism for small
-//! systems with `max_order >= 3` (nalgebra's Schur decomposition allocates); for large systems
-//! the mechanism uses an allocation-free bound, which is tested here.
+//! The NDF/BDF stability mechanism is covered on both of its paths: the eigenvalues of small
+//! systems (computed in storage set up once) and the spectral-radius bound of large ones.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -122,6 +121,29 @@ fn stepping_allocates_nothing() {
         );
     }
 
+    // Order 5 with the stability mechanism on a small system (eigenvalues with every new
+    // Jacobian).
+    let cfg = NumericConfig {
+        elements: 4,
+        ..NumericConfig::default()
+    };
+    let y0 = vec![0.0; 24];
+    let opts = Options {
+        rtol: 1e-3,
+        atol: AbsTol::Scalar(1e-6),
+        max_order: 5,
+        ..Options::default()
+    };
+    check(
+        "beam 4, order 5",
+        || NumericBeam::new(cfg.clone()).unwrap(),
+        &y0,
+        0.0,
+        (0.5, 6.0),
+        &opts,
+        &[Method::Ndf, Method::Bdf],
+    );
+
     // Order 5 with the stability mechanism on a large system (spectral-radius bound).
     let cfg = NumericConfig {
         elements: 40,
@@ -145,13 +167,11 @@ fn stepping_allocates_nothing() {
     );
 
     // A first-order stiff problem with identity mass (full Newton matrix), and a non-stiff one
-    // for the explicit method. Orders up to 5, without the (small-system, allocating)
-    // eigenvalue computation of the stability mechanism.
+    // for the explicit method. Orders up to 5, with the stability mechanism.
     let r = test_problems::Vdpol::reference();
     let opts = Options {
         rtol: 1e-4,
         atol: AbsTol::Scalar(1e-6),
-        stability_detection: false,
         ..Options::default()
     };
     check(

@@ -19,22 +19,27 @@ use nalgebra::Complex;
 /// QR sweeps allowed per eigenvalue (EISPACK's 30), exceptional shifts at 10 and 20.
 const MAX_ITERATIONS: usize = 30;
 
-/// The eigenvalues of the column-major `n`-by-`n` matrix `a` (destroyed), appended to `out`;
+/// The eigenvalues of the column-major `n`-by-`n` matrix `a` (destroyed), appended to `out`
+/// (no allocation when `out` has room for `n` more); `scratch` holds at least `2 n` values.
 /// `false` (and `out` unspecified) when the QR iteration exceeds its budget.
-pub(crate) fn eigenvalues(a: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) -> bool {
+pub(crate) fn eigenvalues(
+    a: &mut [f64],
+    n: usize,
+    scratch: &mut [f64],
+    out: &mut Vec<Complex<f64>>,
+) -> bool {
     assert_eq!(a.len(), n * n, "eigenvalues: matrix of size {n} expected");
-    hessenberg(a, n);
+    hessenberg(a, n, scratch);
     hqr(a, n, out)
 }
 
 /// Reduces `a` to upper Hessenberg form by Householder similarity transformations (the
-/// entries below the subdiagonal are set to zero).
-fn hessenberg(a: &mut [f64], n: usize) {
+/// entries below the subdiagonal are set to zero); `scratch` holds at least `2 n` values.
+fn hessenberg(a: &mut [f64], n: usize, scratch: &mut [f64]) {
     if n < 3 {
         return;
     }
-    let mut v = vec![0.0; n];
-    let mut w = vec![0.0; n];
+    let (v, w) = scratch[..2 * n].split_at_mut(n);
     for k in 0..n - 2 {
         // The reflector that maps a[k+1.., k] onto a multiple of the first unit vector.
         let col = &a[k * n + k + 1..(k + 1) * n];
@@ -60,7 +65,6 @@ fn hessenberg(a: &mut [f64], n: usize) {
             }
         }
         // From the right, on columns k+1..: A -= beta (A v) v^T.
-        let w = &mut w[..n];
         w.fill(0.0);
         for (jj, vj) in v.iter().enumerate() {
             let c = &a[(k + 1 + jj) * n..(k + 2 + jj) * n];
@@ -275,7 +279,8 @@ mod tests {
     fn ours(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
         let mut a = m.as_slice().to_vec();
         let mut out = Vec::new();
-        assert!(eigenvalues(&mut a, m.nrows(), &mut out));
+        let mut scratch = vec![0.0; 2 * m.nrows()];
+        assert!(eigenvalues(&mut a, m.nrows(), &mut scratch, &mut out));
         assert_eq!(out.len(), m.nrows());
         sorted(out)
     }

@@ -42,8 +42,8 @@
 //! otherwise from the non-zeros of `M_q` and of each new Jacobian. A free hub (state-dependent
 //! mass whose angle couples to every coordinate) uses the reduced matrix dense. Statistics count
 //! one LU per factorization and one solve per back-substitution as before. After set-up the
-//! integrators allocate nothing per step (`tests/solvers_alloc.rs`), except the small-system
-//! eigen-decomposition of the stability mechanism (`max_order >= 3`).
+//! integrators allocate nothing per step (`tests/solvers_alloc.rs`), the eigenvalues of the
+//! stability mechanism included.
 //!
 //! A system that lists the structural non-zeros of its Jacobian and mass
 //! ([`OdeSystem::jacobian_pattern`],

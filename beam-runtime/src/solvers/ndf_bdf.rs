@@ -141,20 +141,14 @@ fn update_spectrum(
         }
         return;
     }
-    let mut a = jac.clone();
+    let a = spec.matrix_mut();
+    a.copy_from_slice(jac.as_slice());
     if mass.kind != MassKind::Identity {
-        let mut col = vec![0.0; n];
-        for j in 0..n {
-            for i in 0..n {
-                col[i] = a[(i, j)];
-            }
-            mass.solve_uncounted(&mut col);
-            for i in 0..n {
-                a[(i, j)] = col[i];
-            }
+        for col in a.chunks_exact_mut(n) {
+            mass.solve_uncounted(col);
         }
     }
-    spec.update(a);
+    spec.update();
 }
 
 /// Integrates with the NDF (`bdf == false`) or the BDF.

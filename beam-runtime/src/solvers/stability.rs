@@ -33,7 +33,7 @@
 //! at order 2 wherever the exact test might have allowed more; order 2 is the default
 //! `max_order` of beam simulations anyway, and then no spectrum is computed at all.
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::Complex;
 
 use super::eigen;
 
@@ -59,6 +59,11 @@ pub(crate) struct Spectrum {
     bound: Option<f64>,
     x: Vec<f64>,
     ax: Vec<f64>,
+    /// State size, the matrix of the eigenvalue computation and its scratch (up to
+    /// [`DENSE_MAX`]).
+    n: usize,
+    a: Vec<f64>,
+    scratch: Vec<f64>,
 }
 
 /// Smallest `|h lambda|` the check considers.
@@ -67,10 +72,18 @@ const Z_MIN: f64 = 0.5;
 const SECTOR: f64 = 1.19;
 
 impl Spectrum {
-    /// Replaces the stored eigenvalues by those of `a` (`M^-1 J`) near the imaginary axis.
-    pub(crate) fn update(&mut self, a: DMatrix<f64>) {
+    /// The column-major `n`-by-`n` buffer that [`update`](Self::update) reads `M^-1 J` from
+    /// (empty above [`DENSE_MAX`], where the bound is used).
+    pub(crate) fn matrix_mut(&mut self) -> &mut [f64] {
+        &mut self.a
+    }
+
+    /// Replaces the stored eigenvalues by those of the matrix in
+    /// [`matrix_mut`](Self::matrix_mut) (`M^-1 J`, destroyed) near the imaginary axis.
+    pub(crate) fn update(&mut self) {
         self.eigs.clear();
-        let n = a.nrows();
+        let n = self.n;
+        let a = &mut self.a[..];
         let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         self.known = true;
         if scale == 0.0 {
@@ -79,36 +92,42 @@ impl Spectrum {
         // Gershgorin's bound on the spectral radius, kept in case the QR iteration does not
         // converge within EISPACK's budget of 30 sweeps per eigenvalue: then the check falls back
         // to `h rho < Z_MIN` (as for large systems) instead of iterating on.
-        let gershgorin = a
-            .row_iter()
-            .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
-            .fold(0.0, f64::max);
-        let mut a = a;
-        let mut all = std::mem::take(&mut self.eigs);
-        if !eigen::eigenvalues(a.as_mut_slice(), n, &mut all) {
+        let rows = &mut self.scratch[..n];
+        rows.fill(0.0);
+        for col in a.chunks_exact(n) {
+            for (r, v) in rows.iter_mut().zip(col) {
+                *r += v.abs();
+            }
+        }
+        let gershgorin = rows.iter().fold(0.0, |m: f64, v| m.max(*v));
+        if !eigen::eigenvalues(a, n, &mut self.scratch, &mut self.eigs) {
             self.bound = Some(gershgorin);
-            all.clear();
-            self.eigs = all;
+            self.eigs.clear();
             return;
         }
         self.bound = None;
-        all.retain(|l| {
+        self.eigs.retain(|l| {
             l.re <= 1e-12 * scale && l.im.abs() >= SECTOR * (-l.re).max(0.0) && l.norm() > 0.0
         });
-        self.eigs = all;
     }
 
-    /// Storage for the power iteration of a system of size `n` (nothing below [`DENSE_MAX`]).
+    /// Storage for a system of size `n`: the matrix and scratch of the eigenvalues up to
+    /// [`DENSE_MAX`], the vectors of the power iteration above (nothing for `n = 0`).
     pub(crate) fn new(n: usize) -> Self {
-        let (x, ax) = if n > DENSE_MAX {
-            (vec![0.0; n], vec![0.0; n])
+        if n > DENSE_MAX {
+            Spectrum {
+                x: vec![0.0; n],
+                ax: vec![0.0; n],
+                ..Default::default()
+            }
         } else {
-            (Vec::new(), Vec::new())
-        };
-        Spectrum {
-            x,
-            ax,
-            ..Default::default()
+            Spectrum {
+                n,
+                a: vec![0.0; n * n],
+                scratch: vec![0.0; 2 * n],
+                eigs: Vec::with_capacity(n),
+                ..Default::default()
+            }
         }
     }
 
