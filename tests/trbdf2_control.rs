@@ -1,0 +1,38 @@
+//! TR-BDF2's step-size control at a tight tolerance on the paper's benchmark scene (4 elements,
+//! model 3, `spin_up(6, 15)`, `t` in `[0, 15.2]`, rtol 1e-8, atol 1e-11).
+//!
+//! The error estimate of Hosea and Shampine is `-gamma/3` times the distance of the converged
+//! BDF2 stage from `ode23tb`'s linear predictor. With that predictor an iteration stopped early
+//! also shrinks the estimate, and the control follows the iteration: measured 157,191 steps
+//! with 3,330 error-test failures, 3.1 Newton iterations per step and 24,560 LUs. With the
+//! quadratic predictor of the `trbdf2` module the iteration starts near the solution: 129,243
+//! steps, 10 failures, 2.04 iterations per step, 249 LUs, and an error of 1.8e-8 relative to
+//! the peak tip deflection (`cargo run --release -p bench-peer`).
+
+use flexbeam::prelude::*;
+use flexbeam::{integrate, AbsTol, OdeSystem, Options};
+
+beam_system! {
+    /// The benchmark scene.
+    struct Blade { elements: 4, shear: true, geometric_order: 2, rotation: spin_up(6.0, 15.0), jacobian: analytic }
+}
+
+#[test]
+fn trbdf2_step_control_follows_the_formula_at_tight_tolerances() {
+    let mut sys = Blade::default();
+    let y0 = vec![0.0; sys.size()];
+    let o = Options {
+        rtol: 1e-8,
+        atol: AbsTol::Scalar(1e-11),
+        output_times: Some(vec![15.2]),
+        ..Default::default()
+    };
+    let s = integrate(Method::TrBdf2, &mut sys, 0.0, 15.2, &y0, &o)
+        .unwrap()
+        .stats;
+    // Bounds about ten times the measured failures and halfway to the linear predictor's
+    // iteration counts.
+    assert!(1000 * s.failed <= s.steps, "{s:?}");
+    assert!(10 * s.newton_iters <= 25 * s.steps, "{s:?}");
+    assert!(100 * s.lus <= s.steps, "{s:?}");
+}
