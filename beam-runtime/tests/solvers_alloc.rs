@@ -121,50 +121,33 @@ fn stepping_allocates_nothing() {
         );
     }
 
-    // Order 5 with the stability mechanism on a small system (eigenvalues with every new
-    // Jacobian).
-    let cfg = NumericConfig {
-        elements: 4,
-        ..NumericConfig::default()
-    };
-    let y0 = vec![0.0; 24];
+    // Order 5 with the stability mechanism on both of its paths: eigenvalues with every new
+    // Jacobian (4 elements, 24 states) and the spectral-radius bound (40 elements, 240 states).
     let opts = Options {
         rtol: 1e-3,
         atol: AbsTol::Scalar(1e-6),
         max_order: 5,
         ..Options::default()
     };
-    check(
-        "beam 4, order 5",
-        || NumericBeam::new(cfg.clone()).unwrap(),
-        &y0,
-        0.0,
-        (0.5, 6.0),
-        &opts,
-        &[Method::Ndf, Method::Bdf],
-    );
-
-    // Order 5 with the stability mechanism on a large system (spectral-radius bound).
-    let cfg = NumericConfig {
-        elements: 40,
-        ..NumericConfig::default()
-    };
-    let y0 = vec![0.0; 240];
-    let opts = Options {
-        rtol: 1e-3,
-        atol: AbsTol::Scalar(1e-6),
-        max_order: 5,
-        ..Options::default()
-    };
-    check(
-        "beam 40, order 5",
-        || NumericBeam::new(cfg.clone()).unwrap(),
-        &y0,
-        0.0,
-        (1.0, 6.0),
-        &opts,
-        &[Method::Ndf],
-    );
+    let order5: [(usize, f64, &[Method]); 2] = [
+        (4, 0.5, &[Method::Ndf, Method::Bdf]),
+        (40, 1.0, &[Method::Ndf]),
+    ];
+    for (elements, short, methods) in order5 {
+        let cfg = NumericConfig {
+            elements,
+            ..NumericConfig::default()
+        };
+        check(
+            &format!("beam {elements}, order 5"),
+            || NumericBeam::new(cfg.clone()).unwrap(),
+            &vec![0.0; 6 * elements],
+            0.0,
+            (short, 6.0),
+            &opts,
+            methods,
+        );
+    }
 
     // A first-order stiff problem with identity mass (full Newton matrix), and a non-stiff one
     // for the explicit method. Orders up to 5, with the stability mechanism.
