@@ -6,6 +6,8 @@
 //!   the solvers' finite differences, timed here as `size + 1` right-hand sides);
 //! - the Newton matrix: one factorization and one solve of the reduced matrix, dense against
 //!   banded, which sets the band threshold `BAND_MIN` of the solvers;
+//! - the eigenvalues of `M^-1 J` that the NDF/BDF stability detection takes above order 2:
+//!   flexbeam's eigenvalue-only QR iteration against `nalgebra`'s Schur decomposition;
 //! - solve time of the scene at 4 and 16 elements, and against the number of elements on
 //!   `t` in `[0, 3]` (from 64 elements on the scene cannot be integrated past t = 5.5 s (64) or 4.8 s (256) by any
 //!   method, with the reduced or the full Newton matrix), NDF (max order 2, the default) and
@@ -26,7 +28,7 @@ use std::time::Instant;
 
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
-use flexbeam::solvers::newton_timing;
+use flexbeam::solvers::{eigen_timing, newton_timing};
 use nalgebra::DMatrix;
 
 beam_system! {
@@ -183,6 +185,17 @@ fn solve_time<B: BeamModel>(
     }
 }
 
+/// `M^-1 J` of a system at rest at time `t` (the frame's rate and acceleration of the
+/// spin-up law at `t`).
+fn linearisation<B: BeamModel>(mut sys: B, t: f64) -> DMatrix<f64> {
+    let n = sys.size();
+    let y = vec![0.0; n];
+    let (mut jac, mut mass) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+    sys.jacobian(t, &y, &mut jac);
+    sys.mass(t, &y, &mut mass);
+    mass.lu().solve(&jac).expect("the mass matrix is regular")
+}
+
 fn fmt_time(s: f64) -> String {
     if s < 1e-6 {
         format!("{:.0} ns", s * 1e9)
@@ -236,6 +249,23 @@ fn main() {
             fmt_time(ds),
             fmt_time(bf),
             fmt_time(bs)
+        ));
+    }
+
+    // The eigenvalues the NDF/BDF stability detection takes of `M^-1 J` with every Jacobian
+    // above order 2 (up to 64 states; the 16-element system uses the bound, timed for scale).
+    md.push_str("\n## Eigenvalues of M^-1 J (stability detection, orders 3-5): one computation\n\n| elements | states | eigenvalue-only QR iteration | nalgebra Schur decomposition | ratio |\n|---|---|---|---|---|\n");
+    for (elements, a) in [
+        (4, linearisation(Blade4::default(), 10.0)),
+        (16, linearisation(Blade16::default(), 10.0)),
+    ] {
+        let (ours, schur) = eigen_timing(&a, if quick { 11 } else { 101 });
+        md.push_str(&format!(
+            "| {elements} | {} | {} | {} | {:.1} |\n",
+            a.nrows(),
+            fmt_time(ours),
+            fmt_time(schur),
+            schur / ours
         ));
     }
 

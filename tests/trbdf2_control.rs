@@ -6,8 +6,9 @@
 //! also shrinks the estimate, and the control follows the iteration: measured 157,191 steps
 //! with 3,330 error-test failures, 3.1 Newton iterations per step and 24,560 LUs. With the
 //! quadratic predictor of the `trbdf2` module the iteration starts near the solution: 129,243
-//! steps, 10 failures, 2.04 iterations per step, 249 LUs, and an error of 1.8e-8 relative to
-//! the peak tip deflection (`cargo run --release -p bench-peer`).
+//! steps, 10 failures, 2.04 iterations per step, 249 LUs (printed by `cargo test --test
+//! trbdf2_control -- --nocapture`), and an error of 1.8e-8 relative to the peak tip
+//! deflection (`cargo run --release -p bench-peer`).
 
 use flexbeam::prelude::*;
 use flexbeam::{integrate, AbsTol, OdeSystem, Options};
@@ -21,15 +22,19 @@ beam_system! {
 fn trbdf2_step_control_follows_the_formula_at_tight_tolerances() {
     let mut sys = Blade::default();
     let y0 = vec![0.0; sys.size()];
+    // atol as the peer benchmark's, 1e-3 rtol (one ulp above 1e-11: the step sequence at this
+    // tolerance is sensitive to it, 125,838 steps and 13 failures with 1e-11 itself).
+    let rtol = 1e-8;
     let o = Options {
-        rtol: 1e-8,
-        atol: AbsTol::Scalar(1e-11),
+        rtol,
+        atol: AbsTol::Scalar(1e-3 * rtol),
         output_times: Some(vec![15.2]),
         ..Default::default()
     };
     let s = integrate(Method::TrBdf2, &mut sys, 0.0, 15.2, &y0, &o)
         .unwrap()
         .stats;
+    println!("{s:?}");
     // Bounds about ten times the measured failures and halfway to the linear predictor's
     // iteration counts.
     assert!(1000 * s.failed <= s.steps, "{s:?}");

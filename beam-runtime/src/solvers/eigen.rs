@@ -7,12 +7,12 @@
 //!
 //! Only eigenvalues are wanted, so neither the orthogonal transformations nor the full Schur
 //! form are kept: the iteration updates the rows and columns of the active block only.
-//! Measured on a random 24-by-24 matrix: 39 µs (6 µs of it the reduction) against 65 µs for
-//! `nalgebra::Schur`; on the 4-element beam's NDF (order <= 5, stability detection, 24
-//! states) the whole solve takes 3.1 ms instead of 7.1 ms at rtol 1e-3, with the same steps
-//! and order decisions. The
-//! iteration has a budget of [`MAX_ITERATIONS`] sweeps per eigenvalue and reports failure
-//! instead of iterating on (`nalgebra`'s eigenvalue-only path has no budget).
+//! `cargo bench --bench solvers` times `M^-1 J` of the benchmark beam: 27 µs against 44 µs
+//! for `nalgebra`'s Schur decomposition at 4 elements (24 states), 1.2 ms against 1.9 ms at
+//! 16 (96 states). The NDF's order decisions are unchanged (the same steps and order caps on
+//! the 4-element beam at rtol 1e-1, 1e-3 and 1e-5). The iteration has a budget of
+//! [`MAX_ITERATIONS`] sweeps per eigenvalue and reports failure instead of iterating on
+//! (`nalgebra`'s eigenvalue-only path has no budget).
 
 use nalgebra::Complex;
 
@@ -31,6 +31,34 @@ pub(crate) fn eigenvalues(
     assert_eq!(a.len(), n * n, "eigenvalues: matrix of size {n} expected");
     hessenberg(a, n, scratch);
     hqr(a, n, out)
+}
+
+/// Times the eigenvalues of `a` (median seconds over `reps`): this module's iteration, and
+/// `nalgebra`'s Schur decomposition with its complex eigenvalues. For the benchmark.
+#[doc(hidden)]
+pub fn eigen_timing(a: &nalgebra::DMatrix<f64>, reps: usize) -> (f64, f64) {
+    let n = a.nrows();
+    let mut work = a.as_slice().to_vec();
+    let mut scratch = vec![0.0; 2 * n];
+    let mut out = Vec::with_capacity(n);
+    let (mut ours, mut schur) = (Vec::new(), Vec::new());
+    for _ in 0..reps.max(1) {
+        work.copy_from_slice(a.as_slice());
+        out.clear();
+        let t = std::time::Instant::now();
+        assert!(eigenvalues(&mut work, n, &mut scratch, &mut out));
+        ours.push(t.elapsed().as_secs_f64());
+        let t = std::time::Instant::now();
+        let s = nalgebra::Schur::try_new(a.clone(), f64::EPSILON, 30 * n.max(10));
+        let count = s.map_or(0, |s| s.complex_eigenvalues().len());
+        schur.push(t.elapsed().as_secs_f64());
+        assert_eq!(count, out.len());
+    }
+    let med = |v: &mut Vec<f64>| {
+        v.sort_by(|a, b| a.total_cmp(b));
+        v[v.len() / 2]
+    };
+    (med(&mut ours), med(&mut schur))
 }
 
 /// Reduces `a` to upper Hessenberg form by Householder similarity transformations (the
@@ -339,7 +367,9 @@ mod tests {
         exact.push(Complex::new(-5.0e3, 0.0));
         let q = orthogonal(n, 7);
         let a = &q * d * q.transpose();
-        assert_close(&ours(&a), &sorted(exact), 1e-9 * 4.0e4);
+        // Backward stable: errors of order eps ||A|| for these well-conditioned eigenvalues
+        // (measured 7.5e-12).
+        assert_close(&ours(&a), &sorted(exact), 100.0 * f64::EPSILON * 4.0e4);
     }
 
     #[test]
@@ -362,7 +392,8 @@ mod tests {
                     .collect(),
             );
             let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            assert_close(&ours(&a), &reference, 1e-10 * scale * n as f64);
+            // Two backward-stable computations (measured differences below 1e-15 scale n).
+            assert_close(&ours(&a), &reference, 1e3 * f64::EPSILON * scale * n as f64);
         }
     }
 
@@ -387,7 +418,8 @@ mod tests {
             Complex::new(0.0, 2.0),
             Complex::new(0.0, -2.0),
         ]);
-        assert_close(&ours(&a), &exact, 1e-10);
+        // Measured 2.7e-15; the largest entry is 44.
+        assert_close(&ours(&a), &exact, 1e3 * f64::EPSILON * 44.0);
     }
 
     #[test]
@@ -401,6 +433,6 @@ mod tests {
         let exact: Vec<_> = (0..5)
             .map(|i| Complex::new((2 * i + 1) as f64, 0.0))
             .collect();
-        assert_close(&ours(&t), &exact, 1e-12);
+        assert_close(&ours(&t), &exact, 100.0 * f64::EPSILON * 9.0);
     }
 }

@@ -10,9 +10,10 @@ use nalgebra::{Complex, DMatrix};
 
 /// `$fixed::<T, N>(args)` for a size `N <= 24`, `$general` for any other size: each of these
 /// sizes has its own compiled kernel. With the size a constant the compiler unrolls and
-/// vectorises the short column loops, which halves the cost of a substitution at the sizes
-/// where the integrators solve most often (12 coordinates: 120 ns to 58 ns, bit for bit the
-/// same result).
+/// vectorises the short column loops at the sizes where the integrators solve most often,
+/// with bit for bit the same results (`cargo bench --bench solvers`: one solve of the reduced
+/// dense Newton matrix of 12 coordinates, this substitution and a dense product, 196 ns with
+/// the general kernels, 137-151 ns with these).
 macro_rules! by_size {
     ($n:expr, $fixed:ident::<$t:ty> $args:tt, $general:expr) => {
         by_size!(@arms $n, $fixed, $t, $args, $general,

@@ -104,6 +104,8 @@ mod trbdf2;
 pub use options::{AbsTol, Method, Options, Solution};
 
 #[doc(hidden)]
+pub use eigen::eigen_timing;
+#[doc(hidden)]
 pub use newton::newton_timing;
 
 use crate::error::Error;

@@ -43,7 +43,8 @@ use super::eigen;
 /// as the eigenvalues, which cost about 2 ms per Jacobian there and 75 % of the run time
 /// (350 ms against 15 ms at rtol 1e-3, measured with `nalgebra`'s Schur decomposition when
 /// the limit was lowered from 200; the eigenvalue-only iteration of the `eigen` module is
-/// about 1.7 times faster, which leaves the bound far ahead).
+/// about 1.6 times faster, 1.2 ms at 96 states in `cargo bench --bench solvers`, which leaves
+/// the bound far ahead).
 pub(crate) const DENSE_MAX: usize = 64;
 
 /// Power iterations for the spectral-radius bound.

@@ -21,7 +21,7 @@
 //!   once its increments are small then also leaves the estimate short by what it has not
 //!   yet moved, and the step-size control follows the iteration rather than the formula (on
 //!   the 4-element beam at rtol 1e-8, 3,330 error-test failures in 157,191 steps, against 10
-//!   in 129,243);
+//!   in 129,243: `tests/trbdf2_control.rs`);
 //! - a step whose iteration contracted slowly gets a fresh Jacobian for the next step
 //!   ([`JACOBIAN_RATE`]) instead of a Newton failure first;
 //! - the BDF2 stage, whose result becomes the state, is accepted only with a last increment
@@ -29,8 +29,8 @@
 //!   accepted on its first increment is redone once at the same size with the rate forgotten
 //!   before the step size is reduced.
 //!
-//! On the 4-element spin-up beam at rtol 1e-5 the Newton iterations drop from 25,858 to
-//! 18,264 and the Newton failures from 1,286 to 2. The error estimate of Hosea and
+//! On the 4-element spin-up beam at rtol 1e-5 (atol 1e-3 rtol, `t` in `[0, 15.2]`) the Newton
+//! iterations drop from 25,858 to 18,264 and the Newton failures from 1,286 to 2. The error estimate of Hosea and
 //! Shampine, `est = (gamma-1)/3 z + 1/3 z2 - gamma/3 znew`, is filtered through the iteration
 //! matrix to behave at infinity (the method is L-stable):
 //! `err = max(||(M - d h J)^-1 M est||, ||est|| / 16)`. With a mass matrix the product
@@ -90,9 +90,9 @@ const JACOBIAN_RATE: f64 = 0.2;
 /// collapse while that transient decays. Measured at rtol 1e-3 with `ode23tb`'s predictor of
 /// the BDF2 stage: the 4-element beam on `t` in `[0, 15]` takes 324 steps with a cap on first
 /// increments and 702 without; 64 elements on `[0, 3]` 59 steps, against 543 with a cap of two
-/// tolerances. With the quadratic predictor, 256 elements on `[0, 3]` at rtol 1e-4 take 271
-/// steps with the cap on every increment and 1,957 with the cap on first increments only. The
-/// trapezoidal stage is not capped: its result only feeds the BDF2 stage.
+/// tolerances. With the quadratic predictor, 256 elements on `[0, 3]` at rtol 1e-4 (atol 1e-3
+/// rtol) take 271 steps with the cap on every increment and 1,957 with the cap on first
+/// increments only. The trapezoidal stage is not capped: its result only feeds the BDF2 stage.
 const INCREMENT_CAP: f64 = 1.0;
 
 /// A Newton increment below this fraction of the iteration's rounding tolerance counts as
