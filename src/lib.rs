@@ -96,8 +96,8 @@ pub mod prelude {
 pub mod __private {
     pub use beam_runtime::{__forward_beam_system, __nalgebra};
     pub use beam_runtime::{
-        Assembly, BandMatrix, BeamModel, BeamParams, Damping, ElementKernel, Error, FreeAssembly,
-        FreeHub, HubKernel, Kinematics, OdeSystem, Rotation,
+        Assembly, BandMatrix, BeamModel, BeamParams, Corotational, Damping, ElementKernel, Error,
+        FreeAssembly, FreeHub, HubKernel, Kinematics, OdeSystem, Rotation,
     };
 
     /// The element assembly's local patterns and the mesh's global patterns.
@@ -108,7 +108,7 @@ pub mod __private {
         pub mod mesh {
             pub use beam_runtime::assembly::mesh::{
                 free_jacobian_pattern, free_mass_pattern, prescribed_jacobian_pattern,
-                prescribed_mass_pattern,
+                prescribed_mass_pattern, FULL_BLOCK,
             };
         }
     }

@@ -1,8 +1,14 @@
 //! The generated systems against the numeric formalism (`NumericBeam`, Gauss quadrature, written
 //! independently of the macro) for every scene the macro distinguishes: shear on/off x geometric
 //! order 0/1/2 x rotation kind (spin-up, constant, prescribed) x Jacobian kind, at 1, 2, 4 and 7
-//! elements, plus Rayleigh damping, a run-time parameter change, and model 3 with the averaged
-//! membrane strain (`membrane: averaged` against `Membrane::Averaged`).
+//! elements, plus Rayleigh damping, a run-time parameter change, model 3 with the averaged
+//! membrane strain (`membrane: averaged` against `Membrane::Averaged`), model 3 without the shear
+//! geometric term (`shear_geometric: false`), and model 4 (`geometric_order: full` against
+//! `GEOMETRIC_ORDER_FULL`) with either membrane, shear on/off, the shear geometric part on/off and
+//! every prescribed rotation kind; and each in the element chord frames (`corotational: true`
+//! against `NumericConfig::corotational`), where the Jacobian check's difference quotient has a
+//! truncation error again (the chord's length and angle are not polynomials), far below the
+//! tolerance at its step.
 //!
 //! - RHS: `F = [q', f]` equal to NumericBeam's to 1e-10 relative (inf-norm) at random states and
 //!   at times before, during and after the spin-up.
@@ -14,7 +20,7 @@
 //!   only error is round-off, about `eps |f| / h` per entry, which the tolerance adds explicitly.
 //!   Every non-zero entry lies in the advertised `jacobian_pattern()`.
 
-use flexbeam::numeric::{Damping, Membrane, NumericBeam, NumericConfig};
+use flexbeam::numeric::{Damping, Membrane, NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
 use flexbeam::prelude::*;
 use flexbeam::MassKind;
 use flexbeam_testkit::jacobian::{check_jacobian, StateLayout};
@@ -749,3 +755,260 @@ fn averaged_membrane_changes_model3() {
         .fold(0.0, f64::max);
     assert!(diff > 1e-6 * inf(&fp), "{diff:e}");
 }
+
+/// `Membrane` by its macro spelling.
+fn membrane(word: &str) -> Membrane {
+    match word {
+        "paper" => Membrane::Paper,
+        "averaged" => Membrane::Averaged,
+        other => panic!("unknown membrane {other}"),
+    }
+}
+
+/// A generated system with `geometric_order: $order` (a macro token: `full` or 0..=2) against
+/// the numeric one with `$numeric_order`, a membrane and the shear geometric switch.
+macro_rules! strain_case {
+    ($test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt, $numeric_order:expr, $membrane:ident,
+     $shear_geometric:tt, $jac:ident, [$($rot:tt)*], $nrot:expr) => {
+        beam_system! {
+            struct $sys {
+                elements: $n,
+                shear: $shear,
+                geometric_order: $order,
+                membrane: $membrane,
+                shear_geometric: $shear_geometric,
+                rotation: $($rot)*,
+                jacobian: $jac,
+            }
+        }
+
+        #[test]
+        fn $test() {
+            let cfg = NumericConfig {
+                elements: $n,
+                shear: $shear,
+                geometric_order: $numeric_order,
+                membrane: membrane(stringify!($membrane)),
+                shear_geometric: $shear_geometric,
+                rotation: $nrot,
+                ..NumericConfig::default()
+            };
+            let analytic = stringify!($jac) == "analytic";
+            let (f, j) = check(&mut $sys::default(), cfg, analytic, $sys::jacobian_pattern());
+            println!("{}: rhs {f:.1e}, jacobian {j:.1e}", stringify!($sys));
+        }
+    };
+}
+
+strain_case!(
+    model4_timoshenko_averaged_spin_4_elements,
+    Model4TimoshenkoAveragedSpin4,
+    4,
+    true,
+    full,
+    GEOMETRIC_ORDER_FULL,
+    averaged,
+    true,
+    analytic,
+    [spin_up(6.0, 15.0)],
+    spin_up(6.0, 15.0)
+);
+strain_case!(
+    model4_timoshenko_paper_prescribed_2_elements,
+    Model4TimoshenkoPaperPrescribed2,
+    2,
+    true,
+    full,
+    GEOMETRIC_ORDER_FULL,
+    paper,
+    true,
+    analytic,
+    [prescribed(wobble)],
+    custom(wobble)
+);
+strain_case!(
+    model4_timoshenko_linear_shear_constant_3_elements,
+    Model4TimoshenkoLinearShearConstant3,
+    3,
+    true,
+    full,
+    GEOMETRIC_ORDER_FULL,
+    averaged,
+    false,
+    analytic,
+    [constant(3.0)],
+    constant(3.0)
+);
+strain_case!(
+    model4_timoshenko_paper_linear_shear_prescribed_1_element,
+    Model4TimoshenkoPaperLinearShearPrescribed1,
+    1,
+    true,
+    full,
+    GEOMETRIC_ORDER_FULL,
+    paper,
+    false,
+    analytic,
+    [prescribed(wobble)],
+    custom(wobble)
+);
+strain_case!(
+    model4_euler_bernoulli_averaged_prescribed_4_elements,
+    Model4EulerBernoulliAveragedPrescribed4,
+    4,
+    false,
+    full,
+    GEOMETRIC_ORDER_FULL,
+    averaged,
+    true,
+    analytic,
+    [prescribed(wobble)],
+    custom(wobble)
+);
+strain_case!(
+    model4_euler_bernoulli_paper_spin_finite_difference_2_elements,
+    Model4EulerBernoulliPaperSpinFd2,
+    2,
+    false,
+    full,
+    GEOMETRIC_ORDER_FULL,
+    paper,
+    true,
+    finite_difference,
+    [spin_up(6.0, 15.0)],
+    spin_up(6.0, 15.0)
+);
+strain_case!(
+    model3_timoshenko_without_shear_geometric_term_3_elements,
+    Model3TimoshenkoLinearShear3,
+    3,
+    true,
+    2,
+    2,
+    paper,
+    false,
+    analytic,
+    [prescribed(wobble)],
+    custom(wobble)
+);
+strain_case!(
+    model2_timoshenko_without_shear_geometric_term_2_elements,
+    Model2TimoshenkoLinearShear2,
+    2,
+    true,
+    1,
+    1,
+    paper,
+    false,
+    analytic,
+    [spin_up(6.0, 15.0)],
+    spin_up(6.0, 15.0)
+);
+
+/// Model 4 differs from model 3 by the terms of higher order in the axial strain only: at a
+/// state with small strains the two forces agree to the size of those terms, and at a large one
+/// they differ.
+#[test]
+fn model4_differs_from_model3_by_higher_order_terms() {
+    let force = |sys: &mut dyn FnMut(&[f64], &mut [f64]), y: &[f64]| {
+        let mut f = vec![0.0; y.len()];
+        sys(y, &mut f);
+        f
+    };
+    let mut m4 = Model4TimoshenkoPaperLinearShearPrescribed1::default();
+    let mut m3 = NumericBeam::new(NumericConfig {
+        elements: 1,
+        shear_geometric: false,
+        rotation: custom(wobble),
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    for (scale, close) in [(1e-5, true), (0.3, false)] {
+        let y: Vec<f64> = (0..6).map(|i| scale * (i as f64 + 1.0).sin()).collect();
+        let f4 = force(&mut |y, f| m4.rhs(1.0, y, f), &y);
+        let f3 = force(&mut |y, f| m3.rhs(1.0, y, f), &y);
+        let rel = inf(&f4.iter().zip(&f3).map(|(a, b)| a - b).collect::<Vec<_>>()) / inf(&f3);
+        // The left-out terms are O(strain) relative to the kept ones.
+        if close {
+            assert!(rel < 1e-4, "scale {scale}: {rel:e}");
+        } else {
+            assert!(rel > 1e-3, "scale {scale}: {rel:e}");
+        }
+    }
+}
+
+/// The chord-frame variant of a scene: `corotational: true` against
+/// `NumericConfig::corotational`.
+macro_rules! corotational_case {
+    ($test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt, $numeric_order:expr, $jac:ident) => {
+        beam_system! {
+            struct $sys {
+                elements: $n,
+                shear: $shear,
+                geometric_order: $order,
+                membrane: averaged,
+                corotational: true,
+                rotation: prescribed(wobble),
+                jacobian: $jac,
+            }
+        }
+
+        #[test]
+        fn $test() {
+            let cfg = NumericConfig {
+                elements: $n,
+                shear: $shear,
+                geometric_order: $numeric_order,
+                membrane: Membrane::Averaged,
+                corotational: true,
+                rotation: custom(wobble),
+                ..NumericConfig::default()
+            };
+            let analytic = stringify!($jac) == "analytic";
+            let (f, j) = check(
+                &mut $sys::default(),
+                cfg,
+                analytic,
+                $sys::jacobian_pattern(),
+            );
+            println!("{}: rhs {f:.1e}, jacobian {j:.1e}", stringify!($sys));
+        }
+    };
+}
+
+corotational_case!(
+    corotational_timoshenko_model3_4_elements,
+    CorotationalTimoshenko3,
+    4,
+    true,
+    2,
+    2,
+    analytic
+);
+corotational_case!(
+    corotational_timoshenko_model4_2_elements,
+    CorotationalTimoshenko4,
+    2,
+    true,
+    full,
+    GEOMETRIC_ORDER_FULL,
+    analytic
+);
+corotational_case!(
+    corotational_euler_bernoulli_model1_3_elements,
+    CorotationalEulerBernoulli1,
+    3,
+    false,
+    0,
+    0,
+    analytic
+);
+corotational_case!(
+    corotational_euler_bernoulli_model3_finite_difference_2_elements,
+    CorotationalEulerBernoulli3Fd,
+    2,
+    false,
+    2,
+    2,
+    finite_difference
+);

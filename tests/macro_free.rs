@@ -3,7 +3,7 @@
 //! `[theta, q, w, q']` they share.
 //!
 //! - Mass `diag(I, [[J_hub + m_tt(q), R(q)^T], [R(q), M]])` and RHS equal NumericFreeBeam's to
-//!   1e-10 relative at random states, for 1, 2, 4 elements, shear on/off, models 1 and 3, with
+//!   1e-10 relative at random states, for 1, 2, 4 elements, shear on/off, models 1, 3 and 4, with
 //!   a torque law that reads the state (so the torque row of the Jacobian is exercised too).
 //! - Jacobian: against the Richardson-extrapolated central difference of the generated RHS to
 //!   1e-7 relative per entry plus the quotient's round-off (the RHS is a polynomial of degree
@@ -18,7 +18,7 @@
 use std::sync::OnceLock;
 
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
-use flexbeam::numeric::NumericConfig;
+use flexbeam::numeric::{Membrane, NumericConfig, GEOMETRIC_ORDER_FULL};
 use flexbeam::prelude::*;
 use flexbeam::MassKind;
 use flexbeam_testkit::jacobian::{check_jacobian, StateLayout};
@@ -166,6 +166,64 @@ case!(free_euler_model1_4_elements, FreeE1M4, 4, false, 0);
 case!(free_euler_model3_1_elements, FreeE3M1, 1, false, 2);
 case!(free_euler_model3_2_elements, FreeE3M2, 2, false, 2);
 case!(free_euler_model3_4_elements, FreeE3M4, 4, false, 2);
+
+macro_rules! full_case {
+    ($test:ident, $sys:ident, $n:tt, $shear:tt) => {
+        beam_system! {
+            struct $sys {
+                elements: $n,
+                shear: $shear,
+                geometric_order: full,
+                membrane: averaged,
+                rotation: free(hub_inertia = 2.5, torque = feedback),
+            }
+        }
+
+        #[test]
+        fn $test() {
+            let cfg = NumericConfig {
+                elements: $n,
+                shear: $shear,
+                geometric_order: GEOMETRIC_ORDER_FULL,
+                membrane: Membrane::Averaged,
+                ..NumericConfig::default()
+            };
+            let mut num = NumericFreeBeam::new(cfg, FreeHub::new(2.5, feedback)).unwrap();
+            let (m, f, j) = check(&mut $sys::default(), &mut num, $sys::jacobian_pattern());
+            println!(
+                "{}: mass {m:.1e}, rhs {f:.1e}, jacobian {j:.1e}",
+                stringify!($sys)
+            );
+        }
+    };
+}
+
+full_case!(free_timoshenko_model4_2_elements, FreeT4M2, 2, true);
+
+beam_system! {
+    struct FreeCorotational {
+        elements: 3,
+        membrane: averaged,
+        corotational: true,
+        rotation: free(hub_inertia = 2.5, torque = feedback),
+    }
+}
+
+/// A free hub with the strains in the element chord frames, against the numeric formalism's.
+#[test]
+fn free_corotational_model3_3_elements() {
+    let cfg = NumericConfig {
+        elements: 3,
+        membrane: Membrane::Averaged,
+        corotational: true,
+        ..NumericConfig::default()
+    };
+    let mut num = NumericFreeBeam::new(cfg, FreeHub::new(2.5, feedback)).unwrap();
+    let mut sys = FreeCorotational::default();
+    let (m, f, j) = check(&mut sys, &mut num, FreeCorotational::jacobian_pattern());
+    println!("FreeCorotational: mass {m:.1e}, rhs {f:.1e}, jacobian {j:.1e}");
+}
+full_case!(free_euler_model4_3_elements, FreeE4M3, 3, false);
 
 beam_system! {
     /// The benchmark beam on a free hub driven by a torque pulse.

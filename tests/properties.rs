@@ -96,6 +96,7 @@ fn params() -> impl Strategy<Value = BeamParams> {
                 second_moment: i,
                 mass_per_length: rho,
                 hub_radius: r,
+                fourth_moment: None,
             };
             match field {
                 0 => p.length = x,

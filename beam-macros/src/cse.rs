@@ -277,6 +277,7 @@ mod tests {
         let scene = Scene {
             shear: true,
             geometric_order: 2,
+            shear_geometric: true,
             accelerating: true,
             damping: true,
             averaged: false,

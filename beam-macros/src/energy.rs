@@ -4,14 +4,16 @@
 //!   correction, written as `u_x = Nx0 e + eta Nx1 e`, `u_y = Ny e`; `ip = 1/(1+phi)` is a symbol.
 //! - Kinetic energy: paper Eq. 4, `T = 1/2 int rho |ds/dt + omega J s|^2 dV`, `J = [[0,-1],[1,0]]`.
 //! - Strain energy: paper Eqs. 6-12, the terms `U_E`, `U_S`, `U_nl11`, `U_nl12`, `U_nl2` kept
-//!   according to the model (`geometric_order` 0, 1, 2 = models 1, 2, 3) and the shear switch.
+//!   according to the model (`geometric_order` 0, 1, 2 = models 1, 2, 3) and the shear switch;
+//!   model 4 (`geometric_order: full`) squares the complete Green-Lagrange strains instead.
 //!
 //! With `averaged` (the macro's `membrane: averaged`), model 3's quartic term is
 //! `E A l / 8 (mean d^2)^2` with `mean d^2 = int_0^1 (u_y,x)^2 dxi`, the square of a quadratic form
 //! in `e`, instead of `E A / 8 int (u_y,x)^4 dx`; models 1 and 2 do not have the term.
 //!
 //! Integration is exact: over the section through `int 1 dA = A`, `int eta dA = 0`,
-//! `int eta^2 dA = I / l^2` (no higher power of `eta` occurs), and over `xi in [0, 1]` term by term.
+//! `int eta^2 dA = I / l^2`, and for model 4 `int eta^3 dA = 0` (a section symmetric about its
+//! bending axis) and `int eta^4 dA = J4 / l^4`; over `xi in [0, 1]` term by term.
 
 use crate::poly::{var, Poly};
 use crate::rational::Rat;
@@ -21,13 +23,17 @@ use crate::rational::Rat;
 pub struct Scene {
     /// Timoshenko shear (`phi`, `U_S`, `U_nl12`) on or off.
     pub shear: bool,
-    /// 0, 1, 2 for the paper's models 1, 2, 3.
+    /// 0, 1, 2 for the paper's models 1, 2, 3; [`FULL`](crate::validate::FULL) for model 4.
     pub geometric_order: u8,
+    /// Whether the shear strain keeps its geometric part (`U_nl12`; in model 4 the
+    /// `u_x,x u_x,y` of `gamma_xy`).
+    pub shear_geometric: bool,
     /// Whether the rotation law has a non-zero `alpha` (false for a constant rate).
     pub accelerating: bool,
     /// Rayleigh damping `C = a M + b K0`.
     pub damping: bool,
-    /// Model 3's quartic term with the element-averaged `(u_y,x)^2` (no effect below order 2).
+    /// Model 3's quartic term with the element-averaged `(u_y,x)^2`, model 4's membrane part
+    /// of `E_xx` by its element mean (no effect below order 2).
     pub averaged: bool,
 }
 
@@ -112,11 +118,23 @@ impl Shape {
 /// `int f dV` over the element, with section symbols `area_sym` (for `int m dA`) and
 /// `inertia_sym` (for `int m y^2 dA`) of the material property `m` that `f` is weighted by.
 pub fn volume_integral(f: &Poly, area_sym: usize, inertia_sym: usize) -> Poly {
+    section_integral(f, area_sym, inertia_sym, None)
+}
+
+/// [`volume_integral`] of a density with powers of `eta` up to 4: `fourth_sym` stands for
+/// `int m y^4 dA`; odd powers vanish on a section symmetric about its bending axis.
+fn section_integral(
+    f: &Poly,
+    area_sym: usize,
+    inertia_sym: usize,
+    fourth_sym: Option<usize>,
+) -> Poly {
     let section = f.map_power(var::ETA, |k| match k {
         0 => Some(Poly::var(area_sym)),
-        1 => None,
+        1 | 3 => None,
         2 => Some(Poly::var(inertia_sym).mul_var(var::L, -2)),
-        _ => panic!("eta^{k} in an energy density: only A and I are known of the section"),
+        4 if fourth_sym.is_some() => Some(Poly::var(fourth_sym.unwrap()).mul_var(var::L, -4)),
+        _ => panic!("eta^{k} in an energy density: only A, I and J4 are known of the section"),
     });
     section.integrate_unit(var::XI).mul_var(var::L, 1)
 }
@@ -167,12 +185,15 @@ pub fn strain_linear(shape: &Shape, shear: bool) -> Poly {
 
 /// The total strain energy of the scene (FORMULATION.md §3 table of models).
 pub fn strain(shape: &Shape, scene: &Scene) -> Poly {
+    if scene.geometric_order == crate::validate::FULL {
+        return strain_full(shape, scene);
+    }
     let mut u = strain_linear(shape, scene.shear);
     if scene.geometric_order >= 1 {
         let (a, c, d) = gradients(shape);
         let d2 = &d * &d;
         u = u + &volume_integral(&(&a * &d2).scale(Rat::new(1, 2)), var::EA, var::EI);
-        if scene.shear {
+        if scene.shear && scene.shear_geometric {
             let inner = &c * &c + &(&c * &d);
             u = u + &volume_integral(&(&a * &inner), var::KGA, var::KGI);
         }
@@ -187,6 +208,29 @@ pub fn strain(shape: &Shape, scene: &Scene) -> Poly {
         } else if scene.geometric_order >= 2 {
             u = u + &volume_integral(&(&d2 * &d2).scale(Rat::new(1, 8)), var::EA, var::EI);
         }
+    }
+    u
+}
+
+/// Model 4: `int (E/2 E_xx^2 + kG/2 gamma_xy^2) dV` with the complete Green-Lagrange strains
+/// `E_xx = p + (p^2 + d^2)/2`, `gamma_xy = c + d + p c` (`p = u_x,x`, `c = u_x,y`, `d = u_y,x`,
+/// `u_y,y = 0`); without `shear_geometric`, `gamma_xy = c + d`. With `averaged`, the part of
+/// `E_xx` without `eta` (the membrane strain of the axis) is replaced by its element mean.
+fn strain_full(shape: &Shape, scene: &Scene) -> Poly {
+    let (p, c, d) = gradients(shape);
+    let half = Rat::new(1, 2);
+    let mut exx = &p + &(&p * &p + &d * &d).scale(half);
+    if scene.averaged {
+        let membrane = exx.map_power(var::ETA, |k| (k == 0).then(|| Poly::int(1)));
+        exx = &(exx - &membrane) + &membrane.integrate_unit(var::XI);
+    }
+    let mut u = section_integral(&(&exx * &exx).scale(half), var::EA, var::EI, Some(var::EJ4));
+    if scene.shear {
+        let mut gamma = &c + &d;
+        if scene.shear_geometric {
+            gamma = gamma + &(&p * &c);
+        }
+        u = u + &volume_integral(&(&gamma * &gamma).scale(half), var::KGA, var::KGI);
     }
     u
 }
@@ -258,10 +302,17 @@ mod tests {
 
     #[test]
     fn strain_energy_in_relative_variables_is_the_same_function() {
-        for (shear, order, averaged) in [(true, 2, false), (false, 2, true), (true, 1, false)] {
+        for (shear, order, averaged) in [
+            (true, 2, false),
+            (false, 2, true),
+            (true, 1, false),
+            (true, crate::validate::FULL, true),
+            (true, crate::validate::FULL, false),
+        ] {
             let scene = Scene {
                 shear,
                 geometric_order: order,
+                shear_geometric: true,
                 accelerating: true,
                 damping: false,
                 averaged,
@@ -269,6 +320,11 @@ mod tests {
             let u = strain(&Shape::new(shear), &scene);
             let ur = relative(&u);
             assert!((0..6).all(|j| ur.degree_in(var::E + j) == 0));
+            // Exactly the same polynomial, in rational arithmetic.
+            assert!(
+                (&absolute(&ur) - &u).is_zero(),
+                "{shear} {order} {averaged}"
+            );
             let mut x = [0.0; crate::poly::NV];
             let (l, phi) = (0.7, 0.02);
             x[var::L] = l;
@@ -277,8 +333,9 @@ mod tests {
             x[var::EA] = 3.0;
             x[var::EI] = 0.4;
             x[var::KGA] = 1.3;
-            // A large rigid offset plus a small deformation.
-            let e = [5.1, 4.2, 0.31, 5.13, 4.41, 0.29];
+            // A rigid offset plus a small deformation (evaluated in floating point, the
+            // absolute form's quartic monomials cancel to about 1e-9 of the result).
+            let e = [1.1, 0.8, 0.31, 1.13, 0.91, 0.29];
             x[..6].copy_from_slice(&e);
             set_relative(&mut x);
             let (a, b) = (u.eval(&x), ur.eval(&x));

@@ -186,6 +186,7 @@ mod tests {
         Scene {
             shear,
             geometric_order: order,
+            shear_geometric: true,
             accelerating: true,
             damping: false,
             averaged: false,

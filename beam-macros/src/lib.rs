@@ -30,9 +30,13 @@ mod validate;
 ///     pub struct Blade {
 ///         elements: 4,                  // required, 1..=4096
 ///         shear: true,                  // Timoshenko (true) or Euler-Bernoulli (false); default true
-///         geometric_order: 2,           // 0, 1, 2 = the paper's models 1, 2, 3; default 2
+///         geometric_order: 2,           // 0, 1, 2 = the paper's models 1, 2, 3 | full = model 4
+///                                       // (complete Green-Lagrange strains); default 2
 ///         membrane: paper,              // paper (default) | averaged: model 3's quartic term
-///                                       // E A l/8 (mean (u_y,x)^2)^2 per element (locking-free)
+///                                       // E A l/8 (mean (u_y,x)^2)^2 per element (locking-free);
+///                                       // model 4: the element mean of E_xx's membrane part
+///         shear_geometric: true,        // keep the shear strain's geometric part (default true)
+///         corotational: false,          // strains in each element's chord frame (default false)
 ///         rotation: spin_up(6.0, 15.0), // spin_up(ws, ts) | constant(omega) | prescribed(path)
 ///                                       // | free(hub_inertia = J, torque = path); default spin_up(6.0, 15.0)
 ///         jacobian: analytic,           // analytic (symb2, default) | finite_difference (symb1)
@@ -48,6 +52,19 @@ mod validate;
 /// `membrane: averaged` replaces model 3's pointwise `E/8 A ∫(u_y,x)^4 dx` by
 /// `E A l / 8 (mean over the element of (u_y,x)^2)^2` (the run time's `numeric::Membrane::Averaged`);
 /// models 1 and 2 have no quartic term, so there it is accepted and changes nothing.
+///
+/// `geometric_order: full` is model 4 (`numeric::GEOMETRIC_ORDER_FULL`): the strain energy of a
+/// St Venant-Kirchhoff material with the complete Green-Lagrange strains of the element's
+/// displacement field, `E_xx = u_x,x + ((u_x,x)^2 + (u_y,x)^2)/2` and
+/// `gamma_xy = u_x,y + u_y,x + u_x,x u_x,y`, a sum of squares and so bounded below; its section
+/// integral uses the fourth moment `J4 = ∫y^4 dA` (`BeamParams::fourth_moment`).
+/// `shear_geometric: false` keeps only the linear shear strain `u_x,y + u_y,x` (models 2 and 3:
+/// leaves `U_nl12` out), as `NumericConfig::shear_geometric` does.
+///
+/// `corotational: true` evaluates each element's strain energy in the frame of its own chord
+/// (`flexbeam::Corotational`, `NumericConfig::corotational`): a rigid rotation of an element
+/// then costs no strain energy exactly, and the models converge with the mesh to the
+/// geometrically exact beam (FORMULATION.md §3, "Strains in the chord frame").
 ///
 /// `prescribed(path)` names a `fn(f64) -> Kinematics`. Every mistake is reported, all together,
 /// at the offending token.

@@ -12,7 +12,7 @@ use std::ops::{Add, Mul, Neg, Sub};
 use crate::rational::Rat;
 
 /// Number of variables.
-pub const NV: usize = 36;
+pub const NV: usize = 37;
 
 /// Exponent vector of one monomial.
 pub type Mono = [i8; NV];
@@ -42,7 +42,7 @@ pub mod var {
     pub const EI: usize = 26;
     /// Shear stiffness `kappa G A`.
     pub const KGA: usize = 27;
-    /// `kappa G I` (kept for completeness of the section integral; no energy term uses it).
+    /// `kappa G I` (model 4's shear strain has an `eta` part).
     pub const KGI: usize = 28;
     /// Mass per length `rho A`.
     pub const RHOA: usize = 29;
@@ -58,11 +58,13 @@ pub mod var {
     pub const OMEGA: usize = 34;
     /// Angular acceleration `alpha = d omega / dt`.
     pub const ALPHA: usize = 35;
+    /// `E J4` with `J4 = ∫y^4 dA`, the fourth moment of the section (model 4 only).
+    pub const EJ4: usize = 36;
     /// The symbols a coefficient may contain, in the order of the generated symbol array.
-    pub const PARAMS: [usize; 10] = [L, EA, EI, KGA, KGI, RHOA, RHOI, PHI, IP, XA];
+    pub const PARAMS: [usize; 11] = [L, EA, EI, KGA, KGI, RHOA, RHOI, PHI, IP, XA, EJ4];
     /// Names of the parameter symbols, aligned with [`PARAMS`].
-    pub const PARAM_NAMES: [&str; 10] = [
-        "l", "EA", "EI", "kGA", "kGI", "rhoA", "rhoI", "phi", "ip", "xa",
+    pub const PARAM_NAMES: [&str; 11] = [
+        "l", "EA", "EI", "kGA", "kGI", "rhoA", "rhoI", "phi", "ip", "xa", "EJ4",
     ];
     /// Whether `v` is a state variable (coordinate, rate, acceleration, relative strain
     /// variable, omega or alpha).

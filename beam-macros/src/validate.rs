@@ -7,15 +7,21 @@ use syn::{Attribute, Expr, ExprCall, ExprLit, ExprPath, Ident, Lit, Path, UnOp, 
 
 use crate::parse::{Setting, SystemDecl};
 
+/// The `geometric_order` of model 4 (`geometric_order: full`): the complete Green-Lagrange
+/// strains.
+pub const FULL: u8 = 3;
+
 /// Largest number of elements a generated system may have.
 pub const MAX_ELEMENTS: usize = 4096;
 
 /// The settings a system accepts, in the order the docs list them.
-pub const KEYS: [&str; 16] = [
+pub const KEYS: [&str; 18] = [
     "elements",
     "shear",
     "geometric_order",
     "membrane",
+    "shear_geometric",
+    "corotational",
     "rotation",
     "jacobian",
     "damping",
@@ -88,10 +94,16 @@ pub struct Config {
     pub elements: usize,
     /// Timoshenko shear on or off.
     pub shear: bool,
-    /// 0, 1, 2 = models 1, 2, 3.
+    /// 0, 1, 2 = models 1, 2, 3; [`FULL`] = model 4 (`geometric_order: full`).
     pub geometric_order: u8,
-    /// Membrane treatment of the quartic term (changes only geometric order 2).
+    /// Membrane treatment of the quartic term (geometric order 2) or of the membrane part of
+    /// `E_xx` (model 4).
     pub membrane: MembraneKind,
+    /// Whether the shear strain keeps its geometric part (`U_nl12` of models 2 and 3,
+    /// `u_x,x u_x,y` in model 4's `gamma_xy`).
+    pub shear_geometric: bool,
+    /// Strains in each element's chord frame (`runtime::Corotational`).
+    pub corotational: bool,
     /// The rotation law.
     pub rotation: RotationSpec,
     /// Analytic or finite-difference Jacobian.
@@ -435,6 +447,8 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
         shear: true,
         geometric_order: 2,
         membrane: MembraneKind::Paper,
+        shear_geometric: true,
+        corotational: false,
         rotation: RotationSpec::SpinUp { ws: 6.0, ts: 15.0 },
         jacobian: JacobianKind::Analytic,
         damping: None,
@@ -475,16 +489,32 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                     cfg.shear = b;
                 }
             }
-            "geometric_order" => match integer(v) {
-                Some(k) if k <= 2 => cfg.geometric_order = k as u8,
-                k => errs.at(
+            "geometric_order" => match (integer(v), word(v).map(|w| w.to_string())) {
+                (Some(k), _) if k <= 2 => cfg.geometric_order = k as u8,
+                (_, Some(w)) if w == "full" => cfg.geometric_order = FULL,
+                (k, w) => errs.at(
                     v,
                     format!(
-                        "`geometric_order` must be 0, 1 or 2 (the paper's models 1, 2, 3){}",
-                        k.map(|k| format!(", got {k}")).unwrap_or_default()
+                        "`geometric_order` must be 0, 1 or 2 (the paper's models 1, 2, 3) or \
+                         `full` (model 4, the complete Green-Lagrange strains){}",
+                        k.map(|k| format!(", got {k}"))
+                            .or_else(|| w
+                                .and_then(|w| suggest(&w, &["full"]))
+                                .map(|s| format!("; did you mean `{s}`?")))
+                            .unwrap_or_default()
                     ),
                 ),
             },
+            "shear_geometric" => {
+                if let Some(b) = boolean(v, "shear_geometric", &mut errs) {
+                    cfg.shear_geometric = b;
+                }
+            }
+            "corotational" => {
+                if let Some(b) = boolean(v, "corotational", &mut errs) {
+                    cfg.corotational = b;
+                }
+            }
             "membrane" => match word(v).map(|w| w.to_string()).as_deref() {
                 Some("paper") => cfg.membrane = MembraneKind::Paper,
                 Some("averaged") => cfg.membrane = MembraneKind::Averaged,

@@ -20,7 +20,9 @@ pub mod solvers;
 pub mod stats;
 pub mod system;
 
-pub use assembly::{Assembly, Damping, ElementKernel, FreeAssembly, FreeHub, HubKernel};
+pub use assembly::{
+    Assembly, Corotational, Damping, ElementKernel, FreeAssembly, FreeHub, HubKernel,
+};
 pub use band::BandMatrix;
 pub use beam::{BeamModel, Run, Simulate, Simulator, TipHistory};
 pub use error::Error;

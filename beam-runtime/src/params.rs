@@ -27,6 +27,10 @@ pub struct BeamParams {
     pub mass_per_length: f64,
     /// Hub radius: the undeformed beam spans `x` in `[r_hub, r_hub + L]` (m).
     pub hub_radius: f64,
+    /// Fourth moment of area `J4 = ∫y^4 dA` (m^6), about the bending axis. Only model 4 uses
+    /// it (the `E J4 kappa^4 / 8` part of its strain energy); `None` takes the rectangle's
+    /// `9 I^2 / (5 A)` (see [`fourth_moment_or_default`](Self::fourth_moment_or_default)).
+    pub fourth_moment: Option<f64>,
 }
 
 impl Default for BeamParams {
@@ -41,6 +45,7 @@ impl Default for BeamParams {
             second_moment: 2e-7,
             mass_per_length: 1.2,
             hub_radius: 0.0,
+            fourth_moment: None,
         }
     }
 }
@@ -87,7 +92,26 @@ impl BeamParams {
                 reason: "must be finite and non-negative",
             });
         }
+        if let Some(j4) = self.fourth_moment {
+            // Cauchy-Schwarz: (∫y^2 dA)^2 <= ∫1 dA ∫y^4 dA for every section.
+            let least = self.second_moment * self.second_moment / self.area;
+            if !(j4.is_finite() && j4 >= least * (1.0 - 1e-12)) {
+                return Err(Error::InvalidParameter {
+                    field: "fourth_moment",
+                    value: j4,
+                    reason: "must be finite and at least I^2 / A (no section has less)",
+                });
+            }
+        }
         Ok(())
+    }
+
+    /// `J4 = ∫y^4 dA`: [`fourth_moment`](Self::fourth_moment), or the rectangle's
+    /// `A h^4 / 80 = 9 I^2 / (5 A)` (a solid circle has `2 I^2 / A`, a thin-walled box or
+    /// I-section less, down to `I^2 / A` for two flanges).
+    pub fn fourth_moment_or_default(&self) -> f64 {
+        self.fourth_moment
+            .unwrap_or(1.8 * self.second_moment * self.second_moment / self.area)
     }
 
     /// The shear modulus in effect: `shear_modulus`, or `E / (2 (1 + nu))`.
@@ -140,13 +164,16 @@ mod tests {
     #[test]
     fn invalid_values_name_the_field() {
         type Case = (&'static str, fn(&mut BeamParams));
-        let cases: [Case; 6] = [
+        let cases: [Case; 8] = [
             ("length", |p| p.length = -1.0),
             ("youngs_modulus", |p| p.youngs_modulus = f64::NAN),
             ("area", |p| p.area = 0.0),
             ("poisson_ratio", |p| p.poisson_ratio = 0.5),
             ("shear_modulus", |p| p.shear_modulus = Some(f64::INFINITY)),
             ("hub_radius", |p| p.hub_radius = -0.1),
+            ("fourth_moment", |p| p.fourth_moment = Some(f64::NAN)),
+            // Below I^2 / A = 1e-10.
+            ("fourth_moment", |p| p.fourth_moment = Some(0.9e-10)),
         ];
         for (name, set) in cases {
             let mut p = BeamParams::default();

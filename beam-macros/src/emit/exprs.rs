@@ -197,6 +197,7 @@ pub fn param_value(v: usize) -> TokenStream {
         var::PHI => quote!(phi),
         var::IP => quote!(1.0 / (1.0 + phi)),
         var::XA => quote!(p.hub_radius + k as f64 * l),
+        var::EJ4 => quote!(p.youngs_modulus * p.fourth_moment_or_default()),
         _ => panic!("{} is not a parameter symbol", var::name(v)),
     }
 }

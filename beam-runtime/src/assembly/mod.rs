@@ -9,15 +9,18 @@
 //! - [`mesh`]: element-to-global index maps, gather and scatter, the global patterns.
 //! - [`Assembly`]: a beam on a prescribed rotation, state `[q, q']` (FORMULATION.md §4).
 //! - [`FreeAssembly`]: a beam on a freely rotating hub, state `[theta, q, w, q']`.
+//! - [`Corotational`]: any kernel with its strain energy taken in the element's chord frame.
 //!
 //! The element coordinates are `e = [u_a, v_a, psi_a, u_b, v_b, psi_b]` of the element's two
 //! nodes in the floating frame; node 0 (the hub node) is clamped, so element 0's first three
 //! entries are always zero.
 
+mod corotational;
 mod free;
 pub mod mesh;
 mod prescribed;
 
+pub use corotational::Corotational;
 pub use free::{FreeAssembly, FreeHub, TorqueLaw};
 pub use prescribed::{Assembly, HALF_BANDWIDTH};
 
@@ -74,6 +77,32 @@ pub trait ElementKernel {
     /// full 6 x 6 block for both.
     fn local_patterns(&self) -> (&LocalPattern, &LocalPattern) {
         (mesh::FULL_BLOCK, mesh::FULL_BLOCK)
+    }
+
+    /// Writes the elastic force `dU_e/de` of element `k` at `e`. The default is minus the
+    /// element force at rest (no rates, no frame rotation), where every inertial term vanishes.
+    fn elastic_force(&self, k: usize, e: &[f64; 6], out: &mut [f64; 6]) {
+        self.force(k, e, &[0.0; 6], 0.0, 0.0, out);
+        for v in out.iter_mut() {
+            *v = -*v;
+        }
+    }
+
+    /// Writes the tangent stiffness `d^2 U_e / de^2` of element `k` at `e`; returns `false`
+    /// when the kernel cannot (the default without [`jacobian`](Self::jacobian): the Jacobian
+    /// at rest is minus the stiffness).
+    fn elastic_stiffness(&self, k: usize, e: &[f64; 6], out: &mut Block6) -> bool {
+        if !self.has_jacobian() {
+            return false;
+        }
+        let mut jd = [[0.0; 6]; 6];
+        self.jacobian(k, e, &[0.0; 6], 0.0, 0.0, out, &mut jd);
+        for row in out.iter_mut() {
+            for v in row.iter_mut() {
+                *v = -*v;
+            }
+        }
+        true
     }
 
     /// Writes the linear (model 1) stiffness `K0_e` of element `k`, the Hessian of its strain

@@ -19,12 +19,21 @@
 //!
 //! With [`Membrane::Averaged`] the quartic term is `E A l / 8 (mean d^2)^2` per element instead
 //! of `E/8 A ∫d^4`, see [`Membrane`].
+//!
+//! Model 4 ([`GEOMETRIC_ORDER_FULL`]) keeps the complete Green-Lagrange strains; its density is
+//! in the `green_lagrange` module, and `Membrane::Averaged` replaces the membrane part of its
+//! `E_xx` by the element mean.
 
 // Index loops over the six element coordinates mirror the index notation of the formulas.
 #![allow(clippy::needless_range_loop)]
 
+use super::green_lagrange::Constants;
 use super::shape::{shape_at, ShapeAt};
 use crate::params::BeamParams;
+
+/// The `geometric_order` of model 4: the complete Green-Lagrange strains, not truncated
+/// (FORMULATION.md §3, "Model 4"). Orders 0, 1, 2 are the paper's models 1, 2, 3.
+pub const GEOMETRIC_ORDER_FULL: u8 = 3;
 
 /// Five-point Gauss-Legendre rule on `[0, 1]`.
 pub(crate) const GAUSS5: [(f64, f64); 5] = {
@@ -71,24 +80,32 @@ pub enum Membrane {
 pub struct Terms {
     /// Timoshenko shear (`U_S`, `U_nl12`, `phi > 0`).
     pub shear: bool,
-    /// Geometric order 0, 1, 2 (the paper's models 1, 2, 3).
+    /// Geometric order 0, 1, 2 (the paper's models 1, 2, 3) or [`GEOMETRIC_ORDER_FULL`]
+    /// (model 4).
     pub order: u8,
-    /// Membrane strain treatment of the quartic term (order 2 only).
+    /// Membrane strain treatment of the quartic term (order 2) or of the membrane part of
+    /// `E_xx` (model 4).
     pub membrane: Membrane,
-    /// Whether the shear geometric term `U_nl12` is kept (orders >= 1 with shear). The paper's
-    /// models keep it; leaving it out is a diagnostic variant (see `NumericConfig`).
+    /// Whether the shear geometric term `U_nl12` is kept (orders >= 1 with shear); for model 4,
+    /// whether `gamma_xy` keeps its geometric part `u_x,x u_x,y`. The paper's models keep it;
+    /// leaving it out is a diagnostic variant (see `NumericConfig`).
     pub shear_geometric: bool,
 }
 
 impl Terms {
     /// Whether the quartic term is evaluated pointwise (the paper's form).
     fn pointwise_quartic(&self) -> bool {
-        self.order >= 2 && self.membrane == Membrane::Paper
+        self.order == 2 && self.membrane == Membrane::Paper
     }
 
     /// Whether the quartic term uses the element-averaged `d^2`.
     fn averaged_quartic(&self) -> bool {
-        self.order >= 2 && self.membrane == Membrane::Averaged
+        self.order == 2 && self.membrane == Membrane::Averaged
+    }
+
+    /// Whether this is model 4.
+    fn full(&self) -> bool {
+        self.order == GEOMETRIC_ORDER_FULL
     }
 }
 
@@ -112,6 +129,8 @@ pub struct Element {
     rho_a: f64,
     rho_i: f64,
     terms: Terms,
+    /// Model 4's density constants (used only by model 4).
+    full: Constants,
     gauss: [(f64, ShapeAt); 5],
 }
 
@@ -125,6 +144,21 @@ impl Element {
     pub fn new(p: &BeamParams, l: f64, terms: Terms) -> Self {
         let phi = if terms.shear { p.phi(l) } else { 0.0 };
         let gauss = GAUSS5.map(|(xi, w)| (w, shape_at(xi, l, phi)));
+        let il2 = 1.0 / (l * l);
+        let e = p.youngs_modulus;
+        let kg = if terms.shear { p.kappa_g() } else { 0.0 };
+        let full = Constants {
+            e_a: e * p.area,
+            e_i: e * p.second_moment * il2,
+            e_j: e * p.fourth_moment_or_default() * il2 * il2,
+            kg_a: kg * p.area,
+            kg_i: if terms.shear_geometric {
+                kg * p.second_moment * il2
+            } else {
+                0.0
+            },
+            shear_geometric: terms.shear_geometric,
+        };
         Element {
             l,
             phi,
@@ -134,6 +168,7 @@ impl Element {
             rho_a: p.mass_per_length,
             rho_i: p.mass_per_length * p.second_moment / p.area,
             terms,
+            full,
             gauss,
         }
     }
@@ -185,6 +220,9 @@ impl Element {
 
     /// Strain energy of the element.
     pub fn energy(&self, e: &[f64; 6]) -> f64 {
+        if self.terms.full() {
+            return self.full_energy(e);
+        }
         let r = self.relative(e);
         let Terms { shear, order, .. } = self.terms;
         let il2 = 1.0 / (self.l * self.l);
@@ -216,6 +254,9 @@ impl Element {
 
     /// Adds the internal force `dU/de` of the element to `out`.
     pub fn add_internal_force(&self, e: &[f64; 6], out: &mut [f64; 6]) {
+        if self.terms.full() {
+            return self.add_full_force(e, out);
+        }
         let r = self.relative(e);
         let Terms { shear, order, .. } = self.terms;
         let il2 = 1.0 / (self.l * self.l);
@@ -265,6 +306,9 @@ impl Element {
 
     /// Adds the tangent stiffness `d^2 U / de^2` of the element to `out`.
     pub fn add_tangent(&self, e: &[f64; 6], out: &mut [[f64; 6]; 6]) {
+        if self.terms.full() {
+            return self.add_full_tangent(e, out);
+        }
         let r = self.relative(e);
         let Terms { shear, order, .. } = self.terms;
         let il = 1.0 / self.l;
@@ -309,21 +353,7 @@ impl Element {
             }
             // The strains are (dnx0, dnx1, nx1, dny) . e / l; the integral over the element
             // carries a factor l, so the net factor is w / l.
-            let g = [&s.dnx0, &s.dnx1, &s.nx1, &s.dny];
-            let k = w * il;
-            for i in 0..6 {
-                for j in 0..6 {
-                    let mut v = 0.0;
-                    for (p, hp) in h.iter().enumerate() {
-                        for (q, hpq) in hp.iter().enumerate() {
-                            if *hpq != 0.0 {
-                                v += g[p][i] * hpq * g[q][j];
-                            }
-                        }
-                    }
-                    out[i][j] += k * v;
-                }
-            }
+            add_congruence(&h, s, w * il, out);
         }
         if self.terms.averaged_quartic() {
             // Hessian of E A l / 8 (mean d^2)^2 with d = dny . e / l.
@@ -332,6 +362,131 @@ impl Element {
                     out[i][j] += self.e_a
                         * il
                         * (mean_d_dny[i] * mean_d_dny[j] + 0.5 * mean_d2 * mean_dny_dny[i][j]);
+                }
+            }
+        }
+    }
+
+    /// Model 4's strains `z = (a, b, c, d)` at the five Gauss points, and the element-mean
+    /// membrane part `mean(m) = a + a^2/2 + mean(d^2)/2` (`a` is constant in the element).
+    fn full_strains(&self, e: &[f64; 6]) -> ([[f64; 4]; 5], f64) {
+        let r = self.relative(e);
+        let mut z = [[0.0; 4]; 5];
+        let mut mean_d2 = 0.0;
+        for (g, (w, s)) in self.gauss.iter().enumerate() {
+            let (a, b, c, d) = self.strains(s, &r);
+            z[g] = [a, b, c, d];
+            mean_d2 += w * d * d;
+        }
+        let a = z[0][0];
+        (z, a + 0.5 * (a * a + mean_d2))
+    }
+
+    fn averaged(&self) -> bool {
+        self.terms.membrane == Membrane::Averaged
+    }
+
+    /// Model 4's strain energy `l ∫ W dxi`.
+    fn full_energy(&self, e: &[f64; 6]) -> f64 {
+        let (z, mean_m) = self.full_strains(e);
+        let mut u = 0.0;
+        for (g, (w, _)) in self.gauss.iter().enumerate() {
+            u += w * if self.averaged() {
+                self.full.density(z[g], mean_m).w
+            } else {
+                self.full.pointwise(z[g]).0
+            };
+        }
+        u * self.l
+    }
+
+    /// `d mean(m) / de` times `l`: `(1 + a) dnx0 + sum_h w_h d_h dny_h`.
+    fn mean_membrane_gradient(&self, z: &[[f64; 4]; 5]) -> [f64; 6] {
+        let mut m_e = [0.0; 6];
+        for (g, (w, s)) in self.gauss.iter().enumerate() {
+            for j in 0..6 {
+                m_e[j] += w * z[g][3] * s.dny[j];
+            }
+        }
+        let s = &self.gauss[0].1;
+        for j in 0..6 {
+            m_e[j] += (1.0 + z[0][0]) * s.dnx0[j];
+        }
+        m_e
+    }
+
+    /// Model 4's internal force `dU/de`.
+    fn add_full_force(&self, e: &[f64; 6], out: &mut [f64; 6]) {
+        let (z, mean_m) = self.full_strains(e);
+        // With the averaged membrane, `m` is one variable of the element: sum_g w_g dW/dm.
+        let mut w_m = 0.0;
+        for (g, (w, s)) in self.gauss.iter().enumerate() {
+            let grad = if self.averaged() {
+                let k = self.full.density(z[g], mean_m);
+                w_m += w * k.w_m;
+                k.w_z
+            } else {
+                self.full.pointwise(z[g]).1
+            };
+            // d z / de = (dnx0, dnx1, nx1, dny) / l; the element integral carries a factor l.
+            for j in 0..6 {
+                out[j] += w
+                    * (grad[0] * s.dnx0[j]
+                        + grad[1] * s.dnx1[j]
+                        + grad[2] * s.nx1[j]
+                        + grad[3] * s.dny[j]);
+            }
+        }
+        if self.averaged() {
+            let m_e = self.mean_membrane_gradient(&z);
+            for j in 0..6 {
+                out[j] += w_m * m_e[j];
+            }
+        }
+    }
+
+    /// Model 4's tangent stiffness `d^2 U / de^2`.
+    fn add_full_tangent(&self, e: &[f64; 6], out: &mut [[f64; 6]; 6]) {
+        let (z, mean_m) = self.full_strains(e);
+        let il = 1.0 / self.l;
+        // Averaged membrane: sum_g w_g dW/dm, sum_g w_g d2W/dm2, and the row
+        // sum_g w_g (d2W/dm dz . dz/de) l.
+        let (mut w_m, mut w_mm, mut w_me) = (0.0, 0.0, [0.0; 6]);
+        for (g, (w, s)) in self.gauss.iter().enumerate() {
+            let hess = if self.averaged() {
+                let k = self.full.density(z[g], mean_m);
+                w_m += w * k.w_m;
+                w_mm += w * k.w_mm;
+                for j in 0..6 {
+                    w_me[j] += w
+                        * (k.w_mz[0] * s.dnx0[j]
+                            + k.w_mz[1] * s.dnx1[j]
+                            + k.w_mz[2] * s.nx1[j]
+                            + k.w_mz[3] * s.dny[j]);
+                }
+                k.w_zz
+            } else {
+                self.full.pointwise(z[g]).2
+            };
+            add_congruence(&hess, s, w * il, out);
+        }
+        if self.averaged() {
+            // U = l sum_g w_g W(z_g, m) with m = mean(m)(e): the cross terms with dm/de
+            // (= m_e / l), its square, and W_m times d2m/de2 = (dnx0 dnx0^T +
+            // sum_h w_h dny_h dny_h^T) / l^2.
+            let m_e = self.mean_membrane_gradient(&z);
+            let s0 = &self.gauss[0].1;
+            for i in 0..6 {
+                for j in 0..6 {
+                    let mut second = s0.dnx0[i] * s0.dnx0[j];
+                    for (w, s) in &self.gauss {
+                        second += w * s.dny[i] * s.dny[j];
+                    }
+                    out[i][j] += il
+                        * (w_me[i] * m_e[j]
+                            + m_e[i] * w_me[j]
+                            + w_mm * m_e[i] * m_e[j]
+                            + w_m * second);
                 }
             }
         }
@@ -382,6 +537,25 @@ impl Element {
             for j in 0..6 {
                 out[j] += k * (self.rho_a * (s.nx0[j] * gx0 + s.ny[j] * gy0) + ri * s.nx1[j] * gx1);
             }
+        }
+    }
+}
+
+/// Adds `k G^T H G` to `out`, where the rows of `G` are the strain rows `(dnx0, dnx1, nx1, dny)`
+/// of the Gauss point `s`.
+fn add_congruence(h: &[[f64; 4]; 4], s: &ShapeAt, k: f64, out: &mut [[f64; 6]; 6]) {
+    let g = [&s.dnx0, &s.dnx1, &s.nx1, &s.dny];
+    for i in 0..6 {
+        for j in 0..6 {
+            let mut v = 0.0;
+            for (p, hp) in h.iter().enumerate() {
+                for (q, hpq) in hp.iter().enumerate() {
+                    if *hpq != 0.0 {
+                        v += g[p][i] * hpq * g[q][j];
+                    }
+                }
+            }
+            out[i][j] += k * v;
         }
     }
 }

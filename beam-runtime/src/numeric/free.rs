@@ -14,7 +14,7 @@
 
 use nalgebra::DVector;
 
-use super::{NumericBeam, NumericConfig, QuadratureKernel};
+use super::{NumericBeam, NumericConfig, NumericKernel};
 use crate::assembly::FreeAssembly;
 use crate::error::Error;
 use crate::rotation::Kinematics;
@@ -25,7 +25,7 @@ pub use crate::assembly::{FreeHub, TorqueLaw};
 #[derive(Clone, Debug)]
 pub struct NumericFreeBeam {
     beam: NumericBeam,
-    assembly: FreeAssembly<QuadratureKernel>,
+    assembly: FreeAssembly<NumericKernel>,
 }
 
 crate::__forward_beam_system!(NumericFreeBeam, assembly);
@@ -52,7 +52,7 @@ impl NumericFreeBeam {
     }
 
     /// The assembly of this beam's kernels.
-    pub fn assembly(&self) -> &FreeAssembly<QuadratureKernel> {
+    pub fn assembly(&self) -> &FreeAssembly<NumericKernel> {
         &self.assembly
     }
 

@@ -11,7 +11,7 @@ use crate::params::BeamParams;
 /// Uniform elements of one beam, evaluated by quadrature.
 #[derive(Clone, Debug)]
 pub struct QuadratureKernel {
-    pub(super) element: Element,
+    pub(crate) element: Element,
     /// The model-1 element, for the linear stiffness of Rayleigh damping.
     pub(super) linear: Element,
     pub(super) params: BeamParams,
@@ -64,6 +64,17 @@ impl ElementKernel for QuadratureKernel {
         for i in 0..6 {
             out[i] = inertial[i] - internal[i];
         }
+    }
+
+    fn elastic_force(&self, _k: usize, e: &[f64; 6], out: &mut [f64; 6]) {
+        *out = [0.0; 6];
+        self.element.add_internal_force(e, out);
+    }
+
+    fn elastic_stiffness(&self, _k: usize, e: &[f64; 6], out: &mut Block6) -> bool {
+        *out = [[0.0; 6]; 6];
+        self.element.add_tangent(e, out);
+        true
     }
 
     fn linear_stiffness(&self, _k: usize, out: &mut Block6) -> bool {

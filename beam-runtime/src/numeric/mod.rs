@@ -13,18 +13,19 @@
 
 mod element;
 pub mod free;
+mod green_lagrange;
 mod kernel;
 pub mod modal;
 mod shape;
 
-pub use element::{Element, Membrane, Terms};
+pub use element::{Element, Membrane, Terms, GEOMETRIC_ORDER_FULL};
 pub use kernel::QuadratureKernel;
 pub use shape::{shape_at, ShapeAt};
 
 use nalgebra::DMatrix;
 
 use crate::assembly::mesh::{for_each_entry, gather, scatter, FULL_BLOCK};
-use crate::assembly::Assembly;
+use crate::assembly::{Assembly, Corotational, ElementKernel};
 use crate::error::Error;
 use crate::params::{validate_elements, BeamParams};
 use crate::rotation::{spin_up, Rotation};
@@ -38,7 +39,8 @@ pub struct NumericConfig {
     pub elements: usize,
     /// Timoshenko shear (true) or Euler-Bernoulli (false).
     pub shear: bool,
-    /// 0, 1, 2: the paper's models 1, 2, 3.
+    /// 0, 1, 2: the paper's models 1, 2, 3; [`GEOMETRIC_ORDER_FULL`] (3): model 4, the
+    /// complete Green-Lagrange strains.
     pub geometric_order: u8,
     /// The prescribed rotation of the floating frame.
     pub rotation: Rotation,
@@ -55,6 +57,10 @@ pub struct NumericConfig {
     /// stalls at t = 5.53 s). `false` leaves it out, a diagnostic variant that then converges
     /// like the Euler-Bernoulli model.
     pub shear_geometric: bool,
+    /// Take every element's strains in the frame of its own chord (co-rotational, see
+    /// [`Corotational`]) instead of the floating frame. Default `false` (the paper's
+    /// formulation).
+    pub corotational: bool,
 }
 
 impl Default for NumericConfig {
@@ -69,6 +75,7 @@ impl Default for NumericConfig {
             damping: Damping::None,
             membrane: Membrane::Paper,
             shear_geometric: true,
+            corotational: false,
         }
     }
 }
@@ -78,8 +85,12 @@ impl Default for NumericConfig {
 #[derive(Clone, Debug)]
 pub struct NumericBeam {
     config: NumericConfig,
-    assembly: Assembly<QuadratureKernel>,
+    assembly: Assembly<NumericKernel>,
 }
+
+/// The numeric formalism's kernel as the assemblies hold it: quadrature, with the strains in
+/// the floating frame or in each element's chord frame ([`NumericConfig::corotational`]).
+pub type NumericKernel = Corotational<QuadratureKernel>;
 
 crate::__forward_beam_system!(NumericBeam, assembly);
 
@@ -97,14 +108,15 @@ impl NumericBeam {
     }
 
     /// The element kernel of a validated configuration.
-    pub(crate) fn kernel_of(config: &NumericConfig) -> Result<QuadratureKernel, Error> {
+    pub(crate) fn kernel_of(config: &NumericConfig) -> Result<NumericKernel, Error> {
         config.params.validate()?;
         validate_elements(config.elements)?;
-        if config.geometric_order > 2 {
+        if config.geometric_order > GEOMETRIC_ORDER_FULL {
             return Err(Error::InvalidParameter {
                 field: "geometric_order",
                 value: config.geometric_order as f64,
-                reason: "must be 0, 1 or 2 (the paper's models 1, 2, 3)",
+                reason: "must be 0, 1, 2 (the paper's models 1, 2, 3) or 3 (model 4, \
+                         GEOMETRIC_ORDER_FULL)",
             });
         }
         config.rotation.validate()?;
@@ -116,12 +128,13 @@ impl NumericBeam {
             membrane: config.membrane,
             shear_geometric: config.shear_geometric,
         };
-        Ok(QuadratureKernel {
+        let kernel = QuadratureKernel {
             element: Element::new(&config.params, l, terms),
             linear: Element::new(&config.params, l, Terms { order: 0, ..terms }),
             params: config.params,
             elements: config.elements,
-        })
+        };
+        Ok(Corotational::new(kernel, l, config.corotational))
     }
 
     /// The configuration.
@@ -131,11 +144,11 @@ impl NumericBeam {
 
     /// The (shared) element.
     pub fn element(&self) -> &Element {
-        &self.assembly.kernel().element
+        &self.assembly.kernel().inner().element
     }
 
     /// The assembly of this beam's kernels.
-    pub fn assembly(&self) -> &Assembly<QuadratureKernel> {
+    pub fn assembly(&self) -> &Assembly<NumericKernel> {
         &self.assembly
     }
 
@@ -161,8 +174,12 @@ impl NumericBeam {
 
     /// The assembled strain energy `U(q)`.
     pub fn strain_energy(&self, q: &[f64]) -> f64 {
+        let kernel = self.assembly.kernel();
         (0..self.config.elements)
-            .map(|k| self.element().energy(&gather(q, k)))
+            .map(|k| {
+                self.element()
+                    .energy(&kernel.strain_coordinates(&gather(q, k)))
+            })
             .sum()
     }
 
@@ -171,19 +188,25 @@ impl NumericBeam {
         out.fill(0.0);
         for k in 0..self.config.elements {
             let mut fe = [0.0; 6];
-            self.element().add_internal_force(&gather(q, k), &mut fe);
+            self.assembly
+                .kernel()
+                .elastic_force(k, &gather(q, k), &mut fe);
             scatter(out, k, &fe);
         }
     }
 
     /// The assembled tangent stiffness `d^2 U / dq^2` at `q`.
     pub fn tangent_stiffness(&self, q: &[f64]) -> DMatrix<f64> {
-        self.assemble(|k, ke| self.element().add_tangent(&gather(q, k), ke))
+        self.assemble(|k, ke| {
+            self.assembly
+                .kernel()
+                .elastic_stiffness(k, &gather(q, k), ke);
+        })
     }
 
     /// `∫rho |s|^2 dV`, the polar moment of inertia of the deformed beam about the hub.
     pub fn polar_inertia(&self, q: &[f64]) -> f64 {
-        let kernel = self.assembly.kernel();
+        let kernel = self.assembly.kernel().inner();
         (0..self.config.elements)
             .map(|k| kernel.polar_inertia(k, &gather(q, k)))
             .sum()
