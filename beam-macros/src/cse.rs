@@ -278,6 +278,7 @@ mod tests {
             shear: true,
             geometric_order: 2,
             shear_geometric: true,
+            corotational: false,
             accelerating: true,
             damping: true,
             averaged: false,

@@ -32,6 +32,9 @@ pub struct Scene {
     pub accelerating: bool,
     /// Rayleigh damping `C = a M + b K0`.
     pub damping: bool,
+    /// Strains in the element chord frames, and rigidly turning sections in the kinetic
+    /// energy (see [`kinetic`]); the strains' part is run-time code (`Corotational`).
+    pub corotational: bool,
     /// Model 3's quartic term with the element-averaged `(u_y,x)^2`, model 4's membrane part
     /// of `E_xx` by its element mean (no effect below order 2).
     pub averaged: bool,
@@ -148,7 +151,12 @@ pub fn undeformed() -> (Poly, Poly) {
 }
 
 /// The kinetic energy `T(e, de/dt, omega)` of one element (paper Eq. 4).
-pub fn kinetic(shape: &Shape) -> Poly {
+///
+/// With `rigid_sections` (the chord-frame formulation, FORMULATION.md §3), the section's share
+/// of the centrifugal term, `omega^2/2 int rho (eta Nx1 e)^2 dV`, is left out: it is the
+/// `omega^2/2 rho I psi^2` that the linearised section rotation `u_x = -y psi` adds to
+/// `int rho |s|^2`, where a rigidly turned section keeps `int rho y^2 dA = rho I`.
+pub fn kinetic(shape: &Shape, rigid_sections: bool) -> Poly {
     let (ux, uy) = shape.displacement(var::E);
     let (vx, vy) = shape.displacement(var::D);
     let (x0, y0) = undeformed();
@@ -156,7 +164,11 @@ pub fn kinetic(shape: &Shape) -> Poly {
     let w = Poly::var(var::OMEGA);
     let ax = vx - &(&w * &sy);
     let ay = vy + &(&w * &sx);
-    let density = (&ax * &ax + &ay * &ay).scale(Rat::new(1, 2));
+    let mut density = (&ax * &ax + &ay * &ay).scale(Rat::new(1, 2));
+    if rigid_sections {
+        let section = ux.map_power(var::ETA, |k| (k == 1).then(|| Poly::var(var::ETA)));
+        density = density - &(&(&w * &w) * &(&section * &section)).scale(Rat::new(1, 2));
+    }
     volume_integral(&density, var::RHOA, var::RHOI)
 }
 
@@ -313,6 +325,7 @@ mod tests {
                 shear,
                 geometric_order: order,
                 shear_geometric: true,
+                corotational: false,
                 accelerating: true,
                 damping: false,
                 averaged,

@@ -21,6 +21,7 @@ pub fn scene(cfg: &Config) -> Scene {
         shear: cfg.shear,
         geometric_order: cfg.geometric_order,
         shear_geometric: cfg.shear_geometric,
+        corotational: cfg.corotational,
         // With a free hub, alpha is an unknown: it goes to the mass matrix, not the force.
         accelerating: !matches!(
             cfg.rotation,

@@ -74,7 +74,7 @@ pub fn diff_e(p: &Poly, j: usize) -> Poly {
 #[allow(clippy::needless_range_loop)] // `i` indexes the equations and the columns of `dr`
 pub fn element_equations(scene: &Scene) -> Equations {
     let shape = Shape::new(scene.shear);
-    let t = kinetic(&shape);
+    let t = kinetic(&shape, scene.corotational);
     let u = relative(&strain(&shape, scene));
     let du: Vec<Poly> = (0..4).map(|k| u.diff(var::R + k)).collect();
     let dr = relative_jacobian();
@@ -135,7 +135,7 @@ pub struct FreeJacobian {
 
 /// Derives the hub-angle equation terms of one element of `scene`.
 pub fn free_equations(scene: &Scene) -> FreeEquations {
-    let t = kinetic(&Shape::new(scene.shear));
+    let t = kinetic(&Shape::new(scene.shear), scene.corotational);
     let eq = time_derivative(&t.diff(var::OMEGA));
     let polar = eq.diff(var::ALPHA);
     let coupling = (0..6).map(|j| eq.diff(var::DD + j)).collect();
@@ -187,6 +187,7 @@ mod tests {
             shear,
             geometric_order: order,
             shear_geometric: true,
+            corotational: false,
             accelerating: true,
             damping: false,
             averaged: false,

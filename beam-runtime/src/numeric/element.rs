@@ -131,6 +131,9 @@ pub struct Element {
     terms: Terms,
     /// Model 4's density constants (used only by model 4).
     full: Constants,
+    /// Whether the sections turn rigidly in the kinetic energy (no `omega^2/2 rho I psi^2`
+    /// from the linearised section rotation; the chord-frame formulation).
+    rigid_sections: bool,
     gauss: [(f64, ShapeAt); 5],
 }
 
@@ -169,8 +172,22 @@ impl Element {
             rho_i: p.mass_per_length * p.second_moment / p.area,
             terms,
             full,
+            rigid_sections: false,
             gauss,
         }
+    }
+
+    /// The element with rigidly turning sections in its kinetic energy: the centrifugal term of
+    /// `int rho |s|^2 dV` no longer contains the `rho I psi^2` of the linearised section
+    /// rotation `u_x = -y psi` (FORMULATION.md §3, "Strains in the chord frame").
+    pub fn with_rigid_sections(mut self, rigid: bool) -> Self {
+        self.rigid_sections = rigid;
+        self
+    }
+
+    /// Whether the sections turn rigidly in the kinetic energy.
+    pub fn rigid_sections(&self) -> bool {
+        self.rigid_sections
     }
 
     /// The element's coordinates relative to its chord, from which the strains are taken.
@@ -531,7 +548,8 @@ impl Element {
             // s = (x0 + ux0 + eta ux1, eta l + uy), ds/dt = (vx0 + eta vx1, vy);
             // g = w^2 s - alpha B^T s - 2 w B^T ds/dt with B^T v = (-v_y, v_x).
             let gx0 = w2 * (xi_pos + ux0) + alpha * uy + 2.0 * w * vy;
-            let gx1 = w2 * ux1 + alpha * l;
+            let section = if self.rigid_sections { 0.0 } else { w2 * ux1 };
+            let gx1 = section + alpha * l;
             let gy0 = w2 * uy - alpha * (xi_pos + ux0) - 2.0 * w * vx0;
             let k = wg * l;
             for j in 0..6 {

@@ -29,6 +29,8 @@ impl QuadratureKernel {
     pub(super) fn polar_inertia(&self, k: usize, e: &[f64; 6]) -> f64 {
         let (el, p) = (&self.element, &self.params);
         let rho_i = p.mass_per_length * p.second_moment / p.area;
+        // A rigidly turning section keeps int rho y^2 dA = rho I (no psi^2 term).
+        let section = if el.rigid_sections() { 0.0 } else { 1.0 };
         let mut total = 0.0;
         for (xi, w) in GAUSS5 {
             let s = shape_at(xi, el.l, el.phi);
@@ -38,7 +40,7 @@ impl QuadratureKernel {
             total += w
                 * el.l
                 * (p.mass_per_length * (x * x + uy * uy)
-                    + rho_i / (el.l * el.l) * ux1 * ux1
+                    + section * rho_i / (el.l * el.l) * ux1 * ux1
                     + rho_i);
         }
         total

@@ -58,7 +58,8 @@ pub struct NumericConfig {
     /// like the Euler-Bernoulli model.
     pub shear_geometric: bool,
     /// Take every element's strains in the frame of its own chord (co-rotational, see
-    /// [`Corotational`]) instead of the floating frame. Default `false` (the paper's
+    /// [`Corotational`]) instead of the floating frame, and let the sections turn rigidly in
+    /// the kinetic energy ([`Element::with_rigid_sections`]). Default `false` (the paper's
     /// formulation).
     pub corotational: bool,
 }
@@ -129,7 +130,8 @@ impl NumericBeam {
             shear_geometric: config.shear_geometric,
         };
         let kernel = QuadratureKernel {
-            element: Element::new(&config.params, l, terms),
+            element: Element::new(&config.params, l, terms)
+                .with_rigid_sections(config.corotational),
             linear: Element::new(&config.params, l, Terms { order: 0, ..terms }),
             params: config.params,
             elements: config.elements,
