@@ -63,7 +63,7 @@ fn run_model<B: BeamModel>(name: &str, mut model: B, dir: &Path) -> Result<(), E
             let (peak, t_peak) = run.tip().peak_uy();
             let (ux, uy) = run.tip().iter().last().map(|(_, x, y)| (x, y)).unwrap();
             let s = run.stats();
-            let blown_up = !(peak.is_finite() && peak < 10.0);
+            let blown_up = !run.warnings().is_empty();
             println!(
                 "{name:<8} {:>10} {t_peak:>7.2} {ux:>12.4e} {:>10} {:>6} {:>6} {:>7} {:>5} {:>5} {:>9.3}{}",
                 short(peak),
@@ -76,6 +76,9 @@ fn run_model<B: BeamModel>(name: &str, mut model: B, dir: &Path) -> Result<(), E
                 elapsed,
                 if blown_up { "  (blown up)" } else { "" }
             );
+            for w in run.warnings() {
+                println!("         warning: {w}");
+            }
             let file = dir.join(format!("tip_{}.csv", name.to_lowercase().replace(' ', "")));
             run.tip().write_csv(&file)?;
         }

@@ -12,6 +12,7 @@ use std::ops::RangeInclusive;
 use std::path::Path;
 
 use crate::error::Error;
+use crate::health::{self, Warning};
 use crate::params::BeamParams;
 use crate::solvers::{integrate, AbsTol, Method, Options, Solution};
 use crate::stats::Stats;
@@ -202,12 +203,15 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         let solution = integrate(self.method, self.model, t0, tf, &y0, &self.options)?;
         let tip = solution.y.iter().map(|y| self.model.tip(y)).collect();
         let offset = self.model.elastic_offset();
-        Ok(Run {
+        let mut run = Run {
             method: self.method,
             solution,
             tip,
             q: offset..offset + self.model.dof(),
-        })
+            warnings: Vec::new(),
+        };
+        run.warnings = health::check(&run.solution.t, &run.tip, self.model.params().length);
+        Ok(run)
     }
 }
 
@@ -232,6 +236,7 @@ pub struct Run {
     solution: Solution,
     tip: Vec<(f64, f64)>,
     q: std::ops::Range<usize>,
+    warnings: Vec<Warning>,
 }
 
 impl Run {
@@ -271,6 +276,12 @@ impl Run {
     /// The underlying solution.
     pub fn solution(&self) -> &Solution {
         &self.solution
+    }
+
+    /// Why the result is physically implausible, if it is (see [`health`]): empty for a
+    /// plausible run. The examples print them.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
     }
 }
 

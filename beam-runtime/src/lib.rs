@@ -13,6 +13,7 @@ pub mod assembly;
 pub mod band;
 pub mod beam;
 pub mod error;
+pub mod health;
 pub mod numeric;
 pub mod params;
 pub mod rotation;
@@ -26,6 +27,7 @@ pub use assembly::{
 pub use band::BandMatrix;
 pub use beam::{BeamModel, Run, Simulate, Simulator, TipHistory};
 pub use error::Error;
+pub use health::Warning;
 pub use params::BeamParams;
 pub use rotation::{Kinematics, Rotation};
 pub use solvers::{integrate, AbsTol, Method, Options, Solution};
