@@ -61,6 +61,18 @@ pub struct FreeProgram {
     pub jacobian: Option<FreeJacobianSums>,
 }
 
+/// The two parts of the element force for the chord-frame formulation, as shared sums.
+#[derive(Clone, Debug, Default)]
+pub struct SplitProgram {
+    /// The inertial force `f_e + dU_e/de`, 6 sums.
+    pub inertial: Vec<Sum>,
+    /// The elastic force `dU_e/de`, 6 sums.
+    pub elastic: Vec<Sum>,
+    /// `d(f_e + dU_e/de)/de` and `d^2U_e/de^2`, when the Jacobian is analytic (`df_e/de'` is
+    /// the whole force's).
+    pub jacobian: Option<(SumBlock, SumBlock)>,
+}
+
 /// The element equations as a shared straight-line program.
 #[derive(Clone, Debug, Default)]
 pub struct Program {
@@ -78,6 +90,8 @@ pub struct Program {
     pub mass: SumBlock,
     /// `df_e/de` and `df_e/de'`, when the Jacobian is analytic.
     pub jacobian: Option<(SumBlock, SumBlock)>,
+    /// The force's inertial and elastic parts, for the chord-frame formulation.
+    pub split: Option<SplitProgram>,
     /// Structural non-zeros of `df_e/de` (local row, column).
     pub pattern_q: Vec<(usize, usize)>,
     /// Structural non-zeros of `df_e/de'`.
@@ -121,6 +135,22 @@ impl Program {
             p.jacobian = Some((dq, dqd));
         }
         p.stiffness = eq.stiffness.as_ref().map(|b| p.block(b));
+        if let Some((inertial, elastic)) = &eq.split {
+            let derivative = |f: &[Poly]| -> Block {
+                f.iter()
+                    .map(|x| (0..6).map(|j| crate::lagrange::diff_e(x, j)).collect())
+                    .collect()
+            };
+            let jacobian = analytic.then(|| {
+                let (a, b) = (derivative(inertial), derivative(elastic));
+                (p.block(&a), p.block(&b))
+            });
+            p.split = Some(SplitProgram {
+                inertial: inertial.iter().map(|f| p.sum(f)).collect(),
+                elastic: elastic.iter().map(|f| p.sum(f)).collect(),
+                jacobian,
+            });
+        }
         if p.monos
             .iter()
             .any(|m| m[var::R..var::R + 4].iter().any(|&k| k > 0))

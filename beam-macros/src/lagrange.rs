@@ -25,6 +25,10 @@ pub struct Equations {
     /// The linear (model 1) element stiffness `K0_e`, when the scene is damped (the run-time
     /// assembly forms `C_e = a M_e + b K0_e`).
     pub stiffness: Option<Block>,
+    /// For the chord-frame formulation, the force in its two parts: the inertial force
+    /// `f_e + dU_e/de` and the elastic force `dU_e/de` (the run-time `Corotational` replaces the
+    /// latter).
+    pub split: Option<(Vec<Poly>, Vec<Poly>)>,
 }
 
 /// The element Jacobian `(df_e/de, df_e/de')`.
@@ -80,6 +84,7 @@ pub fn element_equations(scene: &Scene) -> Equations {
     let dr = relative_jacobian();
     let mut mass: Block = Vec::with_capacity(6);
     let mut force = Vec::with_capacity(6);
+    let (mut inertial, mut elastic_forces) = (Vec::new(), Vec::new());
     for i in 0..6 {
         let p = t.diff(var::D + i);
         let eq = time_derivative(&p) - &t.diff(var::E + i);
@@ -92,6 +97,10 @@ pub fn element_equations(scene: &Scene) -> Equations {
             rest = rest.drop_var(var::ALPHA);
         }
         let elastic = (0..4).fold(Poly::zero(), |acc, k| acc + &(&du[k] * &dr[k][i]));
+        if scene.corotational {
+            inertial.push(-rest.clone());
+            elastic_forces.push(elastic.clone());
+        }
         force.push(-(rest + &elastic));
     }
     let stiffness = scene
@@ -101,6 +110,7 @@ pub fn element_equations(scene: &Scene) -> Equations {
         mass,
         force,
         stiffness,
+        split: scene.corotational.then_some((inertial, elastic_forces)),
     }
 }
 

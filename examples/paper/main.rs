@@ -9,6 +9,7 @@
 mod common;
 mod convergence;
 mod exact;
+mod models;
 mod plot;
 mod sections;
 
@@ -501,6 +502,14 @@ fn main() {
     eprintln!("convergence ...");
     let cv = convergence::convergence(&dir, png, quick, &mut findings);
     let _ = writeln!(index, "## Convergence of model 3 and membrane locking\n\n[`convergence.csv`](convergence.csv), [`convergence.svg`](convergence.svg), [`convergence.png`](convergence.png).\n\n{cv}");
+
+    // Models 1, 3 and 4 in both frames against the shear-deformable exact reference.
+    eprintln!("models ...");
+    let md = models::models(&dir, png, quick);
+    let _ = writeln!(
+        index,
+        "## Which model converges to the physical answer\n\n{md}"
+    );
 
     let _ = writeln!(
         index,

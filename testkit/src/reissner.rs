@@ -838,7 +838,8 @@ fn parabola_vertex(t: [f64; 3], u: [f64; 3]) -> (f64, f64) {
     (t[1] + s, u[1] - b * b / (4.0 * c))
 }
 
-/// The largest `|u_y|` of the tip over `[0, t_end]`, from rest and undeformed, with Radau IIA 5.
+/// The largest `|u_y|` of the tip of any beam model over `[0, t_end]`, from rest and undeformed,
+/// with Radau IIA 5.
 ///
 /// The first pass samples every `output_step`; the second integrates again up to the sample
 /// after the largest one and resolves the two intervals around it with `refine_points`
@@ -846,8 +847,8 @@ fn parabola_vertex(t: [f64; 3], u: [f64; 3]) -> (f64, f64) {
 /// grid does not bias it (on the benchmark a 0.01 s grid alone misses the peak by up to about
 /// 1e-6 m). The first pass must resolve the motion: `output_step` well below the shortest
 /// period that shapes the peak, or the refinement may bracket the wrong local maximum.
-pub fn peak_tip_uy(
-    beam: &mut ReissnerBeam,
+pub fn peak_tip_uy<B: BeamModel>(
+    beam: &mut B,
     t_end: f64,
     options: &PeakOptions,
 ) -> Result<TipPeak, Error> {

@@ -9,7 +9,7 @@ use super::exprs::{
     block_assignments, coefficient_expr, coordinates, param_ident, param_value, pattern_tokens,
     preamble, sum_expr, COEFS_PER_FN,
 };
-use crate::cse::{Program, Sum};
+use crate::cse::{Program, SplitProgram, Sum};
 use crate::poly::var;
 use crate::validate::Config;
 
@@ -162,6 +162,7 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
             #f
         }
     });
+    let split = prog.split.as_ref().map(|sp| split_impl(prog, sp));
     let stiffness = prog.stiffness.as_ref().map(|b| {
         let a = block_assignments(prog, b, &format_ident!("out"));
         kernel_fn(
@@ -185,8 +186,66 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
             }
 
             #stiffness
+            #split
         }
     }
+}
+
+/// The chord-frame formulation's kernel methods: the force's inertial and elastic parts and
+/// their derivatives, each straight-line code of its own.
+fn split_impl(prog: &Program, sp: &SplitProgram) -> TokenStream {
+    let out = format_ident!("out");
+    let inertial = kernel_fn(
+        quote!(fn inertial_force(&self, k: usize, e: &[f64; 6], d: &[f64; 6], w: f64, al: f64, out: &mut [f64; 6])),
+        {
+            let (coords, pre) = (coordinates(prog, true), preamble(prog, sp.inertial.iter()));
+            let a = vector_assignments(prog, &sp.inertial, &out);
+            quote!(*out = [0.0; 6]; #coords #pre #a)
+        },
+    );
+    let elastic = kernel_fn(
+        quote!(fn elastic_force(&self, k: usize, e: &[f64; 6], out: &mut [f64; 6])),
+        {
+            let (coords, pre) = (coordinates(prog, false), preamble(prog, sp.elastic.iter()));
+            let a = vector_assignments(prog, &sp.elastic, &out);
+            quote!(*out = [0.0; 6]; #coords #pre #a)
+        },
+    );
+    let derivatives = match (&sp.jacobian, &prog.jacobian) {
+        (Some((dq, stiffness)), Some((_, dqd))) => {
+            let inertial = kernel_fn(
+                quote! {
+                    fn inertial_jacobian(
+                        &self, k: usize, e: &[f64; 6], d: &[f64; 6], w: f64, al: f64,
+                        jq: &mut [[f64; 6]; 6], jd: &mut [[f64; 6]; 6],
+                    )
+                },
+                {
+                    let (coords, pre) = (
+                        coordinates(prog, true),
+                        preamble(prog, dq.iter().chain(dqd).flatten()),
+                    );
+                    let aq = block_assignments(prog, dq, &format_ident!("jq"));
+                    let ad = block_assignments(prog, dqd, &format_ident!("jd"));
+                    quote!(#coords #pre #aq #ad)
+                },
+            );
+            let elastic = kernel_fn(
+                quote!(fn elastic_stiffness(&self, k: usize, e: &[f64; 6], out: &mut [[f64; 6]; 6]) -> bool),
+                {
+                    let (coords, pre) = (
+                        coordinates(prog, false),
+                        preamble(prog, stiffness.iter().flatten()),
+                    );
+                    let a = block_assignments(prog, stiffness, &out);
+                    quote!(*out = [[0.0; 6]; 6]; #coords #pre #a true)
+                },
+            );
+            quote!(#inertial #elastic)
+        }
+        _ => TokenStream::new(),
+    };
+    quote!(#inertial #elastic #derivatives)
 }
 
 /// `impl HubKernel` of a free hub: the hub row of the mass, the hub equation's force and their

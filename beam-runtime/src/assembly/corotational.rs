@@ -141,22 +141,23 @@ fn gradient_in_e(g: &[f64; 4], l: f64) -> [f64; 6] {
     ]
 }
 
-/// The rows of `P` (`e_i = sum_k P[i][k] r_k`) and of `dr/de` (`r_k = sum_i D[k][i] e_i`).
-fn maps(l: f64) -> ([[f64; 4]; 6], [[f64; 6]; 4]) {
+/// The non-zeros `(i, value)` of the columns of `P` (`e_i = sum_k P[i][k] r_k`) and of the rows
+/// of `D = dr/de` (`r_k = sum_i D[k][i] e_i`) for elements of length `l`: `P` and `D` have
+/// 6 and 10 non-zeros of 24 each, and the chain rule below runs over those only.
+fn maps(l: f64) -> ([[(usize, f64); 3]; 4], [[(usize, f64); 3]; 4]) {
     let il = 1.0 / l;
+    // Unused slots have value 0 (index 0), so every list has three entries.
     let p = [
-        [0.0; 4],
-        [0.0; 4],
-        [0.0, 1.0, 1.0, 0.0],
-        [l, 0.0, 0.0, 0.0],
-        [0.0, l, 0.0, 0.0],
-        [0.0, 1.0, 0.0, 1.0],
+        [(3, l), (0, 0.0), (0, 0.0)],
+        [(2, 1.0), (4, l), (5, 1.0)],
+        [(2, 1.0), (0, 0.0), (0, 0.0)],
+        [(5, 1.0), (0, 0.0), (0, 0.0)],
     ];
     let d = [
-        [-il, 0.0, 0.0, il, 0.0, 0.0],
-        [0.0, -il, 0.0, 0.0, il, 0.0],
-        [0.0, il, 1.0, 0.0, -il, 0.0],
-        [0.0, il, 0.0, 0.0, -il, 1.0],
+        [(0, -il), (3, il), (0, 0.0)],
+        [(1, -il), (4, il), (0, 0.0)],
+        [(1, il), (2, 1.0), (4, -il)],
+        [(1, il), (4, -il), (5, 1.0)],
     ];
     (p, d)
 }
@@ -208,9 +209,9 @@ impl<K: ElementKernel> Corotational<K> {
         for a in 0..4 {
             for b in 0..4 {
                 let mut v = 0.0;
-                for i in 0..6 {
-                    for j in 0..6 {
-                        v += p[i][a] * ke[i][j] * p[j][b];
+                for &(i, pi) in &p[a] {
+                    for &(j, pj) in &p[b] {
+                        v += pi * ke[i][j] * pj;
                     }
                 }
                 h[a][b] = v;
@@ -237,15 +238,15 @@ impl<K: ElementKernel> Corotational<K> {
             }
         }
         // d^2U_cr/de^2 = D^T hr D.
-        for i in 0..6 {
-            for j in 0..6 {
-                let mut v = 0.0;
-                for a in 0..4 {
-                    for b in 0..4 {
-                        v += d[a][i] * hr[a][b] * d[b][j];
+        *out = [[0.0; 6]; 6];
+        for a in 0..4 {
+            for b in 0..4 {
+                let x = hr[a][b];
+                for &(i, di) in &d[a] {
+                    for &(j, dj) in &d[b] {
+                        out[i][j] += di * x * dj;
                     }
                 }
-                out[i][j] = v;
             }
         }
         true
@@ -264,17 +265,14 @@ impl<K: ElementKernel> ElementKernel for Corotational<K> {
     }
 
     fn force(&self, k: usize, e: &[f64; 6], d: &[f64; 6], w: f64, alpha: f64, out: &mut [f64; 6]) {
-        self.inner.force(k, e, d, w, alpha, out);
         if !self.enabled {
-            return;
+            return self.inner.force(k, e, d, w, alpha, out);
         }
-        // The kernel's force is inertial minus dU/de; swap its elastic part for the chord
-        // frame's.
-        let mut floating = [0.0; 6];
-        self.inner.elastic_force(k, e, &mut floating);
+        // The kernel's inertial force minus the chord frame's elastic force.
+        self.inner.inertial_force(k, e, d, w, alpha, out);
         let corotated = self.corotated_force(k, e);
         for i in 0..6 {
-            out[i] += floating[i] - corotated[i];
+            out[i] -= corotated[i];
         }
     }
 
@@ -292,19 +290,43 @@ impl<K: ElementKernel> ElementKernel for Corotational<K> {
         jq: &mut Block6,
         jd: &mut Block6,
     ) {
-        self.inner.jacobian(k, e, d, w, alpha, jq, jd);
         if !self.enabled {
-            return;
+            return self.inner.jacobian(k, e, d, w, alpha, jq, jd);
         }
-        let (mut floating, mut corotated) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
-        let known = self.inner.elastic_stiffness(k, e, &mut floating)
-            && self.corotated_stiffness(k, e, &mut corotated);
+        self.inner.inertial_jacobian(k, e, d, w, alpha, jq, jd);
+        let mut corotated = [[0.0; 6]; 6];
+        let known = self.corotated_stiffness(k, e, &mut corotated);
         debug_assert!(known, "a kernel with a Jacobian has its stiffness");
         for i in 0..6 {
             for j in 0..6 {
-                jq[i][j] += floating[i][j] - corotated[i][j];
+                jq[i][j] -= corotated[i][j];
             }
         }
+    }
+
+    fn inertial_force(
+        &self,
+        k: usize,
+        e: &[f64; 6],
+        d: &[f64; 6],
+        w: f64,
+        alpha: f64,
+        out: &mut [f64; 6],
+    ) {
+        self.inner.inertial_force(k, e, d, w, alpha, out);
+    }
+
+    fn inertial_jacobian(
+        &self,
+        k: usize,
+        e: &[f64; 6],
+        d: &[f64; 6],
+        w: f64,
+        alpha: f64,
+        jq: &mut Block6,
+        jd: &mut Block6,
+    ) {
+        self.inner.inertial_jacobian(k, e, d, w, alpha, jq, jd);
     }
 
     fn elastic_force(&self, k: usize, e: &[f64; 6], out: &mut [f64; 6]) {

@@ -88,6 +88,51 @@ pub trait ElementKernel {
         }
     }
 
+    /// Writes the inertial part `f_e + dU_e/de` of the element force (centrifugal, Euler and
+    /// Coriolis forces). The default evaluates the force and adds back the elastic force.
+    fn inertial_force(
+        &self,
+        k: usize,
+        e: &[f64; 6],
+        d: &[f64; 6],
+        w: f64,
+        alpha: f64,
+        out: &mut [f64; 6],
+    ) {
+        self.force(k, e, d, w, alpha, out);
+        let mut elastic = [0.0; 6];
+        self.elastic_force(k, e, &mut elastic);
+        for (o, x) in out.iter_mut().zip(elastic) {
+            *o += x;
+        }
+    }
+
+    /// Writes the derivatives of [`inertial_force`](Self::inertial_force): `d/de` into `jq`,
+    /// `d/de'` into `jd` (zeroed by the caller). Called only when
+    /// [`has_jacobian`](Self::has_jacobian) is true. The default takes the Jacobian and adds
+    /// back the stiffness.
+    #[allow(clippy::too_many_arguments)]
+    fn inertial_jacobian(
+        &self,
+        k: usize,
+        e: &[f64; 6],
+        d: &[f64; 6],
+        w: f64,
+        alpha: f64,
+        jq: &mut Block6,
+        jd: &mut Block6,
+    ) {
+        self.jacobian(k, e, d, w, alpha, jq, jd);
+        let mut stiffness = [[0.0; 6]; 6];
+        if self.elastic_stiffness(k, e, &mut stiffness) {
+            for (row, srow) in jq.iter_mut().zip(&stiffness) {
+                for (x, s) in row.iter_mut().zip(srow) {
+                    *x += s;
+                }
+            }
+        }
+    }
+
     /// Writes the tangent stiffness `d^2 U_e / de^2` of element `k` at `e`; returns `false`
     /// when the kernel cannot (the default without [`jacobian`](Self::jacobian): the Jacobian
     /// at rest is minus the stiffness).

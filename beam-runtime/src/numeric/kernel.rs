@@ -68,6 +68,20 @@ impl ElementKernel for QuadratureKernel {
         }
     }
 
+    fn inertial_force(
+        &self,
+        k: usize,
+        e: &[f64; 6],
+        d: &[f64; 6],
+        w: f64,
+        alpha: f64,
+        out: &mut [f64; 6],
+    ) {
+        *out = [0.0; 6];
+        self.element
+            .add_inertial_force(self.x_a(k), w, alpha, e, d, out);
+    }
+
     fn elastic_force(&self, _k: usize, e: &[f64; 6], out: &mut [f64; 6]) {
         *out = [0.0; 6];
         self.element.add_internal_force(e, out);

@@ -1,0 +1,391 @@
+//! Which model converges to the physical answer: the peak tip deflection of models 1, 3 and 4,
+//! with the paper's and the averaged membrane, in the floating frame and in the element chord
+//! frames, against the shear-deformable geometrically exact reference of
+//! `flexbeam_testkit::reissner`, on the benchmark and on the stubby scene where shear matters.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::time::Instant;
+
+use flexbeam::numeric::{Membrane, NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
+use flexbeam::prelude::*;
+use flexbeam_testkit::reissner::{
+    peak_tip_uy, richardson, similar_spin_up, spin_up_peak, stubby_params, PeakOptions,
+    BENCHMARK_T_END,
+};
+use flexbeam_testkit::timing::median;
+
+use crate::common::{write, Table};
+use crate::plot::{line_plot, Axes, Series};
+
+/// One formulation of the element.
+#[derive(Clone, Copy)]
+struct Variant {
+    label: &'static str,
+    order: u8,
+    membrane: Membrane,
+    shear: bool,
+    shear_geometric: bool,
+    corotational: bool,
+    /// Finest mesh of the full study.
+    finest: usize,
+}
+
+const fn variant(
+    label: &'static str,
+    order: u8,
+    membrane: Membrane,
+    corotational: bool,
+    finest: usize,
+) -> Variant {
+    Variant {
+        label,
+        order,
+        membrane,
+        shear: true,
+        shear_geometric: true,
+        corotational,
+        finest,
+    }
+}
+
+const AVG: Membrane = Membrane::Averaged;
+const PAPER: Membrane = Membrane::Paper;
+const FULL: u8 = GEOMETRIC_ORDER_FULL;
+
+/// The benchmark's variants, Timoshenko elements unless the label says otherwise.
+const BENCHMARK: [Variant; 10] = [
+    variant("model 3, paper membrane", 2, PAPER, false, 64),
+    variant("model 3, averaged", 2, AVG, false, 64),
+    Variant {
+        shear: false,
+        ..variant("model 3, averaged, Euler-Bernoulli", 2, AVG, false, 64)
+    },
+    variant("model 4, paper membrane", FULL, PAPER, false, 64),
+    variant("model 4, averaged", FULL, AVG, false, 256),
+    Variant {
+        shear_geometric: false,
+        ..variant(
+            "model 4, averaged, linear shear strain",
+            FULL,
+            AVG,
+            false,
+            64,
+        )
+    },
+    variant("chord frame, model 1", 0, AVG, true, 64),
+    variant("chord frame, model 3, averaged", 2, AVG, true, 128),
+    variant("chord frame, model 4, averaged", FULL, AVG, true, 256),
+    variant(
+        "chord frame, model 4, paper membrane",
+        FULL,
+        PAPER,
+        true,
+        64,
+    ),
+];
+
+/// The stubby scene's variants.
+const STUBBY: [Variant; 5] = [
+    variant("chord frame, model 1", 0, AVG, true, 32),
+    variant("chord frame, model 3, averaged", 2, AVG, true, 32),
+    variant("chord frame, model 4, averaged", FULL, AVG, true, 32),
+    variant("model 4, averaged", FULL, AVG, false, 32),
+    Variant {
+        shear: false,
+        ..variant(
+            "chord frame, model 3, averaged, Euler-Bernoulli",
+            2,
+            AVG,
+            true,
+            32,
+        )
+    },
+];
+
+fn config(v: &Variant, elements: usize, params: BeamParams, rotation: Rotation) -> NumericConfig {
+    NumericConfig {
+        elements,
+        shear: v.shear,
+        geometric_order: v.order,
+        membrane: v.membrane,
+        shear_geometric: v.shear_geometric,
+        corotational: v.corotational,
+        params,
+        rotation,
+        ..NumericConfig::default()
+    }
+}
+
+/// The converged reference peak: Reissner rods of 64 and 128 segments, extrapolated at their
+/// second order.
+fn reference(params: BeamParams, rotation: Rotation, t_end: f64, options: &PeakOptions) -> f64 {
+    let peak = |n| {
+        spin_up_peak(params, rotation.clone(), n, t_end, options)
+            .map(|p| p.peak)
+            .unwrap_or(f64::NAN)
+    };
+    richardson(peak(64), peak(128), 2.0)
+}
+
+struct Study {
+    table: Table,
+    /// Per variant: `(elements, relative error)` of the runs that succeeded.
+    errors: Vec<Vec<(usize, f64)>>,
+    failures: Vec<String>,
+}
+
+fn study(
+    variants: &[Variant],
+    meshes: &[usize],
+    params: BeamParams,
+    rotation: &Rotation,
+    t_end: f64,
+    options: &PeakOptions,
+    exact: f64,
+    bar: &indicatif::ProgressBar,
+) -> Study {
+    let mut table = Table::new(&[
+        "variant",
+        "elements",
+        "peak_uy_m",
+        "t_peak_s",
+        "relative_error",
+        "seconds",
+    ]);
+    let mut errors = Vec::new();
+    let mut failures = Vec::new();
+    for v in variants {
+        let mut row = Vec::new();
+        for &n in meshes.iter().filter(|&&n| n <= v.finest) {
+            let start = Instant::now();
+            let outcome = NumericBeam::new(config(v, n, params, rotation.clone()))
+                .and_then(|mut beam| peak_tip_uy(&mut beam, t_end, options));
+            let seconds = start.elapsed().as_secs_f64();
+            match outcome {
+                Ok(p) => {
+                    let err = p.peak / exact - 1.0;
+                    table.push(vec![
+                        v.label.into(),
+                        n.to_string(),
+                        format!("{:.7}", p.peak),
+                        format!("{:.4}", p.time),
+                        format!("{err:.3e}"),
+                        format!("{seconds:.2}"),
+                    ]);
+                    row.push((n, err));
+                }
+                Err(e) => {
+                    let why = crate::common::describe(&e);
+                    table.push(vec![
+                        v.label.into(),
+                        n.to_string(),
+                        String::new(),
+                        String::new(),
+                        why.clone(),
+                        format!("{seconds:.2}"),
+                    ]);
+                    failures.push(format!("{} at {n} elements: {why}", v.label));
+                }
+            }
+            bar.inc(1);
+        }
+        errors.push(row);
+    }
+    Study {
+        table,
+        errors,
+        failures,
+    }
+}
+
+/// A markdown table of relative errors in percent, variants by meshes.
+fn error_table(variants: &[Variant], meshes: &[usize], errors: &[Vec<(usize, f64)>]) -> String {
+    let mut s = String::from("| variant |");
+    for n in meshes {
+        let _ = write!(s, " {n} |");
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---|".repeat(meshes.len()));
+    s.push('\n');
+    for (v, row) in variants.iter().zip(errors) {
+        let _ = write!(s, "| {} |", v.label);
+        for n in meshes {
+            match row.iter().find(|(m, _)| m == n) {
+                Some((_, e)) => {
+                    let _ = write!(s, " {:+.3} |", 100.0 * e);
+                }
+                None if *n <= v.finest => s.push_str(" fails |"),
+                None => s.push_str(" |"),
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+flexbeam::beam_system! {
+    /// Eight Timoshenko elements, model 4 with the averaged membrane, in the chord frames.
+    struct ChordFrame8 {
+        elements: 8,
+        geometric_order: full,
+        membrane: averaged,
+        corotational: true,
+    }
+    /// The same in the floating frame.
+    struct Floating8 {
+        elements: 8,
+        geometric_order: full,
+        membrane: averaged,
+    }
+}
+
+/// Median solve time over `repeats` and the peak error of `simulate()` with its defaults.
+fn default_solve<B: BeamModel + Default>(repeats: usize, exact: f64) -> (f64, f64, Stats) {
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..repeats {
+        let mut beam = B::default();
+        let start = Instant::now();
+        let run = beam.simulate(flexbeam_testkit::scene::span());
+        times.push(start.elapsed().as_secs_f64());
+        last = Some(run);
+    }
+    match last {
+        Some(Ok(run)) => (
+            median(&mut times),
+            run.tip().peak_uy().0 / exact - 1.0,
+            run.stats().clone(),
+        ),
+        _ => (f64::NAN, f64::NAN, Stats::default()),
+    }
+}
+
+/// The study: CSV, plot and the markdown of the report's section.
+pub fn models(dir: &Path, png: bool, quick: bool) -> String {
+    let meshes: &[usize] = if quick {
+        &[2, 4, 8, 16]
+    } else {
+        &[2, 4, 8, 16, 32, 64, 128, 256]
+    };
+    let stubby_meshes: &[usize] = if quick { &[4, 8] } else { &[4, 8, 16, 32] };
+    let options = PeakOptions {
+        rtol: 1e-7,
+        atol: 1e-10,
+        max_steps: 20_000,
+        ..PeakOptions::default()
+    };
+    let runs = |vs: &[Variant], ms: &[usize]| -> u64 {
+        vs.iter()
+            .map(|v| ms.iter().filter(|&&n| n <= v.finest).count() as u64)
+            .sum()
+    };
+    let bar = crate::sections::progress(
+        (runs(&BENCHMARK, meshes) + runs(&STUBBY, stubby_meshes)) as usize,
+        "models",
+    );
+
+    let params = BeamParams::default();
+    let rotation = flexbeam_testkit::scene::rotation();
+    let exact = reference(params, rotation.clone(), BENCHMARK_T_END, &options);
+    let bench = study(
+        &BENCHMARK,
+        meshes,
+        params,
+        &rotation,
+        BENCHMARK_T_END,
+        &options,
+        exact,
+        &bar,
+    );
+    write(&dir.join("models.csv"), &bench.table.csv());
+
+    let stubby = stubby_params();
+    let (stubby_rotation, stubby_end) = similar_spin_up(&stubby);
+    let stubby_options = PeakOptions {
+        output_step: stubby_end / 1500.0,
+        ..options
+    };
+    let stubby_exact = reference(stubby, stubby_rotation.clone(), stubby_end, &stubby_options);
+    let st = study(
+        &STUBBY,
+        stubby_meshes,
+        stubby,
+        &stubby_rotation,
+        stubby_end,
+        &stubby_options,
+        stubby_exact,
+        &bar,
+    );
+    write(&dir.join("models_stubby.csv"), &st.table.csv());
+    bar.finish_and_clear();
+
+    let curves: Vec<Series> = BENCHMARK
+        .iter()
+        .zip(&bench.errors)
+        .filter(|(_, e)| !e.is_empty())
+        .map(|(v, e)| Series {
+            name: v.label.into(),
+            points: e
+                .iter()
+                .map(|&(n, x)| (n as f64, x.abs().max(1e-7)))
+                .collect(),
+        })
+        .collect();
+
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "[`models.csv`](models.csv), [`models_stubby.csv`](models_stubby.csv), \
+         [`models.svg`](models.svg). Peak |u_y| of the numeric formalism (Radau IIA, rtol {:.0e}, \
+         the peak located by a second pass around the largest sample) against the \
+         shear-deformable geometrically exact Reissner rod of `flexbeam_testkit::reissner` \
+         (64 and 128 segments, Richardson-extrapolated): **{exact:.7} m** on the benchmark, \
+         **{stubby_exact:.7} m** on the stubby scene (L = 1 m, 0.1 x 0.2 m section, the spin-up \
+         scaled to its bending time). Relative error in percent; Timoshenko elements unless \
+         stated.\n",
+        options.rtol
+    );
+    let _ = writeln!(
+        s,
+        "Benchmark:\n\n{}",
+        error_table(&BENCHMARK, meshes, &bench.errors)
+    );
+    let _ = writeln!(
+        s,
+        "Stubby scene:\n\n{}",
+        error_table(&STUBBY, stubby_meshes, &st.errors)
+    );
+    if !bench.failures.is_empty() || !st.failures.is_empty() {
+        let all: Vec<String> = bench.failures.iter().chain(&st.failures).cloned().collect();
+        let _ = writeln!(s, "Runs that failed: {}.\n", all.join("; "));
+    }
+    let repeats = if quick { 3 } else { 9 };
+    let (tc, ec, sc) = default_solve::<ChordFrame8>(repeats, exact);
+    let (tf, ef, sf) = default_solve::<Floating8>(repeats, exact);
+    let _ = writeln!(
+        s,
+        "`simulate()` with its defaults on 8 generated elements, model 4 with the averaged \
+         membrane (median of {repeats}, release build): in the chord frames {:.2} ms, peak error \
+         {:+.3} % ({} steps, {} failed); in the floating frame {:.2} ms, {:+.3} % ({} steps).\n",
+        tc * 1e3,
+        100.0 * ec,
+        sc.steps,
+        sc.failed,
+        tf * 1e3,
+        100.0 * ef,
+        sf.steps
+    );
+    if let Err(e) = line_plot(
+        &dir.join("models"),
+        "Benchmark: |relative error| of the peak tip deflection",
+        "elements",
+        "|peak / exact - 1|",
+        &curves,
+        Axes::LogLog,
+        png,
+    ) {
+        let _ = writeln!(s, "(plot failed: {e})");
+    }
+    s
+}
