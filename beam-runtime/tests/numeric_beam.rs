@@ -338,7 +338,8 @@ fn invalid_configurations_are_typed_errors() {
     );
     bad(
         NumericConfig {
-            geometric_order: 3,
+            // 0, 1, 2 and 3 (model 4) are the orders.
+            geometric_order: 4,
             ..Default::default()
         },
         "geometric_order",
