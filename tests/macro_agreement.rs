@@ -117,13 +117,27 @@ fn check<S: BeamModel>(
     (worst_f, worst_j)
 }
 
-macro_rules! case {
-    ($test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt, $jac:ident, [$($rot:tt)*], $nrot:expr) => {
+/// `Membrane` by its macro spelling.
+fn membrane(word: &str) -> Membrane {
+    match word {
+        "paper" => Membrane::Paper,
+        "averaged" => Membrane::Averaged,
+        other => panic!("unknown membrane {other}"),
+    }
+}
+
+/// A generated system with `geometric_order: $order` (a macro token: `full` or 0..=2) against
+/// the numeric one with `$numeric_order`, a membrane and the shear geometric switch.
+macro_rules! strain_case {
+    ($test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt, $numeric_order:expr, $membrane:ident,
+     $shear_geometric:tt, $jac:ident, [$($rot:tt)*], $nrot:expr) => {
         beam_system! {
             struct $sys {
                 elements: $n,
                 shear: $shear,
                 geometric_order: $order,
+                membrane: $membrane,
+                shear_geometric: $shear_geometric,
                 rotation: $($rot)*,
                 jacobian: $jac,
             }
@@ -134,7 +148,9 @@ macro_rules! case {
             let cfg = NumericConfig {
                 elements: $n,
                 shear: $shear,
-                geometric_order: $order,
+                geometric_order: $numeric_order,
+                membrane: membrane(stringify!($membrane)),
+                shear_geometric: $shear_geometric,
                 rotation: $nrot,
                 ..NumericConfig::default()
             };
@@ -142,6 +158,14 @@ macro_rules! case {
             let (f, j) = check(&mut $sys::default(), cfg, analytic, $sys::jacobian_pattern());
             println!("{}: rhs {f:.1e}, jacobian {j:.1e}", stringify!($sys));
         }
+    };
+}
+
+macro_rules! case {
+    ($test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt, $jac:ident, [$($rot:tt)*], $nrot:expr) => {
+        strain_case!(
+            $test, $sys, $n, $shear, $order, $order, paper, true, $jac, [$($rot)*], $nrot
+        );
     };
 }
 
@@ -669,29 +693,19 @@ fn large_systems_do_not_use_the_stack() {
 
 macro_rules! averaged_case {
     ($test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt) => {
-        beam_system! {
-            struct $sys {
-                elements: $n,
-                shear: $shear,
-                geometric_order: $order,
-                membrane: averaged,
-                rotation: prescribed(wobble),
-            }
-        }
-
-        #[test]
-        fn $test() {
-            let cfg = NumericConfig {
-                elements: $n,
-                shear: $shear,
-                geometric_order: $order,
-                rotation: custom(wobble),
-                membrane: Membrane::Averaged,
-                ..NumericConfig::default()
-            };
-            let (f, j) = check(&mut $sys::default(), cfg, true, $sys::jacobian_pattern());
-            println!("{}: rhs {f:.1e}, jacobian {j:.1e}", stringify!($sys));
-        }
+        strain_case!(
+            $test,
+            $sys,
+            $n,
+            $shear,
+            $order,
+            $order,
+            averaged,
+            true,
+            analytic,
+            [prescribed(wobble)],
+            custom(wobble)
+        );
     };
 }
 
@@ -754,50 +768,6 @@ fn averaged_membrane_changes_model3() {
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     assert!(diff > 1e-6 * inf(&fp), "{diff:e}");
-}
-
-/// `Membrane` by its macro spelling.
-fn membrane(word: &str) -> Membrane {
-    match word {
-        "paper" => Membrane::Paper,
-        "averaged" => Membrane::Averaged,
-        other => panic!("unknown membrane {other}"),
-    }
-}
-
-/// A generated system with `geometric_order: $order` (a macro token: `full` or 0..=2) against
-/// the numeric one with `$numeric_order`, a membrane and the shear geometric switch.
-macro_rules! strain_case {
-    ($test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt, $numeric_order:expr, $membrane:ident,
-     $shear_geometric:tt, $jac:ident, [$($rot:tt)*], $nrot:expr) => {
-        beam_system! {
-            struct $sys {
-                elements: $n,
-                shear: $shear,
-                geometric_order: $order,
-                membrane: $membrane,
-                shear_geometric: $shear_geometric,
-                rotation: $($rot)*,
-                jacobian: $jac,
-            }
-        }
-
-        #[test]
-        fn $test() {
-            let cfg = NumericConfig {
-                elements: $n,
-                shear: $shear,
-                geometric_order: $numeric_order,
-                membrane: membrane(stringify!($membrane)),
-                shear_geometric: $shear_geometric,
-                rotation: $nrot,
-                ..NumericConfig::default()
-            };
-            let analytic = stringify!($jac) == "analytic";
-            let (f, j) = check(&mut $sys::default(), cfg, analytic, $sys::jacobian_pattern());
-            println!("{}: rhs {f:.1e}, jacobian {j:.1e}", stringify!($sys));
-        }
-    };
 }
 
 strain_case!(

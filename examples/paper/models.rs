@@ -54,7 +54,7 @@ const PAPER: Membrane = Membrane::Paper;
 const FULL: u8 = GEOMETRIC_ORDER_FULL;
 
 /// The benchmark's variants, Timoshenko elements unless the label says otherwise.
-const BENCHMARK: [Variant; 10] = [
+const BENCHMARK: [Variant; 11] = [
     variant("model 3, paper membrane", 2, PAPER, false, 64),
     variant("model 3, averaged", 2, AVG, false, 64),
     Variant {
@@ -63,6 +63,10 @@ const BENCHMARK: [Variant; 10] = [
     },
     variant("model 4, paper membrane", FULL, PAPER, false, 64),
     variant("model 4, averaged", FULL, AVG, false, 256),
+    Variant {
+        shear: false,
+        ..variant("model 4, averaged, Euler-Bernoulli", FULL, AVG, false, 64)
+    },
     Variant {
         shear_geometric: false,
         ..variant(
@@ -199,14 +203,22 @@ fn study(
     }
 }
 
-/// A markdown table of relative errors in percent, variants by meshes.
+/// The observed order of convergence from the errors at the three finest of `n, 2n, 4n`.
+fn observed_order(row: &[(usize, f64)]) -> Option<f64> {
+    let [.., (n1, e1), (n2, e2), (n4, e4)] = row else {
+        return None;
+    };
+    (*n2 == 2 * n1 && *n4 == 2 * n2).then(|| ((e1 - e2) / (e2 - e4)).abs().log2())
+}
+
+/// A markdown table of relative errors in percent, variants by meshes, with the observed order.
 fn error_table(variants: &[Variant], meshes: &[usize], errors: &[Vec<(usize, f64)>]) -> String {
     let mut s = String::from("| variant |");
     for n in meshes {
         let _ = write!(s, " {n} |");
     }
-    s.push_str("\n|---|");
-    s.push_str(&"---|".repeat(meshes.len()));
+    s.push_str(" order |\n|---|");
+    s.push_str(&"---|".repeat(meshes.len() + 1));
     s.push('\n');
     for (v, row) in variants.iter().zip(errors) {
         let _ = write!(s, "| {} |", v.label);
@@ -219,8 +231,16 @@ fn error_table(variants: &[Variant], meshes: &[usize], errors: &[Vec<(usize, f64
                 None => s.push_str(" |"),
             }
         }
-        s.push('\n');
+        match observed_order(row) {
+            Some(p) => {
+                let _ = writeln!(s, " {p:.2} |");
+            }
+            None => s.push_str(" |\n"),
+        }
     }
+    s.push_str(
+        "\n(order: the observed order of convergence of the peak from the three finest meshes.)\n",
+    );
     s
 }
 

@@ -13,6 +13,14 @@ fn kernel(order: u8, shear: bool, enabled: bool) -> NumericKernel {
     .unwrap()
 }
 
+/// `(geometric order, shear)` of the kernels checked.
+const MODELS: [(u8, bool); 4] = [
+    (0, true),
+    (2, true),
+    (2, false),
+    (GEOMETRIC_ORDER_FULL, true),
+];
+
 fn energy(k: &NumericKernel, e: &[f64; 6]) -> f64 {
     k.inner().element.energy(&k.strain_coordinates(e))
 }
@@ -32,12 +40,7 @@ fn moved(e: &[f64; 6], l: f64, angle: f64, dx: f64, dy: f64) -> [f64; 6] {
 
 #[test]
 fn a_rigid_motion_costs_no_strain_energy() {
-    for (order, shear) in [
-        (0, true),
-        (2, true),
-        (2, false),
-        (GEOMETRIC_ORDER_FULL, true),
-    ] {
+    for (order, shear) in MODELS {
         let k = kernel(order, shear, true);
         let u = energy(&k, &STATE);
         assert!(u > 0.0);
@@ -56,12 +59,7 @@ fn a_rigid_motion_costs_no_strain_energy() {
 
 #[test]
 fn force_and_stiffness_are_the_derivatives_of_the_energy() {
-    for (order, shear) in [
-        (0, true),
-        (2, true),
-        (2, false),
-        (GEOMETRIC_ORDER_FULL, true),
-    ] {
+    for (order, shear) in MODELS {
         let k = kernel(order, shear, true);
         let mut f = [0.0; 6];
         k.elastic_force(1, &STATE, &mut f);
