@@ -47,6 +47,24 @@ pub trait BeamModel: OdeSystem {
     fn initial_state(&self) -> Vec<f64> {
         vec![0.0; self.size()]
     }
+
+    /// The loads the hub applies to the beam at the clamped root at time `t` in state `y`
+    /// ([`RootLoads`](crate::assembly::RootLoads)); `None` for a system that does not provide
+    /// them (so far, a free hub).
+    fn root_loads(&self, t: f64, y: &[f64]) -> Option<Result<crate::assembly::RootLoads, Error>> {
+        let _ = (t, y);
+        None
+    }
+
+    /// [`root_loads`](Self::root_loads) at every output of `run`: the root's load history,
+    /// written by [`assembly::loads::write_csv`](crate::assembly::loads::write_csv).
+    fn root_history(&self, run: &Run) -> Option<Result<Vec<crate::assembly::RootLoads>, Error>> {
+        run.times()
+            .iter()
+            .zip(run.states())
+            .map(|(&t, y)| self.root_loads(t, y))
+            .collect()
+    }
 }
 
 /// Extension methods that run a [`BeamModel`]. Implemented for every beam model.

@@ -10,6 +10,7 @@
 //! - [`Assembly`]: a beam on a prescribed rotation, state `[q, q']` (FORMULATION.md §4).
 //! - [`FreeAssembly`]: a beam on a freely rotating hub, state `[theta, q, w, q']`.
 //! - [`Corotational`]: any kernel with its strain energy taken in the element's chord frame.
+//! - [`loads`]: the loads at the clamped root, from element 0's equations.
 //!
 //! The element coordinates are `e = [u_a, v_a, psi_a, u_b, v_b, psi_b]` of the element's two
 //! nodes in the floating frame; node 0 (the hub node) is clamped, so element 0's first three
@@ -17,11 +18,13 @@
 
 mod corotational;
 mod free;
+pub mod loads;
 pub mod mesh;
 mod prescribed;
 
 pub use corotational::Corotational;
 pub use free::{FreeAssembly, FreeHub, TorqueLaw};
+pub use loads::RootLoads;
 pub use prescribed::{Assembly, HALF_BANDWIDTH};
 
 use crate::error::Error;
@@ -309,6 +312,16 @@ macro_rules! __forward_beam_system {
             #[inline]
             fn initial_state(&self) -> ::std::vec::Vec<f64> {
                 $crate::BeamModel::initial_state(&self.$field)
+            }
+            #[inline]
+            fn root_loads(
+                &self,
+                t: f64,
+                y: &[f64],
+            ) -> ::core::option::Option<
+                ::core::result::Result<$crate::assembly::RootLoads, $crate::Error>,
+            > {
+                $crate::BeamModel::root_loads(&self.$field, t, y)
             }
         }
     };

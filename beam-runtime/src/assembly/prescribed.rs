@@ -130,6 +130,11 @@ impl<K: ElementKernel> Assembly<K> {
         &self.kernel
     }
 
+    /// The damping matrix `C_e` of element `k`, if the beam is damped.
+    pub(super) fn damping_block(&self, k: usize) -> Option<&Block6> {
+        self.damping_blocks.get(k)
+    }
+
     /// Number of elastic coordinates `n = 3 n_e`.
     pub fn dof(&self) -> usize {
         3 * self.kernel.elements()
@@ -390,5 +395,9 @@ impl<K: ElementKernel> BeamModel for Assembly<K> {
 
     fn params(&self) -> &BeamParams {
         &self.params
+    }
+
+    fn root_loads(&self, t: f64, y: &[f64]) -> Option<Result<super::RootLoads, Error>> {
+        Some(Assembly::root_loads(self, t, y))
     }
 }

@@ -1,0 +1,169 @@
+//! The loads at the clamped root of a beam on a prescribed rotation: the generalized forces the
+//! hub applies to the beam through the clamp, from the finite-element equations themselves.
+//!
+//! The clamp removes node 0's coordinates `(u_0, v_0, psi_0)` from the system; their equations,
+//! the node-a rows of element 0, are what the clamp's reaction must satisfy:
+//!
+//! ```text
+//! R = M_e0[a, :] e0'' - f_e0[a](e0, e0', w, alpha) + C_e0[a, :] e0'
+//! ```
+//!
+//! with the accelerations `q''` of the run's state (`M q'' = f`). `R = (R_u, R_v, R_psi)` are the
+//! axial force, the shear force and the bending moment that the hub exerts on the beam at the
+//! root, in floating-frame components (`R_psi` conjugate to the section rotation, counter-
+//! clockwise positive); the beam loads the hub with `-R`. They satisfy the beam's overall balance
+//! exactly, whatever the mesh: a static tip load `P` is met by `R_v = -P` and `R_psi = -P L`.
+
+use super::mesh::gather;
+use super::{Assembly, ElementKernel};
+use crate::band::BandMatrix;
+use crate::error::Error;
+
+/// The generalized forces the hub applies to the beam through the clamp, floating frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RootLoads {
+    /// Time (s).
+    pub t: f64,
+    /// Axial force `R_u` along the frame's x axis (N).
+    pub axial: f64,
+    /// Shear force `R_v` along the frame's y axis (N).
+    pub shear: f64,
+    /// Bending moment `R_psi` (N m), counter-clockwise positive.
+    pub moment: f64,
+}
+
+/// Solves `m x = b` in place for a symmetric positive definite band matrix given by its lower
+/// band (band Cholesky, `O(n kl^2)`); `None` when `m` is not positive definite.
+fn solve_spd(m: &BandMatrix, b: &mut [f64]) -> Option<()> {
+    let n = m.size();
+    let kd = m.widths().0;
+    // Lower factor L, row i holding columns i - kd ..= i: l[i * (kd + 1) + (j + kd - i)].
+    let w = kd + 1;
+    let mut l = vec![0.0; n * w];
+    let at = |i: usize, j: usize| i * w + j + kd - i;
+    for i in 0..n {
+        for j in i.saturating_sub(kd)..=i {
+            let mut s = m.get(i, j);
+            for k in i.saturating_sub(kd).max(j.saturating_sub(kd))..j {
+                s -= l[at(i, k)] * l[at(j, k)];
+            }
+            if i == j {
+                if !(s > 0.0) {
+                    return None;
+                }
+                l[at(i, i)] = s.sqrt();
+            } else {
+                l[at(i, j)] = s / l[at(j, j)];
+            }
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in i.saturating_sub(kd)..i {
+            s -= l[at(i, k)] * b[k];
+        }
+        b[i] = s / l[at(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..(i + kd + 1).min(n) {
+            s -= l[at(k, i)] * b[k];
+        }
+        b[i] = s / l[at(i, i)];
+    }
+    Some(())
+}
+
+impl<K: ElementKernel> Assembly<K> {
+    /// The root loads at time `t` in the state `y = [q, q']`.
+    pub fn root_loads(&self, t: f64, y: &[f64]) -> Result<RootLoads, Error> {
+        let n = self.dof();
+        let (q, qd) = y.split_at(n);
+        let kin = self.rotation().at(t);
+        let mut qdd = vec![0.0; n];
+        self.force_at_rate(kin.omega, kin.alpha, q, qd, &mut qdd);
+        solve_spd(self.mass_band(), &mut qdd).ok_or(Error::Singular {
+            what: "mass matrix",
+            t,
+            stats: Default::default(),
+        })?;
+        Ok(self.root_loads_with(t, y, &qdd))
+    }
+
+    /// The root loads at time `t` in the state `y = [q, q']` with the accelerations `qdd` given
+    /// rather than solved for: at a static equilibrium under loads the system does not contain
+    /// (a tip load, say), `qdd = 0` gives the reaction to them.
+    pub fn root_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> RootLoads {
+        let (q, qd) = y.split_at(self.dof());
+        let kin = self.rotation().at(t);
+        let (w, alpha) = (kin.omega, kin.alpha);
+        let kernel = self.kernel();
+        let (e, d, a) = (gather(q, 0), gather(qd, 0), gather(qdd, 0));
+        let mut me = [[0.0; 6]; 6];
+        kernel.mass(0, &mut me);
+        let mut fe = [0.0; 6];
+        kernel.force(0, &e, &d, w, alpha, &mut fe);
+        let damping = self.damping_block(0);
+        let r = |i: usize| {
+            let mut v = -fe[i];
+            for j in 0..6 {
+                v += me[i][j] * a[j] + damping.map_or(0.0, |c| c[i][j] * d[j]);
+            }
+            v
+        };
+        RootLoads {
+            t,
+            axial: r(0),
+            shear: r(1),
+            moment: r(2),
+        }
+    }
+}
+
+/// Writes the root loads as CSV with the header `t,axial_n,shear_n,moment_nm`.
+pub fn write_csv(loads: &[RootLoads], path: impl AsRef<std::path::Path>) -> Result<(), Error> {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(out, "t,axial_n,shear_n,moment_nm")?;
+    for l in loads {
+        writeln!(out, "{},{:e},{:e},{:e}", l.t, l.axial, l.shear, l.moment)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn band_cholesky_solves() {
+        let n = 9;
+        let mut m = BandMatrix::zeros(n, 2, 2);
+        for i in 0..n {
+            m.set(i, i, 4.0 + i as f64);
+            if i + 1 < n {
+                m.set(i + 1, i, 1.0);
+                m.set(i, i + 1, 1.0);
+            }
+            if i + 2 < n {
+                m.set(i + 2, i, -0.5);
+                m.set(i, i + 2, -0.5);
+            }
+        }
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+        let mut b = vec![0.0; n];
+        for i in 0..n {
+            for j in 0..n {
+                b[i] += m.get(i, j) * x[j];
+            }
+        }
+        solve_spd(&m, &mut b).unwrap();
+        for i in 0..n {
+            assert!((b[i] - x[i]).abs() < 1e-14, "{i}");
+        }
+        let mut bad = BandMatrix::zeros(2, 1, 1);
+        bad.set(0, 0, -1.0);
+        assert!(solve_spd(&bad, &mut [1.0, 1.0]).is_none());
+    }
+}

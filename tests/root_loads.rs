@@ -1,0 +1,119 @@
+//! Root loads (`Assembly::root_loads`, `BeamModel::root_history`): the generalized forces the
+//! hub applies through the clamp, from element 0's node-a equations.
+//!
+//! - Static cantilever, model 1, tip load `P` (the state `K^-1 P`, accelerations zero): shear
+//!   `-P` and moment `-P L` to 1e-8 relative, for generated and numeric beams, Timoshenko and
+//!   Euler-Bernoulli (the overall balance holds exactly for the discretised beam).
+//! - Centrifugal equilibrium at a constant 0.3 rad/s: the axial force is minus
+//!   `int rho A Omega^2 x dx` over the span to 1e-6 (the deflection changes it by about
+//!   `rho Omega^2 L^2 / (3 E)` = 1.3e-7 relative).
+//! - Along the spin-up the generated and the numeric beam give the same root history.
+
+use flexbeam::numeric::modal::centrifugal_equilibrium;
+use flexbeam::numeric::{NumericBeam, NumericConfig};
+use flexbeam::prelude::*;
+use nalgebra::{DMatrix, DVector};
+
+beam_system! {
+    struct Rest {
+        elements: 6,
+        geometric_order: 0,
+        rotation: constant(0.0),
+    }
+    struct Blade {
+        elements: 4,
+        membrane: averaged,
+    }
+}
+
+/// `K^-1 P e_v(tip)`: the static deflection of model 1 under a transverse tip load `p`.
+fn tip_loaded(k: &DMatrix<f64>, p: f64) -> Vec<f64> {
+    let n = k.nrows();
+    let mut f = DVector::zeros(n);
+    f[n - 2] = p;
+    let q = k.clone().lu().solve(&f).unwrap();
+    let mut y = q.as_slice().to_vec();
+    y.extend(vec![0.0; n]);
+    y
+}
+
+#[test]
+fn a_static_tip_load_is_balanced_at_the_root() {
+    let p = 250.0;
+    for shear in [true, false] {
+        let num = NumericBeam::new(NumericConfig {
+            elements: 6,
+            shear,
+            geometric_order: 0,
+            rotation: constant(0.0),
+            ..NumericConfig::default()
+        })
+        .unwrap();
+        let n = 18;
+        let y = tip_loaded(&num.tangent_stiffness(&vec![0.0; n]), p);
+        let zero = vec![0.0; n];
+        let length = num.params().length;
+        let r = num.assembly().root_loads_with(0.0, &y, &zero);
+        println!(
+            "shear {shear}: shear {:.1e}, moment {:.1e} relative",
+            (r.shear + p).abs() / p,
+            (r.moment + p * length).abs() / (p * length)
+        );
+        assert!((r.shear + p).abs() <= 1e-8 * p, "{r:?}");
+        assert!((r.moment + p * length).abs() <= 1e-8 * p * length, "{r:?}");
+        assert!(r.axial.abs() <= 1e-8 * p, "{r:?}");
+        if shear {
+            let generated = Rest::default();
+            let g = generated.assembly().root_loads_with(0.0, &y, &zero);
+            assert!((g.shear + p).abs() <= 1e-8 * p, "{g:?}");
+            assert!((g.moment + p * length).abs() <= 1e-8 * p * length, "{g:?}");
+        }
+    }
+}
+
+#[test]
+fn the_centrifugal_load_is_carried_at_the_root() {
+    let omega = 0.3;
+    let num = NumericBeam::new(NumericConfig {
+        elements: 8,
+        rotation: constant(omega),
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let q = centrifugal_equilibrium(&num, omega).unwrap();
+    let mut y = q.as_slice().to_vec();
+    y.extend(vec![0.0; q.len()]);
+    let r = num.assembly().root_loads(0.0, &y).unwrap();
+    let p = num.params();
+    let (a, b) = (p.hub_radius, p.hub_radius + p.length);
+    let expected = -p.mass_per_length * omega * omega * (b * b - a * a) / 2.0;
+    println!(
+        "axial {:.1e} relative",
+        (r.axial - expected).abs() / expected.abs()
+    );
+    assert!(
+        (r.axial - expected).abs() <= 1e-6 * expected.abs(),
+        "{r:?} {expected}"
+    );
+    assert!(r.shear.abs() <= 1e-6 * expected.abs(), "{r:?}");
+}
+
+#[test]
+fn generated_and_numeric_root_histories_agree() {
+    let mut blade = Blade::default();
+    let run = blade.simulate(0.0..=8.0).unwrap();
+    let num = NumericBeam::new(NumericConfig {
+        membrane: flexbeam::numeric::Membrane::Averaged,
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let g = blade.root_history(&run).unwrap().unwrap();
+    let n = num.root_history(&run).unwrap().unwrap();
+    let scale = g.iter().fold(0.0f64, |m, l| m.max(l.moment.abs()));
+    assert!(scale > 10.0, "{scale}");
+    for (a, b) in g.iter().zip(&n) {
+        for (x, y) in [(a.axial, b.axial), (a.shear, b.shear), (a.moment, b.moment)] {
+            assert!((x - y).abs() <= 1e-9 * scale, "{a:?} {b:?}");
+        }
+    }
+}
