@@ -141,10 +141,13 @@ fn gradient_in_e(g: &[f64; 4], l: f64) -> [f64; 6] {
     ]
 }
 
+/// Four lists of three `(index, value)` non-zeros (unused slots hold a zero value).
+type SparseMap = [[(usize, f64); 3]; 4];
+
 /// The non-zeros `(i, value)` of the columns of `P` (`e_i = sum_k P[i][k] r_k`) and of the rows
 /// of `D = dr/de` (`r_k = sum_i D[k][i] e_i`) for elements of length `l`: `P` and `D` have
 /// 6 and 10 non-zeros of 24 each, and the chain rule below runs over those only.
-fn maps(l: f64) -> ([[(usize, f64); 3]; 4], [[(usize, f64); 3]; 4]) {
+fn maps(l: f64) -> (SparseMap, SparseMap) {
     let il = 1.0 / l;
     // Unused slots have value 0 (index 0), so every list has three entries.
     let p = [

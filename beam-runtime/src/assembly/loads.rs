@@ -48,7 +48,8 @@ fn solve_spd(m: &BandMatrix, b: &mut [f64]) -> Option<()> {
                 s -= l[at(i, k)] * l[at(j, k)];
             }
             if i == j {
-                if !(s > 0.0) {
+                // Not positive (or NaN): not a mass matrix.
+                if s.is_nan() || s <= 0.0 {
                     return None;
                 }
                 l[at(i, i)] = s.sqrt();
