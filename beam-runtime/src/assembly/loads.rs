@@ -14,6 +14,9 @@
 //! clockwise positive); the beam loads the hub with `-R`. They satisfy the beam's overall balance
 //! exactly, whatever the mesh: a static tip load `P` is met by `R_v = -P` and `R_psi = -P L`.
 
+// Index loops mirror the band factorization's index notation.
+#![allow(clippy::needless_range_loop)]
+
 use super::mesh::gather;
 use super::{Assembly, ElementKernel};
 use crate::band::BandMatrix;
