@@ -139,16 +139,29 @@ struct Study {
     failures: Vec<String>,
 }
 
+/// A scene of the study: the beam, its manoeuvre, the peak search and the exact peak.
+struct Scene {
+    params: BeamParams,
+    rotation: Rotation,
+    t_end: f64,
+    options: PeakOptions,
+    exact: f64,
+}
+
 fn study(
     variants: &[Variant],
     meshes: &[usize],
-    params: BeamParams,
-    rotation: &Rotation,
-    t_end: f64,
-    options: &PeakOptions,
-    exact: f64,
+    scene: &Scene,
     bar: &indicatif::ProgressBar,
 ) -> Study {
+    let Scene {
+        params,
+        rotation,
+        t_end,
+        options,
+        exact,
+    } = scene;
+    let (params, t_end, exact) = (*params, *t_end, *exact);
     let mut table = Table::new(&[
         "variant",
         "elements",
@@ -275,7 +288,7 @@ fn default_solve<B: BeamModel + Default>(repeats: usize, exact: f64) -> (f64, f6
         Some(Ok(run)) => (
             median(&mut times),
             run.tip().peak_uy().0 / exact - 1.0,
-            run.stats().clone(),
+            *run.stats(),
         ),
         _ => (f64::NAN, f64::NAN, Stats::default()),
     }
@@ -308,16 +321,14 @@ pub fn models(dir: &Path, png: bool, quick: bool) -> String {
     let params = BeamParams::default();
     let rotation = flexbeam_testkit::scene::rotation();
     let exact = reference(params, rotation.clone(), BENCHMARK_T_END, &options);
-    let bench = study(
-        &BENCHMARK,
-        meshes,
+    let benchmark = Scene {
         params,
-        &rotation,
-        BENCHMARK_T_END,
-        &options,
+        rotation,
+        t_end: BENCHMARK_T_END,
+        options,
         exact,
-        &bar,
-    );
+    };
+    let bench = study(&BENCHMARK, meshes, &benchmark, &bar);
     write(&dir.join("models.csv"), &bench.table.csv());
 
     let stubby = stubby_params();
@@ -327,16 +338,14 @@ pub fn models(dir: &Path, png: bool, quick: bool) -> String {
         ..options
     };
     let stubby_exact = reference(stubby, stubby_rotation.clone(), stubby_end, &stubby_options);
-    let st = study(
-        &STUBBY,
-        stubby_meshes,
-        stubby,
-        &stubby_rotation,
-        stubby_end,
-        &stubby_options,
-        stubby_exact,
-        &bar,
-    );
+    let stubby_scene = Scene {
+        params: stubby,
+        rotation: stubby_rotation,
+        t_end: stubby_end,
+        options: stubby_options,
+        exact: stubby_exact,
+    };
+    let st = study(&STUBBY, stubby_meshes, &stubby_scene, &bar);
     write(&dir.join("models_stubby.csv"), &st.table.csv());
     bar.finish_and_clear();
 
