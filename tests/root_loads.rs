@@ -8,7 +8,11 @@
 //!   `int rho A Omega^2 x dx` over the span to 1e-6 (the deflection changes it by about
 //!   `rho Omega^2 L^2 / (3 E)` = 1.3e-7 relative).
 //! - Along the spin-up the generated and the numeric beam give the same root history.
+//! - Drive torque (`Assembly::drive_torque`) along the spin-up: the free hub's inverse dynamics
+//!   (`NumericFreeBeam::torque_for`) at the same states gives the same history to 1e-6 of its
+//!   peak, and the drive's work `int tau w dt` equals the change of kinetic plus strain energy.
 
+use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::centrifugal_equilibrium;
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
@@ -116,4 +120,71 @@ fn generated_and_numeric_root_histories_agree() {
             assert!((x - y).abs() <= 1e-9 * scale, "{a:?} {b:?}");
         }
     }
+}
+
+fn no_torque(_t: f64, _y: &[f64]) -> f64 {
+    0.0
+}
+
+#[test]
+fn drive_torque_is_the_free_hubs_inverse_dynamics() {
+    let mut blade = Blade::default();
+    let run = blade.simulate(0.0..=10.0).unwrap();
+    let torque = blade.assembly().drive_torque_history(&run).unwrap();
+    let config = NumericConfig {
+        membrane: flexbeam::numeric::Membrane::Averaged,
+        ..NumericConfig::default()
+    };
+    let free = NumericFreeBeam::new(config, FreeHub::new(0.0, no_torque)).unwrap();
+    let rotation = flexbeam_testkit::scene::rotation();
+    let peak = torque.iter().fold(0.0f64, |m, x| m.max(x.1.abs()));
+    assert!(peak > 1.0, "{peak}");
+    let mut worst = 0.0f64;
+    for (k, &(t, tau)) in torque.iter().enumerate() {
+        let (q, qd) = run.states()[k].split_at(12);
+        let inverse = free.torque_for(rotation.at(t), q, qd).unwrap();
+        worst = worst.max((tau - inverse).abs() / peak);
+    }
+    println!("peak drive torque {peak:.4} N m, largest difference {worst:.1e} of it");
+    assert!(worst <= 1e-6);
+}
+
+#[test]
+fn the_drive_does_the_work_that_the_energy_gains() {
+    let mut beam = NumericBeam::new(NumericConfig {
+        membrane: flexbeam::numeric::Membrane::Averaged,
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let (t_end, dt) = (8.0, 0.005);
+    let run = beam
+        .simulator()
+        .solver(Method::Radau5)
+        .rtol(1e-10)
+        .atol(1e-12)
+        .output_step(dt)
+        .run(0.0..=t_end)
+        .unwrap();
+    let rotation = flexbeam_testkit::scene::rotation();
+    let torque = beam.assembly().drive_torque_history(&run).unwrap();
+    let power: Vec<f64> = torque
+        .iter()
+        .map(|&(t, tau)| tau * rotation.at(t).omega)
+        .collect();
+    // Simpson's rule over the even number of output intervals.
+    let m = power.len() - 1;
+    assert_eq!(m % 2, 0);
+    let work: f64 = (0..m / 2)
+        .map(|i| dt / 3.0 * (power[2 * i] + 4.0 * power[2 * i + 1] + power[2 * i + 2]))
+        .sum();
+    let energy = |k: usize| {
+        let (t, y) = (run.times()[k], &run.states()[k]);
+        beam.assembly().kinetic_energy(t, y) + beam.strain_energy(&y[..12])
+    };
+    let gained = energy(m) - energy(0);
+    println!("work {work:.9e}, energy gained {gained:.9e}");
+    assert!(gained > 1.0);
+    // Simpson's error at this step and the integration's at rtol 1e-10 are both below 1e-8
+    // of the energy.
+    assert!((work - gained).abs() <= 1e-8 * gained, "{work} {gained}");
 }

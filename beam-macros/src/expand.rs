@@ -39,10 +39,11 @@ pub fn derive(cfg: &Config) -> Program {
     let jac = jacobian(&eq);
     let analytic = cfg.jacobian == JacobianKind::Analytic;
     let mut prog = Program::new(&eq, &jac, analytic);
-    if matches!(cfg.rotation, RotationSpec::Free { .. }) {
-        let free = free_equations(&sc);
-        prog.add_free(&free, &free_jacobian(&eq, &free), analytic);
-    }
+    // The hub terms: the free hub's equation, and for a prescribed rotation the drive torque it
+    // needs (`Assembly::drive_torque`), which takes no derivatives.
+    let free = free_equations(&sc);
+    let hub_analytic = analytic && matches!(cfg.rotation, RotationSpec::Free { .. });
+    prog.add_free(&free, &free_jacobian(&eq, &free), hub_analytic);
     prog
 }
 
@@ -267,7 +268,7 @@ mod tests {
     }
 
     #[test]
-    fn free_rotation_has_the_hub_terms_and_prescribed_has_none() {
+    fn free_rotation_has_the_hub_terms_and_prescribed_their_values_only() {
         let file = expand_file(quote! {
             pub struct Hub { elements: 3, rotation: free(hub_inertia = 4.0, torque = my::tau) }
         });
@@ -288,8 +289,11 @@ mod tests {
         assert!(!fns.iter().any(|f| f == "::with_rotation"));
         let force = fn_text(&file, "ElementKernel", "force").unwrap();
         assert!(!force.contains("al *"));
+        // A prescribed rotation has the hub terms for its drive torque, without derivatives.
         let file = expand_file(quote! { struct Blade { elements: 3 } });
-        assert!(!impl_fns(&file).iter().any(|f| f.starts_with("HubKernel")));
+        let fns = impl_fns(&file);
+        assert!(fns.iter().any(|f| f == "HubKernel::hub_mass"));
+        assert!(!fns.iter().any(|f| f == "HubKernel::hub_jacobian"));
         // symb1: the hub terms but no Jacobian code.
         let file = expand_file(quote! {
             struct Hub { elements: 3, jacobian: finite_difference, rotation: free(torque = tau) }

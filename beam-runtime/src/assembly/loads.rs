@@ -1,5 +1,6 @@
-//! The loads at the clamped root of a beam on a prescribed rotation: the generalized forces the
-//! hub applies to the beam through the clamp, from the finite-element equations themselves.
+//! The loads at the clamped root of a beam on a prescribed rotation, the generalized forces the
+//! hub applies to the beam through the clamp, from the finite-element equations themselves; and
+//! the drive torque and the kinetic energy of the motion.
 //!
 //! The clamp removes node 0's coordinates `(u_0, v_0, psi_0)` from the system; their equations,
 //! the node-a rows of element 0, are what the clamp's reaction must satisfy:
@@ -17,9 +18,10 @@
 // Index loops mirror the band factorization's index notation.
 #![allow(clippy::needless_range_loop)]
 
-use super::mesh::gather;
-use super::{Assembly, ElementKernel};
+use super::mesh::{self, gather};
+use super::{Assembly, ElementKernel, HubKernel};
 use crate::band::BandMatrix;
+use crate::beam::Run;
 use crate::error::Error;
 
 /// The generalized forces the hub applies to the beam through the clamp, floating frame.
@@ -121,6 +123,79 @@ impl<K: ElementKernel> Assembly<K> {
             shear: r(1),
             moment: r(2),
         }
+    }
+}
+
+impl<K: HubKernel> Assembly<K> {
+    /// The hub terms at `q`: `m_tt(q) = int rho |s|^2 dV` (returned) and `R(q)` (into `r`), the
+    /// coefficients of `w^2 / 2` and `w` in the kinetic energy.
+    fn hub_terms(&self, q: &[f64], r: &mut [f64]) -> f64 {
+        r.fill(0.0);
+        let kernel = self.kernel();
+        let mut m_tt = 0.0;
+        for k in 0..kernel.elements() {
+            let mut re = [0.0; 6];
+            m_tt += kernel.hub_mass(k, &gather(q, k), &mut re);
+            for (a, x) in re.iter().enumerate() {
+                if let Some(g) = mesh::global(k, a) {
+                    r[g] += x;
+                }
+            }
+        }
+        m_tt
+    }
+
+    /// The torque the drive applies to the beam at time `t` in state `y = [q, q']` to impose the
+    /// prescribed rotation: `m_tt(q) alpha + R(q)^T q'' + 2 w S(q)^T q'` from the hub-angle
+    /// equation of FORMULATION.md §4 (a free hub's inverse dynamics), with the accelerations
+    /// `q''` of the state. The hub's own inertia `J_hub alpha` comes on top.
+    pub fn drive_torque(&self, t: f64, y: &[f64]) -> Result<f64, Error> {
+        let n = self.dof();
+        let (q, qd) = y.split_at(n);
+        let kin = self.rotation().at(t);
+        let mut qdd = vec![0.0; n];
+        self.force_at_rate(kin.omega, kin.alpha, q, qd, &mut qdd);
+        solve_spd(self.mass_band(), &mut qdd).ok_or(Error::Singular {
+            what: "mass matrix",
+            t,
+            stats: Default::default(),
+        })?;
+        let mut r = vec![0.0; n];
+        let m_tt = self.hub_terms(q, &mut r);
+        let kernel = self.kernel();
+        let g: f64 = (0..kernel.elements())
+            .map(|k| kernel.hub_force(k, &gather(q, k), &gather(qd, k), kin.omega))
+            .sum();
+        let rq: f64 = r.iter().zip(&qdd).map(|(a, b)| a * b).sum();
+        Ok(m_tt * kin.alpha + rq - g)
+    }
+
+    /// [`drive_torque`](Self::drive_torque) at every output of `run`: `(t, torque)`.
+    pub fn drive_torque_history(&self, run: &Run) -> Result<Vec<(f64, f64)>, Error> {
+        run.times()
+            .iter()
+            .zip(run.states())
+            .map(|(&t, y)| Ok((t, self.drive_torque(t, y)?)))
+            .collect()
+    }
+
+    /// The kinetic energy `T = 1/2 q'^T M q' + w R(q)^T q' + 1/2 w^2 m_tt(q)` at time `t` in
+    /// state `y` (the beam's; the hub's `1/2 J_hub w^2` not included).
+    pub fn kinetic_energy(&self, t: f64, y: &[f64]) -> f64 {
+        let n = self.dof();
+        let (q, qd) = y.split_at(n);
+        let w = self.rotation().at(t).omega;
+        let mut r = vec![0.0; n];
+        let m_tt = self.hub_terms(q, &mut r);
+        let m = self.mass_band();
+        let mut relative = 0.0;
+        for i in 0..n {
+            for j in m.row_columns(i) {
+                relative += qd[i] * m.get(i, j) * qd[j];
+            }
+        }
+        let coupling: f64 = r.iter().zip(qd).map(|(a, b)| a * b).sum();
+        0.5 * relative + w * coupling + 0.5 * w * w * m_tt
     }
 }
 
