@@ -691,3 +691,46 @@ fn steps_do_not_depend_on_the_scaling_of_the_equations() {
         assert!(r.scd(last(&sol)) >= 4.0, "{method}: {}", r.scd(last(&sol)));
     }
 }
+
+/// The heat equation on 200 interior nodes (a real spectrum down to about -1.6e5) with the NDF
+/// at rtol 1e-7, atol 1e-10 over `[0, 0.1]`: the order control reaches orders 3-5, since the
+/// stability-limit mechanism finds no eigenvalue near the imaginary axis to cap them for
+/// (measured: 95 steps, as with the mechanism off; 536 steps with 132 order caps when every
+/// system above 64 states was bounded by its spectral radius). The final state agrees with the
+/// eigenvector solution of the semi-discrete system to 10 rtol relative to its peak: the
+/// problem is contractive, so the global error stays of the size of the local errors the
+/// control admits (measured 3.7e-8 relative).
+#[test]
+fn heat_equation_runs_at_high_order_with_the_stability_mechanism_on() {
+    let mut heat = Heat::new(200);
+    let y0 = heat.y0();
+    let o = Options {
+        rtol: 1e-7,
+        atol: AbsTol::Scalar(1e-10),
+        ..Default::default()
+    };
+    let sol = integrate(Method::Ndf, &mut heat, 0.0, 0.1, &y0, &o).unwrap();
+    let off = integrate(
+        Method::Ndf,
+        &mut heat,
+        0.0,
+        0.1,
+        &y0,
+        &Options {
+            stability_detection: false,
+            ..o.clone()
+        },
+    )
+    .unwrap();
+    let exact = heat.exact(0.1);
+    let e = max_err(last(&sol), &exact);
+    let peak = exact.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    eprintln!(
+        "heat: {} steps (without detection {}), order caps {}, error {e:.3e} of {peak:.3e}",
+        sol.stats.steps, off.stats.steps, sol.stats.order_caps
+    );
+    assert!(sol.stats.steps <= 120, "{} steps", sol.stats.steps);
+    assert_eq!(sol.stats.order_caps, 0);
+    assert_eq!(sol.stats.steps, off.stats.steps);
+    assert!(e <= 10.0 * o.rtol * peak, "error {e:.3e} of {peak:.3e}");
+}

@@ -96,9 +96,10 @@ fn rescale(dif: &mut [f64], n: usize, k: usize, ratio: f64) {
 }
 
 /// Spectrum of `M^-1 J` for the stability mechanism. For a state-dependent mass `mass.m` must
-/// hold `M(t, y)`; its LU is refreshed here (not counted: diagnostic only). Large systems get the
-/// spectral-radius bound, with products that use the second-order block structure and the band
-/// of its Jacobian blocks.
+/// hold `M(t, y)`; its LU is refreshed here (not counted: diagnostic only). Large second-order
+/// systems get the spectral-radius bound, with products that use the second-order block
+/// structure and the band of its Jacobian blocks; other large systems the bound of their Ritz
+/// values near the imaginary axis.
 fn update_spectrum(
     spec: &mut Spectrum,
     jac: &Jacobian,
@@ -160,7 +161,7 @@ fn update_spectrum(
                     mass.solve_uncounted(ax);
                 });
             }
-            None => spec.update_bound(|x, ax| {
+            None => spec.update_oscillatory_bound(|x, ax| {
                 mat_vec(jac, x, ax);
                 mass.solve_uncounted(ax);
             }),

@@ -25,13 +25,31 @@
 //! from the growth of the scaled differences.
 //!
 //! The eigen-decomposition costs `O(n^3)` per Jacobian and would dominate large systems, so above
-//! [`DENSE_MAX`] state components the spectrum is replaced by a bound: the spectral radius `rho`
-//! of `M^-1 J` from a few power iterations (with the band structure of a second-order system,
-//! `O(n)` per iteration, no allocation), and an order `k >= 3` is allowed only while
-//! `h rho < 1/2`, i.e. when no eigenvalue can reach the instability region. This is conservative
-//! (it treats every eigenvalue as if it lay on the imaginary axis), so large stiff systems run
-//! at order 2 wherever the exact test might have allowed more; order 2 is the default
-//! `max_order` of beam simulations anyway, and then no spectrum is computed at all.
+//! [`DENSE_MAX`] state components the spectrum is replaced by a bound `rho` on the moduli of the
+//! eigenvalues near the imaginary axis, and an order `k >= 3` is allowed only while
+//! `h rho < 1/2`, i.e. when no such eigenvalue can reach an instability region. The bound is
+//! taken where the eigenvalues near the axis come from:
+//!
+//! - A second-order system (`q' = v`, `M v' = F(q, v)`; the beam assemblies) has its undamped
+//!   and lightly damped modes `+-i omega` on the axis, from the lowest to the highest
+//!   frequency, so the bound is the spectral radius of `M^-1 J` from a few power iterations
+//!   (with the band structure of the Jacobian blocks, `O(n)` per iteration, no allocation).
+//!   This treats the whole spectrum as if it lay on the axis, which for an undamped structure
+//!   it does.
+//! - Any other system (diffusion, kinetics) gets the moduli of the Ritz values of `M^-1 J`
+//!   outside the 50-degree sector, from [`KRYLOV_DIM`] Arnoldi steps (one product with the
+//!   Jacobian each, then the eigenvalues of a small Hessenberg matrix). The Ritz values
+//!   converge first to the extreme points of the spectrum's convex hull, where the eigenvalue
+//!   near the axis of largest modulus lies, so a real or nearly real spectrum has no cap at all
+//!   (the 200-node heat equation of `tests/solvers.rs` at rtol 1e-7: 95 steps, as without the
+//!   mechanism, against 536 with the spectral radius), while an oscillatory one gets the bound
+//!   of its largest oscillatory eigenvalue, which covers the others near the axis of smaller
+//!   modulus. Not seen is an eigenvalue near the axis that lies inside the hull of the others
+//!   while larger in modulus than every Ritz value near the axis.
+//!
+//! A large system runs at order 2 wherever an oscillatory eigenvalue with `h |lambda| >= 1/2`
+//! exists, where the exact test might have allowed more; order 2 is the default `max_order` of
+//! beam simulations anyway, and then no spectrum is computed at all.
 
 use nalgebra::Complex;
 
@@ -50,6 +68,9 @@ pub(crate) const DENSE_MAX: usize = 64;
 /// Power iterations for the spectral-radius bound.
 const POWER_ITERATIONS: usize = 40;
 
+/// Arnoldi steps for the Ritz values of a large system without second-order structure.
+pub(crate) const KRYLOV_DIM: usize = 24;
+
 /// Eigenvalues of the linearization that can make orders 3..=5 unstable.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Spectrum {
@@ -60,8 +81,12 @@ pub(crate) struct Spectrum {
     bound: Option<f64>,
     x: Vec<f64>,
     ax: Vec<f64>,
+    /// The orthonormal Krylov basis (`n` by `KRYLOV_DIM + 1`, column-major) and the Hessenberg
+    /// matrix of the Arnoldi process (`KRYLOV_DIM + 1` by `KRYLOV_DIM`) for the Ritz values.
+    basis: Vec<f64>,
+    hess: Vec<f64>,
     /// State size, the matrix of the eigenvalue computation and its scratch (up to
-    /// [`DENSE_MAX`]).
+    /// [`DENSE_MAX`]; above, `a` and `scratch` serve the Ritz values).
     n: usize,
     a: Vec<f64>,
     scratch: Vec<f64>,
@@ -74,7 +99,7 @@ const SECTOR: f64 = 1.19;
 
 impl Spectrum {
     /// The column-major `n`-by-`n` buffer that [`update`](Self::update) reads `M^-1 J` from
-    /// (empty above [`DENSE_MAX`], where the bound is used).
+    /// (only up to [`DENSE_MAX`]; above, a bound is used).
     pub(crate) fn matrix_mut(&mut self) -> &mut [f64] {
         &mut self.a
     }
@@ -116,9 +141,15 @@ impl Spectrum {
     /// [`DENSE_MAX`], the vectors of the power iteration above (nothing for `n = 0`).
     pub(crate) fn new(n: usize) -> Self {
         if n > DENSE_MAX {
+            let m = KRYLOV_DIM;
             Spectrum {
                 x: vec![0.0; n],
                 ax: vec![0.0; n],
+                basis: vec![0.0; n * (m + 1)],
+                hess: vec![0.0; (m + 1) * m],
+                a: vec![0.0; m * m],
+                scratch: vec![0.0; 2 * m],
+                eigs: Vec::with_capacity(m),
                 ..Default::default()
             }
         } else {
@@ -174,6 +205,91 @@ impl Spectrum {
         }
         self.known = true;
         self.bound = Some(1.1 * rho.max(prev_growth));
+    }
+
+    /// Replaces the bound by the largest modulus of the Ritz values of `A` outside the sector
+    /// (zero when there is none), from [`KRYLOV_DIM`] steps of the Arnoldi process with
+    /// classical Gram-Schmidt applied twice: `apply(x, ax)` must write `A x` into `ax`. Falls
+    /// back to the spectral-radius bound of [`update_bound`](Self::update_bound) when the
+    /// eigenvalues of the Hessenberg matrix do not converge.
+    pub(crate) fn update_oscillatory_bound(&mut self, mut apply: impl FnMut(&[f64], &mut [f64])) {
+        let n = self.x.len();
+        let m = KRYLOV_DIM.min(n);
+        let ld = KRYLOV_DIM + 1;
+        self.hess.fill(0.0);
+        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        for i in 0..n {
+            self.x[i] = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
+        }
+        let nx = norm(&self.x);
+        for i in 0..n {
+            self.basis[i] = self.x[i] / nx;
+        }
+        let mut dim = m;
+        let mut hmax = 0.0_f64;
+        for j in 0..m {
+            let (done, rest) = self.basis.split_at_mut((j + 1) * n);
+            apply(&done[j * n..], &mut self.ax);
+            if !self.ax.iter().all(|v| v.is_finite()) {
+                self.known = false;
+                self.bound = None;
+                return;
+            }
+            for _ in 0..2 {
+                for i in 0..=j {
+                    let vi = &done[i * n..(i + 1) * n];
+                    let c: f64 = vi.iter().zip(&self.ax).map(|(a, b)| a * b).sum();
+                    self.hess[j * ld + i] += c;
+                    for (w, v) in self.ax.iter_mut().zip(vi) {
+                        *w -= c * v;
+                    }
+                }
+            }
+            let beta = norm(&self.ax);
+            self.hess[j * ld + j + 1] = beta;
+            for i in 0..=j + 1 {
+                hmax = hmax.max(self.hess[j * ld + i].abs());
+            }
+            if beta <= 1e-12 * hmax || j + 1 == n {
+                // An invariant subspace: its Ritz values are eigenvalues.
+                dim = j + 1;
+                break;
+            }
+            if j + 1 < m {
+                for (v, w) in rest[..n].iter_mut().zip(&self.ax) {
+                    *v = w / beta;
+                }
+            }
+        }
+        for c in 0..dim {
+            for r in 0..dim {
+                self.a[c * dim + r] = self.hess[c * ld + r];
+            }
+        }
+        self.eigs.clear();
+        if hmax == 0.0 {
+            self.known = true;
+            self.bound = Some(0.0);
+            return;
+        }
+        if !eigen::eigenvalues(
+            &mut self.a[..dim * dim],
+            dim,
+            &mut self.scratch,
+            &mut self.eigs,
+        ) {
+            self.eigs.clear();
+            self.update_bound(apply);
+            return;
+        }
+        let rho = self
+            .eigs
+            .iter()
+            .filter(|l| l.re <= 1e-12 * hmax && l.im.abs() >= SECTOR * (-l.re).max(0.0))
+            .fold(0.0_f64, |r, l| r.max(l.norm()));
+        self.eigs.clear();
+        self.known = true;
+        self.bound = Some(1.1 * rho);
     }
 
     /// Whether the order-`k` formula is stable with step `h` for every stored eigenvalue.
@@ -316,5 +432,43 @@ mod tests {
         // Explicitly: the BDF1 root is 1/(1-z).
         assert!(root_condition(1, Complex::new(-0.5, 0.0), false));
         assert!(!root_condition(1, Complex::new(0.5, 0.0), false));
+    }
+
+    /// `A x` for a block-diagonal matrix: `reals` on the diagonal, then 2-by-2 blocks
+    /// `[[-d, w], [-w, -d]]` (eigenvalues `-d +- i w`) for each `(d, w)`.
+    fn block_diagonal(reals: &[f64], pairs: &[(f64, f64)], x: &[f64], ax: &mut [f64]) {
+        let r = reals.len();
+        for i in 0..r {
+            ax[i] = reals[i] * x[i];
+        }
+        for (j, &(d, w)) in pairs.iter().enumerate() {
+            let (a, b) = (x[r + 2 * j], x[r + 2 * j + 1]);
+            ax[r + 2 * j] = -d * a + w * b;
+            ax[r + 2 * j + 1] = -w * a - d * b;
+        }
+    }
+
+    #[test]
+    fn ritz_bound_ignores_a_real_spectrum_and_finds_the_largest_oscillatory_eigenvalue() {
+        // A real spectrum spread over five decades: nothing near the imaginary axis, no cap.
+        let reals: Vec<f64> = (0..200).map(|i| -(10f64).powf(i as f64 / 40.0)).collect();
+        let mut spec = Spectrum::new(200);
+        spec.update_oscillatory_bound(|x, ax| block_diagonal(&reals, &[], x, ax));
+        assert!(spec.known);
+        assert_eq!(spec.bound, Some(0.0));
+        assert!(spec.stable(5, 1e3, true) && spec.stable(5, 1e3, false));
+
+        // The same real spectrum (down to -1e5) with lightly damped pairs up to 1000 rad/s:
+        // the bound is that of the pair of largest modulus (within the Ritz values' accuracy,
+        // and the 10 % enlargement), and caps orders 3-5 for `h >= 0.5 / bound`.
+        let reals: Vec<f64> = (0..100).map(|i| -(10f64).powf(i as f64 / 20.0)).collect();
+        let pairs: Vec<(f64, f64)> = (1..=50).map(|j| (0.01, 20.0 * j as f64)).collect();
+        let mut spec = Spectrum::new(200);
+        spec.update_oscillatory_bound(|x, ax| block_diagonal(&reals, &pairs, x, ax));
+        let rho = spec.bound.unwrap();
+        assert!((900.0..=1100.0).contains(&rho), "bound {rho}");
+        assert!(spec.stable(5, 0.4 / rho, true));
+        assert!(!spec.stable(3, 0.6 / rho, false));
+        assert_eq!(spec.max_stable_order(5, 0.6 / rho, true), 2);
     }
 }

@@ -5,8 +5,10 @@
 //! University of Bari, <https://archimede.uniba.it/~testset/>), with its reference solutions at
 //! the final time (computed there with RADAU5 at tolerance 1.1e-18). The others have known
 //! solutions: a smooth linear spiral, the Prothero-Robinson equation, a slowly forced stiff
-//! oscillator with lightly damped or undamped high frequency, and problems with a constant and a
-//! state-dependent mass matrix.
+//! oscillator with lightly damped or undamped high frequency, a semi-discrete heat equation, and
+//! problems with a constant and a state-dependent mass matrix.
+
+use std::f64::consts::PI;
 
 use nalgebra::DMatrix;
 
@@ -415,6 +417,87 @@ impl OdeSystem for StiffOscillator {
         j[(0, 1)] = 1.0;
         j[(1, 0)] = -self.w * self.w;
         j[(1, 1)] = -2.0 * self.zeta * self.w;
+    }
+}
+
+/// The heat equation `u_t = u_xx` on `(0, 1)` with `u = 0` at both ends, discretized by central
+/// differences on `n` interior nodes `x_i = i / (n + 1)`, from
+/// `u(0, x) = sin(pi x) + 0.5 sin(3 pi x)`: a stiff
+/// system with a real spectrum, `lambda_j = -4 (n + 1)^2 sin^2(j pi / (2 (n + 1)))`, the
+/// largest about `-4 (n + 1)^2`. The Jacobian is analytic and tridiagonal (declared as a
+/// pattern, no second-order structure).
+#[derive(Clone, Debug)]
+pub struct Heat {
+    n: usize,
+    pattern: Vec<(usize, usize)>,
+}
+
+impl Heat {
+    /// The discretization on `n` interior nodes.
+    pub fn new(n: usize) -> Self {
+        let mut pattern = Vec::with_capacity(3 * n);
+        for i in 0..n {
+            for j in i.saturating_sub(1)..(i + 2).min(n) {
+                pattern.push((i, j));
+            }
+        }
+        Heat { n, pattern }
+    }
+
+    /// The initial state `sin(pi x_i) + 0.5 sin(3 pi x_i)`.
+    pub fn y0(&self) -> Vec<f64> {
+        let dx = 1.0 / (self.n + 1) as f64;
+        (1..=self.n)
+            .map(|i| {
+                let x = i as f64 * dx;
+                (PI * x).sin() + 0.5 * (3.0 * PI * x).sin()
+            })
+            .collect()
+    }
+
+    /// The exact solution of the semi-discrete system at `t`: the initial state is the sum of
+    /// the eigenvectors `v_j(x_i) = sin(j pi x_i)` for `j = 1` and `0.5` times that for `j = 3`,
+    /// each decaying as `exp(lambda_j t)`.
+    pub fn exact(&self, t: f64) -> Vec<f64> {
+        let np1 = (self.n + 1) as f64;
+        let decay = |j: f64| {
+            let s = (0.5 * j * PI / np1).sin();
+            (-4.0 * np1 * np1 * s * s * t).exp()
+        };
+        let (e1, e3) = (decay(1.0), 0.5 * decay(3.0));
+        (1..=self.n)
+            .map(|i| {
+                let x = i as f64 / np1;
+                e1 * (PI * x).sin() + e3 * (3.0 * PI * x).sin()
+            })
+            .collect()
+    }
+}
+
+impl OdeSystem for Heat {
+    fn size(&self) -> usize {
+        self.n
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        let n = self.n;
+        let c = ((n + 1) * (n + 1)) as f64;
+        for i in 0..n {
+            let left = if i > 0 { y[i - 1] } else { 0.0 };
+            let right = if i + 1 < n { y[i + 1] } else { 0.0 };
+            f[i] = c * (left - 2.0 * y[i] + right);
+        }
+    }
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+    fn jacobian(&mut self, _t: f64, _y: &[f64], j: &mut DMatrix<f64>) {
+        let c = ((self.n + 1) * (self.n + 1)) as f64;
+        for &(r, col) in &self.pattern {
+            j[(r, col)] = if r == col { -2.0 * c } else { c };
+        }
+    }
+    fn jacobian_pattern(&self) -> Option<&[(usize, usize)]> {
+        Some(&self.pattern)
     }
 }
 
