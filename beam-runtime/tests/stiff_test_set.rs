@@ -80,6 +80,27 @@ fn trapezoidal_four_digits_at_rtol_1e_6() {
     check(Method::Trapezoidal, 1e-6, 4.0);
 }
 
+/// Four and a half digits at rtol 1e-6 on ROBER, HIRES and VDPOL for the NDF, the BDF, TR-BDF2
+/// and Radau IIA (lowest measured: TR-BDF2 on HIRES, 4.83), and on OREGO for Radau IIA (5.99).
+/// On OREGO the others stop near 4.3 (NDF 4.32, BDF 4.31, TR-BDF2 4.29; the trapezoidal rule
+/// 4.18), whatever TR-BDF2's error estimate (see the `trbdf2` module): their global error there
+/// is about 50 times rtol, and `ndf_four_digits_at_rtol_1e_6` and its siblings hold them to
+/// four digits.
+#[test]
+fn four_and_a_half_digits_at_rtol_1e_6() {
+    for method in [Method::Ndf, Method::Bdf, Method::TrBdf2, Method::Radau5] {
+        for (name, scd, steps) in scd_table(method, 1e-6) {
+            if name == "orego" && method != Method::Radau5 {
+                continue;
+            }
+            assert!(
+                scd >= 4.5,
+                "{name} {method}: {scd:.2} significant digits ({steps} steps)"
+            );
+        }
+    }
+}
+
 /// Over two decades of rtol (1e-4 to 1e-6) TR-BDF2 gains about 2 digits with proportional
 /// tolerances (measured 1.97-2.13) and about 4/3 with MATLAB's per-step control (1.34-1.39),
 /// as `h ~ tol^(1/3)` and a global error `~ h^2` predict.

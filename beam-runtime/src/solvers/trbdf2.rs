@@ -37,6 +37,27 @@
 //! `M est` keeps the filter the identity on non-stiff components; filtering `est` itself would
 //! scale the estimate by `M^-1` (a factor of about 1000 for the beam's mass). The free
 //! interpolant is the quadratic through the step's ends and the trapezoidal point.
+//!
+//! # Why the filtered estimate
+//!
+//! The filter damps the estimate of components with `|d h lambda| >> 1`. Two alternatives were
+//! measured against it: the unfiltered `||est||` and `max(||est||, ||filtered||)`. On the stiff
+//! test set at rtol 1e-6 (`cargo run --example stiff_test_set`, significant digits and steps)
+//! they gain digits where the filter lets stiff components' errors through, at a few per cent
+//! more steps, and change nothing on OREGO:
+//!
+//! | | ROBER | HIRES | VDPOL | OREGO |
+//! |---|---|---|---|---|
+//! | filtered | 5.58 / 7,047 | 4.83 / 3,542 | 5.12 / 11,911 | 4.29 / 14,374 |
+//! | unfiltered | 5.59 / 7,095 | 5.36 / 3,848 | 5.55 / 12,690 | 4.24 / 14,564 |
+//! | max of both | 5.59 / 7,189 | 5.40 / 3,888 | 5.57 / 12,764 | 4.23 / 14,612 |
+//!
+//! On the beams they cost a third to a half more steps (the benchmark scenes of
+//! `tests/stats_pins.rs`: 4 elements 351 steps filtered, 468 unfiltered, 438 with the maximum;
+//! 16 elements 253, 387 and 361): there the filter damps the estimate in the unresolved axial
+//! and shear modes, which the L-stable formula damps too. Every variant stays
+//! above 4.5 digits on ROBER, HIRES and VDPOL; OREGO's 4.3 digits are the problem's
+//! (NDF 4.32, BDF 4.31, trapezoidal rule 4.18 with their own estimates), so the filter stays.
 
 use nalgebra::DMatrix;
 
