@@ -77,7 +77,9 @@
 //!   `ode15s` (64 elements: 94 steps instead of 163; the undamped stiff oscillator at rtol
 //!   1e-5: 1,473 steps instead of 13,498, and closer to the exact solution).
 //! - Trapezoidal rule and TR-BDF2: tolerance proportionality (above); Newton increments that
-//!   stop shrinking are rounding noise, judged against the user's tolerance.
+//!   stop shrinking are accepted as converged within ten times the rounding noise a step
+//!   puts into a second-order system's velocities (the estimate of the `noise` module) or at
+//!   `ode23t`'s rounding level of the state, and are a failure above it.
 //! - TR-BDF2: both stages predicted by extrapolating the derivatives of the previous step
 //!   with this one's, a fresh Jacobian after a slowly contracting step, and the BDF2 stage
 //!   accepted only once its last increment is within the tolerance (see the `trbdf2`

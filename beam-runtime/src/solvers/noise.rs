@@ -39,8 +39,11 @@ const NOISE_MARGIN: f64 = 100.0;
 
 /// Estimated rounding noise of the accelerations of a second-order system.
 pub(crate) struct AccelNoise {
-    /// Coordinates (0: no second-order structure, or the floor switched off).
+    /// Coordinates (0: no second-order structure).
     m: usize,
+    /// Whether the weights are floored (otherwise the estimate only serves
+    /// [`increment_norm`](Self::increment_norm)).
+    floor: bool,
     /// Noise of each acceleration.
     a: Vec<f64>,
     buf: Vec<f64>,
@@ -49,16 +52,13 @@ pub(crate) struct AccelNoise {
 }
 
 impl AccelNoise {
-    /// The estimate for a system whose mass has the `diag(I, M_q)` structure (none otherwise,
-    /// or when `enabled` is false).
-    pub(crate) fn new(mass: &Mass, enabled: bool) -> Self {
-        let m = if enabled {
-            mass.coordinates().unwrap_or(0)
-        } else {
-            0
-        };
+    /// The estimate for a system whose mass has the `diag(I, M_q)` structure (none otherwise),
+    /// flooring the weights when `floor` is set.
+    pub(crate) fn new(mass: &Mass, floor: bool) -> Self {
+        let m = mass.coordinates().unwrap_or(0);
         AccelNoise {
             m,
+            floor,
             a: vec![0.0; m],
             buf: vec![0.0; 2 * m],
             scale: vec![0.0; 2 * m],
@@ -140,10 +140,27 @@ impl AccelNoise {
         });
     }
 
+    /// The rounding noise a step of size `h` puts into the scaled derivatives `z = h y'` of the
+    /// velocities, `max_i h a_i / max(wt_i, |y_i|)` in the norm of a Newton increment (zero
+    /// without second-order structure).
+    pub(crate) fn increment_norm(&self, h: f64, wt: &[f64], y: &[f64]) -> f64 {
+        let m = self.m;
+        if m == 0 {
+            return 0.0;
+        }
+        self.a
+            .iter()
+            .zip(&wt[m..2 * m])
+            .zip(&y[m..2 * m])
+            .fold(0.0, |r: f64, ((a, w), yi)| {
+                r.max(h.abs() * a / w.max(yi.abs()))
+            })
+    }
+
     /// Calls `apply(weight, floor)` for each velocity's entry of `v`.
     fn each_floor(&self, v: &mut [f64], h: f64, rtol: f64, apply: impl Fn(&mut f64, f64)) {
         let m = self.m;
-        if m == 0 {
+        if m == 0 || !self.floor {
             return;
         }
         let c = NOISE_MARGIN * h.abs() / rtol;

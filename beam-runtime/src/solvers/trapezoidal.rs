@@ -30,7 +30,6 @@ pub(crate) fn solve<S: OdeSystem>(
     y0: &[f64],
 ) -> Result<Solution, Error> {
     let n = p.n;
-    let noise_rtol = cfg.rtol;
     // The tolerances of the local error control (tolerance proportionality).
     let cfg = &cfg.second_order_local();
     let rtol = cfg.rtol;
@@ -147,7 +146,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     gamma,
                     h,
                     rtol,
-                    noise_rtol,
+                    &noise,
                     f64::INFINITY,
                     &wt,
                     &mut rate,

@@ -115,15 +115,17 @@ const JACOBIAN_RATE: f64 = 0.2;
 /// increments only. The trapezoidal stage is not capped: its result only feeds the BDF2 stage.
 const INCREMENT_CAP: f64 = 1.0;
 
-/// A Newton increment below this fraction of the iteration's rounding tolerance counts as
-/// converged even when it stopped shrinking.
-const ROUNDOFF_FRACTION: f64 = 0.5;
+/// A Newton increment that stopped shrinking counts as converged when it is within this factor
+/// of the estimated rounding noise of the increment (`AccelNoise::increment_norm`): the
+/// estimate lies 2 to 9 times below the noise measured on the generated beam (see the `noise`
+/// module).
+const STAGNATION_MARGIN: f64 = 10.0;
 
 /// Solves `M z = h F(t, v + d z)`, `y = v + d z` (with `v` folded into the predicted `y`) by
 /// the simplified Newton iteration of `ode23t`/`ode23tb`. Returns whether it converged.
 ///
-/// `rtol` is the local error tolerance the iteration converges to; `noise_rtol` (the user's
-/// tolerance, at least `rtol`) bounds the increments accepted once they stop shrinking;
+/// `rtol` is the local error tolerance the iteration converges to; `noise` estimates the
+/// rounding noise that bounds the increments accepted once they stop shrinking;
 /// `cap` bounds, in units of `rtol`, the last increment of an accepted iteration
 /// (`f64::INFINITY`: `ode23tb`'s test alone).
 #[allow(clippy::too_many_arguments)]
@@ -137,7 +139,7 @@ pub(crate) fn itsolve<S: OdeSystem>(
     d: f64,
     h: f64,
     rtol: f64,
-    noise_rtol: f64,
+    noise: &AccelNoise,
     cap: f64,
     wt: &[f64],
     rate: &mut Option<f64>,
@@ -190,16 +192,12 @@ pub(crate) fn itsolve<S: OdeSystem>(
                 None => *rate = Some(0.0),
             }
         } else if newnrm > 0.9 * oldnrm {
-            // An increment that no longer shrinks is rounding noise in the residual (large
-            // cancelling stiffness forces over small inertias, as the shear moments on a
-            // beam's rotations), not divergence: the iterate is as converged as the
-            // arithmetic allows. It is measured against the user's tolerance: the local
-            // tolerance is tighter (tolerance proportionality) to offset the coherent
-            // accumulation of truncation errors, which noise does not share, and the noise
-            // of `h F` shrinks only with `h`. (16-element beam at rtol 1e-6, without the
-            // rounding floor of the weights: 63,676 steps instead of 92,465, a fifth of the
-            // Newton failures.)
-            return Ok(newnrm <= ROUNDOFF_FRACTION * kappa * noise_rtol);
+            // An increment that no longer shrinks at the level of the rounding noise in the
+            // residual (large cancelling stiffness forces over small inertias, as the shear
+            // moments on a beam's rotations) is not divergence: the iterate is as converged
+            // as the arithmetic allows. Above that level it is a failure.
+            let floor = minnrm.max(STAGNATION_MARGIN * noise.increment_norm(h, wt, y));
+            return Ok(newnrm <= floor);
         } else {
             let r = (0.9 * rate.unwrap_or(0.0)).max(newnrm / oldnrm);
             *rate = Some(r);
@@ -269,7 +267,6 @@ pub(crate) fn solve<S: OdeSystem>(
     y0: &[f64],
 ) -> Result<Solution, Error> {
     let n = p.n;
-    let noise_rtol = cfg.rtol;
     // The tolerances of the local error control (tolerance proportionality).
     let cfg = &cfg.second_order_local();
     let rtol = cfg.rtol;
@@ -407,7 +404,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     d,
                     h,
                     rtol,
-                    noise_rtol,
+                    &noise,
                     f64::INFINITY,
                     &wt,
                     &mut rate,
@@ -449,7 +446,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     d,
                     h,
                     rtol,
-                    noise_rtol,
+                    &noise,
                     INCREMENT_CAP,
                     &wt,
                     &mut rate,
