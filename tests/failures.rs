@@ -9,6 +9,9 @@
 //! | non-finite right-hand side | a law or torque that returns NaN (or infinity) from t = 0.1 | `NonFinite` |
 //! | step cap | `max_steps(25)` on the 15 s spin-up | `MaxSteps` |
 //!
+//! Each comes as the `cause` of `Error::Stopped`, which keeps the run up to the failure
+//! (`a_failed_run_keeps_its_history`: model 2 of the paper).
+//!
 //! With the jump, no step across t = 0.1 converges: the Jacobian (taken before the jump) misses
 //! the centrifugal term `1e40 M`, so the Newton iteration diverges for every step size down to
 //! the smallest the time resolves (`16 eps t`). Radau IIA's error estimate stops it first.
@@ -101,7 +104,7 @@ fn run<B: BeamModel>(beam: &mut B, method: Method) -> Error {
             "{method}: expected a failure, got {} steps",
             run.stats().steps
         ),
-        Err(e) => e,
+        Err(e) => e.into_cause(),
     }
 }
 
@@ -196,7 +199,12 @@ fn non_finite_hub_torque() {
 fn step_cap() {
     for m in Method::ALL {
         let mut sys = Blade::default();
-        let e = sys.simulator().solver(m).max_steps(25).run(0.0..=15.0);
+        let e = sys
+            .simulator()
+            .solver(m)
+            .max_steps(25)
+            .run(0.0..=15.0)
+            .map_err(Error::into_cause);
         let Err(e @ Error::MaxSteps { max_steps: 25, .. }) = e else {
             panic!("{m}: expected MaxSteps, got {e:?}");
         };
@@ -208,10 +216,69 @@ fn step_cap() {
 }
 
 #[test]
+fn wall_clock_budget_from_the_builder() {
+    let e = Blade::default()
+        .simulator()
+        .max_wall_time(std::time::Duration::ZERO)
+        .run(0.0..=15.0)
+        .expect_err("a spent budget");
+    assert!(matches!(e.cause(), Error::WallClock { .. }), "{e}");
+    let run = e.partial_run().expect("the run so far");
+    assert_eq!(run.times(), [0.0]);
+    assert_eq!(run.tip().iter().count(), 1);
+}
+
+#[test]
 fn a_failed_system_runs_again_after_its_law_is_replaced() {
     let mut blade = generated(nan_later);
     assert!(blade.simulate(0.0..=0.2).is_err());
     let mut blade = blade.with_rotation(scene::rotation()).unwrap();
     let run = blade.simulate(0.0..=0.2).unwrap();
     assert!(run.stats().steps > 0);
+}
+
+beam_system! {
+    /// Model 2 of the paper on the benchmark scene: its strain energy is unbounded below.
+    struct Model2 {
+        elements: 4,
+        shear: true,
+        geometric_order: 1,
+        rotation: spin_up(6.0, 15.0),
+    }
+}
+
+/// Model 2 breaks down near t = 1.3 s (FORMULATION.md §3): the error keeps the run up to there,
+/// readable like a finished one, and says that the state grew while the step size collapsed.
+#[test]
+fn a_failed_run_keeps_its_history() {
+    let e = Model2::default()
+        .simulate(0.0..=15.2)
+        .expect_err("model 2 breaks down");
+    let t_fail = e.time().unwrap();
+    assert!((1.2..1.4).contains(&t_fail), "{e}");
+    let run = e.partial_run().expect("a partial run");
+    assert_eq!(run.stats(), e.stats().unwrap());
+    assert_eq!(e.partial().unwrap(), run.solution());
+    // The default output grid (every 0.05 s) up to the failure, then the last accepted step,
+    // at the time reached.
+    let times = run.times();
+    let (last, grid) = times.split_last().unwrap();
+    assert_eq!(grid.len(), (t_fail / 0.05).floor() as usize + 1);
+    assert!(grid
+        .iter()
+        .enumerate()
+        .all(|(k, t)| (t - 0.05 * k as f64).abs() < 1e-12));
+    assert_eq!(*last, t_fail);
+    let tip = run.tip();
+    assert!(tip
+        .iter()
+        .all(|(_, ux, uy)| ux.is_finite() && uy.is_finite()));
+    // By then the tip deflection had exceeded the beam's length (10 m) by far.
+    let (peak, _) = tip.peak_uy();
+    assert!(peak.abs() > 10.0, "peak tip deflection {peak} m");
+    let message = e.to_string();
+    assert!(
+        message.contains("too small") && message.contains("the state grew"),
+        "{message}"
+    );
 }

@@ -163,7 +163,7 @@ fn short_run<B: BeamModel>(beam: &mut B, method: Method) -> Result<Run, Error> {
 
 /// The name of an outcome, for the tally.
 fn outcome<T>(r: &Result<T, Error>) -> String {
-    match r {
+    match r.as_ref().map_err(Error::cause) {
         Ok(_) => "ok".into(),
         Err(Error::InvalidParameter { field, .. }) | Err(Error::InvalidInput { field, .. }) => {
             format!("invalid {field}")

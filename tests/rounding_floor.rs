@@ -64,7 +64,7 @@ fn tight_tolerances_do_not_crawl_on_rounding_noise() {
         );
     }
     // Where the noise matters, the run without the floor crawls into the step cap.
-    match run(Method::TrBdf2, 1e-8, false, 100_000) {
+    match run(Method::TrBdf2, 1e-8, false, 100_000).map_err(Error::into_cause) {
         Err(Error::MaxSteps { t, .. }) => assert!(t < TF),
         other => panic!(
             "TR-BDF2 at rtol 1e-8 without the floor: expected the step cap, got {:?}",

@@ -159,6 +159,12 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
+    /// A wall-clock budget for the run ([`Options::max_wall_time`]).
+    pub fn max_wall_time(mut self, budget: std::time::Duration) -> Self {
+        self.options.max_wall_time = Some(budget);
+        self
+    }
+
     /// All options at once (replaces tolerances, order, steps and output times).
     pub fn options(mut self, options: Options) -> Self {
         self.output_step = None;
@@ -166,7 +172,9 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
-    /// Runs the simulation over `span`.
+    /// Runs the simulation over `span`. A run that fails after the start returns
+    /// [`Error::Stopped`], whose [`partial_run`](Error::partial_run) is the run up to the
+    /// failure.
     pub fn run(mut self, span: RangeInclusive<f64>) -> Result<Run, Error> {
         let (t0, tf) = (*span.start(), *span.end());
         if !(t0.is_finite() && tf.is_finite() && tf > t0 && (tf - t0).is_finite()) {
@@ -199,15 +207,33 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
             Some(y0) => y0,
             None => self.model.initial_state(),
         };
-        let solution = integrate(self.method, self.model, t0, tf, &y0, &self.options)?;
+        match integrate(self.method, self.model, t0, tf, &y0, &self.options) {
+            Ok(solution) => Ok(self.finish(solution)),
+            Err(Error::Stopped {
+                cause,
+                diagnosis,
+                partial,
+                ..
+            }) => Err(Error::Stopped {
+                cause,
+                diagnosis,
+                run: Some(Box::new(self.finish((*partial).clone()))),
+                partial,
+            }),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The run of `solution`: its tip history and the place of the elastic coordinates.
+    fn finish(&mut self, solution: Solution) -> Run {
         let tip = solution.y.iter().map(|y| self.model.tip(y)).collect();
         let offset = self.model.elastic_offset();
-        Ok(Run {
+        Run {
             method: self.method,
             solution,
             tip,
             q: offset..offset + self.model.dof(),
-        })
+        }
     }
 }
 

@@ -3,21 +3,31 @@
 //!
 //! `Debug` prints the same readable message as `Display` (followed, for a failed integration, by
 //! its statistics), because that is what a `main` returning `Result<(), flexbeam::Error>`
-//! shows the user. Model 2 on the paper's benchmark scene, whose strain energy is unbounded
-//! below, ends with
+//! shows the user. An integration that fails after its start returns [`Error::Stopped`]: the
+//! failure (its `cause`), a diagnosis from the state history, and the solution up to the failure
+//! ([`Error::partial`]; from the beam simulator also the partial run, [`Error::partial_run`],
+//! with its tip history). Model 2 on the paper's benchmark scene, whose strain energy is
+//! unbounded below, ends with (`tests/failures.rs`, `a_failed_run_keeps_its_history`)
 //!
 //! ```text
-//! Error: step size 2.7930585529528633e-15 too small at t = 1.295633469307173 (after 236 steps)
+//! Error: step size 2.7930585459127156e-15 too small at t = 1.295633469307173 (after 236 steps);
+//! the step size collapsed while the state grew (the largest state component was 2.198e-2 up to
+//! t = 0.6478 and 5.720e34 at t = 1.2956): the solution is likely unbounded (an unstable model,
+//! energy growing without bound, or a finite-time singularity); the solution up to
+//! t = 1.295633469307173 is kept (`Error::partial`)
 //! 236 successful steps
 //! 12 failed attempts
 //! 1752 function evaluations
 //! ...
 //! ```
 //!
-//! The fields are public for code that needs them: match on the variant.
+//! (the first message is one line, wrapped here). The fields are public for code that needs
+//! them: match on the variant of [`Error::cause`].
 
 use std::fmt;
 
+use crate::beam::Run;
+use crate::solvers::Solution;
 use crate::stats::Stats;
 
 /// Everything that can go wrong at run time.
@@ -95,9 +105,39 @@ pub enum Error {
         /// Statistics so far.
         stats: Stats,
     },
+    /// The wall-clock budget ([`Options::max_wall_time`](crate::Options::max_wall_time)) was
+    /// spent before the end of the span.
+    #[error("wall-clock budget of {seconds} s spent at t = {t} (after {} steps)", stats.steps)]
+    WallClock {
+        /// The budget in seconds.
+        seconds: f64,
+        /// Time reached.
+        t: f64,
+        /// Step size of the next attempt.
+        h: f64,
+        /// Statistics so far.
+        stats: Stats,
+    },
     /// Writing output failed.
     #[error("I/O error: {0}")]
     Io(#[from] std::io::Error),
+    /// An integration that stopped before the end of its span (`cause` says why), with what it
+    /// computed up to there: [`partial`](Self::partial) and, from the beam simulator,
+    /// [`partial_run`](Self::partial_run). Every integrator failure after the start comes
+    /// wrapped this way; [`cause`](Self::cause) gives the failure itself to match on.
+    #[error("{cause}; {diagnosis}")]
+    Stopped {
+        /// The failure.
+        cause: Box<Error>,
+        /// What the state history suggests happened.
+        diagnosis: String,
+        /// The solution up to the failure: the output times reached, then the last accepted
+        /// step when it lies beyond them.
+        partial: Box<Solution>,
+        /// The partial run of a beam simulation, when the failure came from
+        /// [`Simulator::run`](crate::Simulator::run).
+        run: Option<Box<Run>>,
+    },
 }
 
 impl fmt::Debug for Error {
@@ -112,37 +152,73 @@ impl fmt::Debug for Error {
 }
 
 impl Error {
+    /// The failure itself: for [`Error::Stopped`] its cause, otherwise `self`.
+    pub fn cause(&self) -> &Error {
+        match self {
+            Error::Stopped { cause, .. } => cause,
+            e => e,
+        }
+    }
+
+    /// The failure itself, by value: for [`Error::Stopped`] its cause, otherwise `self`.
+    pub fn into_cause(self) -> Error {
+        match self {
+            Error::Stopped { cause, .. } => *cause,
+            e => e,
+        }
+    }
+
+    /// The solution computed before an integration failed.
+    pub fn partial(&self) -> Option<&Solution> {
+        match self {
+            Error::Stopped { partial, .. } => Some(partial),
+            _ => None,
+        }
+    }
+
+    /// The partial run of a failed beam simulation ([`Simulator::run`](crate::Simulator::run)):
+    /// its [`tip`](Run::tip) history, states and statistics up to the failure.
+    pub fn partial_run(&self) -> Option<&Run> {
+        match self {
+            Error::Stopped { run, .. } => run.as_deref(),
+            _ => None,
+        }
+    }
+
     /// The statistics at failure, for solver errors.
     pub fn stats(&self) -> Option<&Stats> {
-        match self {
+        match self.cause() {
             Error::StepSizeTooSmall { stats, .. }
             | Error::NewtonFailure { stats, .. }
             | Error::NonFinite { stats, .. }
             | Error::Singular { stats, .. }
-            | Error::MaxSteps { stats, .. } => Some(stats),
+            | Error::MaxSteps { stats, .. }
+            | Error::WallClock { stats, .. } => Some(stats),
             _ => None,
         }
     }
 
     /// The step size at failure, for solver errors that have one.
     pub fn step_size(&self) -> Option<f64> {
-        match self {
+        match self.cause() {
             Error::StepSizeTooSmall { h, .. }
             | Error::NewtonFailure { h, .. }
             | Error::NonFinite { h, .. }
-            | Error::MaxSteps { h, .. } => Some(*h),
+            | Error::MaxSteps { h, .. }
+            | Error::WallClock { h, .. } => Some(*h),
             _ => None,
         }
     }
 
     /// The time reached, for solver errors.
     pub fn time(&self) -> Option<f64> {
-        match self {
+        match self.cause() {
             Error::StepSizeTooSmall { t, .. }
             | Error::NewtonFailure { t, .. }
             | Error::NonFinite { t, .. }
             | Error::Singular { t, .. }
-            | Error::MaxSteps { t, .. } => Some(*t),
+            | Error::MaxSteps { t, .. }
+            | Error::WallClock { t, .. } => Some(*t),
             _ => None,
         }
     }

@@ -553,7 +553,8 @@ fn non_finite_right_hand_side_is_a_typed_error() {
             &[1.0],
             &opts(1e-4, 1e-7),
         )
-        .unwrap_err();
+        .unwrap_err()
+        .into_cause();
         match &e {
             Error::NonFinite { what, t, stats, .. } => {
                 assert_eq!(*what, "right-hand side", "{method}");
@@ -577,7 +578,10 @@ fn step_cap_is_a_typed_error() {
             max_steps: 10,
             ..opts(1e-6, 1e-10)
         };
-        match integrate(method, &mut sys, r.t0, r.tf, &r.y0, &o).unwrap_err() {
+        match integrate(method, &mut sys, r.t0, r.tf, &r.y0, &o)
+            .unwrap_err()
+            .into_cause()
+        {
             Error::MaxSteps {
                 max_steps,
                 t,
@@ -609,7 +613,9 @@ impl OdeSystem for BlowUp {
 #[test]
 fn finite_time_blow_up_ends_with_a_typed_error() {
     for method in Method::ALL {
-        let e = integrate(method, &mut BlowUp, 0.0, 2.0, &[1.0], &opts(1e-6, 1e-9)).unwrap_err();
+        let e = integrate(method, &mut BlowUp, 0.0, 2.0, &[1.0], &opts(1e-6, 1e-9))
+            .unwrap_err()
+            .into_cause();
         assert!(
             matches!(
                 e,
@@ -621,6 +627,34 @@ fn finite_time_blow_up_ends_with_a_typed_error() {
         );
         let t = e.time().unwrap();
         assert!(t > 0.9 && t < 1.1, "{method}: stopped at {t}");
+    }
+}
+
+/// The error of a failed run keeps the solution up to the failure: for `y' = y^2`, every step
+/// up to the blow-up, then the last accepted step, within the tolerance of `1 / (1 - t)` while
+/// that is of moderate size (the relative error of a stable-step integration of `y' = y^2` grows
+/// like `1 / (1 - t)`; at `y <= 10` a relative 1e-3 is a hundred times the local tolerance
+/// 1e-6 times that growth; measured at most 1.8e-4, the NDF's).
+#[test]
+fn a_failed_run_keeps_the_solution_up_to_the_failure() {
+    for method in Method::ALL {
+        let e = integrate(method, &mut BlowUp, 0.0, 2.0, &[1.0], &opts(1e-6, 1e-9)).unwrap_err();
+        let partial = e.partial().expect("a partial solution");
+        assert_eq!(partial.stats, *e.stats().unwrap(), "{method}");
+        assert_eq!(partial.t.len(), partial.stats.steps + 1, "{method}");
+        assert_eq!(*partial.t.last().unwrap(), e.time().unwrap(), "{method}");
+        assert!(partial.t.windows(2).all(|w| w[0] < w[1]), "{method}");
+        let mut checked = 0;
+        for (t, y) in partial.t.iter().zip(&partial.y) {
+            let exact = 1.0 / (1.0 - t);
+            if exact <= 10.0 {
+                let rel = (y[0] - exact).abs() / exact;
+                assert!(rel < 1e-3, "{method}: y({t}) = {} against {exact}", y[0]);
+                checked += 1;
+            }
+        }
+        assert!(checked > 10, "{method}: {checked} points checked");
+        assert!(e.to_string().contains("the state grew"), "{method}: {e}");
     }
 }
 
@@ -733,4 +767,31 @@ fn heat_equation_runs_at_high_order_with_the_stability_mechanism_on() {
     assert_eq!(sol.stats.order_caps, 0);
     assert_eq!(sol.stats.steps, off.stats.steps);
     assert!(e <= 10.0 * o.rtol * peak, "error {e:.3e} of {peak:.3e}");
+}
+
+/// A spent wall-clock budget ends the run as the step cap does, with a typed error that keeps
+/// the solution so far (here: a budget of zero stops every method before its first step).
+#[test]
+fn a_spent_wall_clock_budget_is_a_typed_error() {
+    let r = Hires::reference();
+    for method in Method::ALL {
+        let o = Options {
+            max_wall_time: Some(std::time::Duration::ZERO),
+            ..opts(1e-6, 1e-10)
+        };
+        let mut sys = Hires {
+            analytic_jacobian: true,
+        };
+        let e = integrate(method, &mut sys, r.t0, r.tf, &r.y0, &o).unwrap_err();
+        assert!(
+            matches!(e.cause(), Error::WallClock { t, .. } if *t == r.t0),
+            "{method}: {e}"
+        );
+        assert_eq!(e.stats().unwrap().steps, 0, "{method}");
+        let partial = e.partial().unwrap();
+        assert_eq!(partial.t, [r.t0], "{method}");
+        assert_eq!(partial.y.len(), 1, "{method}");
+        assert_eq!(partial.y[0], r.y0, "{method}");
+        assert!(e.to_string().contains("wall-clock budget"), "{e}");
+    }
 }

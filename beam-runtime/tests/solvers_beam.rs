@@ -57,7 +57,7 @@ fn order_five_with_detection_costs_about_what_order_two_costs() {
 #[test]
 fn order_five_without_detection_crawls() {
     for method in [Method::Ndf, Method::Bdf] {
-        match run(method, 5, false, 20_000) {
+        match run(method, 5, false, 20_000).map_err(Error::into_cause) {
             Err(Error::MaxSteps { t, .. }) => assert!(t < 15.0),
             other => panic!(
                 "{method}: expected the step cap, got {:?}",

@@ -75,7 +75,7 @@ pub fn max_tip_error(run: &Run, reference: &[(f64, f64, f64)]) -> f64 {
 
 /// A short description of an error for tables.
 pub fn describe(e: &Error) -> String {
-    match e {
+    match e.cause() {
         Error::StepSizeTooSmall { t, .. } => format!("step size too small at t = {t:.3}"),
         Error::NewtonFailure { t, .. } => format!("Newton failure at t = {t:.3}"),
         Error::NonFinite { what, t, .. } => format!("non-finite {what} at t = {t:.3}"),

@@ -23,6 +23,7 @@ pub(crate) struct Config {
     pub h0: Option<f64>,
     pub max_order: usize,
     pub max_steps: usize,
+    pub max_wall_time: Option<std::time::Duration>,
     pub output_times: Option<Vec<f64>>,
     /// Fixed step size (testing mode): every step is accepted, no step size control.
     pub fixed_step: Option<f64>,
@@ -184,6 +185,7 @@ pub(crate) fn validate(
         h0,
         max_order: options.max_order,
         max_steps: options.max_steps,
+        max_wall_time: options.max_wall_time,
         output_times: options.output_times.clone(),
         fixed_step: None,
         stability_detection: options.stability_detection,
@@ -204,6 +206,8 @@ pub(crate) struct Problem<'a, S: OdeSystem> {
     thresh: Vec<f64>,
     fd_y: Vec<f64>,
     fd_f: Vec<f64>,
+    /// When the run started (for the wall-clock budget).
+    start: std::time::Instant,
 }
 
 impl<'a, S: OdeSystem> Problem<'a, S> {
@@ -220,6 +224,7 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
             thresh: cfg.atol.clone(),
             fd_y: vec![0.0; n],
             fd_f: vec![0.0; n],
+            start: std::time::Instant::now(),
         }
     }
 
@@ -401,6 +406,24 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
             }
             None => mat_vec_add(jac, x, out),
         }
+    }
+
+    /// The step cap and the wall-clock budget at an attempt from `t` with step `h`.
+    pub(crate) fn check_budget(&self, cfg: &Config, t: f64, h: f64) -> Result<(), Error> {
+        if self.stats.steps + self.stats.failed >= cfg.max_steps {
+            return Err(self.max_steps(cfg.max_steps, t, h));
+        }
+        if let Some(budget) = cfg.max_wall_time {
+            if self.start.elapsed() >= budget {
+                return Err(Error::WallClock {
+                    seconds: budget.as_secs_f64(),
+                    t,
+                    h: h.abs(),
+                    stats: self.stats,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The step-cap error at `(t, h)`.
@@ -853,6 +876,9 @@ pub(crate) struct Output {
     t: Vec<f64>,
     y: Vec<Vec<f64>>,
     buf: Vec<f64>,
+    /// The last accepted step (for the partial solution of a failed run).
+    last_t: f64,
+    last_y: Vec<f64>,
 }
 
 impl Output {
@@ -863,6 +889,8 @@ impl Output {
             t: Vec::new(),
             y: Vec::new(),
             buf: vec![0.0; y0.len()],
+            last_t: cfg.t0,
+            last_y: y0.to_vec(),
         };
         match &out.times {
             None => {
@@ -890,6 +918,8 @@ impl Output {
         y_new: &[f64],
         mut interp: impl FnMut(f64, &mut [f64]),
     ) {
+        self.last_t = t_new;
+        self.last_y.copy_from_slice(y_new);
         match &self.times {
             None => {
                 self.t.push(t_new);
@@ -911,12 +941,23 @@ impl Output {
         }
     }
 
-    pub(crate) fn finish(self, stats: Stats) -> Solution {
+    pub(crate) fn finish(&mut self, stats: Stats) -> Solution {
         Solution {
-            t: self.t,
-            y: self.y,
+            t: std::mem::take(&mut self.t),
+            y: std::mem::take(&mut self.y),
             stats,
         }
+    }
+
+    /// The solution of a run that stopped: the output so far, then the last accepted step when
+    /// it lies beyond the last output time.
+    pub(crate) fn partial(&mut self, stats: Stats) -> Solution {
+        let beyond = self.t.last().is_none_or(|&t| self.last_t > t);
+        if beyond {
+            self.t.push(self.last_t);
+            self.y.push(self.last_y.clone());
+        }
+        self.finish(stats)
     }
 }
 

@@ -90,6 +90,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
+    out: &mut Output,
 ) -> Result<Solution, Error> {
     let n = p.n;
     let (t0, tf, hmax) = (cfg.t0, cfg.tf, cfg.hmax);
@@ -154,14 +155,11 @@ pub(crate) fn solve<S: OdeSystem>(
         };
         (100.0 * h.abs()).min(h1).min(hmax)
     };
-    let mut out = Output::new(cfg, y0);
     let mut facold = 1e-4_f64;
     let mut reject = false;
     let mut last = false;
     loop {
-        if p.stats.steps + p.stats.failed >= cfg.max_steps {
-            return Err(p.max_steps(cfg.max_steps, x, h));
-        }
+        p.check_budget(cfg, x, h)?;
         if 0.1 * h.abs() <= x.abs() * f64::EPSILON {
             return Err(p.too_small(x, h));
         }

@@ -118,7 +118,7 @@ pub use newton::newton_timing;
 
 use crate::error::Error;
 use crate::system::OdeSystem;
-use common::{validate, Config, Problem};
+use common::{validate, Config, Output, Problem};
 
 /// Integrates `system` from `t0` to `tf` starting at `y0` with `method`.
 ///
@@ -169,12 +169,79 @@ fn run<S: OdeSystem>(
     y0: &[f64],
 ) -> Result<Solution, Error> {
     let mut p = Problem::new(system, cfg);
-    match method {
-        Method::Ndf => ndf_bdf::solve(&mut p, cfg, y0, false),
-        Method::Bdf => ndf_bdf::solve(&mut p, cfg, y0, true),
-        Method::Trapezoidal => trapezoidal::solve(&mut p, cfg, y0),
-        Method::TrBdf2 => trbdf2::solve(&mut p, cfg, y0),
-        Method::Radau5 => radau5::solve(&mut p, cfg, y0),
-        Method::Dopri5 => dopri5::solve(&mut p, cfg, y0),
-    }
+    let mut out = Output::new(cfg, y0);
+    let result = match method {
+        Method::Ndf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, false),
+        Method::Bdf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, true),
+        Method::Trapezoidal => trapezoidal::solve(&mut p, cfg, y0, &mut out),
+        Method::TrBdf2 => trbdf2::solve(&mut p, cfg, y0, &mut out),
+        Method::Radau5 => radau5::solve(&mut p, cfg, y0, &mut out),
+        Method::Dopri5 => dopri5::solve(&mut p, cfg, y0, &mut out),
+    };
+    result.map_err(|e| {
+        if e.stats().is_none() {
+            return e;
+        }
+        let partial = out.partial(p.stats);
+        let diagnosis = diagnose(&e, &partial, cfg.tf);
+        Error::Stopped {
+            cause: Box::new(e),
+            diagnosis,
+            partial: Box::new(partial),
+            run: None,
+        }
+    })
+}
+
+/// What the state history of a failed run suggests happened, in words.
+fn diagnose(e: &Error, partial: &Solution, tf: f64) -> String {
+    let size = |y: &[f64]| y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let (t0, t_end) = (partial.t[0], *partial.t.last().unwrap_or(&partial.t[0]));
+    let end = partial.y.last().map_or(0.0, |y| size(y));
+    // The state's size over the first half of the time reached.
+    let before = partial
+        .t
+        .iter()
+        .zip(&partial.y)
+        .filter(|(t, _)| **t <= t0 + 0.5 * (t_end - t0))
+        .fold(0.0_f64, |m, (_, y)| m.max(size(y)));
+    let growth = if before > 0.0 {
+        end / before
+    } else {
+        f64::INFINITY
+    };
+    let grew = growth > 10.0 || !end.is_finite();
+    let history = format!(
+        "the largest state component was {before:.3e} up to t = {:.4} and {end:.3e} at t = {t_end:.4}",
+        t0 + 0.5 * (t_end - t0)
+    );
+    let what = match e {
+        Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } if grew => format!(
+            "the step size collapsed while the state grew ({history}): the solution is likely \
+             unbounded (an unstable model, energy growing without bound, or a finite-time \
+             singularity)"
+        ),
+        Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } => format!(
+            "the step size collapsed without the state growing ({history}): likely a \
+             discontinuity or singularity of the equations near t = {t_end} (a jump in a \
+             prescribed law or load, a singular mass)"
+        ),
+        Error::MaxSteps { h, t, .. } => format!(
+            "at the last step size {h:.3e} the remaining span needs about {:.0} more steps: the \
+             problem is stiff for this method, the tolerance tighter than the model's rounding \
+             allows, or the solution unbounded ({history})",
+            ((tf - t) / h).abs().ceil()
+        ),
+        Error::WallClock { .. } => {
+            format!("the run was stopped by its wall-clock budget ({history})")
+        }
+        Error::NonFinite { .. } if grew => {
+            format!("the equations overflowed as the state grew ({history})")
+        }
+        Error::NonFinite { .. } => {
+            format!("the equations were evaluated where they are not defined ({history})")
+        }
+        _ => history,
+    };
+    format!("{what}; the solution up to t = {t_end} is kept (`Error::partial`)")
 }

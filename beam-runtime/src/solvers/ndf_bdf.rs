@@ -183,6 +183,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
+    out: &mut Output,
     bdf: bool,
 ) -> Result<Solution, Error> {
     let n = p.n;
@@ -277,7 +278,6 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut havrate = false;
     let mut rate = 0.0;
 
-    let mut out = Output::new(cfg, y0);
     let mut psi = vec![0.0; n];
     let mut pred = vec![0.0; n];
     let mut ynew = vec![0.0; n];
@@ -356,9 +356,7 @@ pub(crate) fn solve<S: OdeSystem>(
         loop {
             let mut gotynew = false;
             while !gotynew {
-                if p.stats.steps + p.stats.failed >= cfg.max_steps {
-                    return Err(p.max_steps(cfg.max_steps, t, h));
-                }
+                p.check_budget(cfg, t, h)?;
                 let c = invga[k - 1];
                 for i in 0..n {
                     let mut s = 0.0;

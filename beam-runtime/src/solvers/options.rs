@@ -87,6 +87,10 @@ pub struct Options {
     pub output_times: Option<Vec<f64>>,
     /// Cap on the number of steps (successful and failed). Default 1,000,000.
     pub max_steps: usize,
+    /// Wall-clock budget of the run (default none): an attempt that would start after it is
+    /// spent ends the run with [`Error::WallClock`](crate::Error::WallClock), as the step cap
+    /// does with [`Error::MaxSteps`](crate::Error::MaxSteps); both keep the solution so far.
+    pub max_wall_time: Option<std::time::Duration>,
     /// Stability-limit detection for the NDF/BDF family with `max_order` above 2 (default `true`):
     /// orders whose stability region misses `h * lambda` for an eigenvalue `lambda` of the
     /// linearization are not used (see the `ndf_bdf` module). Ignored by the other methods.
@@ -146,6 +150,7 @@ impl Default for Options {
             max_order: 5,
             output_times: None,
             max_steps: 1_000_000,
+            max_wall_time: None,
             stability_detection: true,
             proportional_tolerance: true,
             propagated_estimate: true,

@@ -103,6 +103,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
+    out: &mut Output,
 ) -> Result<Solution, Error> {
     let n = p.n;
     let k = Consts::new();
@@ -174,7 +175,6 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut ystage = vec![0.0; n];
     let mut tmp = vec![0.0; n];
     let mut tmp2 = vec![0.0; n];
-    let mut out = Output::new(cfg, y0);
 
     let mut first = true;
     let mut reject = false;
@@ -233,9 +233,7 @@ pub(crate) fn solve<S: OdeSystem>(
         }
 
         // One step attempt.
-        if p.stats.steps + p.stats.failed >= cfg.max_steps {
-            return Err(p.max_steps(cfg.max_steps, x, h));
-        }
+        p.check_budget(cfg, x, h)?;
         if 0.1 * h.abs() <= x.abs() * eps {
             return Err(p.too_small(x, h));
         }

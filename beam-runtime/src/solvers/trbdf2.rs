@@ -265,6 +265,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
+    out: &mut Output,
 ) -> Result<Solution, Error> {
     let n = p.n;
     // The tolerances of the local error control (tolerance proportionality).
@@ -309,7 +310,6 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut need_new_lu = true;
     let mut rate: Option<f64> = None;
     let mut bufs = IterBufs::new(n, &mass);
-    let mut out = Output::new(cfg, y0);
     let mut y2 = vec![0.0; n];
     let mut z2 = vec![0.0; n];
     let mut ynew = vec![0.0; n];
@@ -345,9 +345,7 @@ pub(crate) fn solve<S: OdeSystem>(
         let mut t2;
         let mut tnew;
         loop {
-            if p.stats.steps + p.stats.failed >= cfg.max_steps {
-                return Err(p.max_steps(cfg.max_steps, t, h));
-            }
+            p.check_budget(cfg, t, h)?;
             for i in 0..n {
                 wt[i] = y[i].abs().max(threshold[i]);
             }
