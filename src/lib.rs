@@ -33,6 +33,38 @@
 //! # }
 //! ```
 //!
+//! Model 2 (`geometric_order: 1`) has a strain energy unbounded below and breaks down on this
+//! scene near t = 1.3 s. An event function of the state ends its run where the tip deflection
+//! passes the beam's length instead, and a failed run keeps its history in the error
+//! (`Error::partial_run`):
+//!
+//! ```
+//! use flexbeam::prelude::*;
+//!
+//! beam_system! {
+//!     pub struct Model2 { elements: 4, shear: true, geometric_order: 1, rotation: spin_up(6.0, 15.0) }
+//! }
+//!
+//! # fn main() -> Result<(), flexbeam::Error> {
+//! let mut model = Model2::default();
+//! let uy = model.elastic_offset() + model.dof() - 2; // the tip's u_y in the state [q, q']
+//! let length = model.params().length;
+//! let run = model
+//!     .simulator()
+//!     .stop_when(move |_t, y| y[uy].abs() - length)
+//!     .run(0.0..=15.2)?;
+//! let stop = &run.events()[0];
+//! println!("the tip passes {length} m at t = {:.4} s", stop.t);
+//! assert!(stop.t > 1.0 && stop.t < 1.3);
+//!
+//! // Without the event the run fails; the error keeps the run up to the failure.
+//! let error = Model2::default().simulate(0.0..=15.2).unwrap_err();
+//! let partial = error.partial_run().expect("the run up to the failure");
+//! assert!(*partial.times().last().unwrap() > 1.29);
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! Models 1, 2 and 3 are the same invocation with `geometric_order: 0`, `1`, `2`. The numeric
 //! formalism ([`numeric::NumericBeam`]) solves the same equations assembled by quadrature at
 //! run time, with a finite-difference Jacobian; the generated and numeric systems agree to

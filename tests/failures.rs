@@ -282,3 +282,28 @@ fn a_failed_run_keeps_its_history() {
         "{message}"
     );
 }
+
+/// An event ends model 2's run where its tip deflection passes the beam's length (10 m), before
+/// the breakdown: the run is `Ok`, ends at the crossing (measured t = 1.29554 s, 0.1 ms before
+/// the step size collapses), and its last tip deflection is the length (the root of the
+/// interpolant, to rounding).
+#[test]
+fn an_event_stops_model_2_where_its_tip_passes_the_beam_length() {
+    let mut model = Model2::default();
+    let uy = model.elastic_offset() + model.dof() - 2;
+    let length = model.params().length;
+    let run = model
+        .simulator()
+        .stop_when(move |_, y| y[uy].abs() - length)
+        .run(0.0..=15.2)
+        .expect("the event ends the run before the breakdown");
+    assert_eq!(run.events().len(), 1);
+    let hit = &run.events()[0];
+    assert!((1.0..1.2956).contains(&hit.t), "t = {}", hit.t);
+    assert_eq!(*run.times().last().unwrap(), hit.t);
+    let (_, tip_uy) = run.tip().iter().last().map(|(_, x, y)| (x, y)).unwrap();
+    assert!(
+        (tip_uy.abs() - length).abs() < 1e-9 * length,
+        "u_y = {tip_uy}"
+    );
+}

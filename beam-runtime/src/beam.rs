@@ -13,7 +13,7 @@ use std::path::Path;
 
 use crate::error::Error;
 use crate::params::BeamParams;
-use crate::solvers::{integrate, AbsTol, Method, Options, Solution};
+use crate::solvers::{integrate_with_events, AbsTol, Event, EventHit, Method, Options, Solution};
 use crate::stats::Stats;
 use crate::system::OdeSystem;
 
@@ -79,6 +79,7 @@ pub struct Simulator<'a, B: BeamModel> {
     options: Options,
     output_step: Option<f64>,
     initial_state: Option<Vec<f64>>,
+    events: Vec<Event<'a>>,
 }
 
 impl<'a, B: BeamModel> Simulator<'a, B> {
@@ -93,6 +94,7 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
             },
             output_step: Some(0.05),
             initial_state: None,
+            events: Vec::new(),
         }
     }
 
@@ -165,6 +167,22 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
+    /// Ends the run where `g(t, y)` of the state `y = [q, q']` first crosses zero in either
+    /// direction (a terminal [`Event`]): the run is then `Ok` and ends at the crossing, listed
+    /// in [`Run::events`]. The tip displacement of a beam with a prescribed rotation is
+    /// `(y[dof - 3], y[dof - 2])` ([`BeamModel::tip`]).
+    pub fn stop_when(mut self, g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Self {
+        self.events.push(Event::new(g).terminal());
+        self
+    }
+
+    /// Adds an event function (terminal or not, with a direction); its crossings are listed in
+    /// [`Run::events`] in time order.
+    pub fn event(mut self, event: Event<'a>) -> Self {
+        self.events.push(event);
+        self
+    }
+
     /// All options at once (replaces tolerances, order, steps and output times).
     pub fn options(mut self, options: Options) -> Self {
         self.output_step = None;
@@ -207,7 +225,8 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
             Some(y0) => y0,
             None => self.model.initial_state(),
         };
-        match integrate(self.method, self.model, t0, tf, &y0, &self.options) {
+        let events = std::mem::take(&mut self.events);
+        match integrate_with_events(self.method, self.model, t0, tf, &y0, &self.options, events) {
             Ok(solution) => Ok(self.finish(solution)),
             Err(Error::Stopped {
                 cause,
@@ -292,6 +311,12 @@ impl Run {
             t: &self.solution.t,
             tip: &self.tip,
         }
+    }
+
+    /// The located crossings of the run's events ([`Simulator::stop_when`],
+    /// [`Simulator::event`]).
+    pub fn events(&self) -> &[EventHit] {
+        &self.solution.events
     }
 
     /// The underlying solution.

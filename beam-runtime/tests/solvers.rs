@@ -795,3 +795,65 @@ fn a_spent_wall_clock_budget_is_a_typed_error() {
         assert!(e.to_string().contains("wall-clock budget"), "{e}");
     }
 }
+
+/// Event functions on the spiral `e^(-t/2) (cos t, sin t)`: the crossings of `y0` (either
+/// direction) at `pi/2 + k pi`, of `y1` upwards at `2 pi` only, and a terminal event where `y1`
+/// falls through zero at `pi`, which ends the run there. Each crossing is the root of the
+/// interpolant (`g` of the reported state vanishes to rounding), so it is off the exact one by
+/// the interpolated state's error over the slope of `g`, `|g'| = e^(-t/2)` at every crossing
+/// (measured: at most 2e-7 s, the NDF's at `5 pi / 2`).
+#[test]
+fn events_are_located_at_the_analytic_crossings() {
+    use beam_runtime::solvers::{integrate_with_events, Direction, Event};
+    use std::f64::consts::PI;
+    for method in Method::ALL {
+        let events = vec![
+            Event::new(|_, y: &[f64]| y[0]),
+            Event::new(|_, y: &[f64]| y[1]).direction(Direction::Rising),
+        ];
+        let o = opts(1e-8, 1e-10);
+        let y0 = Spiral::exact(0.0);
+        let sol = integrate_with_events(method, &mut Spiral, 0.0, 10.0, &y0, &o, events).unwrap();
+        let expected = [(0, 0.5 * PI), (0, 1.5 * PI), (0, 2.5 * PI), (1, 2.0 * PI)];
+        let mut expected = expected.to_vec();
+        expected.sort_by(|a, b| a.1.total_cmp(&b.1));
+        assert_eq!(
+            sol.events.len(),
+            expected.len(),
+            "{method}: {:?}",
+            sol.events
+        );
+        for (hit, (index, t)) in sol.events.iter().zip(&expected) {
+            assert_eq!(hit.index, *index, "{method}");
+            assert!(
+                hit.y[*index].abs() < 1e-13,
+                "{method}: g = {}",
+                hit.y[*index]
+            );
+            let bound = 1.1 * max_err(&hit.y, &Spiral::exact(hit.t)) / (-0.5 * t).exp() + 1e-12;
+            assert!(
+                (hit.t - t).abs() <= bound,
+                "{method}: {} against {t} (bound {bound:e})",
+                hit.t
+            );
+        }
+        assert_eq!(*sol.t.last().unwrap(), 10.0);
+
+        let stop = Event::new(|_, y: &[f64]| y[1])
+            .direction(Direction::Falling)
+            .terminal();
+        let sol =
+            integrate_with_events(method, &mut Spiral, 0.0, 10.0, &y0, &o, vec![stop]).unwrap();
+        assert_eq!(sol.events.len(), 1, "{method}");
+        let hit = &sol.events[0];
+        let bound = 1.1 * max_err(&hit.y, &Spiral::exact(hit.t)) / (-0.5 * PI).exp() + 1e-12;
+        assert!(
+            (hit.t - PI).abs() <= bound,
+            "{method}: {} (bound {bound:e})",
+            hit.t
+        );
+        assert_eq!(*sol.t.last().unwrap(), hit.t);
+        assert_eq!(sol.y.last().unwrap(), &hit.y);
+        assert!(sol.t.iter().all(|&t| t <= hit.t));
+    }
+}

@@ -4,6 +4,7 @@
 
 use nalgebra::DMatrix;
 
+use super::events::{Event, Events};
 use super::jacobian::{band_form, Jacobian, MassView};
 use super::linalg::{bandwidth, pattern_bandwidth, Band, BandLu, BorderedLu, Lu};
 use super::options::{AbsTol, Options, Solution};
@@ -870,7 +871,7 @@ fn max_of(n: usize, f: impl Fn(usize) -> f64) -> f64 {
 }
 
 /// Collects the output of a run: every step, or the requested times through an interpolant.
-pub(crate) struct Output {
+pub(crate) struct Output<'e> {
     times: Option<Vec<f64>>,
     next: usize,
     t: Vec<f64>,
@@ -879,10 +880,11 @@ pub(crate) struct Output {
     /// The last accepted step (for the partial solution of a failed run).
     last_t: f64,
     last_y: Vec<f64>,
+    events: Events<'e>,
 }
 
-impl Output {
-    pub(crate) fn new(cfg: &Config, y0: &[f64]) -> Self {
+impl<'e> Output<'e> {
+    pub(crate) fn new(cfg: &Config, y0: &[f64], events: Vec<Event<'e>>) -> Self {
         let mut out = Output {
             times: cfg.output_times.clone(),
             next: 0,
@@ -891,6 +893,7 @@ impl Output {
             buf: vec![0.0; y0.len()],
             last_t: cfg.t0,
             last_y: y0.to_vec(),
+            events: Events::new(events, cfg.t0, y0),
         };
         match &out.times {
             None => {
@@ -910,14 +913,32 @@ impl Output {
         out
     }
 
-    /// Records the step that ended at `t_new` with `y_new`; requested times up to `t_new` are
-    /// served by `interp(t, y)`.
+    /// Records the step that ended at `t_new` with `y_new`; requested times up to `t_new` and
+    /// event crossings are served by `interp(t, y)`. Returns `true` when a terminal event ended
+    /// the integration inside the step: the solution then ends at its crossing.
     pub(crate) fn step(
         &mut self,
         t_new: f64,
         y_new: &[f64],
         mut interp: impl FnMut(f64, &mut [f64]),
-    ) {
+    ) -> bool {
+        let t_old = self.last_t;
+        if let Some(te) = self.events.step(t_old, t_new, y_new, &mut interp) {
+            let ye = &self.events.hits.last().expect("the terminal crossing").y;
+            self.last_t = te;
+            self.last_y.copy_from_slice(ye);
+            if let Some(ts) = &self.times {
+                while self.next < ts.len() && ts[self.next] < te {
+                    interp(ts[self.next], &mut self.buf);
+                    self.y.push(self.buf.clone());
+                    self.t.push(ts[self.next]);
+                    self.next += 1;
+                }
+            }
+            self.t.push(te);
+            self.y.push(self.last_y.clone());
+            return true;
+        }
         self.last_t = t_new;
         self.last_y.copy_from_slice(y_new);
         match &self.times {
@@ -939,12 +960,14 @@ impl Output {
                 }
             }
         }
+        false
     }
 
     pub(crate) fn finish(&mut self, stats: Stats) -> Solution {
         Solution {
             t: std::mem::take(&mut self.t),
             y: std::mem::take(&mut self.y),
+            events: std::mem::take(&mut self.events.hits),
             stats,
         }
     }

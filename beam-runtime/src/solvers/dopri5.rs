@@ -90,7 +90,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
-    out: &mut Output,
+    out: &mut Output<'_>,
 ) -> Result<Solution, Error> {
     let n = p.n;
     let (t0, tf, hmax) = (cfg.t0, cfg.tf, cfg.hmax);
@@ -216,7 +216,7 @@ pub(crate) fn solve<S: OdeSystem>(
             }
             let xold = x;
             x = if last { tf } else { x + h };
-            {
+            let stop = {
                 let (r, hs) = (&rc, h);
                 out.step(x, &y1, |ti, yi| {
                     let th = (ti - xold) / hs;
@@ -225,11 +225,11 @@ pub(crate) fn solve<S: OdeSystem>(
                         yi[i] = r[0][i]
                             + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
                     }
-                });
-            }
+                })
+            };
             y.copy_from_slice(&y1);
             k.swap(0, 6);
-            if last {
+            if last || stop {
                 break;
             }
             if let Some(hf) = fixed {

@@ -97,6 +97,7 @@
 mod common;
 mod dopri5;
 mod eigen;
+mod events;
 mod jacobian;
 mod linalg;
 mod ndf_bdf;
@@ -109,6 +110,7 @@ pub mod test_problems;
 mod trapezoidal;
 mod trbdf2;
 
+pub use events::{Direction, Event, EventHit};
 pub use options::{AbsTol, Method, Options, Solution};
 
 #[doc(hidden)]
@@ -132,8 +134,40 @@ pub fn integrate<S: OdeSystem>(
     y0: &[f64],
     options: &Options,
 ) -> Result<Solution, Error> {
+    integrate_with_events(method, system, t0, tf, y0, options, Vec::new())
+}
+
+/// [`integrate`] with event functions: the crossings of each [`Event`] are located on the
+/// dense output and listed in [`Solution::events`]; a terminal event ends the run at its
+/// crossing, the last point of the solution (see [`Event`]).
+///
+/// ```
+/// use beam_runtime::solvers::{integrate_with_events, Direction, Event};
+/// use beam_runtime::solvers::test_problems::Spiral;
+/// use beam_runtime::{Method, Options};
+///
+/// // Stop where the first component falls through zero.
+/// let stop = Event::new(|_t, y: &[f64]| y[0]).direction(Direction::Falling).terminal();
+/// let sol = integrate_with_events(
+///     Method::Radau5, &mut Spiral, 0.0, 10.0, &Spiral::exact(0.0), &Options::default(),
+///     vec![stop],
+/// )
+/// .unwrap();
+/// let hit = &sol.events[0];
+/// assert_eq!(*sol.t.last().unwrap(), hit.t);
+/// assert!(hit.y[0].abs() < 1e-12);
+/// ```
+pub fn integrate_with_events<S: OdeSystem>(
+    method: Method,
+    system: &mut S,
+    t0: f64,
+    tf: f64,
+    y0: &[f64],
+    options: &Options,
+    events: Vec<Event<'_>>,
+) -> Result<Solution, Error> {
     let cfg = validate(system.size(), t0, tf, y0, options)?;
-    run(method, system, &cfg, y0)
+    run(method, system, &cfg, y0, events)
 }
 
 /// Integrates with a fixed step size `h` (rounded so that it divides the span): every step is
@@ -159,7 +193,7 @@ pub fn integrate_fixed_step<S: OdeSystem>(
     let steps = ((tf - t0) / h).round().max(1.0);
     cfg.fixed_step = Some((tf - t0) / steps);
     cfg.hmax = tf - t0;
-    run(method, system, &cfg, y0)
+    run(method, system, &cfg, y0, Vec::new())
 }
 
 fn run<S: OdeSystem>(
@@ -167,9 +201,10 @@ fn run<S: OdeSystem>(
     system: &mut S,
     cfg: &Config,
     y0: &[f64],
+    events: Vec<Event<'_>>,
 ) -> Result<Solution, Error> {
     let mut p = Problem::new(system, cfg);
-    let mut out = Output::new(cfg, y0);
+    let mut out = Output::new(cfg, y0, events);
     let result = match method {
         Method::Ndf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, false),
         Method::Bdf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, true),

@@ -183,7 +183,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
-    out: &mut Output,
+    out: &mut Output<'_>,
     bdf: bool,
 ) -> Result<Solution, Error> {
     let n = p.n;
@@ -545,13 +545,13 @@ pub(crate) fn solve<S: OdeSystem>(
             }
         }
 
-        {
+        let stop = {
             let (dif_ref, ynew_ref, hh, kk) = (&dif, &ynew, h, k);
             out.step(tnew, &ynew, |ti, yi| {
                 interpolate(ti, tnew, ynew_ref, hh, dif_ref, kk, yi)
-            });
-        }
-        if done {
+            })
+        };
+        if done || stop {
             break;
         }
 

@@ -1,5 +1,6 @@
 //! Integrator options, the choice of method, and the solution a run returns.
 
+use super::events::EventHit;
 use crate::stats::Stats;
 
 /// The integration methods of the crate.
@@ -166,6 +167,9 @@ pub struct Solution {
     pub t: Vec<f64>,
     /// States at the output times.
     pub y: Vec<Vec<f64>>,
+    /// The located crossings of the run's event functions, in time order (empty without
+    /// events; see [`integrate_with_events`](super::integrate_with_events)).
+    pub events: Vec<EventHit>,
     /// Statistics of the run.
     pub stats: Stats,
 }

@@ -103,7 +103,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
-    out: &mut Output,
+    out: &mut Output<'_>,
 ) -> Result<Solution, Error> {
     let n = p.n;
     let k = Consts::new();
@@ -468,7 +468,7 @@ pub(crate) fn solve<S: OdeSystem>(
                 cont[3][i] = cont[2][i] - acont3;
                 cont[0][i] = y[i];
             }
-            {
+            let stop = {
                 let (c, xs, hs) = (&cont, x, hold);
                 out.step(x, &y, |ti, yi| {
                     let s = (ti - xs) / hs;
@@ -476,11 +476,11 @@ pub(crate) fn solve<S: OdeSystem>(
                         yi[i] = c[0][i]
                             + s * (c[1][i] + (s - k.c2m1) * (c[2][i] + (s - k.c1m1) * c[3][i]));
                     }
-                });
-            }
+                })
+            };
             caljac = false;
             mcurrent = false;
-            if last {
+            if last || stop {
                 break;
             }
             p.rhs(x, &y, &mut fx, h)?;

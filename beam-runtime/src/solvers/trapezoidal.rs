@@ -28,7 +28,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
-    out: &mut Output,
+    out: &mut Output<'_>,
 ) -> Result<Solution, Error> {
     let n = p.n;
     // The tolerances of the local error control (tolerance proportionality).
@@ -234,14 +234,14 @@ pub(crate) fn solve<S: OdeSystem>(
             done = false;
         }
         p.stats.steps += 1;
-        {
+        let stop = {
             let (y_old, z_old, zn) = (&y, &z, &znew);
             let ynr = &ynew;
             out.step(tnew, &ynew, |ti, yi| {
                 hermite(ti, t, h, y_old, ynr, z_old, zn, yi)
-            });
-        }
-        if done {
+            })
+        };
+        if done || stop {
             break;
         }
         if start {

@@ -265,7 +265,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
-    out: &mut Output,
+    out: &mut Output<'_>,
 ) -> Result<Solution, Error> {
     let n = p.n;
     // The tolerances of the local error control (tolerance proportionality).
@@ -516,7 +516,7 @@ pub(crate) fn solve<S: OdeSystem>(
             done = false;
         }
         p.stats.steps += 1;
-        {
+        let stop = {
             let (y_old, y2r, ynr) = (&y, &y2, &ynew);
             out.step(tnew, &ynew, |ti, yi| {
                 let a1 = (ti - tnew) * (ti - t2) / ((t - tnew) * (t - t2));
@@ -525,9 +525,9 @@ pub(crate) fn solve<S: OdeSystem>(
                 for i in 0..yi.len() {
                     yi[i] = a1 * y_old[i] + a2 * y2r[i] + a3 * ynr[i];
                 }
-            });
-        }
-        if done {
+            })
+        };
+        if done || stop {
             break;
         }
         zprev[..n].copy_from_slice(&z);

@@ -1,0 +1,194 @@
+//! Event functions: zero crossings of `g(t, y)` located on the integrator's dense output, as
+//! MATLAB's `Events` option and CVODE's root finding do.
+//!
+//! After every accepted step from `t_old` to `t_new` each event function is evaluated at the
+//! new state. A sign change in the event's [`Direction`] is located on the step's interpolant
+//! (the one that serves [`Options::output_times`](super::Options::output_times)) by the
+//! Illinois variant of regula falsi, down to a bracket of a few units in the last place of `t`:
+//! the crossing is then as accurate as the interpolant, whose error is of the order of the
+//! local error the step was accepted with. Several crossings within one step are reported in
+//! time order. A terminal event ends the integration at its crossing, which becomes the last
+//! point of the solution; the run then returns `Ok` with a shorter span.
+
+/// Which sign changes of an event function count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// From negative to non-negative.
+    Rising,
+    /// From positive to non-positive.
+    Falling,
+    /// Either.
+    Either,
+}
+
+/// The boxed event function `g(t, y)`.
+type EventFn<'a> = Box<dyn FnMut(f64, &[f64]) -> f64 + 'a>;
+
+/// An event function `g(t, y)` with its direction and whether it ends the integration.
+pub struct Event<'a> {
+    g: EventFn<'a>,
+    direction: Direction,
+    terminal: bool,
+    /// `g` at the last accepted point.
+    last: f64,
+}
+
+impl std::fmt::Debug for Event<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Event")
+            .field("direction", &self.direction)
+            .field("terminal", &self.terminal)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> Event<'a> {
+    /// A non-terminal event at every zero crossing of `g` in either direction.
+    pub fn new(g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Self {
+        Event {
+            g: Box::new(g),
+            direction: Direction::Either,
+            terminal: false,
+            last: f64::NAN,
+        }
+    }
+
+    /// Counts only the crossings in `direction`.
+    pub fn direction(mut self, direction: Direction) -> Self {
+        self.direction = direction;
+        self
+    }
+
+    /// Ends the integration at the first crossing.
+    pub fn terminal(mut self) -> Self {
+        self.terminal = true;
+        self
+    }
+
+    /// Whether the change from `a` to `b` is a crossing of this event.
+    fn crosses(&self, a: f64, b: f64) -> bool {
+        let rising = a < 0.0 && b >= 0.0;
+        let falling = a > 0.0 && b <= 0.0;
+        match self.direction {
+            Direction::Rising => rising,
+            Direction::Falling => falling,
+            Direction::Either => rising || falling,
+        }
+    }
+}
+
+/// A located crossing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventHit {
+    /// Index of the event in the list the run was given.
+    pub index: usize,
+    /// Time of the crossing.
+    pub t: f64,
+    /// State at the crossing (from the interpolant).
+    pub y: Vec<f64>,
+}
+
+/// The events of one run, their located crossings and scratch.
+pub(crate) struct Events<'a> {
+    list: Vec<Event<'a>>,
+    pub(crate) hits: Vec<EventHit>,
+    /// Crossings of the current step: `(t, index)`.
+    found: Vec<(f64, usize)>,
+    buf: Vec<f64>,
+}
+
+impl<'a> Events<'a> {
+    /// The events, with their values at the initial point.
+    pub(crate) fn new(mut list: Vec<Event<'a>>, t0: f64, y0: &[f64]) -> Self {
+        for e in &mut list {
+            e.last = (e.g)(t0, y0);
+        }
+        let m = list.len();
+        Events {
+            list,
+            hits: Vec::new(),
+            found: Vec::with_capacity(m),
+            buf: vec![0.0; if m > 0 { y0.len() } else { 0 }],
+        }
+    }
+
+    /// Looks for crossings in the step from `t_old` to `t_new` (`interp` its interpolant) and
+    /// records them; returns the time of a terminal crossing, where the integration ends.
+    pub(crate) fn step(
+        &mut self,
+        t_old: f64,
+        t_new: f64,
+        y_new: &[f64],
+        interp: &mut impl FnMut(f64, &mut [f64]),
+    ) -> Option<f64> {
+        if self.list.is_empty() {
+            return None;
+        }
+        self.found.clear();
+        for (i, e) in self.list.iter_mut().enumerate() {
+            let g_new = (e.g)(t_new, y_new);
+            let g_old = e.last;
+            e.last = g_new;
+            if e.crosses(g_old, g_new) {
+                let t = locate(e, interp, &mut self.buf, (t_old, g_old), (t_new, g_new));
+                self.found.push((t, i));
+            }
+        }
+        self.found
+            .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(t, index) in &self.found {
+            interp(t, &mut self.buf);
+            self.hits.push(EventHit {
+                index,
+                t,
+                y: self.buf.clone(),
+            });
+            if self.list[index].terminal {
+                return Some(t);
+            }
+        }
+        None
+    }
+}
+
+/// The crossing of `e` between `a` and `b` (values of `g` of opposite sign, or zero at `b`):
+/// the end of the final bracket on the side of `b`, where the crossing has happened.
+fn locate(
+    e: &mut Event<'_>,
+    interp: &mut impl FnMut(f64, &mut [f64]),
+    buf: &mut [f64],
+    (mut ta, mut ga): (f64, f64),
+    (mut tb, mut gb): (f64, f64),
+) -> f64 {
+    // Which side the crossing has reached: the sign of `g` after it.
+    let after = |g: f64, ga0: f64| if ga0 < 0.0 { g >= 0.0 } else { g <= 0.0 };
+    let ga0 = ga;
+    let mut side = 0i8;
+    for _ in 0..100 {
+        if tb - ta <= 4.0 * f64::EPSILON * ta.abs().max(tb.abs()) || gb == 0.0 {
+            break;
+        }
+        let mut t = tb - gb * (tb - ta) / (gb - ga);
+        if !(t > ta && t < tb) {
+            t = 0.5 * (ta + tb);
+        }
+        interp(t, buf);
+        let g = (e.g)(t, buf);
+        if after(g, ga0) {
+            tb = t;
+            gb = g;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        } else {
+            ta = t;
+            ga = g;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    tb
+}
