@@ -14,7 +14,7 @@ use std::path::Path;
 use crate::error::Error;
 use crate::health::{self, Warning};
 use crate::params::BeamParams;
-use crate::solvers::{integrate, AbsTol, Method, Options, Solution};
+use crate::solvers::{integrate_with_events, AbsTol, Event, EventHit, Method, Options, Solution};
 use crate::stats::Stats;
 use crate::system::OdeSystem;
 
@@ -98,6 +98,7 @@ pub struct Simulator<'a, B: BeamModel> {
     options: Options,
     output_step: Option<f64>,
     initial_state: Option<Vec<f64>>,
+    events: Vec<Event<'a>>,
 }
 
 impl<'a, B: BeamModel> Simulator<'a, B> {
@@ -112,6 +113,7 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
             },
             output_step: Some(0.05),
             initial_state: None,
+            events: Vec::new(),
         }
     }
 
@@ -178,6 +180,28 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
+    /// A wall-clock budget for the run ([`Options::max_wall_time`]).
+    pub fn max_wall_time(mut self, budget: std::time::Duration) -> Self {
+        self.options.max_wall_time = Some(budget);
+        self
+    }
+
+    /// Ends the run where `g(t, y)` of the state `y = [q, q']` first crosses zero in either
+    /// direction (a terminal [`Event`]): the run is then `Ok` and ends at the crossing, listed
+    /// in [`Run::events`]. The tip displacement of a beam with a prescribed rotation is
+    /// `(y[dof - 3], y[dof - 2])` ([`BeamModel::tip`]).
+    pub fn stop_when(mut self, g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Self {
+        self.events.push(Event::new(g).terminal());
+        self
+    }
+
+    /// Adds an event function (terminal or not, with a direction); its crossings are listed in
+    /// [`Run::events`] in time order.
+    pub fn event(mut self, event: Event<'a>) -> Self {
+        self.events.push(event);
+        self
+    }
+
     /// All options at once (replaces tolerances, order, steps and output times).
     pub fn options(mut self, options: Options) -> Self {
         self.output_step = None;
@@ -185,7 +209,9 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
-    /// Runs the simulation over `span`.
+    /// Runs the simulation over `span`. A run that fails after the start returns
+    /// [`Error::Stopped`], whose [`partial_run`](Error::partial_run) is the run up to the
+    /// failure.
     pub fn run(mut self, span: RangeInclusive<f64>) -> Result<Run, Error> {
         let (t0, tf) = (*span.start(), *span.end());
         if !(t0.is_finite() && tf.is_finite() && tf > t0 && (tf - t0).is_finite()) {
@@ -218,7 +244,26 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
             Some(y0) => y0,
             None => self.model.initial_state(),
         };
-        let solution = integrate(self.method, self.model, t0, tf, &y0, &self.options)?;
+        let events = std::mem::take(&mut self.events);
+        match integrate_with_events(self.method, self.model, t0, tf, &y0, &self.options, events) {
+            Ok(solution) => Ok(self.finish(solution)),
+            Err(Error::Stopped {
+                cause,
+                diagnosis,
+                partial,
+                ..
+            }) => Err(Error::Stopped {
+                cause,
+                diagnosis,
+                run: Some(Box::new(self.finish((*partial).clone()))),
+                partial,
+            }),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The run of `solution`: its tip history and the place of the elastic coordinates.
+    fn finish(&mut self, solution: Solution) -> Run {
         let tip = solution.y.iter().map(|y| self.model.tip(y)).collect();
         let offset = self.model.elastic_offset();
         let mut run = Run {
@@ -229,7 +274,7 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
             warnings: Vec::new(),
         };
         run.warnings = health::check(&run.solution.t, &run.tip, self.model.params().length);
-        Ok(run)
+        run
     }
 }
 
@@ -289,6 +334,12 @@ impl Run {
             t: &self.solution.t,
             tip: &self.tip,
         }
+    }
+
+    /// The located crossings of the run's events ([`Simulator::stop_when`],
+    /// [`Simulator::event`]).
+    pub fn events(&self) -> &[EventHit] {
+        &self.solution.events
     }
 
     /// The underlying solution.

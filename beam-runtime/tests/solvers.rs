@@ -553,7 +553,8 @@ fn non_finite_right_hand_side_is_a_typed_error() {
             &[1.0],
             &opts(1e-4, 1e-7),
         )
-        .unwrap_err();
+        .unwrap_err()
+        .into_cause();
         match &e {
             Error::NonFinite { what, t, stats, .. } => {
                 assert_eq!(*what, "right-hand side", "{method}");
@@ -577,7 +578,10 @@ fn step_cap_is_a_typed_error() {
             max_steps: 10,
             ..opts(1e-6, 1e-10)
         };
-        match integrate(method, &mut sys, r.t0, r.tf, &r.y0, &o).unwrap_err() {
+        match integrate(method, &mut sys, r.t0, r.tf, &r.y0, &o)
+            .unwrap_err()
+            .into_cause()
+        {
             Error::MaxSteps {
                 max_steps,
                 t,
@@ -609,7 +613,9 @@ impl OdeSystem for BlowUp {
 #[test]
 fn finite_time_blow_up_ends_with_a_typed_error() {
     for method in Method::ALL {
-        let e = integrate(method, &mut BlowUp, 0.0, 2.0, &[1.0], &opts(1e-6, 1e-9)).unwrap_err();
+        let e = integrate(method, &mut BlowUp, 0.0, 2.0, &[1.0], &opts(1e-6, 1e-9))
+            .unwrap_err()
+            .into_cause();
         assert!(
             matches!(
                 e,
@@ -621,6 +627,34 @@ fn finite_time_blow_up_ends_with_a_typed_error() {
         );
         let t = e.time().unwrap();
         assert!(t > 0.9 && t < 1.1, "{method}: stopped at {t}");
+    }
+}
+
+/// The error of a failed run keeps the solution up to the failure: for `y' = y^2`, every step
+/// up to the blow-up, then the last accepted step, within the tolerance of `1 / (1 - t)` while
+/// that is of moderate size (the relative error of a stable-step integration of `y' = y^2` grows
+/// like `1 / (1 - t)`; at `y <= 10` a relative 1e-3 is a hundred times the local tolerance
+/// 1e-6 times that growth; measured at most 1.8e-4, the NDF's).
+#[test]
+fn a_failed_run_keeps_the_solution_up_to_the_failure() {
+    for method in Method::ALL {
+        let e = integrate(method, &mut BlowUp, 0.0, 2.0, &[1.0], &opts(1e-6, 1e-9)).unwrap_err();
+        let partial = e.partial().expect("a partial solution");
+        assert_eq!(partial.stats, *e.stats().unwrap(), "{method}");
+        assert_eq!(partial.t.len(), partial.stats.steps + 1, "{method}");
+        assert_eq!(*partial.t.last().unwrap(), e.time().unwrap(), "{method}");
+        assert!(partial.t.windows(2).all(|w| w[0] < w[1]), "{method}");
+        let mut checked = 0;
+        for (t, y) in partial.t.iter().zip(&partial.y) {
+            let exact = 1.0 / (1.0 - t);
+            if exact <= 10.0 {
+                let rel = (y[0] - exact).abs() / exact;
+                assert!(rel < 1e-3, "{method}: y({t}) = {} against {exact}", y[0]);
+                checked += 1;
+            }
+        }
+        assert!(checked > 10, "{method}: {checked} points checked");
+        assert!(e.to_string().contains("the state grew"), "{method}: {e}");
     }
 }
 
@@ -689,5 +723,137 @@ fn steps_do_not_depend_on_the_scaling_of_the_equations() {
             "{method}: {a} steps for y' = F, {b} for M y' = M F"
         );
         assert!(r.scd(last(&sol)) >= 4.0, "{method}: {}", r.scd(last(&sol)));
+    }
+}
+
+/// The heat equation on 200 interior nodes (a real spectrum down to about -1.6e5) with the NDF
+/// at rtol 1e-7, atol 1e-10 over `[0, 0.1]`: the order control reaches orders 3-5, since the
+/// stability-limit mechanism finds no eigenvalue near the imaginary axis to cap them for
+/// (measured: 95 steps, as with the mechanism off; 536 steps with 132 order caps when every
+/// system above 64 states was bounded by its spectral radius). The final state agrees with the
+/// eigenvector solution of the semi-discrete system to 10 rtol relative to its peak: the
+/// problem is contractive, so the global error stays of the size of the local errors the
+/// control admits (measured 3.7e-8 relative).
+#[test]
+fn heat_equation_runs_at_high_order_with_the_stability_mechanism_on() {
+    let mut heat = Heat::new(200);
+    let y0 = heat.y0();
+    let o = Options {
+        rtol: 1e-7,
+        atol: AbsTol::Scalar(1e-10),
+        ..Default::default()
+    };
+    let sol = integrate(Method::Ndf, &mut heat, 0.0, 0.1, &y0, &o).unwrap();
+    let off = integrate(
+        Method::Ndf,
+        &mut heat,
+        0.0,
+        0.1,
+        &y0,
+        &Options {
+            stability_detection: false,
+            ..o.clone()
+        },
+    )
+    .unwrap();
+    let exact = heat.exact(0.1);
+    let e = max_err(last(&sol), &exact);
+    let peak = exact.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    eprintln!(
+        "heat: {} steps (without detection {}), order caps {}, error {e:.3e} of {peak:.3e}",
+        sol.stats.steps, off.stats.steps, sol.stats.order_caps
+    );
+    assert!(sol.stats.steps <= 120, "{} steps", sol.stats.steps);
+    assert_eq!(sol.stats.order_caps, 0);
+    assert_eq!(sol.stats.steps, off.stats.steps);
+    assert!(e <= 10.0 * o.rtol * peak, "error {e:.3e} of {peak:.3e}");
+}
+
+/// A spent wall-clock budget ends the run as the step cap does, with a typed error that keeps
+/// the solution so far (here: a budget of zero stops every method before its first step).
+#[test]
+fn a_spent_wall_clock_budget_is_a_typed_error() {
+    let r = Hires::reference();
+    for method in Method::ALL {
+        let o = Options {
+            max_wall_time: Some(std::time::Duration::ZERO),
+            ..opts(1e-6, 1e-10)
+        };
+        let mut sys = Hires {
+            analytic_jacobian: true,
+        };
+        let e = integrate(method, &mut sys, r.t0, r.tf, &r.y0, &o).unwrap_err();
+        assert!(
+            matches!(e.cause(), Error::WallClock { t, .. } if *t == r.t0),
+            "{method}: {e}"
+        );
+        assert_eq!(e.stats().unwrap().steps, 0, "{method}");
+        let partial = e.partial().unwrap();
+        assert_eq!(partial.t, [r.t0], "{method}");
+        assert_eq!(partial.y.len(), 1, "{method}");
+        assert_eq!(partial.y[0], r.y0, "{method}");
+        assert!(e.to_string().contains("wall-clock budget"), "{e}");
+    }
+}
+
+/// Event functions on the spiral `e^(-t/2) (cos t, sin t)`: the crossings of `y0` (either
+/// direction) at `pi/2 + k pi`, of `y1` upwards at `2 pi` only, and a terminal event where `y1`
+/// falls through zero at `pi`, which ends the run there. Each crossing is the root of the
+/// interpolant (`g` of the reported state vanishes to rounding), so it is off the exact one by
+/// the interpolated state's error over the slope of `g`, `|g'| = e^(-t/2)` at every crossing
+/// (measured: at most 2e-7 s, the NDF's at `5 pi / 2`).
+#[test]
+fn events_are_located_at_the_analytic_crossings() {
+    use beam_runtime::solvers::{integrate_with_events, Direction, Event};
+    use std::f64::consts::PI;
+    for method in Method::ALL {
+        let events = vec![
+            Event::new(|_, y: &[f64]| y[0]),
+            Event::new(|_, y: &[f64]| y[1]).direction(Direction::Rising),
+        ];
+        let o = opts(1e-8, 1e-10);
+        let y0 = Spiral::exact(0.0);
+        let sol = integrate_with_events(method, &mut Spiral, 0.0, 10.0, &y0, &o, events).unwrap();
+        let expected = [(0, 0.5 * PI), (0, 1.5 * PI), (0, 2.5 * PI), (1, 2.0 * PI)];
+        let mut expected = expected.to_vec();
+        expected.sort_by(|a, b| a.1.total_cmp(&b.1));
+        assert_eq!(
+            sol.events.len(),
+            expected.len(),
+            "{method}: {:?}",
+            sol.events
+        );
+        for (hit, (index, t)) in sol.events.iter().zip(&expected) {
+            assert_eq!(hit.index, *index, "{method}");
+            assert!(
+                hit.y[*index].abs() < 1e-13,
+                "{method}: g = {}",
+                hit.y[*index]
+            );
+            let bound = 1.1 * max_err(&hit.y, &Spiral::exact(hit.t)) / (-0.5 * t).exp() + 1e-12;
+            assert!(
+                (hit.t - t).abs() <= bound,
+                "{method}: {} against {t} (bound {bound:e})",
+                hit.t
+            );
+        }
+        assert_eq!(*sol.t.last().unwrap(), 10.0);
+
+        let stop = Event::new(|_, y: &[f64]| y[1])
+            .direction(Direction::Falling)
+            .terminal();
+        let sol =
+            integrate_with_events(method, &mut Spiral, 0.0, 10.0, &y0, &o, vec![stop]).unwrap();
+        assert_eq!(sol.events.len(), 1, "{method}");
+        let hit = &sol.events[0];
+        let bound = 1.1 * max_err(&hit.y, &Spiral::exact(hit.t)) / (-0.5 * PI).exp() + 1e-12;
+        assert!(
+            (hit.t - PI).abs() <= bound,
+            "{method}: {} (bound {bound:e})",
+            hit.t
+        );
+        assert_eq!(*sol.t.last().unwrap(), hit.t);
+        assert_eq!(sol.y.last().unwrap(), &hit.y);
+        assert!(sol.t.iter().all(|&t| t <= hit.t));
     }
 }

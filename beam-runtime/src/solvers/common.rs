@@ -4,6 +4,7 @@
 
 use nalgebra::DMatrix;
 
+use super::events::{Event, Events};
 use super::jacobian::{band_form, Jacobian, MassView};
 use super::linalg::{bandwidth, pattern_bandwidth, Band, BandLu, BorderedLu, Lu};
 use super::options::{AbsTol, Options, Solution};
@@ -23,6 +24,7 @@ pub(crate) struct Config {
     pub h0: Option<f64>,
     pub max_order: usize,
     pub max_steps: usize,
+    pub max_wall_time: Option<std::time::Duration>,
     pub output_times: Option<Vec<f64>>,
     /// Fixed step size (testing mode): every step is accepted, no step size control.
     pub fixed_step: Option<f64>,
@@ -184,6 +186,7 @@ pub(crate) fn validate(
         h0,
         max_order: options.max_order,
         max_steps: options.max_steps,
+        max_wall_time: options.max_wall_time,
         output_times: options.output_times.clone(),
         fixed_step: None,
         stability_detection: options.stability_detection,
@@ -204,6 +207,8 @@ pub(crate) struct Problem<'a, S: OdeSystem> {
     thresh: Vec<f64>,
     fd_y: Vec<f64>,
     fd_f: Vec<f64>,
+    /// When the run started (for the wall-clock budget).
+    start: std::time::Instant,
 }
 
 impl<'a, S: OdeSystem> Problem<'a, S> {
@@ -220,6 +225,7 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
             thresh: cfg.atol.clone(),
             fd_y: vec![0.0; n],
             fd_f: vec![0.0; n],
+            start: std::time::Instant::now(),
         }
     }
 
@@ -401,6 +407,24 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
             }
             None => mat_vec_add(jac, x, out),
         }
+    }
+
+    /// The step cap and the wall-clock budget at an attempt from `t` with step `h`.
+    pub(crate) fn check_budget(&self, cfg: &Config, t: f64, h: f64) -> Result<(), Error> {
+        if self.stats.steps + self.stats.failed >= cfg.max_steps {
+            return Err(self.max_steps(cfg.max_steps, t, h));
+        }
+        if let Some(budget) = cfg.max_wall_time {
+            if self.start.elapsed() >= budget {
+                return Err(Error::WallClock {
+                    seconds: budget.as_secs_f64(),
+                    t,
+                    h: h.abs(),
+                    stats: self.stats,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The step-cap error at `(t, h)`.
@@ -847,22 +871,29 @@ fn max_of(n: usize, f: impl Fn(usize) -> f64) -> f64 {
 }
 
 /// Collects the output of a run: every step, or the requested times through an interpolant.
-pub(crate) struct Output {
+pub(crate) struct Output<'e> {
     times: Option<Vec<f64>>,
     next: usize,
     t: Vec<f64>,
     y: Vec<Vec<f64>>,
     buf: Vec<f64>,
+    /// The last accepted step (for the partial solution of a failed run).
+    last_t: f64,
+    last_y: Vec<f64>,
+    events: Events<'e>,
 }
 
-impl Output {
-    pub(crate) fn new(cfg: &Config, y0: &[f64]) -> Self {
+impl<'e> Output<'e> {
+    pub(crate) fn new(cfg: &Config, y0: &[f64], events: Vec<Event<'e>>) -> Self {
         let mut out = Output {
             times: cfg.output_times.clone(),
             next: 0,
             t: Vec::new(),
             y: Vec::new(),
             buf: vec![0.0; y0.len()],
+            last_t: cfg.t0,
+            last_y: y0.to_vec(),
+            events: Events::new(events, cfg.t0, y0),
         };
         match &out.times {
             None => {
@@ -882,14 +913,34 @@ impl Output {
         out
     }
 
-    /// Records the step that ended at `t_new` with `y_new`; requested times up to `t_new` are
-    /// served by `interp(t, y)`.
+    /// Records the step that ended at `t_new` with `y_new`; requested times up to `t_new` and
+    /// event crossings are served by `interp(t, y)`. Returns `true` when a terminal event ended
+    /// the integration inside the step: the solution then ends at its crossing.
     pub(crate) fn step(
         &mut self,
         t_new: f64,
         y_new: &[f64],
         mut interp: impl FnMut(f64, &mut [f64]),
-    ) {
+    ) -> bool {
+        let t_old = self.last_t;
+        if let Some(te) = self.events.step(t_old, t_new, y_new, &mut interp) {
+            let ye = &self.events.hits.last().expect("the terminal crossing").y;
+            self.last_t = te;
+            self.last_y.copy_from_slice(ye);
+            if let Some(ts) = &self.times {
+                while self.next < ts.len() && ts[self.next] < te {
+                    interp(ts[self.next], &mut self.buf);
+                    self.y.push(self.buf.clone());
+                    self.t.push(ts[self.next]);
+                    self.next += 1;
+                }
+            }
+            self.t.push(te);
+            self.y.push(self.last_y.clone());
+            return true;
+        }
+        self.last_t = t_new;
+        self.last_y.copy_from_slice(y_new);
         match &self.times {
             None => {
                 self.t.push(t_new);
@@ -909,14 +960,27 @@ impl Output {
                 }
             }
         }
+        false
     }
 
-    pub(crate) fn finish(self, stats: Stats) -> Solution {
+    pub(crate) fn finish(&mut self, stats: Stats) -> Solution {
         Solution {
-            t: self.t,
-            y: self.y,
+            t: std::mem::take(&mut self.t),
+            y: std::mem::take(&mut self.y),
+            events: std::mem::take(&mut self.events.hits),
             stats,
         }
+    }
+
+    /// The solution of a run that stopped: the output so far, then the last accepted step when
+    /// it lies beyond the last output time.
+    pub(crate) fn partial(&mut self, stats: Stats) -> Solution {
+        let beyond = self.t.last().is_none_or(|&t| self.last_t > t);
+        if beyond {
+            self.t.push(self.last_t);
+            self.y.push(self.last_y.clone());
+        }
+        self.finish(stats)
     }
 }
 

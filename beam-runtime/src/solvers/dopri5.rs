@@ -90,6 +90,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
+    out: &mut Output<'_>,
 ) -> Result<Solution, Error> {
     let n = p.n;
     let (t0, tf, hmax) = (cfg.t0, cfg.tf, cfg.hmax);
@@ -154,14 +155,11 @@ pub(crate) fn solve<S: OdeSystem>(
         };
         (100.0 * h.abs()).min(h1).min(hmax)
     };
-    let mut out = Output::new(cfg, y0);
     let mut facold = 1e-4_f64;
     let mut reject = false;
     let mut last = false;
     loop {
-        if p.stats.steps + p.stats.failed >= cfg.max_steps {
-            return Err(p.max_steps(cfg.max_steps, x, h));
-        }
+        p.check_budget(cfg, x, h)?;
         if 0.1 * h.abs() <= x.abs() * f64::EPSILON {
             return Err(p.too_small(x, h));
         }
@@ -218,7 +216,7 @@ pub(crate) fn solve<S: OdeSystem>(
             }
             let xold = x;
             x = if last { tf } else { x + h };
-            {
+            let stop = {
                 let (r, hs) = (&rc, h);
                 out.step(x, &y1, |ti, yi| {
                     let th = (ti - xold) / hs;
@@ -227,11 +225,11 @@ pub(crate) fn solve<S: OdeSystem>(
                         yi[i] = r[0][i]
                             + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
                     }
-                });
-            }
+                })
+            };
             y.copy_from_slice(&y1);
             k.swap(0, 6);
-            if last {
+            if last || stop {
                 break;
             }
             if let Some(hf) = fixed {

@@ -21,14 +21,19 @@
 //! error test rejects steps, and the integration crawls at `h ~ 1/|lambda|`. With
 //! `max_order >= 3` and [`Options::stability_detection`] (the default), the NDF/BDF code
 //! computes the eigenvalues of `M^-1 J` whenever it forms a Jacobian (up to 64 states; above,
-//! a spectral-radius bound from power iterations) and does not use an order
+//! a bound on the moduli of the eigenvalues near the imaginary axis: the spectral radius from
+//! power iterations for a second-order system, whose undamped modes lie on the axis, and the
+//! largest Ritz value near the axis from a short Arnoldi process for any other system) and
+//! does not use an order
 //! `k >= 3` with a step `h` for which the characteristic polynomial of the order-`k` formula at
 //! `h lambda` has a root outside the unit circle (decided by the Schur-Cohn test, for eigenvalues
 //! with `Re lambda <= 0`, at least 50 degrees from the negative real axis and `|h lambda| >= 1/2`).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
 //! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 517
 //! steps with detection and 183,790 without (BDF: 651 and 144,275); the order-2 NDF takes 497,
-//! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES) are unaffected.
+//! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES, the heat equation on 200
+//! nodes of `tests/solvers.rs`: 95 steps at rtol 1e-7, as without the mechanism) are
+//! unaffected.
 //!
 //! # Newton matrices
 //!
@@ -72,7 +77,9 @@
 //!   `ode15s` (64 elements: 94 steps instead of 163; the undamped stiff oscillator at rtol
 //!   1e-5: 1,473 steps instead of 13,498, and closer to the exact solution).
 //! - Trapezoidal rule and TR-BDF2: tolerance proportionality (above); Newton increments that
-//!   stop shrinking are rounding noise, judged against the user's tolerance.
+//!   stop shrinking are accepted as converged within ten times the rounding noise a step
+//!   puts into a second-order system's velocities (the estimate of the `noise` module) or at
+//!   `ode23t`'s rounding level of the state, and are a failure above it.
 //! - TR-BDF2: both stages predicted by extrapolating the derivatives of the previous step
 //!   with this one's, a fresh Jacobian after a slowly contracting step, and the BDF2 stage
 //!   accepted only once its last increment is within the tolerance (see the `trbdf2`
@@ -90,6 +97,7 @@
 mod common;
 mod dopri5;
 mod eigen;
+mod events;
 mod jacobian;
 mod linalg;
 mod ndf_bdf;
@@ -102,6 +110,7 @@ pub mod test_problems;
 mod trapezoidal;
 mod trbdf2;
 
+pub use events::{Direction, Event, EventHit};
 pub use options::{AbsTol, Method, Options, Solution};
 
 #[doc(hidden)]
@@ -111,7 +120,7 @@ pub use newton::newton_timing;
 
 use crate::error::Error;
 use crate::system::OdeSystem;
-use common::{validate, Config, Problem};
+use common::{validate, Config, Output, Problem};
 
 /// Integrates `system` from `t0` to `tf` starting at `y0` with `method`.
 ///
@@ -125,8 +134,40 @@ pub fn integrate<S: OdeSystem>(
     y0: &[f64],
     options: &Options,
 ) -> Result<Solution, Error> {
+    integrate_with_events(method, system, t0, tf, y0, options, Vec::new())
+}
+
+/// [`integrate`] with event functions: the crossings of each [`Event`] are located on the
+/// dense output and listed in [`Solution::events`]; a terminal event ends the run at its
+/// crossing, the last point of the solution (see [`Event`]).
+///
+/// ```
+/// use beam_runtime::solvers::{integrate_with_events, Direction, Event};
+/// use beam_runtime::solvers::test_problems::Spiral;
+/// use beam_runtime::{Method, Options};
+///
+/// // Stop where the first component falls through zero.
+/// let stop = Event::new(|_t, y: &[f64]| y[0]).direction(Direction::Falling).terminal();
+/// let sol = integrate_with_events(
+///     Method::Radau5, &mut Spiral, 0.0, 10.0, &Spiral::exact(0.0), &Options::default(),
+///     vec![stop],
+/// )
+/// .unwrap();
+/// let hit = &sol.events[0];
+/// assert_eq!(*sol.t.last().unwrap(), hit.t);
+/// assert!(hit.y[0].abs() < 1e-12);
+/// ```
+pub fn integrate_with_events<S: OdeSystem>(
+    method: Method,
+    system: &mut S,
+    t0: f64,
+    tf: f64,
+    y0: &[f64],
+    options: &Options,
+    events: Vec<Event<'_>>,
+) -> Result<Solution, Error> {
     let cfg = validate(system.size(), t0, tf, y0, options)?;
-    run(method, system, &cfg, y0)
+    run(method, system, &cfg, y0, events)
 }
 
 /// Integrates with a fixed step size `h` (rounded so that it divides the span): every step is
@@ -152,7 +193,7 @@ pub fn integrate_fixed_step<S: OdeSystem>(
     let steps = ((tf - t0) / h).round().max(1.0);
     cfg.fixed_step = Some((tf - t0) / steps);
     cfg.hmax = tf - t0;
-    run(method, system, &cfg, y0)
+    run(method, system, &cfg, y0, Vec::new())
 }
 
 fn run<S: OdeSystem>(
@@ -160,14 +201,82 @@ fn run<S: OdeSystem>(
     system: &mut S,
     cfg: &Config,
     y0: &[f64],
+    events: Vec<Event<'_>>,
 ) -> Result<Solution, Error> {
     let mut p = Problem::new(system, cfg);
-    match method {
-        Method::Ndf => ndf_bdf::solve(&mut p, cfg, y0, false),
-        Method::Bdf => ndf_bdf::solve(&mut p, cfg, y0, true),
-        Method::Trapezoidal => trapezoidal::solve(&mut p, cfg, y0),
-        Method::TrBdf2 => trbdf2::solve(&mut p, cfg, y0),
-        Method::Radau5 => radau5::solve(&mut p, cfg, y0),
-        Method::Dopri5 => dopri5::solve(&mut p, cfg, y0),
-    }
+    let mut out = Output::new(cfg, y0, events);
+    let result = match method {
+        Method::Ndf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, false),
+        Method::Bdf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, true),
+        Method::Trapezoidal => trapezoidal::solve(&mut p, cfg, y0, &mut out),
+        Method::TrBdf2 => trbdf2::solve(&mut p, cfg, y0, &mut out),
+        Method::Radau5 => radau5::solve(&mut p, cfg, y0, &mut out),
+        Method::Dopri5 => dopri5::solve(&mut p, cfg, y0, &mut out),
+    };
+    result.map_err(|e| {
+        if e.stats().is_none() {
+            return e;
+        }
+        let partial = out.partial(p.stats);
+        let diagnosis = diagnose(&e, &partial, cfg.tf);
+        Error::Stopped {
+            cause: Box::new(e),
+            diagnosis,
+            partial: Box::new(partial),
+            run: None,
+        }
+    })
+}
+
+/// What the state history of a failed run suggests happened, in words.
+fn diagnose(e: &Error, partial: &Solution, tf: f64) -> String {
+    let size = |y: &[f64]| y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let (t0, t_end) = (partial.t[0], *partial.t.last().unwrap_or(&partial.t[0]));
+    let end = partial.y.last().map_or(0.0, |y| size(y));
+    // The state's size over the first half of the time reached.
+    let before = partial
+        .t
+        .iter()
+        .zip(&partial.y)
+        .filter(|(t, _)| **t <= t0 + 0.5 * (t_end - t0))
+        .fold(0.0_f64, |m, (_, y)| m.max(size(y)));
+    let growth = if before > 0.0 {
+        end / before
+    } else {
+        f64::INFINITY
+    };
+    let grew = growth > 10.0 || !end.is_finite();
+    let history = format!(
+        "the largest state component was {before:.3e} up to t = {:.4} and {end:.3e} at t = {t_end:.4}",
+        t0 + 0.5 * (t_end - t0)
+    );
+    let what = match e {
+        Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } if grew => format!(
+            "the step size collapsed while the state grew ({history}): the solution is likely \
+             unbounded (an unstable model, energy growing without bound, or a finite-time \
+             singularity)"
+        ),
+        Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } => format!(
+            "the step size collapsed without the state growing ({history}): likely a \
+             discontinuity or singularity of the equations near t = {t_end} (a jump in a \
+             prescribed law or load, a singular mass)"
+        ),
+        Error::MaxSteps { h, t, .. } => format!(
+            "at the last step size {h:.3e} the remaining span needs about {:.0} more steps: the \
+             problem is stiff for this method, the tolerance tighter than the model's rounding \
+             allows, or the solution unbounded ({history})",
+            ((tf - t) / h).abs().ceil()
+        ),
+        Error::WallClock { .. } => {
+            format!("the run was stopped by its wall-clock budget ({history})")
+        }
+        Error::NonFinite { .. } if grew => {
+            format!("the equations overflowed as the state grew ({history})")
+        }
+        Error::NonFinite { .. } => {
+            format!("the equations were evaluated where they are not defined ({history})")
+        }
+        _ => history,
+    };
+    format!("{what}; the solution up to t = {t_end} is kept (`Error::partial`)")
 }

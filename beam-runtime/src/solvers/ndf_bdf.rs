@@ -96,9 +96,10 @@ fn rescale(dif: &mut [f64], n: usize, k: usize, ratio: f64) {
 }
 
 /// Spectrum of `M^-1 J` for the stability mechanism. For a state-dependent mass `mass.m` must
-/// hold `M(t, y)`; its LU is refreshed here (not counted: diagnostic only). Large systems get the
-/// spectral-radius bound, with products that use the second-order block structure and the band
-/// of its Jacobian blocks.
+/// hold `M(t, y)`; its LU is refreshed here (not counted: diagnostic only). Large second-order
+/// systems get the spectral-radius bound, with products that use the second-order block
+/// structure and the band of its Jacobian blocks; other large systems the bound of their Ritz
+/// values near the imaginary axis.
 fn update_spectrum(
     spec: &mut Spectrum,
     jac: &Jacobian,
@@ -160,7 +161,7 @@ fn update_spectrum(
                     mass.solve_uncounted(ax);
                 });
             }
-            None => spec.update_bound(|x, ax| {
+            None => spec.update_oscillatory_bound(|x, ax| {
                 mat_vec(jac, x, ax);
                 mass.solve_uncounted(ax);
             }),
@@ -182,6 +183,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
+    out: &mut Output<'_>,
     bdf: bool,
 ) -> Result<Solution, Error> {
     let n = p.n;
@@ -276,7 +278,6 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut havrate = false;
     let mut rate = 0.0;
 
-    let mut out = Output::new(cfg, y0);
     let mut psi = vec![0.0; n];
     let mut pred = vec![0.0; n];
     let mut ynew = vec![0.0; n];
@@ -355,9 +356,7 @@ pub(crate) fn solve<S: OdeSystem>(
         loop {
             let mut gotynew = false;
             while !gotynew {
-                if p.stats.steps + p.stats.failed >= cfg.max_steps {
-                    return Err(p.max_steps(cfg.max_steps, t, h));
-                }
+                p.check_budget(cfg, t, h)?;
                 let c = invga[k - 1];
                 for i in 0..n {
                     let mut s = 0.0;
@@ -546,13 +545,13 @@ pub(crate) fn solve<S: OdeSystem>(
             }
         }
 
-        {
+        let stop = {
             let (dif_ref, ynew_ref, hh, kk) = (&dif, &ynew, h, k);
             out.step(tnew, &ynew, |ti, yi| {
                 interpolate(ti, tnew, ynew_ref, hh, dif_ref, kk, yi)
-            });
-        }
-        if done {
+            })
+        };
+        if done || stop {
             break;
         }
 

@@ -1,5 +1,6 @@
 //! Integrator options, the choice of method, and the solution a run returns.
 
+use super::events::EventHit;
 use crate::stats::Stats;
 
 /// The integration methods of the crate.
@@ -87,6 +88,10 @@ pub struct Options {
     pub output_times: Option<Vec<f64>>,
     /// Cap on the number of steps (successful and failed). Default 1,000,000.
     pub max_steps: usize,
+    /// Wall-clock budget of the run (default none): an attempt that would start after it is
+    /// spent ends the run with [`Error::WallClock`](crate::Error::WallClock), as the step cap
+    /// does with [`Error::MaxSteps`](crate::Error::MaxSteps); both keep the solution so far.
+    pub max_wall_time: Option<std::time::Duration>,
     /// Stability-limit detection for the NDF/BDF family with `max_order` above 2 (default `true`):
     /// orders whose stability region misses `h * lambda` for an eigenvalue `lambda` of the
     /// linearization are not used (see the `ndf_bdf` module). Ignored by the other methods.
@@ -146,6 +151,7 @@ impl Default for Options {
             max_order: 5,
             output_times: None,
             max_steps: 1_000_000,
+            max_wall_time: None,
             stability_detection: true,
             proportional_tolerance: true,
             propagated_estimate: true,
@@ -161,6 +167,9 @@ pub struct Solution {
     pub t: Vec<f64>,
     /// States at the output times.
     pub y: Vec<Vec<f64>>,
+    /// The located crossings of the run's event functions, in time order (empty without
+    /// events; see [`integrate_with_events`](super::integrate_with_events)).
+    pub events: Vec<EventHit>,
     /// Statistics of the run.
     pub stats: Stats,
 }

@@ -103,6 +103,7 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
+    out: &mut Output<'_>,
 ) -> Result<Solution, Error> {
     let n = p.n;
     let k = Consts::new();
@@ -174,7 +175,6 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut ystage = vec![0.0; n];
     let mut tmp = vec![0.0; n];
     let mut tmp2 = vec![0.0; n];
-    let mut out = Output::new(cfg, y0);
 
     let mut first = true;
     let mut reject = false;
@@ -233,9 +233,7 @@ pub(crate) fn solve<S: OdeSystem>(
         }
 
         // One step attempt.
-        if p.stats.steps + p.stats.failed >= cfg.max_steps {
-            return Err(p.max_steps(cfg.max_steps, x, h));
-        }
+        p.check_budget(cfg, x, h)?;
         if 0.1 * h.abs() <= x.abs() * eps {
             return Err(p.too_small(x, h));
         }
@@ -470,7 +468,7 @@ pub(crate) fn solve<S: OdeSystem>(
                 cont[3][i] = cont[2][i] - acont3;
                 cont[0][i] = y[i];
             }
-            {
+            let stop = {
                 let (c, xs, hs) = (&cont, x, hold);
                 out.step(x, &y, |ti, yi| {
                     let s = (ti - xs) / hs;
@@ -478,11 +476,11 @@ pub(crate) fn solve<S: OdeSystem>(
                         yi[i] = c[0][i]
                             + s * (c[1][i] + (s - k.c2m1) * (c[2][i] + (s - k.c1m1) * c[3][i]));
                     }
-                });
-            }
+                })
+            };
             caljac = false;
             mcurrent = false;
-            if last {
+            if last || stop {
                 break;
             }
             p.rhs(x, &y, &mut fx, h)?;

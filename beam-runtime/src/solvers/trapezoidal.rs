@@ -28,9 +28,9 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
+    out: &mut Output<'_>,
 ) -> Result<Solution, Error> {
     let n = p.n;
-    let noise_rtol = cfg.rtol;
     // The tolerances of the local error control (tolerance proportionality).
     let cfg = &cfg.second_order_local();
     let rtol = cfg.rtol;
@@ -66,7 +66,6 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut need_new_lu = true;
     let mut rate: Option<f64> = None;
     let mut bufs = IterBufs::new(n, &mass);
-    let mut out = Output::new(cfg, y0);
     let mut ynew = vec![0.0; n];
     let mut znew = vec![0.0; n];
     let mut y1 = vec![0.0; n];
@@ -96,9 +95,7 @@ pub(crate) fn solve<S: OdeSystem>(
         let mut itfailed = 0;
         let mut tnew;
         loop {
-            if p.stats.steps + p.stats.failed >= cfg.max_steps {
-                return Err(p.max_steps(cfg.max_steps, t, h));
-            }
+            p.check_budget(cfg, t, h)?;
             for i in 0..n {
                 wt[i] = y[i].abs().max(threshold[i]);
             }
@@ -147,7 +144,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     gamma,
                     h,
                     rtol,
-                    noise_rtol,
+                    &noise,
                     f64::INFINITY,
                     &wt,
                     &mut rate,
@@ -237,14 +234,14 @@ pub(crate) fn solve<S: OdeSystem>(
             done = false;
         }
         p.stats.steps += 1;
-        {
+        let stop = {
             let (y_old, z_old, zn) = (&y, &z, &znew);
             let ynr = &ynew;
             out.step(tnew, &ynew, |ti, yi| {
                 hermite(ti, t, h, y_old, ynr, z_old, zn, yi)
-            });
-        }
-        if done {
+            })
+        };
+        if done || stop {
             break;
         }
         if start {

@@ -37,6 +37,27 @@
 //! `M est` keeps the filter the identity on non-stiff components; filtering `est` itself would
 //! scale the estimate by `M^-1` (a factor of about 1000 for the beam's mass). The free
 //! interpolant is the quadratic through the step's ends and the trapezoidal point.
+//!
+//! # Why the filtered estimate
+//!
+//! The filter damps the estimate of components with `|d h lambda| >> 1`. Two alternatives were
+//! measured against it: the unfiltered `||est||` and `max(||est||, ||filtered||)`. On the stiff
+//! test set at rtol 1e-6 (`cargo run --example stiff_test_set`, significant digits and steps)
+//! they gain digits where the filter lets stiff components' errors through, at a few per cent
+//! more steps, and change nothing on OREGO:
+//!
+//! | | ROBER | HIRES | VDPOL | OREGO |
+//! |---|---|---|---|---|
+//! | filtered | 5.58 / 7,047 | 4.83 / 3,542 | 5.12 / 11,911 | 4.29 / 14,374 |
+//! | unfiltered | 5.59 / 7,095 | 5.36 / 3,848 | 5.55 / 12,690 | 4.24 / 14,564 |
+//! | max of both | 5.59 / 7,189 | 5.40 / 3,888 | 5.57 / 12,764 | 4.23 / 14,612 |
+//!
+//! On the beams they cost a third to a half more steps (the benchmark scenes of
+//! `tests/stats_pins.rs`: 4 elements 351 steps filtered, 468 unfiltered, 438 with the maximum;
+//! 16 elements 253, 387 and 361): there the filter damps the estimate in the unresolved axial
+//! and shear modes, which the L-stable formula damps too. Every variant stays
+//! above 4.5 digits on ROBER, HIRES and VDPOL; OREGO's 4.3 digits are the problem's
+//! (NDF 4.32, BDF 4.31, trapezoidal rule 4.18 with their own estimates), so the filter stays.
 
 use nalgebra::DMatrix;
 
@@ -94,15 +115,17 @@ const JACOBIAN_RATE: f64 = 0.2;
 /// increments only. The trapezoidal stage is not capped: its result only feeds the BDF2 stage.
 const INCREMENT_CAP: f64 = 1.0;
 
-/// A Newton increment below this fraction of the iteration's rounding tolerance counts as
-/// converged even when it stopped shrinking.
-const ROUNDOFF_FRACTION: f64 = 0.5;
+/// A Newton increment that stopped shrinking counts as converged when it is within this factor
+/// of the estimated rounding noise of the increment (`AccelNoise::increment_norm`): the
+/// estimate lies 2 to 9 times below the noise measured on the generated beam (see the `noise`
+/// module).
+const STAGNATION_MARGIN: f64 = 10.0;
 
 /// Solves `M z = h F(t, v + d z)`, `y = v + d z` (with `v` folded into the predicted `y`) by
 /// the simplified Newton iteration of `ode23t`/`ode23tb`. Returns whether it converged.
 ///
-/// `rtol` is the local error tolerance the iteration converges to; `noise_rtol` (the user's
-/// tolerance, at least `rtol`) bounds the increments accepted once they stop shrinking;
+/// `rtol` is the local error tolerance the iteration converges to; `noise` estimates the
+/// rounding noise that bounds the increments accepted once they stop shrinking;
 /// `cap` bounds, in units of `rtol`, the last increment of an accepted iteration
 /// (`f64::INFINITY`: `ode23tb`'s test alone).
 #[allow(clippy::too_many_arguments)]
@@ -116,7 +139,7 @@ pub(crate) fn itsolve<S: OdeSystem>(
     d: f64,
     h: f64,
     rtol: f64,
-    noise_rtol: f64,
+    noise: &AccelNoise,
     cap: f64,
     wt: &[f64],
     rate: &mut Option<f64>,
@@ -169,16 +192,12 @@ pub(crate) fn itsolve<S: OdeSystem>(
                 None => *rate = Some(0.0),
             }
         } else if newnrm > 0.9 * oldnrm {
-            // An increment that no longer shrinks is rounding noise in the residual (large
-            // cancelling stiffness forces over small inertias, as the shear moments on a
-            // beam's rotations), not divergence: the iterate is as converged as the
-            // arithmetic allows. It is measured against the user's tolerance: the local
-            // tolerance is tighter (tolerance proportionality) to offset the coherent
-            // accumulation of truncation errors, which noise does not share, and the noise
-            // of `h F` shrinks only with `h`. (16-element beam at rtol 1e-6, without the
-            // rounding floor of the weights: 63,676 steps instead of 92,465, a fifth of the
-            // Newton failures.)
-            return Ok(newnrm <= ROUNDOFF_FRACTION * kappa * noise_rtol);
+            // An increment that no longer shrinks at the level of the rounding noise in the
+            // residual (large cancelling stiffness forces over small inertias, as the shear
+            // moments on a beam's rotations) is not divergence: the iterate is as converged
+            // as the arithmetic allows. Above that level it is a failure.
+            let floor = minnrm.max(STAGNATION_MARGIN * noise.increment_norm(h, wt, y));
+            return Ok(newnrm <= floor);
         } else {
             let r = (0.9 * rate.unwrap_or(0.0)).max(newnrm / oldnrm);
             *rate = Some(r);
@@ -246,9 +265,9 @@ pub(crate) fn solve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
     cfg: &Config,
     y0: &[f64],
+    out: &mut Output<'_>,
 ) -> Result<Solution, Error> {
     let n = p.n;
-    let noise_rtol = cfg.rtol;
     // The tolerances of the local error control (tolerance proportionality).
     let cfg = &cfg.second_order_local();
     let rtol = cfg.rtol;
@@ -291,7 +310,6 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut need_new_lu = true;
     let mut rate: Option<f64> = None;
     let mut bufs = IterBufs::new(n, &mass);
-    let mut out = Output::new(cfg, y0);
     let mut y2 = vec![0.0; n];
     let mut z2 = vec![0.0; n];
     let mut ynew = vec![0.0; n];
@@ -327,9 +345,7 @@ pub(crate) fn solve<S: OdeSystem>(
         let mut t2;
         let mut tnew;
         loop {
-            if p.stats.steps + p.stats.failed >= cfg.max_steps {
-                return Err(p.max_steps(cfg.max_steps, t, h));
-            }
+            p.check_budget(cfg, t, h)?;
             for i in 0..n {
                 wt[i] = y[i].abs().max(threshold[i]);
             }
@@ -386,7 +402,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     d,
                     h,
                     rtol,
-                    noise_rtol,
+                    &noise,
                     f64::INFINITY,
                     &wt,
                     &mut rate,
@@ -428,7 +444,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     d,
                     h,
                     rtol,
-                    noise_rtol,
+                    &noise,
                     INCREMENT_CAP,
                     &wt,
                     &mut rate,
@@ -500,7 +516,7 @@ pub(crate) fn solve<S: OdeSystem>(
             done = false;
         }
         p.stats.steps += 1;
-        {
+        let stop = {
             let (y_old, y2r, ynr) = (&y, &y2, &ynew);
             out.step(tnew, &ynew, |ti, yi| {
                 let a1 = (ti - tnew) * (ti - t2) / ((t - tnew) * (t - t2));
@@ -509,9 +525,9 @@ pub(crate) fn solve<S: OdeSystem>(
                 for i in 0..yi.len() {
                     yi[i] = a1 * y_old[i] + a2 * y2r[i] + a3 * ynr[i];
                 }
-            });
-        }
-        if done {
+            })
+        };
+        if done || stop {
             break;
         }
         zprev[..n].copy_from_slice(&z);
