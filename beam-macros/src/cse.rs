@@ -92,6 +92,8 @@ pub struct Program {
     pub jacobian: Option<(SumBlock, SumBlock)>,
     /// The force's inertial and elastic parts, for the chord-frame formulation.
     pub split: Option<SplitProgram>,
+    /// The element's strain energy.
+    pub energy: Sum,
     /// Structural non-zeros of `df_e/de` (local row, column).
     pub pattern_q: Vec<(usize, usize)>,
     /// Structural non-zeros of `df_e/de'`.
@@ -135,6 +137,7 @@ impl Program {
             p.jacobian = Some((dq, dqd));
         }
         p.stiffness = eq.stiffness.as_ref().map(|b| p.block(b));
+        p.energy = p.sum(&eq.energy);
         if let Some((inertial, elastic)) = &eq.split {
             let derivative = |f: &[Poly]| -> Block {
                 f.iter()
@@ -335,11 +338,18 @@ mod tests {
                 assert!((w - eval(&p, &dqd[i][j], &x)).abs() <= 1e-12 * w.abs().max(1.0));
             }
         }
-        // Every monomial is at most cubic in the coordinates (model 3 forces are cubic).
+        let want = eq.energy.eval(&x);
+        let got = eval(&p, &p.energy, &x);
+        assert!(
+            (want - got).abs() <= 1e-12 * want.abs().max(1.0),
+            "{want} {got}"
+        );
+        // Every monomial is at most quartic in the coordinates (model 3 forces are cubic, its
+        // strain energy quartic).
         assert!(p
             .monos
             .iter()
-            .all(|m| m.iter().map(|&k| k as i32).sum::<i32>() <= 3));
+            .all(|m| m.iter().map(|&k| k as i32).sum::<i32>() <= 4));
         assert!(p.pattern_q.contains(&(1, 1)) && p.pattern_qd.contains(&(0, 1)));
     }
 }

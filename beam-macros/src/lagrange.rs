@@ -25,6 +25,9 @@ pub struct Equations {
     /// The linear (model 1) element stiffness `K0_e`, when the scene is damped (the run-time
     /// assembly forms `C_e = a M_e + b K0_e`).
     pub stiffness: Option<Block>,
+    /// The element's strain energy `U_e` in the relative variables, for the run-time energy
+    /// outputs.
+    pub energy: Poly,
     /// For the chord-frame formulation, the force in its two parts: the inertial force
     /// `f_e + dU_e/de` and the elastic force `dU_e/de` (the run-time `Corotational` replaces the
     /// latter).
@@ -110,6 +113,7 @@ pub fn element_equations(scene: &Scene) -> Equations {
         mass,
         force,
         stiffness,
+        energy: u,
         split: scene.corotational.then_some((inertial, elastic_forces)),
     }
 }

@@ -89,10 +89,10 @@ fn mesh_model_rotation_and_damping() {
         rejects(NumericBeam::new(cfg), "elements", "between 1 and 4096");
     }
     let cfg = NumericConfig {
-        geometric_order: 3,
+        geometric_order: 4,
         ..one_element()
     };
-    rejects(NumericBeam::new(cfg), "geometric_order", "= 3");
+    rejects(NumericBeam::new(cfg), "geometric_order", "= 4");
     let laws = [
         (spin_up(f64::NAN, 15.0), "ws", "NaN"),
         (spin_up(f64::INFINITY, 15.0), "ws", "inf"),

@@ -221,7 +221,9 @@ fn observed_order(row: &[(usize, f64)]) -> Option<f64> {
     let [.., (n1, e1), (n2, e2), (n4, e4)] = row else {
         return None;
     };
-    (*n2 == 2 * n1 && *n4 == 2 * n2).then(|| ((e1 - e2) / (e2 - e4)).abs().log2())
+    // Only where the differences shrink: a diverging or locked sequence has no order.
+    let ratio = (e1 - e2) / (e2 - e4);
+    (*n2 == 2 * n1 && *n4 == 2 * n2 && ratio > 1.0).then(|| ratio.log2())
 }
 
 /// A markdown table of relative errors in percent, variants by meshes, with the observed order.
@@ -252,7 +254,8 @@ fn error_table(variants: &[Variant], meshes: &[usize], errors: &[Vec<(usize, f64
         }
     }
     s.push_str(
-        "\n(order: the observed order of convergence of the peak from the three finest meshes.)\n",
+        "\n(order: the observed order of convergence of the peak from the three finest meshes, \
+         where their differences shrink.)\n",
     );
     s
 }

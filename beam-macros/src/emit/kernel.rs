@@ -163,6 +163,14 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
         }
     });
     let split = prog.split.as_ref().map(|sp| split_impl(prog, sp));
+    let energy = kernel_fn(
+        quote!(fn strain_energy(&self, k: usize, e: &[f64; 6]) -> ::core::option::Option<f64>),
+        {
+            let (coords, pre) = (coordinates(prog, false), preamble(prog, [&prog.energy]));
+            let u = sum_expr(prog, &prog.energy);
+            quote!(#coords #pre ::core::option::Option::Some(#u))
+        },
+    );
     let stiffness = prog.stiffness.as_ref().map(|b| {
         let a = block_assignments(prog, b, &format_ident!("out"));
         kernel_fn(
@@ -187,6 +195,7 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
 
             #stiffness
             #split
+            #energy
         }
     }
 }

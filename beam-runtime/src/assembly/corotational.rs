@@ -361,6 +361,10 @@ impl<K: ElementKernel> ElementKernel for Corotational<K> {
     fn linear_stiffness(&self, k: usize, out: &mut Block6) -> bool {
         self.inner.linear_stiffness(k, out)
     }
+
+    fn strain_energy(&self, k: usize, e: &[f64; 6]) -> Option<f64> {
+        self.inner.strain_energy(k, &self.strain_coordinates(e))
+    }
 }
 
 impl<K: HubKernel> HubKernel for Corotational<K> {

@@ -126,6 +126,17 @@ impl<K: ElementKernel> Assembly<K> {
     }
 }
 
+impl<K: ElementKernel> Assembly<K> {
+    /// The strain energy `U(q)` of the elastic coordinates `q`, if the kernel provides it
+    /// (generated and numeric kernels do).
+    pub fn strain_energy(&self, q: &[f64]) -> Option<f64> {
+        let kernel = self.kernel();
+        (0..kernel.elements())
+            .map(|k| kernel.strain_energy(k, &gather(q, k)))
+            .sum()
+    }
+}
+
 impl<K: HubKernel> Assembly<K> {
     /// The hub terms at `q`: `m_tt(q) = int rho |s|^2 dV` (returned) and `R(q)` (into `r`), the
     /// coefficients of `w^2 / 2` and `w` in the kinetic energy.

@@ -160,6 +160,12 @@ pub trait ElementKernel {
         let _ = (k, out);
         false
     }
+
+    /// The strain energy `U_e(e)` of element `k`, if the kernel provides it.
+    fn strain_energy(&self, k: usize, e: &[f64; 6]) -> Option<f64> {
+        let _ = (k, e);
+        None
+    }
 }
 
 /// The terms of a free rotation's hub equation (FORMULATION.md §4) that a kernel supplies for

@@ -93,6 +93,10 @@ impl ElementKernel for QuadratureKernel {
         true
     }
 
+    fn strain_energy(&self, _k: usize, e: &[f64; 6]) -> Option<f64> {
+        Some(self.element.energy(e))
+    }
+
     fn linear_stiffness(&self, _k: usize, out: &mut Block6) -> bool {
         *out = [[0.0; 6]; 6];
         self.linear.add_tangent(&[0.0; 6], out);

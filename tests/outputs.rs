@@ -1,3 +1,5 @@
+//! Engineering outputs of a beam on a prescribed rotation.
+//!
 //! Root loads (`Assembly::root_loads`, `BeamModel::root_history`): the generalized forces the
 //! hub applies through the clamp, from element 0's node-a equations.
 //!
@@ -11,6 +13,8 @@
 //! - Drive torque (`Assembly::drive_torque`) along the spin-up: the free hub's inverse dynamics
 //!   (`NumericFreeBeam::torque_for`) at the same states gives the same history to 1e-6 of its
 //!   peak, and the drive's work `int tau w dt` equals the change of kinetic plus strain energy.
+//! - Strain energy (`Assembly::strain_energy`): generated kernels, in the floating and the chord
+//!   frames, against the numeric formalism's along the spin-up, to 1e-12.
 
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::centrifugal_equilibrium;
@@ -27,6 +31,12 @@ beam_system! {
     struct Blade {
         elements: 4,
         membrane: averaged,
+    }
+    struct ChordBlade {
+        elements: 4,
+        geometric_order: full,
+        membrane: averaged,
+        corotational: true,
     }
 }
 
@@ -187,4 +197,40 @@ fn the_drive_does_the_work_that_the_energy_gains() {
     // Simpson's error at this step and the integration's at rtol 1e-10 are both below 1e-8
     // of the energy.
     assert!((work - gained).abs() <= 1e-8 * gained, "{work} {gained}");
+}
+
+#[test]
+fn generated_strain_energy_is_the_numeric_one() {
+    let mut blade = Blade::default();
+    let run = blade.simulate(0.0..=10.0).unwrap();
+    let chord = ChordBlade::default();
+    let numeric = |order, corotational| {
+        NumericBeam::new(NumericConfig {
+            geometric_order: order,
+            membrane: flexbeam::numeric::Membrane::Averaged,
+            corotational,
+            ..NumericConfig::default()
+        })
+        .unwrap()
+    };
+    let (n3, n4) = (
+        numeric(2, false),
+        numeric(flexbeam::numeric::GEOMETRIC_ORDER_FULL, true),
+    );
+    let mut largest = 0.0f64;
+    for k in 0..run.times().len() {
+        let q = run.q(k);
+        let (g, n) = (
+            blade.assembly().strain_energy(q).unwrap(),
+            n3.strain_energy(q),
+        );
+        assert!((g - n).abs() <= 1e-12 * n.abs().max(1e-3), "{g} {n}");
+        let (g, n) = (
+            chord.assembly().strain_energy(q).unwrap(),
+            n4.strain_energy(q),
+        );
+        assert!((g - n).abs() <= 1e-12 * n.abs().max(1e-3), "{g} {n}");
+        largest = largest.max(n);
+    }
+    assert!(largest > 1.0, "{largest}");
 }
