@@ -146,3 +146,54 @@ fn detection_is_silent_without_oscillatory_modes() {
         }
     }
 }
+
+/// Forty copies of the undamped oscillator in one first-order system of 80 states, ordered
+/// `(x_1, x_1', x_2, x_2', ...)` so that no second-order structure is declared or detected:
+/// above 64 states the mechanism works from Ritz values, which an Arnoldi process closing on
+/// the two distinct eigenvalues `+-1000 i` gives exactly, so the system runs as the single
+/// oscillator does (BDF order 5 at rtol 1e-4: 118 steps; without the mechanism it crawls).
+struct Copies(StiffOscillator, usize);
+
+impl beam_runtime::OdeSystem for Copies {
+    fn size(&self) -> usize {
+        2 * self.1
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
+        for (yj, fj) in y.chunks_exact(2).zip(f.chunks_exact_mut(2)) {
+            self.0.rhs(t, yj, fj);
+        }
+    }
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+    fn jacobian(&mut self, t: f64, y: &[f64], j: &mut beam_runtime::__nalgebra::DMatrix<f64>) {
+        let mut block = beam_runtime::__nalgebra::DMatrix::zeros(2, 2);
+        self.0.jacobian(t, &y[..2], &mut block);
+        j.fill(0.0);
+        for b in 0..self.1 {
+            j.view_mut((2 * b, 2 * b), (2, 2)).copy_from(&block);
+        }
+    }
+}
+
+#[test]
+fn a_large_system_of_identical_modes_is_capped_as_one_mode() {
+    use beam_runtime::OdeSystem;
+    for method in [Method::Ndf, Method::Bdf] {
+        let one = run(method, 0.0, 1e-4, 5, true);
+        let osc = StiffOscillator { w: 1e3, zeta: 0.0 };
+        let y0: Vec<f64> = (0..40).flat_map(|_| osc.y0()).collect();
+        let mut sys = Copies(osc, 40);
+        assert_eq!(sys.size(), 80);
+        let o = Options {
+            rtol: 1e-4,
+            atol: AbsTol::Scalar(1e-4),
+            max_order: 5,
+            max_steps: 200_000,
+            ..Default::default()
+        };
+        let many = integrate(method, &mut sys, 0.0, 10.0, &y0, &o).unwrap();
+        assert_eq!(many.stats.steps, one.steps, "{method}");
+        assert_eq!(many.stats.order_caps, one.order_caps, "{method}");
+    }
+}

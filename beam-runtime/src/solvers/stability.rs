@@ -45,7 +45,12 @@
 //!   mechanism, against 536 with the spectral radius), while an oscillatory one gets the bound
 //!   of its largest oscillatory eigenvalue, which covers the others near the axis of smaller
 //!   modulus. Not seen is an eigenvalue near the axis that lies inside the hull of the others
-//!   while larger in modulus than every Ritz value near the axis.
+//!   while larger in modulus than every Ritz value near the axis. When the Arnoldi process closes
+//!   on an invariant subspace before its last step (fewer distinct eigenvalues than steps, as
+//!   in a system of identical modes), the Ritz values are the eigenvalues and the exact test
+//!   decides as for a small system: 40 copies of the undamped stiff oscillator in 80 states
+//!   take the single oscillator's steps (`tests/stiff_oscillator.rs`; NDF/BDF order 5 at
+//!   rtol 1e-4: 95/118 steps, against 601/809 with the bound).
 //!
 //! A large system runs at order 2 wherever an oscillatory eigenvalue with `h |lambda| >= 1/2`
 //! exists, where the exact test might have allowed more; order 2 is the default `max_order` of
@@ -209,9 +214,12 @@ impl Spectrum {
 
     /// Replaces the bound by the largest modulus of the Ritz values of `A` outside the sector
     /// (zero when there is none), from [`KRYLOV_DIM`] steps of the Arnoldi process with
-    /// classical Gram-Schmidt applied twice: `apply(x, ax)` must write `A x` into `ax`. Falls
-    /// back to the spectral-radius bound of [`update_bound`](Self::update_bound) when the
-    /// eigenvalues of the Hessenberg matrix do not converge.
+    /// classical Gram-Schmidt applied twice: `apply(x, ax)` must write `A x` into `ax`. When the
+    /// process ends earlier in an invariant subspace (`A` has fewer distinct eigenvalues than
+    /// steps, as a system of identical modes), its Ritz values are the eigenvalues and are
+    /// kept for the exact test instead. Falls back to the spectral-radius bound of
+    /// [`update_bound`](Self::update_bound) when the eigenvalues of the Hessenberg matrix do
+    /// not converge.
     pub(crate) fn update_oscillatory_bound(&mut self, mut apply: impl FnMut(&[f64], &mut [f64])) {
         let n = self.x.len();
         let m = KRYLOV_DIM.min(n);
@@ -226,6 +234,7 @@ impl Spectrum {
             self.basis[i] = self.x[i] / nx;
         }
         let mut dim = m;
+        let mut invariant = false;
         let mut hmax = 0.0_f64;
         for j in 0..m {
             let (done, rest) = self.basis.split_at_mut((j + 1) * n);
@@ -253,6 +262,7 @@ impl Spectrum {
             if beta <= 1e-12 * hmax || j + 1 == n {
                 // An invariant subspace: its Ritz values are eigenvalues.
                 dim = j + 1;
+                invariant = true;
                 break;
             }
             if j + 1 < m {
@@ -282,13 +292,17 @@ impl Spectrum {
             self.update_bound(apply);
             return;
         }
-        let rho = self
-            .eigs
-            .iter()
-            .filter(|l| l.re <= 1e-12 * hmax && l.im.abs() >= SECTOR * (-l.re).max(0.0))
-            .fold(0.0_f64, |r, l| r.max(l.norm()));
-        self.eigs.clear();
+        self.eigs
+            .retain(|l| l.re <= 1e-12 * hmax && l.im.abs() >= SECTOR * (-l.re).max(0.0));
         self.known = true;
+        if invariant {
+            // The Krylov space of a start vector with a component along every eigenvector is
+            // invariant only once it holds every distinct eigenvalue: the exact test applies.
+            self.bound = None;
+            return;
+        }
+        let rho = self.eigs.iter().fold(0.0_f64, |r, l| r.max(l.norm()));
+        self.eigs.clear();
         self.bound = Some(1.1 * rho);
     }
 
@@ -470,5 +484,29 @@ mod tests {
         assert!(spec.stable(5, 0.4 / rho, true));
         assert!(!spec.stable(3, 0.6 / rho, false));
         assert_eq!(spec.max_stable_order(5, 0.6 / rho, true), 2);
+    }
+
+    #[test]
+    fn an_invariant_krylov_space_gives_the_exact_test() {
+        // 100 copies of three undamped modes: six distinct eigenvalues, found exactly (some
+        // twice over, as rounding lets the process run on past the sixth step before the
+        // subspace closes), so the orders are decided by the root condition as for a small
+        // system.
+        let pairs: Vec<(f64, f64)> = (0..100).map(|j| (0.0, [1.0, 3.0, 1000.0][j % 3])).collect();
+        let mut spec = Spectrum::new(200);
+        spec.update_oscillatory_bound(|x, ax| block_diagonal(&[], &pairs, x, ax));
+        assert!(spec.known);
+        assert_eq!(spec.bound, None);
+        let near =
+            |l: &Complex<f64>, w: f64| (l.im.abs() - w).abs() < 1e-9 * w && l.re.abs() < 1e-9;
+        for w in [1.0, 3.0, 1000.0] {
+            assert!(spec.eigs.iter().any(|l| near(l, w)), "{w}: {:?}", spec.eigs);
+        }
+        let all = |l: &Complex<f64>| [1.0, 3.0, 1000.0].iter().any(|&w| near(l, w));
+        assert!(spec.eigs.iter().all(all), "{:?}", spec.eigs);
+        // Far beyond the instability region of every mode (|h lambda| >= 1e4 with BDF3 on the
+        // imaginary axis) the exact test allows order 3 where the bound would not.
+        assert!(spec.stable(3, 1e4, false));
+        assert!(!spec.stable(3, 1.0, false));
     }
 }
