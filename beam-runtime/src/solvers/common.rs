@@ -455,6 +455,16 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
         }
     }
 
+    /// The error of an iteration that cannot go on at `(t, h)`: a Newton failure, or the
+    /// singular iteration matrix (`lu_ok` false) it stopped on.
+    pub(crate) fn iteration_failure(&self, lu_ok: bool, t: f64, h: f64) -> Error {
+        if lu_ok {
+            self.newton_failure(t, h)
+        } else {
+            self.singular("iteration matrix", t)
+        }
+    }
+
     /// The singular-matrix error.
     pub(crate) fn singular(&self, what: &'static str, t: f64) -> Error {
         Error::Singular {

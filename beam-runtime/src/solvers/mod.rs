@@ -95,6 +95,7 @@
 #![allow(clippy::needless_range_loop, clippy::excessive_precision)]
 
 mod common;
+mod control;
 mod dopri5;
 mod eigen;
 mod events;

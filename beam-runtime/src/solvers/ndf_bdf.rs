@@ -44,6 +44,7 @@ use nalgebra::DMatrix;
 use super::common::{
     mat_vec, norm_inf_div, norm_inf_mul, Config, Mass, MassStore, Output, Problem,
 };
+use super::control::attempt;
 use super::jacobian::Jacobian;
 use super::newton::{jacobian_bandwidth, NewtonMatrix};
 use super::noise::AccelNoise;
@@ -333,17 +334,9 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut tnew = t0;
     let mut err;
     loop {
-        hmin = 16.0 * f64::EPSILON * t.abs();
-        absh = hmax.min(hmin.max(absh));
-        if let Some(hf) = fixed {
-            absh = hf;
-        }
-        h = absh;
-        if 1.1 * absh >= (tf - t).abs() {
-            h = tf - t;
-            absh = h.abs();
-            done = true;
-        }
+        let next = attempt(t, tf, absh, hmax, fixed);
+        (hmin, absh, h) = (next.hmin, next.absh, next.h);
+        done |= next.last;
         cap_order!();
         if absh != abshlast || k != klast {
             rescale(&mut dif, n, k, absh / abshlast);
@@ -474,11 +467,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     } else if fixed.is_some() {
                         return Err(p.newton_failure(t, h));
                     } else if absh <= hmin {
-                        return Err(if lu_ok {
-                            p.newton_failure(t, h)
-                        } else {
-                            p.singular("iteration matrix", t)
-                        });
+                        return Err(p.iteration_failure(lu_ok, t, h));
                     } else {
                         abshlast = absh;
                         absh = (0.3 * absh).max(hmin);

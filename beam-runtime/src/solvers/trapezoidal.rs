@@ -15,6 +15,7 @@
 //! (their amplification factor tends to -1).
 
 use super::common::{Config, Mass, Output, Problem};
+use super::control::{after_rejection, after_success, attempt, rescale};
 use super::jacobian::Jacobian;
 use super::newton::NewtonMatrix;
 use super::noise::AccelNoise;
@@ -74,21 +75,13 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut done = false;
     let mut err;
     loop {
-        let hmin = 16.0 * f64::EPSILON * t.abs();
         let abshlast = absh;
-        absh = hmax.min(hmin.max(absh));
-        if let Some(hf) = fixed {
-            absh = hf;
-        }
-        h = absh;
-        if 1.1 * absh >= (tf - t).abs() {
-            h = tf - t;
-            absh = h.abs();
-            done = true;
-        }
+        let next = attempt(t, tf, absh, hmax, fixed);
+        let hmin = next.hmin;
+        (absh, h) = (next.absh, next.h);
+        done |= next.last;
         if absh != abshlast {
-            let r = absh / abshlast;
-            z.iter_mut().for_each(|v| *v *= r);
+            rescale(&mut z, absh / abshlast);
             need_new_lu = true;
         }
         let mut nofailed = true;
@@ -158,11 +151,7 @@ pub(crate) fn solve<S: OdeSystem>(
                 itfailed += 1;
                 if jcurrent {
                     if fixed.is_some() || absh <= hmin {
-                        return Err(if lu_ok {
-                            p.newton_failure(t, h)
-                        } else {
-                            p.singular("iteration matrix", t)
-                        });
+                        return Err(p.iteration_failure(lu_ok, t, h));
                     }
                     let last = absh;
                     if itfailed == 3 && !start {
@@ -187,9 +176,8 @@ pub(crate) fn solve<S: OdeSystem>(
                     } else {
                         absh = (0.3 * absh).max(hmin);
                     }
+                    rescale(&mut z, absh / last);
                     h = absh;
-                    let r = absh / last;
-                    z.iter_mut().for_each(|v| *v *= r);
                     need_new_lu = true;
                     done = false;
                 } else {
@@ -221,15 +209,9 @@ pub(crate) fn solve<S: OdeSystem>(
                 break;
             }
             p.stats.failed += 1;
-            if absh <= hmin {
-                return Err(p.too_small(t, absh));
-            }
-            nofailed = false;
-            let last = absh;
-            absh = (last * 0.1_f64.max(0.7 * (rtol / err).powf(pow))).max(hmin);
+            absh = after_rejection(p, t, absh, hmin, err, rtol, pow, &mut z)?;
             h = absh;
-            let r = absh / last;
-            z.iter_mut().for_each(|v| *v *= r);
+            nofailed = false;
             need_new_lu = true;
             done = false;
         }
@@ -275,18 +257,9 @@ pub(crate) fn solve<S: OdeSystem>(
             z.copy_from_slice(&znew);
             jcurrent = false;
             mcurrent = false;
-            if nofailed && fixed.is_none() {
-                let q = (err / rtol).powf(pow);
-                let mut ratio = hmax / absh;
-                if 0.7 < q * ratio {
-                    ratio = 0.7 / q;
-                }
-                ratio = ratio.clamp(0.2, 5.0);
-                if (ratio - 1.0).abs() > 0.2 {
-                    absh *= ratio;
-                    need_new_lu = true;
-                    z.iter_mut().for_each(|v| *v *= ratio);
-                }
+            if nofailed && fixed.is_none() && after_success(err, rtol, pow, hmax, &mut absh, &mut z)
+            {
+                need_new_lu = true;
             }
         }
     }

@@ -62,6 +62,7 @@
 use nalgebra::DMatrix;
 
 use super::common::{norm_inf_div, norm_inf_div_max, Config, Mass, MassStore, Output, Problem};
+use super::control::{after_rejection, after_success, attempt, rescale};
 use super::jacobian::Jacobian;
 use super::newton::NewtonMatrix;
 use super::noise::AccelNoise;
@@ -323,21 +324,13 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut zprev = vec![0.0; 3 * n];
     let mut hprev = 0.0;
     loop {
-        let hmin = 16.0 * f64::EPSILON * t.abs();
         let abshlast = absh;
-        absh = hmax.min(hmin.max(absh));
-        if let Some(hf) = fixed {
-            absh = hf;
-        }
-        h = absh;
-        if 1.1 * absh >= (tf - t).abs() {
-            h = tf - t;
-            absh = h.abs();
-            done = true;
-        }
+        let next = attempt(t, tf, absh, hmax, fixed);
+        let hmin = next.hmin;
+        (absh, h) = (next.absh, next.h);
+        done |= next.last;
         if absh != abshlast {
-            let r = absh / abshlast;
-            z.iter_mut().for_each(|v| *v *= r);
+            rescale(&mut z, absh / abshlast);
             need_new_lu = true;
         }
         let mut nofailed = true;
@@ -458,17 +451,12 @@ pub(crate) fn solve<S: OdeSystem>(
                 p.stats.newton_failures += 1;
                 if jcurrent {
                     if fixed.is_some() || absh <= hmin {
-                        return Err(if lu_ok {
-                            p.newton_failure(t, h)
-                        } else {
-                            p.singular("iteration matrix", t)
-                        });
+                        return Err(p.iteration_failure(lu_ok, t, h));
                     }
                     let last = absh;
                     absh = (0.3 * absh).max(hmin);
+                    rescale(&mut z, absh / last);
                     h = absh;
-                    let r = absh / last;
-                    z.iter_mut().for_each(|v| *v *= r);
                     need_new_lu = true;
                     done = false;
                 } else {
@@ -503,15 +491,9 @@ pub(crate) fn solve<S: OdeSystem>(
                 nofailed = false;
                 continue;
             }
-            if absh <= hmin {
-                return Err(p.too_small(t, absh));
-            }
-            nofailed = false;
-            let last = absh;
-            absh = (last * 0.1_f64.max(0.7 * (rtol / err).powf(pow))).max(hmin);
+            absh = after_rejection(p, t, absh, hmin, err, rtol, pow, &mut z)?;
             h = absh;
-            let r = absh / last;
-            z.iter_mut().for_each(|v| *v *= r);
+            nofailed = false;
             need_new_lu = true;
             done = false;
         }
@@ -542,18 +524,8 @@ pub(crate) fn solve<S: OdeSystem>(
         }
         jcurrent = false;
         mcurrent = false;
-        if nofailed && fixed.is_none() {
-            let q = (err / rtol).powf(pow);
-            let mut ratio = hmax / absh;
-            if 0.7 < q * ratio {
-                ratio = 0.7 / q;
-            }
-            ratio = ratio.clamp(0.2, 5.0);
-            if (ratio - 1.0).abs() > 0.2 {
-                absh *= ratio;
-                need_new_lu = true;
-                z.iter_mut().for_each(|v| *v *= ratio);
-            }
+        if nofailed && fixed.is_none() && after_success(err, rtol, pow, hmax, &mut absh, &mut z) {
+            need_new_lu = true;
         }
     }
     Ok(out.finish(p.stats))

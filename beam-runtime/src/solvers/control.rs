@@ -1,0 +1,96 @@
+//! Step-size control shared by the methods: the clamp of the next attempt (every implicit
+//! multistep and one-step method of `ode15s`, `ode23t` and `ode23tb`), and for the trapezoidal
+//! rule and TR-BDF2 the step changes after an error-test failure and after a success, as
+//! `ode23t`/`ode23tb` make them.
+
+use super::common::Problem;
+use crate::error::Error;
+use crate::system::OdeSystem;
+
+/// The next attempt from a time `t`.
+pub(crate) struct Attempt {
+    /// The smallest step the time resolves, `16 eps |t|`.
+    pub hmin: f64,
+    /// The step size.
+    pub absh: f64,
+    /// The signed step.
+    pub h: f64,
+    /// Whether the attempt ends on `tf`.
+    pub last: bool,
+}
+
+/// The attempt from `t` with step size `absh`: clamped to `[hmin, hmax]` (or the fixed step),
+/// and stretched or cut to end on `tf` when `tf` is within 1.1 of it.
+pub(crate) fn attempt(t: f64, tf: f64, absh: f64, hmax: f64, fixed: Option<f64>) -> Attempt {
+    let hmin = 16.0 * f64::EPSILON * t.abs();
+    let mut absh = hmax.min(hmin.max(absh));
+    if let Some(hf) = fixed {
+        absh = hf;
+    }
+    let mut h = absh;
+    let mut last = false;
+    if 1.1 * absh >= (tf - t).abs() {
+        h = tf - t;
+        absh = h.abs();
+        last = true;
+    }
+    Attempt {
+        hmin,
+        absh,
+        h,
+        last,
+    }
+}
+
+/// Scales the scaled derivatives `z = h y'` to a new step size, `ratio` times the old.
+pub(crate) fn rescale(z: &mut [f64], ratio: f64) {
+    z.iter_mut().for_each(|v| *v *= ratio);
+}
+
+/// The step size after an error-test failure with error `err` (in units of `rtol`, a method
+/// whose error goes as `h^(1/pow)`): `0.7 (rtol/err)^pow` of it, at least a tenth and `hmin`,
+/// with `z` rescaled; the step-size underflow error at `hmin`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn after_rejection<S: OdeSystem>(
+    p: &Problem<'_, S>,
+    t: f64,
+    absh: f64,
+    hmin: f64,
+    err: f64,
+    rtol: f64,
+    pow: f64,
+    z: &mut [f64],
+) -> Result<f64, Error> {
+    if absh <= hmin {
+        return Err(p.too_small(t, absh));
+    }
+    let new = (absh * 0.1_f64.max(0.7 * (rtol / err).powf(pow))).max(hmin);
+    rescale(z, new / absh);
+    Ok(new)
+}
+
+/// After a successful step with error `err`: the step grows or shrinks by `0.7 (rtol/err)^pow`
+/// within `[0.2, 5]` and up to `hmax`, unless that is within 20 % of the step; `z` rescaled.
+/// Whether the step size changed.
+pub(crate) fn after_success(
+    err: f64,
+    rtol: f64,
+    pow: f64,
+    hmax: f64,
+    absh: &mut f64,
+    z: &mut [f64],
+) -> bool {
+    let q = (err / rtol).powf(pow);
+    let mut ratio = hmax / *absh;
+    if 0.7 < q * ratio {
+        ratio = 0.7 / q;
+    }
+    ratio = ratio.clamp(0.2, 5.0);
+    if (ratio - 1.0).abs() > 0.2 {
+        *absh *= ratio;
+        rescale(z, ratio);
+        true
+    } else {
+        false
+    }
+}
