@@ -104,6 +104,7 @@ mod linalg;
 mod ndf_bdf;
 mod newton;
 mod noise;
+mod one_step;
 mod options;
 mod radau5;
 mod stability;

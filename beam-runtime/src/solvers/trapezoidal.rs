@@ -14,15 +14,13 @@
 //! step. The trapezoidal rule is A-stable but not L-stable: stiff components are not damped
 //! (their amplification factor tends to -1).
 
-use super::common::{Config, Mass, Output, Problem};
-use super::control::{after_rejection, after_success, attempt, rescale};
-use super::jacobian::Jacobian;
-use super::newton::NewtonMatrix;
-use super::noise::AccelNoise;
+use super::common::{Config, Output, Problem};
+use super::control::{after_rejection, after_success, rescale};
+use super::one_step::OneStep;
 use super::options::Solution;
-use super::trbdf2::{initial_step, itsolve, IterBufs};
+use super::trbdf2::itsolve;
 use crate::error::Error;
-use crate::system::{MassKind, OdeSystem};
+use crate::system::OdeSystem;
 
 /// Integrates with the trapezoidal rule.
 pub(crate) fn solve<S: OdeSystem>(
@@ -37,36 +35,15 @@ pub(crate) fn solve<S: OdeSystem>(
     let rtol = cfg.rtol;
     let (t0, tf, hmax) = (cfg.t0, cfg.tf, cfg.hmax);
     let fixed = cfg.fixed_step;
-    let threshold: Vec<f64> = cfg.atol.iter().map(|a| a / rtol).collect();
     let mut pow = 0.5;
     let mut gamma = 1.0;
     let mut start = true;
 
     let mut t = t0;
     let mut y = y0.to_vec();
-    let mut f0 = vec![0.0; n];
-    p.rhs(t, &y, &mut f0, 0.0)?;
-    let mut mass = Mass::setup(p, t0, y0)?;
-    let state_mass = mass.kind == MassKind::StateDependent;
-    let mut yp = f0.clone();
-    mass.solve(p, &mut yp);
-    let mut jac = Jacobian::for_system(&*p.sys);
-    p.jacobian(t, &y, &f0, &mut jac, 0.0)?;
-    let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && fixed.is_none());
-    noise.update(p, &jac, &y, &mass);
-    let mut jcurrent = true;
-    let mut need_new_j = false;
-    let mut mcurrent = true;
-    let mut wt: Vec<f64> = (0..n).map(|i| y[i].abs().max(threshold[i])).collect();
-    let mut absh = initial_step(p, cfg, &mass, t, &y, &f0, &yp, &jac, &wt, 0.5, 0.5)?;
+    let (mut s, yp, mut absh) = OneStep::new(p, cfg, y0, 0.5, 0.5)?;
     let mut h = absh;
-
     let mut z: Vec<f64> = yp.iter().map(|v| h * v).collect();
-    let mut lu = NewtonMatrix::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
-    let mut lu_ok = false;
-    let mut need_new_lu = true;
-    let mut rate: Option<f64> = None;
-    let mut bufs = IterBufs::new(n, &mass);
     let mut ynew = vec![0.0; n];
     let mut znew = vec![0.0; n];
     let mut y1 = vec![0.0; n];
@@ -75,41 +52,13 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut done = false;
     let mut err;
     loop {
-        let abshlast = absh;
-        let next = attempt(t, tf, absh, hmax, fixed);
-        let hmin = next.hmin;
-        (absh, h) = (next.absh, next.h);
-        done |= next.last;
-        if absh != abshlast {
-            rescale(&mut z, absh / abshlast);
-            need_new_lu = true;
-        }
+        let hmin = s.next_attempt(t, tf, hmax, fixed, &mut absh, &mut h, &mut done, &mut z);
         let mut nofailed = true;
         let mut itfailed = 0;
         let mut tnew;
         loop {
             p.check_budget(cfg, t, h)?;
-            for i in 0..n {
-                wt[i] = y[i].abs().max(threshold[i]);
-            }
-            noise.floor_weights(&mut wt, h, rtol);
-            if need_new_j {
-                p.refresh_jacobian(t, &y, &mut f0, &mut jac, h)?;
-                noise.update(p, &jac, &y, &mass);
-                jcurrent = true;
-                need_new_j = false;
-                need_new_lu = true;
-            }
-            if need_new_lu {
-                if state_mass && !mcurrent {
-                    mass.evaluate(p, t, &y, h)?;
-                    mcurrent = true;
-                }
-                p.stats.lus += 1;
-                lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, gamma * h);
-                rate = None;
-                need_new_lu = false;
-            }
+            s.prepare(p, t, &y, h, rtol, gamma)?;
             tnew = if done { tf } else { t + h };
             h = tnew - t;
             if start {
@@ -126,22 +75,17 @@ pub(crate) fn solve<S: OdeSystem>(
                     znew[i] = 2.0 * (ynew[i] - y[i]) - z[i];
                 }
             }
-            let ok = lu_ok
+            let ok = s.lu_ok
                 && itsolve(
                     p,
-                    &mass,
-                    &mut lu,
+                    &mut s,
                     tnew,
                     &mut ynew,
                     &mut znew,
                     gamma,
                     h,
                     rtol,
-                    &noise,
                     f64::INFINITY,
-                    &wt,
-                    &mut rate,
-                    &mut bufs,
                     fixed.is_some(),
                 )?;
             if !ok {
@@ -149,9 +93,9 @@ pub(crate) fn solve<S: OdeSystem>(
                 p.stats.failed += 1;
                 p.stats.newton_failures += 1;
                 itfailed += 1;
-                if jcurrent {
+                if s.jcurrent {
                     if fixed.is_some() || absh <= hmin {
-                        return Err(p.iteration_failure(lu_ok, t, h));
+                        return Err(p.iteration_failure(s.lu_ok, t, h));
                     }
                     let last = absh;
                     if itfailed == 3 && !start {
@@ -164,7 +108,7 @@ pub(crate) fn solve<S: OdeSystem>(
                             let d1 = y[i] / ((t - t1) * (t - t2));
                             let d2 = y1[i] / ((t1 - t) * (t1 - t2));
                             let d3 = y2[i] / ((t2 - t) * (t2 - t1));
-                            e = e.max(((d1 + d2 + d3) / wt[i]).abs());
+                            e = e.max(((d1 + d2 + d3) / s.wt[i]).abs());
                         }
                         let e = e * absh * absh;
                         let q = (e / rtol).sqrt();
@@ -178,20 +122,20 @@ pub(crate) fn solve<S: OdeSystem>(
                     }
                     rescale(&mut z, absh / last);
                     h = absh;
-                    need_new_lu = true;
+                    s.need_new_lu = true;
                     done = false;
                 } else {
-                    need_new_j = true;
+                    s.need_new_j = true;
                 }
                 continue;
             }
             for i in 0..n {
-                wt[i] = wt[i].max(ynew[i].abs());
+                s.wt[i] = s.wt[i].max(ynew[i].abs());
             }
             if start {
                 let mut e = 0.0_f64;
                 for i in 0..n {
-                    e = e.max((0.5 * (znew[i] - z[i]) / wt[i]).abs());
+                    e = e.max((0.5 * (znew[i] - z[i]) / s.wt[i]).abs());
                 }
                 err = e;
             } else {
@@ -201,7 +145,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     let c2 = y[i] / ((t - tnew) * (t - t2) * (t - t1));
                     let c3 = y1[i] / ((t1 - tnew) * (t1 - t) * (t1 - t2));
                     let c4 = y2[i] / ((t2 - t) * (t2 - t1) * (t2 - tnew));
-                    e = e.max(((c1 + c2 + c3 + c4) / 2.0 / wt[i]).abs());
+                    e = e.max(((c1 + c2 + c3 + c4) / 2.0 / s.wt[i]).abs());
                 }
                 err = e * absh.powi(3);
             }
@@ -212,7 +156,7 @@ pub(crate) fn solve<S: OdeSystem>(
             absh = after_rejection(p, t, absh, hmin, err, rtol, pow, &mut z)?;
             h = absh;
             nofailed = false;
-            need_new_lu = true;
+            s.need_new_lu = true;
             done = false;
         }
         p.stats.steps += 1;
@@ -235,8 +179,8 @@ pub(crate) fn solve<S: OdeSystem>(
             t = tnew;
             y.copy_from_slice(&ynew);
             z.copy_from_slice(&znew);
-            jcurrent = false;
-            mcurrent = false;
+            s.jcurrent = false;
+            s.mcurrent = false;
             // Backward Euler to the trapezoidal rule: doubling h keeps the iteration matrix.
             start = false;
             pow = 1.0 / 3.0;
@@ -245,7 +189,7 @@ pub(crate) fn solve<S: OdeSystem>(
                 absh *= 2.0;
                 z.iter_mut().for_each(|v| *v *= 2.0);
             } else {
-                need_new_lu = true;
+                s.need_new_lu = true;
             }
         } else {
             t2 = t1;
@@ -255,11 +199,11 @@ pub(crate) fn solve<S: OdeSystem>(
             t = tnew;
             y.copy_from_slice(&ynew);
             z.copy_from_slice(&znew);
-            jcurrent = false;
-            mcurrent = false;
+            s.jcurrent = false;
+            s.mcurrent = false;
             if nofailed && fixed.is_none() && after_success(err, rtol, pow, hmax, &mut absh, &mut z)
             {
-                need_new_lu = true;
+                s.need_new_lu = true;
             }
         }
     }

@@ -62,10 +62,9 @@
 use nalgebra::DMatrix;
 
 use super::common::{norm_inf_div, norm_inf_div_max, Config, Mass, MassStore, Output, Problem};
-use super::control::{after_rejection, after_success, attempt, rescale};
+use super::control::{after_rejection, after_success, rescale};
 use super::jacobian::Jacobian;
-use super::newton::NewtonMatrix;
-use super::noise::AccelNoise;
+use super::one_step::OneStep;
 use super::options::Solution;
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
@@ -125,28 +124,33 @@ const STAGNATION_MARGIN: f64 = 10.0;
 /// Solves `M z = h F(t, v + d z)`, `y = v + d z` (with `v` folded into the predicted `y`) by
 /// the simplified Newton iteration of `ode23t`/`ode23tb`. Returns whether it converged.
 ///
-/// `rtol` is the local error tolerance the iteration converges to; `noise` estimates the
-/// rounding noise that bounds the increments accepted once they stop shrinking;
+/// The iteration matrix, the weights, the contraction rate and the noise estimate (which bounds
+/// the increments accepted once they stop shrinking) are those of `s`; `rtol` is the local
+/// error tolerance the iteration converges to;
 /// `cap` bounds, in units of `rtol`, the last increment of an accepted iteration
 /// (`f64::INFINITY`: `ode23tb`'s test alone).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn itsolve<S: OdeSystem>(
     p: &mut Problem<'_, S>,
-    mass: &Mass,
-    lu: &mut NewtonMatrix<f64>,
+    s: &mut OneStep,
     t: f64,
     y: &mut [f64],
     z: &mut [f64],
     d: f64,
     h: f64,
     rtol: f64,
-    noise: &AccelNoise,
     cap: f64,
-    wt: &[f64],
-    rate: &mut Option<f64>,
-    b: &mut IterBufs,
     fixed: bool,
 ) -> Result<bool, Error> {
+    let OneStep {
+        mass,
+        lu,
+        noise,
+        wt,
+        rate,
+        bufs: b,
+        ..
+    } = s;
     let n = y.len();
     // Fixed steps (convergence studies) iterate to the tolerance without giving up early.
     let maxiter: usize = if fixed { 12 } else { 5 };
@@ -274,7 +278,6 @@ pub(crate) fn solve<S: OdeSystem>(
     let rtol = cfg.rtol;
     let (t0, tf, hmax) = (cfg.t0, cfg.tf, cfg.hmax);
     let fixed = cfg.fixed_step;
-    let threshold: Vec<f64> = cfg.atol.iter().map(|a| a / rtol).collect();
     let pow = 1.0 / 3.0;
     let alpha = 2.0 - 2.0_f64.sqrt();
     let d = alpha / 2.0;
@@ -288,29 +291,9 @@ pub(crate) fn solve<S: OdeSystem>(
 
     let mut t = t0;
     let mut y = y0.to_vec();
-    let mut f0 = vec![0.0; n];
-    p.rhs(t, &y, &mut f0, 0.0)?;
-    let mut mass = Mass::setup(p, t0, y0)?;
-    let state_mass = mass.kind == MassKind::StateDependent;
-    let mut yp = f0.clone();
-    mass.solve(p, &mut yp);
-    let mut jac = Jacobian::for_system(&*p.sys);
-    p.jacobian(t, &y, &f0, &mut jac, 0.0)?;
-    let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && fixed.is_none());
-    noise.update(p, &jac, &y, &mass);
-    let mut jcurrent = true;
-    let mut need_new_j = false;
-    let mut mcurrent = true;
-    let mut wt: Vec<f64> = (0..n).map(|i| y[i].abs().max(threshold[i])).collect();
-    let mut absh = initial_step(p, cfg, &mass, t, &y, &f0, &yp, &jac, &wt, pow, pow)?;
+    let (mut s, yp, mut absh) = OneStep::new(p, cfg, y0, pow, pow)?;
     let mut h = absh;
-
     let mut z: Vec<f64> = yp.iter().map(|v| h * v).collect();
-    let mut lu = NewtonMatrix::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
-    let mut lu_ok = false;
-    let mut need_new_lu = true;
-    let mut rate: Option<f64> = None;
-    let mut bufs = IterBufs::new(n, &mass);
     let mut y2 = vec![0.0; n];
     let mut z2 = vec![0.0; n];
     let mut ynew = vec![0.0; n];
@@ -324,46 +307,18 @@ pub(crate) fn solve<S: OdeSystem>(
     let mut zprev = vec![0.0; 3 * n];
     let mut hprev = 0.0;
     loop {
-        let abshlast = absh;
-        let next = attempt(t, tf, absh, hmax, fixed);
-        let hmin = next.hmin;
-        (absh, h) = (next.absh, next.h);
-        done |= next.last;
-        if absh != abshlast {
-            rescale(&mut z, absh / abshlast);
-            need_new_lu = true;
-        }
+        let hmin = s.next_attempt(t, tf, hmax, fixed, &mut absh, &mut h, &mut done, &mut z);
         let mut nofailed = true;
         let mut redone = false;
         let mut t2;
         let mut tnew;
         loop {
             p.check_budget(cfg, t, h)?;
-            for i in 0..n {
-                wt[i] = y[i].abs().max(threshold[i]);
-            }
-            noise.floor_weights(&mut wt, h, rtol);
-            if need_new_j {
-                p.refresh_jacobian(t, &y, &mut f0, &mut jac, h)?;
-                noise.update(p, &jac, &y, &mass);
-                jcurrent = true;
-                need_new_j = false;
-                need_new_lu = true;
-            }
-            if need_new_lu {
-                if state_mass && !mcurrent {
-                    mass.evaluate(p, t, &y, h)?;
-                    mcurrent = true;
-                }
-                p.stats.lus += 1;
-                lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, d * h);
-                rate = None;
-                need_new_lu = false;
-            }
+            s.prepare(p, t, &y, h, rtol, d)?;
             t2 = t + alpha * h;
             tnew = if done { tf } else { t + h };
-            bufs.first_iterate = false;
-            let mut ok = lu_ok;
+            s.bufs.first_iterate = false;
+            let mut ok = s.lu_ok;
             if ok {
                 if hprev > 0.0 {
                     // The quadratic through the previous step's derivatives, at t + alpha h
@@ -387,25 +342,20 @@ pub(crate) fn solve<S: OdeSystem>(
                 }
                 ok = itsolve(
                     p,
-                    &mass,
-                    &mut lu,
+                    &mut s,
                     t2,
                     &mut y2,
                     &mut z2,
                     d,
                     h,
                     rtol,
-                    &noise,
                     f64::INFINITY,
-                    &wt,
-                    &mut rate,
-                    &mut bufs,
                     fixed.is_some(),
                 )?;
             }
             if ok {
                 for i in 0..n {
-                    wt[i] = wt[i].max(y2[i].abs());
+                    s.wt[i] = s.wt[i].max(y2[i].abs());
                 }
                 if hprev > 0.0 {
                     // The quadratic through the derivatives at the previous step's
@@ -429,19 +379,14 @@ pub(crate) fn solve<S: OdeSystem>(
                 }
                 ok = itsolve(
                     p,
-                    &mass,
-                    &mut lu,
+                    &mut s,
                     tnew,
                     &mut ynew,
                     &mut znew,
                     d,
                     h,
                     rtol,
-                    &noise,
                     INCREMENT_CAP,
-                    &wt,
-                    &mut rate,
-                    &mut bufs,
                     fixed.is_some(),
                 )?;
             }
@@ -449,52 +394,52 @@ pub(crate) fn solve<S: OdeSystem>(
                 nofailed = false;
                 p.stats.failed += 1;
                 p.stats.newton_failures += 1;
-                if jcurrent {
+                if s.jcurrent {
                     if fixed.is_some() || absh <= hmin {
-                        return Err(p.iteration_failure(lu_ok, t, h));
+                        return Err(p.iteration_failure(s.lu_ok, t, h));
                     }
                     let last = absh;
                     absh = (0.3 * absh).max(hmin);
                     rescale(&mut z, absh / last);
                     h = absh;
-                    need_new_lu = true;
+                    s.need_new_lu = true;
                     done = false;
                 } else {
-                    need_new_j = true;
+                    s.need_new_j = true;
                 }
                 continue;
             }
             for i in 0..n {
-                wt[i] = wt[i].max(ynew[i].abs());
+                s.wt[i] = s.wt[i].max(ynew[i].abs());
                 est[i] = c1 * z[i] + c2 * z2[i] + c3 * znew[i];
             }
-            let err1 = norm_inf_div(&est, &wt);
+            let err1 = norm_inf_div(&est, &s.wt);
             // The filtered estimate (M - d h J)^-1 M est: M est first, so that it reduces to
             // est where d h J is small (and to est itself for M = I, as in ode23tb).
-            mass.mul(&est, &mut est2);
-            lu.solve(&mut est2);
+            s.mass.mul(&est, &mut est2);
+            s.lu.solve(&mut est2);
             p.stats.solves += 1;
-            let err2 = norm_inf_div(&est2, &wt);
+            let err2 = norm_inf_div(&est2, &s.wt);
             err = err2.max(err1 / 16.0);
             if fixed.is_some() || err <= rtol {
                 break;
             }
             p.stats.failed += 1;
-            if bufs.first_iterate && !redone {
+            if s.bufs.first_iterate && !redone {
                 redone = true;
                 // A stage accepted after one increment on a rate measured earlier may be
                 // converged less well than the rate says, and the estimate then measures the
                 // iteration rather than the formula: redo the step at the same size with the
                 // rate forgotten (at least two increments per stage) before shrinking it.
-                rate = None;
-                bufs.first_iterate = false;
+                s.rate = None;
+                s.bufs.first_iterate = false;
                 nofailed = false;
                 continue;
             }
             absh = after_rejection(p, t, absh, hmin, err, rtol, pow, &mut z)?;
             h = absh;
             nofailed = false;
-            need_new_lu = true;
+            s.need_new_lu = true;
             done = false;
         }
         p.stats.steps += 1;
@@ -519,13 +464,13 @@ pub(crate) fn solve<S: OdeSystem>(
         t = tnew;
         y.copy_from_slice(&ynew);
         z.copy_from_slice(&znew);
-        if rate.is_some_and(|r| r > JACOBIAN_RATE) {
-            need_new_j = true;
+        if s.rate.is_some_and(|r| r > JACOBIAN_RATE) {
+            s.need_new_j = true;
         }
-        jcurrent = false;
-        mcurrent = false;
+        s.jcurrent = false;
+        s.mcurrent = false;
         if nofailed && fixed.is_none() && after_success(err, rtol, pow, hmax, &mut absh, &mut z) {
-            need_new_lu = true;
+            s.need_new_lu = true;
         }
     }
     Ok(out.finish(p.stats))
