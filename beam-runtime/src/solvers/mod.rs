@@ -95,6 +95,7 @@
 #![allow(clippy::needless_range_loop, clippy::excessive_precision)]
 
 mod common;
+mod control;
 mod dopri5;
 mod eigen;
 mod events;
@@ -103,6 +104,7 @@ mod linalg;
 mod ndf_bdf;
 mod newton;
 mod noise;
+mod one_step;
 mod options;
 mod radau5;
 mod stability;
