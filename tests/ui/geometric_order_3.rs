@@ -1,4 +1,4 @@
-// Only the paper's models 1, 2, 3 (orders 0, 1, 2) exist.
+// Orders 0, 1, 2 are the paper's models 1, 2, 3; model 4 is spelt `full`, not 3.
 flexbeam::beam_system! {
     struct Blade {
         elements: 4,
