@@ -131,6 +131,14 @@ fn membrane(word: &str) -> Membrane {
 macro_rules! strain_case {
     ($test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt, $numeric_order:expr, $membrane:ident,
      $shear_geometric:tt, $jac:ident, [$($rot:tt)*], $nrot:expr) => {
+        strain_case!(
+            @frame $test, $sys, $n, $shear, $order, $numeric_order, $membrane, $shear_geometric,
+            $jac, [$($rot)*], $nrot, false
+        );
+    };
+    (@frame $test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt, $numeric_order:expr,
+     $membrane:ident, $shear_geometric:tt, $jac:ident, [$($rot:tt)*], $nrot:expr,
+     $corotational:tt) => {
         beam_system! {
             struct $sys {
                 elements: $n,
@@ -138,6 +146,7 @@ macro_rules! strain_case {
                 geometric_order: $order,
                 membrane: $membrane,
                 shear_geometric: $shear_geometric,
+                corotational: $corotational,
                 rotation: $($rot)*,
                 jacobian: $jac,
             }
@@ -151,6 +160,7 @@ macro_rules! strain_case {
                 geometric_order: $numeric_order,
                 membrane: membrane(stringify!($membrane)),
                 shear_geometric: $shear_geometric,
+                corotational: $corotational,
                 rotation: $nrot,
                 ..NumericConfig::default()
             };
@@ -911,38 +921,10 @@ fn model4_differs_from_model3_by_higher_order_terms() {
 /// `NumericConfig::corotational`.
 macro_rules! corotational_case {
     ($test:ident, $sys:ident, $n:tt, $shear:tt, $order:tt, $numeric_order:expr, $jac:ident) => {
-        beam_system! {
-            struct $sys {
-                elements: $n,
-                shear: $shear,
-                geometric_order: $order,
-                membrane: averaged,
-                corotational: true,
-                rotation: prescribed(wobble),
-                jacobian: $jac,
-            }
-        }
-
-        #[test]
-        fn $test() {
-            let cfg = NumericConfig {
-                elements: $n,
-                shear: $shear,
-                geometric_order: $numeric_order,
-                membrane: Membrane::Averaged,
-                corotational: true,
-                rotation: custom(wobble),
-                ..NumericConfig::default()
-            };
-            let analytic = stringify!($jac) == "analytic";
-            let (f, j) = check(
-                &mut $sys::default(),
-                cfg,
-                analytic,
-                $sys::jacobian_pattern(),
-            );
-            println!("{}: rhs {f:.1e}, jacobian {j:.1e}", stringify!($sys));
-        }
+        strain_case!(
+            @frame $test, $sys, $n, $shear, $order, $numeric_order, averaged, true, $jac,
+            [prescribed(wobble)], custom(wobble), true
+        );
     };
 }
 

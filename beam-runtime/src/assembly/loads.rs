@@ -83,17 +83,21 @@ fn solve_spd(m: &BandMatrix, b: &mut [f64]) -> Option<()> {
 impl<K: ElementKernel> Assembly<K> {
     /// The root loads at time `t` in the state `y = [q, q']`.
     pub fn root_loads(&self, t: f64, y: &[f64]) -> Result<RootLoads, Error> {
-        let n = self.dof();
-        let (q, qd) = y.split_at(n);
+        Ok(self.root_loads_with(t, y, &self.accelerations(t, y)?))
+    }
+
+    /// The accelerations `q''` of the state `y = [q, q']` at time `t`: `M q'' = f`.
+    fn accelerations(&self, t: f64, y: &[f64]) -> Result<Vec<f64>, Error> {
+        let (q, qd) = y.split_at(self.dof());
         let kin = self.rotation().at(t);
-        let mut qdd = vec![0.0; n];
+        let mut qdd = vec![0.0; q.len()];
         self.force_at_rate(kin.omega, kin.alpha, q, qd, &mut qdd);
         solve_spd(self.mass_band(), &mut qdd).ok_or(Error::Singular {
             what: "mass matrix",
             t,
             stats: Default::default(),
         })?;
-        Ok(self.root_loads_with(t, y, &qdd))
+        Ok(qdd)
     }
 
     /// The root loads at time `t` in the state `y = [q, q']` with the accelerations `qdd` given
@@ -164,13 +168,7 @@ impl<K: HubKernel> Assembly<K> {
         let n = self.dof();
         let (q, qd) = y.split_at(n);
         let kin = self.rotation().at(t);
-        let mut qdd = vec![0.0; n];
-        self.force_at_rate(kin.omega, kin.alpha, q, qd, &mut qdd);
-        solve_spd(self.mass_band(), &mut qdd).ok_or(Error::Singular {
-            what: "mass matrix",
-            t,
-            stats: Default::default(),
-        })?;
+        let qdd = self.accelerations(t, y)?;
         let mut r = vec![0.0; n];
         let m_tt = self.hub_terms(q, &mut r);
         let kernel = self.kernel();
