@@ -28,7 +28,9 @@
 //! chords): the estimate is then `eps (|J| s)` with that scale `s` instead of `|y|`. On the
 //! 16-element scene TR-BDF2 at rtol 1e-6 then takes 9,254 steps with the floor (8,910 without,
 //! 11,005 with the `|y|` estimate), while at rtol 1e-8 the floor still keeps it from crawling
-//! into a 100,000-step cap: 57,434 steps (`tests/rounding_floor.rs`).
+//! into a 100,000-step cap: 57,434 steps (release build, `cargo test --release --test
+//! rounding_floor -- --nocapture`; the test profile's slightly different counts are given in
+//! `tests/rounding_floor.rs`).
 
 use super::common::{Mass, Problem};
 use super::jacobian::Jacobian;
