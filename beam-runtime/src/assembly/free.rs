@@ -192,18 +192,8 @@ impl<K: HubKernel> FreeAssembly<K> {
 
     /// `start + m_tt(q)` (returned) and the entries of `R(q)`, handed to `add(g, value)`
     /// element by element (`g` the elastic coordinate).
-    fn hub_row(&self, q: &[f64], start: f64, mut add: impl FnMut(usize, f64)) -> f64 {
-        let mut m_tt = start;
-        for k in 0..self.kernel.elements() {
-            let mut re = [0.0; 6];
-            m_tt += self.kernel.hub_mass(k, &gather(q, k), &mut re);
-            for (a, x) in re.iter().enumerate() {
-                if let Some(g) = mesh::global(k, a) {
-                    add(g, *x);
-                }
-            }
-        }
-        m_tt
+    fn hub_row(&self, q: &[f64], start: f64, add: impl FnMut(usize, f64)) -> f64 {
+        super::hub_row(&self.kernel, q, start, add)
     }
 
     /// Angular momentum about the hub axis, `(J_hub + m_tt(q)) w + R(q)^T q'`, of a state

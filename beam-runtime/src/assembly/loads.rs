@@ -15,12 +15,8 @@
 //! clockwise positive); the beam loads the hub with `-R`. They satisfy the beam's overall balance
 //! exactly, whatever the mesh: a static tip load `P` is met by `R_v = -P` and `R_psi = -P L`.
 
-// Index loops mirror the band factorization's index notation.
-#![allow(clippy::needless_range_loop)]
-
-use super::mesh::{self, gather};
+use super::mesh::gather;
 use super::{Assembly, ElementKernel, HubKernel};
-use crate::band::BandMatrix;
 use crate::beam::Run;
 use crate::error::Error;
 
@@ -37,49 +33,6 @@ pub struct RootLoads {
     pub moment: f64,
 }
 
-/// Solves `m x = b` in place for a symmetric positive definite band matrix given by its lower
-/// band (band Cholesky, `O(n kl^2)`); `None` when `m` is not positive definite.
-fn solve_spd(m: &BandMatrix, b: &mut [f64]) -> Option<()> {
-    let n = m.size();
-    let kd = m.widths().0;
-    // Lower factor L, row i holding columns i - kd ..= i: l[i * (kd + 1) + (j + kd - i)].
-    let w = kd + 1;
-    let mut l = vec![0.0; n * w];
-    let at = |i: usize, j: usize| i * w + j + kd - i;
-    for i in 0..n {
-        for j in i.saturating_sub(kd)..=i {
-            let mut s = m.get(i, j);
-            for k in i.saturating_sub(kd).max(j.saturating_sub(kd))..j {
-                s -= l[at(i, k)] * l[at(j, k)];
-            }
-            if i == j {
-                // Not positive (or NaN): not a mass matrix.
-                if s.is_nan() || s <= 0.0 {
-                    return None;
-                }
-                l[at(i, i)] = s.sqrt();
-            } else {
-                l[at(i, j)] = s / l[at(j, j)];
-            }
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in i.saturating_sub(kd)..i {
-            s -= l[at(i, k)] * b[k];
-        }
-        b[i] = s / l[at(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..(i + kd + 1).min(n) {
-            s -= l[at(k, i)] * b[k];
-        }
-        b[i] = s / l[at(i, i)];
-    }
-    Some(())
-}
-
 impl<K: ElementKernel> Assembly<K> {
     /// The root loads at time `t` in the state `y = [q, q']`.
     pub fn root_loads(&self, t: f64, y: &[f64]) -> Result<RootLoads, Error> {
@@ -92,11 +45,13 @@ impl<K: ElementKernel> Assembly<K> {
         let kin = self.rotation().at(t);
         let mut qdd = vec![0.0; q.len()];
         self.force_at_rate(kin.omega, kin.alpha, q, qd, &mut qdd);
-        solve_spd(self.mass_band(), &mut qdd).ok_or(Error::Singular {
-            what: "mass matrix",
-            t,
-            stats: Default::default(),
-        })?;
+        if !self.solve_mass(&mut qdd) {
+            return Err(Error::Singular {
+                what: "mass matrix",
+                t,
+                stats: Default::default(),
+            });
+        }
         Ok(qdd)
     }
 
@@ -146,18 +101,7 @@ impl<K: HubKernel> Assembly<K> {
     /// coefficients of `w^2 / 2` and `w` in the kinetic energy.
     fn hub_terms(&self, q: &[f64], r: &mut [f64]) -> f64 {
         r.fill(0.0);
-        let kernel = self.kernel();
-        let mut m_tt = 0.0;
-        for k in 0..kernel.elements() {
-            let mut re = [0.0; 6];
-            m_tt += kernel.hub_mass(k, &gather(q, k), &mut re);
-            for (a, x) in re.iter().enumerate() {
-                if let Some(g) = mesh::global(k, a) {
-                    r[g] += x;
-                }
-            }
-        }
-        m_tt
+        super::hub_row(self.kernel(), q, 0.0, |g, x| r[g] += x)
     }
 
     /// The torque the drive applies to the beam at time `t` in state `y = [q, q']` to impose the
@@ -218,40 +162,4 @@ pub fn write_csv(loads: &[RootLoads], path: impl AsRef<std::path::Path>) -> Resu
     }
     out.flush()?;
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn band_cholesky_solves() {
-        let n = 9;
-        let mut m = BandMatrix::zeros(n, 2, 2);
-        for i in 0..n {
-            m.set(i, i, 4.0 + i as f64);
-            if i + 1 < n {
-                m.set(i + 1, i, 1.0);
-                m.set(i, i + 1, 1.0);
-            }
-            if i + 2 < n {
-                m.set(i + 2, i, -0.5);
-                m.set(i, i + 2, -0.5);
-            }
-        }
-        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
-        let mut b = vec![0.0; n];
-        for i in 0..n {
-            for j in 0..n {
-                b[i] += m.get(i, j) * x[j];
-            }
-        }
-        solve_spd(&m, &mut b).unwrap();
-        for i in 0..n {
-            assert!((b[i] - x[i]).abs() < 1e-14, "{i}");
-        }
-        let mut bad = BandMatrix::zeros(2, 1, 1);
-        bad.set(0, 0, -1.0);
-        assert!(solve_spd(&bad, &mut [1.0, 1.0]).is_none());
-    }
 }

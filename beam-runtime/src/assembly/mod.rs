@@ -197,6 +197,28 @@ pub trait HubKernel: ElementKernel {
     }
 }
 
+/// `start + m_tt(q)` (returned) and the entries of `R(q)`, handed to `add(g, value)` element by
+/// element (`g` the elastic coordinate): the hub terms of the kinetic energy, which a free hub's
+/// mass row and a prescribed rotation's drive torque share.
+pub(super) fn hub_row<K: HubKernel>(
+    kernel: &K,
+    q: &[f64],
+    start: f64,
+    mut add: impl FnMut(usize, f64),
+) -> f64 {
+    let mut m_tt = start;
+    for k in 0..kernel.elements() {
+        let mut re = [0.0; 6];
+        m_tt += kernel.hub_mass(k, &mesh::gather(q, k), &mut re);
+        for (a, x) in re.iter().enumerate() {
+            if let Some(g) = mesh::global(k, a) {
+                add(g, *x);
+            }
+        }
+    }
+    m_tt
+}
+
 /// Structural damping of an assembled beam.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Damping {

@@ -2,6 +2,8 @@
 //! `diag(I, M)`, right-hand side `[q', f(t, q, q')]` with
 //! `f = sum_e f_e(e, e', w(t), alpha(t)) - C q'` (FORMULATION.md §4, paper Eqs. 17-19).
 
+use std::sync::OnceLock;
+
 use nalgebra::DMatrix;
 
 use super::mesh::{self, for_each_entry, gather, scatter};
@@ -11,6 +13,7 @@ use crate::beam::BeamModel;
 use crate::error::Error;
 use crate::params::BeamParams;
 use crate::rotation::Rotation;
+use crate::solvers::BandLu;
 use crate::system::{MassKind, OdeSystem, SecondOrder};
 
 /// The element damping matrices `C_e = a M_e + b K0_e`, one per element (none undamped).
@@ -93,6 +96,8 @@ pub struct Assembly<K> {
     /// `C_e` per element (empty without damping).
     damping_blocks: Vec<Block6>,
     mass: BandMatrix,
+    /// The band LU of `mass`, factorized on first use by the output routines (`loads`).
+    mass_lu: OnceLock<Option<BandLu<f64>>>,
     jacobian_pattern: Vec<(usize, usize)>,
     mass_pattern: Vec<(usize, usize)>,
 }
@@ -115,6 +120,7 @@ impl<K: ElementKernel> Assembly<K> {
             mesh::prescribed_jacobian_pattern(kernel.elements(), lq, lqd, damped);
         Ok(Assembly {
             mass: assemble_mass(&kernel),
+            mass_lu: OnceLock::new(),
             mass_pattern: mesh::prescribed_mass_pattern(kernel.elements()),
             jacobian_pattern,
             kernel,
@@ -128,6 +134,29 @@ impl<K: ElementKernel> Assembly<K> {
     /// The element kernel.
     pub fn kernel(&self) -> &K {
         &self.kernel
+    }
+
+    /// `M^-1 b` in place, with the band LU of the constant mass matrix factorized once;
+    /// `false` when `M` is singular.
+    pub(super) fn solve_mass(&self, b: &mut [f64]) -> bool {
+        let lu = self.mass_lu.get_or_init(|| {
+            let m = &self.mass;
+            let (kl, ku) = m.widths();
+            let mut lu = BandLu::new(m.size(), kl, ku);
+            for i in 0..m.size() {
+                for j in m.row_columns(i) {
+                    lu.set(i, j, m.get(i, j));
+                }
+            }
+            lu.factor().then_some(lu)
+        });
+        match lu {
+            Some(lu) => {
+                lu.solve(b);
+                true
+            }
+            None => false,
+        }
     }
 
     /// The damping matrix `C_e` of element `k`, if the beam is damped.
