@@ -165,16 +165,16 @@ impl Program {
         p
     }
 
-    /// Adds the free-rotation terms (and, when `analytic`, their derivatives) to the program;
-    /// they share its coefficient table and monomials.
-    pub fn add_free(&mut self, free: &FreeEquations, jac: &FreeJacobian, analytic: bool) {
+    /// Adds the free-rotation terms (and, when given, their derivatives) to the program; they
+    /// share its coefficient table and monomials.
+    pub fn add_free(&mut self, free: &FreeEquations, jac: Option<&FreeJacobian>) {
         let mut fp = FreeProgram {
             polar: self.sum(&free.polar),
             coupling: free.coupling.iter().map(|c| self.sum(c)).collect(),
             theta_force: self.sum(&free.theta_force),
             jacobian: None,
         };
-        if analytic {
+        if let Some(jac) = jac {
             let mut v = |ps: &[Poly]| ps.iter().map(|x| self.sum(x)).collect::<Vec<_>>();
             let (dw, de, dd) = (v(&jac.force_dw), v(&jac.theta_de), v(&jac.theta_dd));
             fp.jacobian = Some((dw, de, dd, self.sum(&jac.theta_dw)));

@@ -43,7 +43,8 @@ pub fn derive(cfg: &Config) -> Program {
     // needs (`Assembly::drive_torque`), which takes no derivatives.
     let free = free_equations(&sc);
     let hub_analytic = analytic && matches!(cfg.rotation, RotationSpec::Free { .. });
-    prog.add_free(&free, &free_jacobian(&eq, &free), hub_analytic);
+    let hub_jacobian = hub_analytic.then(|| free_jacobian(&eq, &free));
+    prog.add_free(&free, hub_jacobian.as_ref());
     prog
 }
 
