@@ -67,8 +67,9 @@ struct Chord {
     /// `x = (l + u_b - u_a) / l` and `y = (v_b - v_a) / l`, the chord in units of `l`.
     x: f64,
     y: f64,
-    /// `x^2 + y^2`.
+    /// `x^2 + y^2` and its root `l_c / l`.
     s2: f64,
+    s: f64,
 }
 
 impl Chord {
@@ -86,13 +87,13 @@ impl Chord {
             x,
             y,
             s2,
+            s,
         }
     }
 
     /// `d r_local / d r` (rows: local variables, columns: `r`).
     fn jacobian(&self) -> [[f64; 4]; 4] {
-        let (x, y, s2) = (self.x, self.y, self.s2);
-        let s = s2.sqrt();
+        let (x, y, s2, s) = (self.x, self.y, self.s2, self.s);
         // d phi / d r_0 = -y / s^2, d phi / d r_1 = x / s^2; psi_a = r_2 + r_1, psi_b = r_3 + r_1.
         let (p0, p1) = (-y / s2, x / s2);
         [
@@ -106,7 +107,7 @@ impl Chord {
     /// The second derivatives of `l_c / l` and of `phi` in `(r_0, r_1)`: `[[00, 01], [01, 11]]`.
     fn curvatures(&self) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
         let (x, y, s2) = (self.x, self.y, self.s2);
-        let s3 = s2 * s2.sqrt();
+        let s3 = s2 * self.s;
         let s4 = s2 * s2;
         let stretch = [[y * y / s3, -x * y / s3], [-x * y / s3, x * x / s3]];
         let angle = [

@@ -109,21 +109,17 @@ fn disabled_is_the_kernel_itself() {
 #[test]
 fn small_rotations_agree_with_the_floating_frame() {
     // The chord frame removes what the floating frame's linearised rotation leaves, terms of
-    // order (rotation)^2 relative to the force: at rotations of 1e-4 the two agree to ~1e-8.
+    // order (rotation)^2 relative to the force: with the state scaled by 1e-4 the chord turns by
+    // 3e-5 rad, so the two agree to about 1e-9 (8.7e-10 measured); the bound allows ten times.
     let small: [f64; 6] = STATE.map(|x| 1e-4 * x);
     let (cr, fl) = (kernel(2, true, true), kernel(2, true, false));
     let (mut a, mut b) = ([0.0; 6], [0.0; 6]);
     cr.elastic_force(1, &small, &mut a);
     fl.elastic_force(1, &small, &mut b);
     let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    for i in 0..6 {
-        assert!(
-            (a[i] - b[i]).abs() <= 1e-6 * scale,
-            "{i}: {} {}",
-            a[i],
-            b[i]
-        );
-    }
+    let worst = (0..6).fold(0.0f64, |m, i| m.max((a[i] - b[i]).abs() / scale));
+    println!("chord against floating frame at rotations of 1e-4: {worst:.1e}");
+    assert!(worst <= 1e-8, "{a:?} {b:?}");
 }
 
 #[test]
