@@ -115,6 +115,7 @@ pub use nalgebra;
 /// The items a typical program needs.
 pub mod prelude {
     pub use beam_macros::beam_system;
+    pub use beam_runtime::modal::ModalOptions;
     pub use beam_runtime::rotation::{constant, custom, spin_up};
     pub use beam_runtime::{
         BeamModel, BeamParams, Error, Kinematics, Method, OdeSystem, Options, Rotation, Run,

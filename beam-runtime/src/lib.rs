@@ -7,6 +7,8 @@
 //!   ([`Assembly`], [`FreeAssembly`]), shared by the generated systems and the numeric formalism.
 //! - [`solvers`]: implicit integrators as in the MATLAB ODE suite (NDF/BDF, trapezoidal, TR-BDF2),
 //!   Radau IIA 5 and Dormand-Prince 5(4), with MATLAB statistics.
+//! - [`modal`]: modes of a spinning beam about its centrifugal equilibrium, Coriolis coupling
+//!   included, and Campbell diagrams, for every beam system.
 //! - [`params`], [`rotation`]: physical parameters (paper Table I) and prescribed rotation laws.
 
 pub mod assembly;
@@ -14,6 +16,7 @@ pub mod band;
 pub mod beam;
 pub mod error;
 pub mod health;
+pub mod modal;
 pub mod numeric;
 pub mod params;
 pub mod rotation;

@@ -6,6 +6,7 @@
 //!
 //! Run with `cargo run --release --example paper`. Every number is measured by this run.
 
+mod campbell;
 mod common;
 mod convergence;
 mod exact;
@@ -510,6 +511,12 @@ fn main() {
         index,
         "## Which model converges to the physical answer\n\n{md}"
     );
+
+    // Modes and the Campbell diagram of the spinning blade.
+    eprintln!("campbell ...");
+    let blade = M3E16::default();
+    let cb = campbell::campbell(&dir, png, blade.assembly());
+    let _ = writeln!(index, "## Modes and Campbell diagram\n\n{cb}");
 
     let _ = writeln!(
         index,

@@ -11,6 +11,8 @@
 //! - [`FreeAssembly`]: a beam on a freely rotating hub, state `[theta, q, w, q']`.
 //! - [`Corotational`]: any kernel with its strain energy taken in the element's chord frame.
 //! - [`loads`]: the loads at the clamped root, from element 0's equations.
+//! - `linearize`: the centrifugal equilibrium at a constant rate, the linearisation about it,
+//!   its modes and Campbell diagram ([`Assembly::modes`], [`Assembly::campbell`]).
 //!
 //! The element coordinates are `e = [u_a, v_a, psi_a, u_b, v_b, psi_b]` of the element's two
 //! nodes in the floating frame; node 0 (the hub node) is clamped, so element 0's first three
@@ -18,6 +20,7 @@
 
 mod corotational;
 mod free;
+mod linearize;
 pub mod loads;
 pub mod mesh;
 mod prescribed;

@@ -1,7 +1,8 @@
 //! Small-vibration analysis of a beam spinning at a constant rate: the steady centrifugal
 //! equilibrium in the rotating frame and the natural frequencies about it, from the generalized
 //! eigenproblem `(K_t(q*) - omega^2 M) x = lambda M x` with the Coriolis coupling left out, as in
-//! Southwell's analysis (FORMULATION.md §5).
+//! Southwell's analysis (FORMULATION.md §5). [`crate::modal`] has the modes of every beam
+//! system with the Coriolis coupling kept.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -21,46 +22,13 @@ pub struct Mode {
     pub shape: DVector<f64>,
 }
 
-/// The centrifugal equilibrium `dU/dq = omega^2 (S0 + M q)` at constant rate `omega`, by Newton's
-/// method from the undeformed state.
+/// The centrifugal equilibrium `dU/dq = omega^2 (S0 + M q)` at constant rate `omega`
+/// ([`Assembly::centrifugal_equilibrium`](crate::Assembly::centrifugal_equilibrium), which every
+/// beam system has).
 pub fn centrifugal_equilibrium(beam: &NumericBeam, omega: f64) -> Result<DVector<f64>, Error> {
-    if !omega.is_finite() {
-        return Err(Error::InvalidParameter {
-            field: "omega",
-            value: omega,
-            reason: "must be finite",
-        });
-    }
-    let n = 3 * beam.config.elements;
-    let m = beam.mass_matrix();
-    let mut q = DVector::zeros(n);
-    let zero = vec![0.0; n];
-    let mut fin = vec![0.0; n];
-    let t = 0.0;
-    // The centrifugal load of the inertial force at zero displacement and velocity is w^2 S0.
-    let mut beam_spin = beam.clone();
-    beam_spin.config.rotation = crate::rotation::constant(omega);
-    for _ in 0..50 {
-        beam_spin.acceleration_force(t, q.as_slice(), &zero, &mut fin);
-        // Residual r = dU/dq - w^2 (S0 + M q) = -f (at rest, constant rate).
-        let r = DVector::from_iterator(n, fin.iter().map(|v| -v));
-        let scale = (m.norm() * q.norm()).max(1e-300) + r.norm();
-        let k = beam.tangent_stiffness(q.as_slice()) - &m * (omega * omega);
-        let dq = k.lu().solve(&r).ok_or(Error::Singular {
-            what: "tangent stiffness at the centrifugal equilibrium",
-            t,
-            stats: Default::default(),
-        })?;
-        q -= &dq;
-        if dq.norm() <= 1e-13 * q.norm().max(1e-300) || r.norm() <= 1e-14 * scale {
-            return Ok(q);
-        }
-    }
-    Err(Error::NewtonFailure {
-        t,
-        h: 0.0,
-        stats: Default::default(),
-    })
+    beam.assembly()
+        .centrifugal_equilibrium(omega)
+        .map(DVector::from_vec)
 }
 
 /// Natural modes about the centrifugal equilibrium at constant rate `omega`, sorted by signed

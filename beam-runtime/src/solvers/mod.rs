@@ -123,6 +123,7 @@ pub use newton::newton_timing;
 use crate::error::Error;
 use crate::system::OdeSystem;
 use common::{validate, Config, Output, Problem};
+pub(crate) use eigen::eigenvalues as eigen_values;
 pub(crate) use linalg::BandLu;
 
 /// Integrates `system` from `t0` to `tf` starting at `y0` with `method`.

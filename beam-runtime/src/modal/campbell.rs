@@ -1,0 +1,216 @@
+//! A Campbell diagram: the modes of a beam over a sweep of rates, each followed by its shape.
+//!
+//! Sorting by frequency relabels two modes wherever their frequencies cross (an axial mode
+//! softening through a bending mode stiffening, say). Here a mode is followed from one rate to
+//! the next by the modal assurance criterion `MAC(a, b) = |a^H M b|^2 / (a^H M a)(b^H M b)`:
+//! every track takes the mode at the next rate that its shape correlates with best (the pairs
+//! assigned in order of decreasing MAC, so that no two tracks take one mode). Where the best
+//! correlation of a track drops below [`REFINE_BELOW`] (the shapes change fast, as they do
+//! through a veering), the interval is halved and the shapes carried across the intermediate
+//! rate, down to [`MAX_DEPTH`] halvings.
+
+use std::io::Write;
+use std::path::Path;
+
+use nalgebra::{Complex, DMatrix, DVector};
+
+use super::Mode;
+use crate::error::Error;
+
+/// The correlation below which a step of the sweep is halved for tracking.
+pub const REFINE_BELOW: f64 = 0.9;
+
+/// Halvings allowed per step of the sweep.
+pub const MAX_DEPTH: u32 = 6;
+
+/// One mode followed over the sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    /// Its frequency at each rate of the sweep (rad/s; see [`Mode::frequency`]).
+    pub frequencies: Vec<f64>,
+    /// Its axial energy fraction at each rate ([`Mode::axial_fraction`]).
+    pub axial_fractions: Vec<f64>,
+    /// The lowest correlation (MAC) between its shapes at consecutive rates of the sweep,
+    /// intermediate tracking rates included: near 1 when the track is unambiguous.
+    pub min_correlation: f64,
+}
+
+/// Where a mode's frequency meets an engine order `k Omega`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crossing {
+    /// The engine order `k` (1 for 1P).
+    pub order: u32,
+    /// The track's index in [`Campbell::tracks`].
+    pub mode: usize,
+    /// The rate at the crossing (rad/s), by linear interpolation between sweep points.
+    pub rate: f64,
+    /// The frequency there, `k * rate` (rad/s).
+    pub frequency: f64,
+}
+
+/// Frequencies against rate, the modes tracked by shape.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Campbell {
+    /// The rates of the sweep (rad/s), increasing.
+    pub rates: Vec<f64>,
+    /// The tracked modes, numbered by frequency at the first rate.
+    pub tracks: Vec<Track>,
+}
+
+impl Campbell {
+    /// Writes the diagram as CSV, header `omega_rad_s,mode,frequency_rad_s` (modes numbered
+    /// from 1).
+    pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<(), Error> {
+        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+        writeln!(out, "omega_rad_s,mode,frequency_rad_s")?;
+        for (i, &rate) in self.rates.iter().enumerate() {
+            for (m, track) in self.tracks.iter().enumerate() {
+                writeln!(out, "{rate},{},{:.9e}", m + 1, track.frequencies[i])?;
+            }
+        }
+        out.flush()?;
+        Ok(())
+    }
+
+    /// The crossings of every track with the engine orders `orders` (`k Omega`), located by
+    /// linear interpolation of `frequency - k Omega` between sweep points.
+    pub fn crossings(&self, orders: &[u32]) -> Vec<Crossing> {
+        let mut found = Vec::new();
+        for &order in orders {
+            let k = f64::from(order);
+            for (mode, track) in self.tracks.iter().enumerate() {
+                let gap = |i: usize| track.frequencies[i] - k * self.rates[i];
+                for i in 1..self.rates.len() {
+                    let (g0, g1) = (gap(i - 1), gap(i));
+                    if g0 == 0.0 || g0.signum() != g1.signum() {
+                        let s = if g0 == g1 { 0.0 } else { g0 / (g0 - g1) };
+                        let rate = self.rates[i - 1] + s * (self.rates[i] - self.rates[i - 1]);
+                        found.push(Crossing {
+                            order,
+                            mode,
+                            rate,
+                            frequency: k * rate,
+                        });
+                    }
+                }
+            }
+        }
+        found
+    }
+}
+
+/// The Campbell diagram of the first `count` modes (by frequency at `rates[0]`) over `rates`,
+/// with `modes_at(rate)` the modes at a rate (for example
+/// [`Assembly::modes`](crate::Assembly::modes)) and `mass` the matrix the shapes are normalized
+/// with. `rates` must be finite and strictly increasing.
+pub fn track(
+    rates: &[f64],
+    count: usize,
+    mass: &DMatrix<f64>,
+    mut modes_at: impl FnMut(f64) -> Result<Vec<Mode>, Error>,
+) -> Result<Campbell, Error> {
+    if rates.is_empty() || rates.iter().any(|r| !r.is_finite()) {
+        return Err(Error::InvalidInput {
+            field: "rates",
+            reason: "must be a non-empty list of finite rates".into(),
+        });
+    }
+    if rates.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(Error::InvalidInput {
+            field: "rates",
+            reason: "must be strictly increasing".into(),
+        });
+    }
+    let first = modes_at(rates[0])?;
+    if count == 0 || count > first.len() {
+        return Err(Error::InvalidInput {
+            field: "count",
+            reason: format!(
+                "must be between 1 and the {} modes of the beam",
+                first.len()
+            ),
+        });
+    }
+    let mut shapes: Vec<DVector<Complex<f64>>> =
+        first[..count].iter().map(|m| m.shape.clone()).collect();
+    let mut tracks: Vec<Track> = first[..count]
+        .iter()
+        .map(|m| Track {
+            frequencies: vec![m.frequency],
+            axial_fractions: vec![m.axial_fraction],
+            min_correlation: 1.0,
+        })
+        .collect();
+    for w in rates.windows(2) {
+        let (picked, correlations) = follow(&shapes, w[0], w[1], mass, &mut modes_at, MAX_DEPTH)?;
+        for ((track, mode), mac) in tracks.iter_mut().zip(&picked).zip(correlations) {
+            track.frequencies.push(mode.frequency);
+            track.axial_fractions.push(mode.axial_fraction);
+            track.min_correlation = track.min_correlation.min(mac);
+        }
+        shapes = picked.into_iter().map(|m| m.shape).collect();
+    }
+    Ok(Campbell {
+        rates: rates.to_vec(),
+        tracks,
+    })
+}
+
+/// The modes at `to` that continue the tracks whose shapes at `from` are `shapes`, and the
+/// lowest correlation met on the way for each track; halves the interval where a correlation
+/// falls below [`REFINE_BELOW`], `depth` halvings left.
+fn follow(
+    shapes: &[DVector<Complex<f64>>],
+    from: f64,
+    to: f64,
+    mass: &DMatrix<f64>,
+    modes_at: &mut impl FnMut(f64) -> Result<Vec<Mode>, Error>,
+    depth: u32,
+) -> Result<(Vec<Mode>, Vec<f64>), Error> {
+    let candidates = modes_at(to)?;
+    let (picked, macs) = assign(shapes, &candidates, mass);
+    if depth == 0 || macs.iter().all(|&m| m >= REFINE_BELOW) {
+        return Ok((
+            picked.into_iter().map(|i| candidates[i].clone()).collect(),
+            macs,
+        ));
+    }
+    let mid = 0.5 * (from + to);
+    let (half, first) = follow(shapes, from, mid, mass, modes_at, depth - 1)?;
+    let mid_shapes: Vec<_> = half.into_iter().map(|m| m.shape).collect();
+    let (end, second) = follow(&mid_shapes, mid, to, mass, modes_at, depth - 1)?;
+    let worst = first.iter().zip(&second).map(|(a, b)| a.min(*b)).collect();
+    Ok((end, worst))
+}
+
+/// For each tracked shape the index of the candidate it is assigned and the MAC of the pair:
+/// pairs taken in order of decreasing MAC, each candidate at most once.
+fn assign(
+    shapes: &[DVector<Complex<f64>>],
+    candidates: &[Mode],
+    mass: &DMatrix<f64>,
+) -> (Vec<usize>, Vec<f64>) {
+    let mc = mass.map(|v| Complex::new(v, 0.0));
+    let weighted: Vec<DVector<Complex<f64>>> = candidates.iter().map(|c| &mc * &c.shape).collect();
+    let mut pairs = Vec::with_capacity(shapes.len() * candidates.len());
+    for (i, a) in shapes.iter().enumerate() {
+        let aa = (&mc * a).dotc(a).re;
+        for (j, (c, mb)) in candidates.iter().zip(&weighted).enumerate() {
+            let ab = a.dotc(mb).norm_sqr();
+            let bb = c.shape.dotc(mb).re;
+            pairs.push((ab / (aa * bb), i, j));
+        }
+    }
+    pairs.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let mut picked = vec![usize::MAX; shapes.len()];
+    let mut macs = vec![0.0; shapes.len()];
+    let mut taken = vec![false; candidates.len()];
+    for (mac, i, j) in pairs {
+        if picked[i] == usize::MAX && !taken[j] {
+            picked[i] = j;
+            macs[i] = mac;
+            taken[j] = true;
+        }
+    }
+    (picked, macs)
+}

@@ -1,0 +1,340 @@
+//! The quadratic eigenproblem `(lambda^2 M + lambda G + K) x = 0` of a linearised rotating
+//! beam: `M` symmetric positive definite, `K` symmetric, `G` the Coriolis (skew) plus any
+//! damping (symmetric) matrix.
+//!
+//! How it is solved. The state-space matrix of `M x'' + G x' + K x = 0` in physical
+//! coordinates has norm `||M^-1 K||`, the square of the highest frequency (1e12 (rad/s)^2 for a
+//! 16-element Timoshenko blade), so a general eigensolver would lose the lowest frequencies'
+//! digits to it. Instead:
+//!
+//! 1. The symmetric problem `K phi = mu M phi` (no Coriolis) gives `M`-orthonormal modes `Phi`
+//!    and signed squares `mu_i`; in the coordinates `x = Phi eta` the problem reads
+//!    `eta'' + Phi^T G Phi eta' + diag(mu) eta = 0`.
+//! 2. With `s_i = sqrt(|mu_i|)` and the state `(p, r) = (diag(s) eta, eta')`,
+//!    `A = [[0, diag(s)], [-diag(mu / s), -Phi^T G Phi]]` has norm of the highest *frequency*,
+//!    not its square: the lowest frequencies keep their digits.
+//! 3. Undamped and stable (`G` skew, every `mu_i > 0`), `A` is skew-symmetric: `i A` is
+//!    Hermitian, and its eigenvalues are the frequencies, real by construction, with orthonormal
+//!    eigenvectors (nalgebra's Hermitian eigensolver). Otherwise (damping, or a divergent
+//!    linearisation such as model 1 beyond its first bending frequency) the eigenvalues of the
+//!    real `A` come from the Francis QR iteration of [`crate::solvers`] and each wanted
+//!    eigenvector from two steps of inverse iteration on `A - lambda I`.
+
+use nalgebra::{Complex, DMatrix, DVector};
+
+use super::{Mode, ModeKind};
+use crate::error::Error;
+use crate::numeric::modal::generalized_modes;
+
+/// An eigenvalue and its eigenvector of the state-space matrix.
+type Eigenpair = (Complex<f64>, DVector<Complex<f64>>);
+
+/// Relative size below which an imaginary part counts as zero (a non-oscillating mode).
+const REAL_TOLERANCE: f64 = 1e-9;
+
+/// The modes of `M x'' + G x' + K x = 0`, one per degree of freedom (a conjugate pair of
+/// eigenvalues is one mode), sorted by frequency; `axial` marks the axial coordinates, for each
+/// mode's [`Mode::axial_fraction`].
+pub fn quadratic_modes(
+    m: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    axial: impl Fn(usize) -> bool,
+) -> Result<Vec<Mode>, Error> {
+    let n = m.nrows();
+    if g.shape() != (n, n) {
+        return Err(Error::InvalidInput {
+            field: "g",
+            reason: format!("is {:?}; M is {:?}", g.shape(), m.shape()),
+        });
+    }
+    if let Some(v) = g.iter().find(|v| !v.is_finite()) {
+        return Err(Error::InvalidInput {
+            field: "g",
+            reason: format!("has a non-finite entry {v}"),
+        });
+    }
+    // Validates `K` and `M` (shapes, finiteness, `M` positive definite).
+    let southwell = generalized_modes(k, m)?;
+    let phi = DMatrix::from_columns(
+        &southwell
+            .iter()
+            .map(|s| s.shape.clone())
+            .collect::<Vec<_>>(),
+    );
+    let mu: Vec<f64> = southwell
+        .iter()
+        .map(|s| s.frequency.signum() * s.frequency * s.frequency)
+        .collect();
+    let g_modal = phi.transpose() * g * &phi;
+    let top = mu.iter().fold(0.0f64, |a, v| a.max(v.abs())).sqrt();
+    // A zero `mu` (a rigid or neutrally stable coordinate) keeps a small positive scale.
+    let s: Vec<f64> = mu
+        .iter()
+        .map(|v| v.abs().sqrt().max(1e-12 * top).max(f64::MIN_POSITIVE))
+        .collect();
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = s[i];
+        a[(n + i, i)] = -mu[i] / s[i];
+        for j in 0..n {
+            a[(n + i, n + j)] = -g_modal[(i, j)];
+        }
+    }
+    let g_norm = g_modal.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+    let skew = (&g_modal + g_modal.transpose()).amax() <= 1e-12 * g_norm.max(f64::MIN_POSITIVE);
+    let pairs = if skew && mu.iter().all(|&v| v > 0.0) {
+        hermitian_pairs(&a, n)
+    } else {
+        general_pairs(&a, n)?
+    };
+    let mass = m;
+    let mut modes: Vec<Mode> = pairs
+        .into_iter()
+        .map(|(lambda, v)| {
+            // Back to physical coordinates: eta = p / s, x = Phi eta.
+            let eta = DVector::from_fn(n, |i, _| v[i] / s[i]);
+            let x = phi.map(|c| Complex::new(c, 0.0)) * eta;
+            mode_from(lambda, normalized(x, mass), mass, &axial)
+        })
+        .collect();
+    modes.sort_by(|a, b| a.frequency.total_cmp(&b.frequency));
+    Ok(modes)
+}
+
+/// Eigenpairs of a skew-symmetric `a` with eigenvalues `i omega`, `omega > 0`, from the
+/// Hermitian `i a` (its eigenvalue `-omega` has the eigenvector of `a`'s `i omega`).
+fn hermitian_pairs(a: &DMatrix<f64>, n: usize) -> Vec<Eigenpair> {
+    let h = a.map(|v| Complex::new(0.0, v));
+    let eig = h.symmetric_eigen();
+    let mut order: Vec<usize> = (0..2 * n).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    // The n most negative eigenvalues of i a are -omega for the n positive frequencies.
+    order
+        .into_iter()
+        .take(n)
+        .map(|i| {
+            let omega = -eig.eigenvalues[i];
+            (
+                Complex::new(0.0, omega),
+                eig.eigenvectors.column(i).into_owned(),
+            )
+        })
+        .collect()
+}
+
+/// Eigenpairs of a general real `a`: one eigenvalue of each conjugate pair (imaginary part
+/// positive), and the real eigenvalues paired by size, the larger real part kept: `n` in all.
+fn general_pairs(a: &DMatrix<f64>, n: usize) -> Result<Vec<Eigenpair>, Error> {
+    let mut work = a.as_slice().to_vec();
+    let mut scratch = vec![0.0; 4 * n];
+    let mut values = Vec::with_capacity(2 * n);
+    if !crate::solvers::eigen_values(&mut work, 2 * n, &mut scratch, &mut values) {
+        return Err(Error::InvalidInput {
+            field: "linearisation",
+            reason: "the QR iteration for the eigenvalues of the linearised beam did not \
+                     converge"
+                .into(),
+        });
+    }
+    let scale = values.iter().fold(0.0f64, |acc, v| acc.max(v.norm()));
+    let tol = REAL_TOLERANCE * scale;
+    let mut chosen: Vec<Complex<f64>> = values.iter().copied().filter(|v| v.im > tol).collect();
+    let mut reals: Vec<f64> = values
+        .iter()
+        .filter(|v| v.im.abs() <= tol)
+        .map(|v| v.re)
+        .collect();
+    // Undamped divergence gives +-sigma, an overdamped mode two negative roots: either way the
+    // pair's larger real part is the one that governs the response.
+    reals.sort_by(|x, y| y.abs().total_cmp(&x.abs()));
+    for pair in reals.chunks(2) {
+        let re = pair.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        chosen.push(Complex::new(re, 0.0));
+    }
+    chosen.truncate(n);
+    chosen
+        .into_iter()
+        .map(|lambda| Ok((lambda, inverse_iteration(a, lambda, scale)?)))
+        .collect()
+}
+
+/// The eigenvector of `a` for the eigenvalue `lambda`, by inverse iteration with a shift
+/// perturbed by a rounding-size amount (so that `a - shift I` is invertible).
+fn inverse_iteration(
+    a: &DMatrix<f64>,
+    lambda: Complex<f64>,
+    scale: f64,
+) -> Result<DVector<Complex<f64>>, Error> {
+    let size = a.nrows();
+    let shift = lambda + Complex::new(1e-10 * scale.max(1.0), 0.0);
+    let mut shifted = a.map(|v| Complex::new(v, 0.0));
+    for i in 0..size {
+        shifted[(i, i)] -= shift;
+    }
+    let lu = shifted.lu();
+    let mut v = DVector::from_fn(size, |i, _| Complex::new(1.0 + (i as f64).sin(), 0.0));
+    for _ in 0..3 {
+        v = lu.solve(&v).ok_or(Error::Singular {
+            what: "shifted state matrix of the linearised beam",
+            t: 0.0,
+            stats: Default::default(),
+        })?;
+        let norm = v.norm();
+        v /= Complex::new(norm, 0.0);
+    }
+    Ok(v)
+}
+
+/// `x` scaled to `x^H M x = 1`, its largest entry real and positive.
+fn normalized(mut x: DVector<Complex<f64>>, m: &DMatrix<f64>) -> DVector<Complex<f64>> {
+    let energy = hermitian_form(&x, m, &x).re;
+    let big = x
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(Complex::new(1.0, 0.0));
+    let phase = if big.norm() > 0.0 {
+        big.conj() / big.norm()
+    } else {
+        Complex::new(1.0, 0.0)
+    };
+    x *= phase / Complex::new(energy.max(f64::MIN_POSITIVE).sqrt(), 0.0);
+    x
+}
+
+/// `a^H M b` for a real symmetric `M`.
+pub(crate) fn hermitian_form(
+    a: &DVector<Complex<f64>>,
+    m: &DMatrix<f64>,
+    b: &DVector<Complex<f64>>,
+) -> Complex<f64> {
+    let mb = m.map(|v| Complex::new(v, 0.0)) * b;
+    a.dotc(&mb)
+}
+
+/// A [`Mode`] from its eigenvalue and `M`-normalized shape.
+fn mode_from(
+    lambda: Complex<f64>,
+    shape: DVector<Complex<f64>>,
+    m: &DMatrix<f64>,
+    axial: &impl Fn(usize) -> bool,
+) -> Mode {
+    let mx = m.map(|v| Complex::new(v, 0.0)) * &shape;
+    let axial_energy: f64 = (0..shape.len())
+        .filter(|&j| axial(j))
+        .map(|j| (shape[j].conj() * mx[j]).re)
+        .sum();
+    let oscillating = lambda.im > REAL_TOLERANCE * lambda.norm();
+    let (kind, frequency) = if oscillating {
+        (ModeKind::Oscillating, lambda.im)
+    } else if lambda.re > 0.0 {
+        (ModeKind::Divergent, -lambda.re)
+    } else {
+        (ModeKind::Overdamped, 0.0)
+    };
+    Mode {
+        eigenvalue: lambda,
+        frequency,
+        kind,
+        axial_fraction: axial_energy,
+        shape,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// Two coordinates spinning at rate `w` in a frame: `x'' - 2 w y' + (k1 - w^2) x = 0`,
+    /// `y'' + 2 w x' + (k2 - w^2) y = 0` (a point mass on orthotropic springs in a rotating
+    /// frame), whose characteristic polynomial is
+    /// `lambda^4 + (k1 + k2 + 2 w^2) lambda^2 + (k1 - w^2)(k2 - w^2) = 0`.
+    fn spinning_mass(k1: f64, k2: f64, w: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        let m = DMatrix::identity(2, 2);
+        let g = DMatrix::from_row_slice(2, 2, &[0.0, -2.0 * w, 2.0 * w, 0.0]);
+        let k = DMatrix::from_row_slice(2, 2, &[k1 - w * w, 0.0, 0.0, k2 - w * w]);
+        (m, g, k)
+    }
+
+    /// The roots `omega^2` of the characteristic polynomial in `-lambda^2`.
+    fn closed_form(k1: f64, k2: f64, w: f64) -> [f64; 2] {
+        let b = k1 + k2 + 2.0 * w * w;
+        let c = (k1 - w * w) * (k2 - w * w);
+        let d = (b * b - 4.0 * c).sqrt();
+        [(b - d) / 2.0, (b + d) / 2.0]
+    }
+
+    #[test]
+    fn gyroscopic_frequencies_are_the_closed_form_roots() {
+        for (k1, k2, w) in [(4.0, 9.0, 0.5), (1.0, 100.0, 0.9), (4.0, 9.0, 0.0)] {
+            let (m, g, k) = spinning_mass(k1, k2, w);
+            let modes = quadratic_modes(&m, &g, &k, |j| j == 0).unwrap();
+            let exact = closed_form(k1, k2, w);
+            for (mode, w2) in modes.iter().zip(exact) {
+                assert_eq!(mode.kind, ModeKind::Oscillating);
+                assert_relative_eq!(mode.frequency, w2.sqrt(), max_relative = 1e-13);
+                // The shape solves the quadratic problem.
+                let l = mode.eigenvalue;
+                let q = |a: &DMatrix<f64>, s: Complex<f64>| a.map(|v| Complex::new(v, 0.0) * s);
+                let r = (q(&m, l * l) + q(&g, l) + q(&k, Complex::new(1.0, 0.0))) * &mode.shape;
+                assert!(r.norm() < 1e-12 * k1.max(k2), "{}", r.norm());
+            }
+        }
+    }
+
+    /// Between the two spring rates the undamped spinning mass diverges (`c < 0`): one real
+    /// pair `+-sigma`, reported as a divergent mode with the growth rate as its eigenvalue.
+    #[test]
+    fn a_divergent_linearisation_is_reported_as_such() {
+        let (k1, k2, w) = (1.0, 9.0, 2.0);
+        let (m, g, k) = spinning_mass(k1, k2, w);
+        let modes = quadratic_modes(&m, &g, &k, |j| j == 0).unwrap();
+        let [w2_low, w2_high] = closed_form(k1, k2, w);
+        assert!(w2_low < 0.0);
+        let divergent = modes
+            .iter()
+            .find(|m| m.kind == ModeKind::Divergent)
+            .unwrap();
+        assert_relative_eq!(
+            divergent.eigenvalue.re,
+            (-w2_low).sqrt(),
+            max_relative = 1e-10
+        );
+        let oscillating = modes
+            .iter()
+            .find(|m| m.kind == ModeKind::Oscillating)
+            .unwrap();
+        assert_relative_eq!(oscillating.frequency, w2_high.sqrt(), max_relative = 1e-10);
+    }
+
+    /// A damped oscillator `x'' + 2 zeta w0 x' + w0^2 x = 0`: eigenvalue
+    /// `-zeta w0 + i w0 sqrt(1 - zeta^2)`.
+    #[test]
+    fn damping_gives_the_damped_frequency_and_decay() {
+        let (w0, zeta) = (3.0, 0.1);
+        let m = DMatrix::identity(1, 1);
+        let g = DMatrix::from_element(1, 1, 2.0 * zeta * w0);
+        let k = DMatrix::from_element(1, 1, w0 * w0);
+        let modes = quadratic_modes(&m, &g, &k, |_| false).unwrap();
+        assert_relative_eq!(modes[0].eigenvalue.re, -zeta * w0, max_relative = 1e-12);
+        assert_relative_eq!(
+            modes[0].frequency,
+            w0 * (1.0 - zeta * zeta).sqrt(),
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(modes[0].damping_ratio(), zeta, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn bad_matrices_are_errors() {
+        let m = DMatrix::identity(2, 2);
+        let k = DMatrix::identity(2, 2);
+        assert!(quadratic_modes(&m, &DMatrix::zeros(3, 3), &k, |_| false).is_err());
+        let mut g = DMatrix::zeros(2, 2);
+        g[(0, 1)] = f64::NAN;
+        assert!(quadratic_modes(&m, &g, &k, |_| false).is_err());
+        assert!(quadratic_modes(&(-&m), &DMatrix::zeros(2, 2), &k, |_| false).is_err());
+    }
+}

@@ -1,0 +1,319 @@
+//! Modes and Campbell diagrams of every beam system (`Assembly::modes`, `Assembly::campbell`):
+//! the linearisation about the centrifugal equilibrium at a constant rate, Coriolis coupling
+//! included.
+//!
+//! - Without Coriolis the frequencies are Southwell's: the generated and the numeric beam give
+//!   those of `numeric::modal::modes` (what `examples/frequencies.rs` prints) to 1e-9, and the
+//!   first Southwell coefficient `K_1 = (w^2 - w_0^2) / Omega^2 + 1` is 1.193 at low speed and
+//!   1.165 at 6 rad/s. Model 1 beyond its first bending frequency is reported divergent with the
+//!   growth rate `sqrt(Omega^2 - w_0^2)`.
+//! - With Coriolis the first frequency is checked against the integrator: a run started in the
+//!   complex mode's real part vibrates at the mode's frequency, measured from the tip's zero
+//!   crossings over 16 periods, to 1e-7 (1.8e-8 measured, the amplitude's nonlinear shift; the
+//!   Coriolis shift is 1.2e-4, so the check tells the two apart by a factor of 1000).
+//! - Mass-proportional damping `C = a M` without Coriolis: `lambda = -a/2 + i sqrt(w^2 - a^2/4)`.
+//! - A kernel without an analytic Jacobian (finite differences) gives the analytic kernel's
+//!   frequencies to 1e-10 (5.7e-13 measured on the first).
+//! - The Campbell diagram follows modes by shape: without Coriolis the first axial mode crosses
+//!   the eighth bending mode near 36 rad/s, where the frequency order of the two swaps while
+//!   each track keeps its character; with Coriolis the axial mode and the seventh bending mode
+//!   veer near 56 rad/s and each track stays on its branch (continuous frequencies, the shapes'
+//!   characters exchanged smoothly).
+
+use approx::assert_relative_eq;
+use flexbeam::modal::{ModalOptions, ModeKind};
+use flexbeam::numeric::modal::modes;
+use flexbeam::numeric::{NumericBeam, NumericConfig};
+use flexbeam::prelude::*;
+use flexbeam::Damping;
+
+beam_system! {
+    /// The benchmark blade (model 3, Timoshenko) on 16 elements.
+    struct Blade16 {
+        elements: 16,
+    }
+    /// The benchmark blade on 4 elements at a constant 6 rad/s.
+    struct Spinning {
+        elements: 4,
+        rotation: constant(6.0),
+    }
+    /// The same with the Jacobian left to finite differences.
+    struct SpinningFd {
+        elements: 4,
+        rotation: constant(6.0),
+        jacobian: finite_difference,
+    }
+}
+
+const SOUTHWELL: ModalOptions = ModalOptions {
+    coriolis: false,
+    damping: true,
+};
+
+fn numeric(elements: usize, geometric_order: u8) -> NumericBeam {
+    NumericBeam::new(NumericConfig {
+        elements,
+        geometric_order,
+        rotation: constant(0.0),
+        ..NumericConfig::default()
+    })
+    .unwrap()
+}
+
+/// The first bending frequency of `modes` (transverse-dominated, as `bending_and_axial`).
+fn first_bending(modes: &[flexbeam::modal::Mode]) -> f64 {
+    modes
+        .iter()
+        .find(|m| m.axial_fraction < 0.5)
+        .unwrap()
+        .frequency
+}
+
+#[test]
+fn without_coriolis_the_frequencies_are_southwells() {
+    let generated = Blade16::default();
+    let num = numeric(16, 2);
+    for omega in [0.0, 6.0] {
+        let reference = modes(&num, omega).unwrap();
+        for assembly_modes in [
+            generated.assembly().modes(omega, SOUTHWELL).unwrap(),
+            num.assembly().modes(omega, SOUTHWELL).unwrap(),
+        ] {
+            assert_eq!(assembly_modes.len(), reference.len());
+            for (a, b) in assembly_modes.iter().zip(&reference).take(24) {
+                assert_relative_eq!(a.frequency, b.frequency, max_relative = 1e-9);
+                assert_relative_eq!(a.axial_fraction, b.axial_fraction, epsilon = 1e-9);
+            }
+        }
+    }
+    // The first Southwell coefficient, defined as in the numeric formalism's tests.
+    let a = generated.assembly();
+    let w0 = first_bending(&a.modes(0.0, SOUTHWELL).unwrap());
+    let k1 = |omega: f64| {
+        let w = first_bending(&a.modes(omega, SOUTHWELL).unwrap());
+        (w * w - w0 * w0) / (omega * omega) + 1.0
+    };
+    assert_relative_eq!(k1(0.05), 1.193, max_relative = 2e-3);
+    assert_relative_eq!(k1(6.0), 1.165, max_relative = 2e-3);
+}
+
+#[test]
+fn model_1_beyond_its_first_frequency_diverges() {
+    let linear = numeric(16, 0);
+    let a = linear.assembly();
+    let w0 = first_bending(&a.modes(0.0, SOUTHWELL).unwrap());
+    let spun = a.modes(6.0, SOUTHWELL).unwrap();
+    let divergent: Vec<_> = spun
+        .iter()
+        .filter(|m| m.kind == ModeKind::Divergent)
+        .collect();
+    assert_eq!(divergent.len(), 1);
+    // Model 1 has w^2 = w_0^2 - Omega^2 for in-plane bending (no stiffening).
+    assert_relative_eq!(
+        divergent[0].eigenvalue.re,
+        (36.0 - w0 * w0).sqrt(),
+        max_relative = 1e-8
+    );
+    assert_relative_eq!(divergent[0].frequency, -divergent[0].eigenvalue.re);
+}
+
+/// The tip's transverse displacement crosses zero at `t_k`; the mean period over the crossings.
+fn measured_frequency(times: &[f64], v: &[f64]) -> f64 {
+    let mut crossings = Vec::new();
+    for i in 1..v.len() {
+        if v[i - 1] != 0.0 && v[i - 1].signum() != v[i].signum() {
+            let s = v[i - 1] / (v[i - 1] - v[i]);
+            crossings.push(times[i - 1] + s * (times[i] - times[i - 1]));
+        }
+    }
+    let half_periods = (crossings.len() - 1) as f64;
+    std::f64::consts::PI * half_periods / (crossings[crossings.len() - 1] - crossings[0])
+}
+
+#[test]
+fn the_coriolis_frequency_is_the_one_the_integrator_sees() {
+    let mut blade = Spinning::default();
+    let lin = blade.assembly().linearize(6.0).unwrap();
+    let coupled = lin.modes(ModalOptions::default()).unwrap();
+    let southwell = lin.modes(SOUTHWELL).unwrap();
+    let (mode, w_southwell) = (&coupled[0], southwell[0].frequency);
+    let shift = (w_southwell - mode.frequency) / mode.frequency;
+    assert!(shift > 1e-4 && shift < 1.5e-4, "Coriolis shift {shift:e}");
+
+    // x(t) = Re(x e^{i w t}) scaled to a 0.1 mm tip amplitude: x(0) = Re x, x'(0) = -w Im x.
+    let n = lin.equilibrium.len();
+    let scale = 1e-4 / mode.shape[n - 2].norm();
+    let mut y0 = lin.equilibrium.clone();
+    for (y, x) in y0.iter_mut().zip(mode.shape.iter()) {
+        *y += scale * x.re;
+    }
+    y0.extend(mode.shape.iter().map(|x| -scale * mode.frequency * x.im));
+    let periods = 16.0;
+    let t_end = periods * std::f64::consts::TAU / mode.frequency + 0.5;
+    let run = blade
+        .simulator()
+        .rtol(1e-9)
+        .atol(1e-12)
+        .output_step(1e-3)
+        .initial_state(y0)
+        .run(0.0..=t_end)
+        .unwrap();
+    let v: Vec<f64> = run.tip().uy().collect();
+    let measured = measured_frequency(run.times(), &v);
+    // 1.8e-8 measured at this 0.1 mm tip amplitude and 1.8e-6 at 1 mm: the nonlinear
+    // frequency shift, quadratic in the amplitude. The crossing times interpolate a sinusoid at
+    // its inflection (error of order dt^3).
+    assert_relative_eq!(measured, mode.frequency, max_relative = 1e-7);
+}
+
+#[test]
+fn mass_proportional_damping_shifts_the_eigenvalue_as_in_closed_form() {
+    let a_coef = 0.4;
+    let damped = NumericBeam::new(NumericConfig {
+        elements: 8,
+        damping: Damping::Rayleigh { a: a_coef, b: 0.0 },
+        rotation: constant(0.0),
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let undamped = numeric(8, 2);
+    let free = undamped.assembly().modes(3.0, SOUTHWELL).unwrap();
+    let decaying = damped.assembly().modes(3.0, SOUTHWELL).unwrap();
+    for (w, d) in free.iter().zip(&decaying).take(6) {
+        let w0 = w.frequency;
+        assert_relative_eq!(d.eigenvalue.re, -a_coef / 2.0, max_relative = 1e-8);
+        assert_relative_eq!(
+            d.frequency,
+            (w0 * w0 - a_coef * a_coef / 4.0).sqrt(),
+            max_relative = 1e-9
+        );
+    }
+}
+
+#[test]
+fn finite_difference_kernels_give_the_analytic_frequencies() {
+    let analytic = Spinning::default()
+        .assembly()
+        .modes(6.0, ModalOptions::default());
+    let fd = SpinningFd::default()
+        .assembly()
+        .modes(6.0, ModalOptions::default());
+    for (a, b) in analytic.unwrap().iter().zip(&fd.unwrap()) {
+        assert_relative_eq!(a.frequency, b.frequency, max_relative = 1e-10);
+    }
+}
+
+/// The track that starts as the first axial mode.
+fn axial_track(c: &flexbeam::modal::Campbell) -> usize {
+    c.tracks
+        .iter()
+        .position(|t| t.axial_fractions[0] > 0.5)
+        .unwrap()
+}
+
+#[test]
+fn the_campbell_diagram_tracks_modes_by_shape_through_a_crossing() {
+    let blade = Blade16::default();
+    let rates: Vec<f64> = (30..=42).map(f64::from).collect();
+    let c = blade.assembly().campbell(&rates, 10, SOUTHWELL).unwrap();
+    let axial = axial_track(&c);
+    let t = &c.tracks[axial];
+    // The axial mode stays axial (the bending and axial blocks decouple without Coriolis) ...
+    assert!(t.axial_fractions.iter().all(|&f| f > 1.0 - 1e-9));
+    // ... while a bending track crosses it: below it at 30 rad/s, above at 42.
+    let crossing = (0..c.tracks.len())
+        .find(|&m| {
+            let f = &c.tracks[m].frequencies;
+            m != axial && f[0] < t.frequencies[0] && f[12] > t.frequencies[12]
+        })
+        .expect("a bending mode crosses the axial one");
+    assert_eq!(crossing, axial - 1);
+    // Sorted by frequency the two would have swapped labels; by shape each track is smooth.
+    for track in &c.tracks {
+        assert!(track.min_correlation > 0.99, "{}", track.min_correlation);
+    }
+}
+
+#[test]
+fn the_campbell_diagram_follows_a_veering_without_a_swap() {
+    let blade = Blade16::default();
+    let rates: Vec<f64> = (0..=16).map(|i| 52.0 + 0.5 * f64::from(i)).collect();
+    let c = blade
+        .assembly()
+        .campbell(&rates, 10, ModalOptions::default())
+        .unwrap();
+    let axial = axial_track(&c);
+    let bending = axial - 1;
+    let (lower, upper) = (&c.tracks[bending], &c.tracks[axial]);
+    let gaps: Vec<f64> = (0..rates.len())
+        .map(|i| upper.frequencies[i] - lower.frequencies[i])
+        .collect();
+    // The two branches approach and repel without crossing (an avoided crossing) ...
+    let min_gap = gaps.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(min_gap > 0.1 && min_gap < 2.0, "minimum gap {min_gap}");
+    assert!(gaps[0] > 5.0 * min_gap && gaps[16] > 5.0 * min_gap);
+    // ... and across it the characters exchange: the lower branch ends axial.
+    assert!(lower.axial_fractions[0] < 0.05 && lower.axial_fractions[16] > 0.9);
+    assert!(upper.axial_fractions[0] > 0.9 && upper.axial_fractions[16] < 0.05);
+    // Each branch's frequency is continuous: no step larger than the bending mode's slope
+    // (about 8 rad/s per rad/s here) over the half-rad/s steps.
+    for track in [lower, upper] {
+        for w in track.frequencies.windows(2) {
+            assert!((w[1] - w[0]).abs() < 5.0, "{w:?}");
+        }
+    }
+}
+
+#[test]
+fn crossings_with_engine_orders_are_located() {
+    let blade = Blade16::default();
+    let rates: Vec<f64> = (0..=40).map(|i| 0.25 * f64::from(i)).collect();
+    let c = blade
+        .assembly()
+        .campbell(&rates, 3, ModalOptions::default())
+        .unwrap();
+    let crossings = c.crossings(&[1, 2, 3]);
+    let first = |order: u32| {
+        crossings
+            .iter()
+            .find(|x| x.order == order && x.mode == 0)
+            .unwrap()
+            .rate
+    };
+    // The first mode meets kP where its frequency equals k Omega: check against a direct
+    // evaluation at the interpolated rate (linear interpolation over 0.25 rad/s steps).
+    for order in [1, 2, 3] {
+        let rate = first(order);
+        let w = c.tracks[0].frequencies[..]
+            .windows(2)
+            .zip(rates.windows(2))
+            .find(|(_, r)| r[0] <= rate && rate <= r[1])
+            .map(|(f, r)| f[0] + (rate - r[0]) / (r[1] - r[0]) * (f[1] - f[0]))
+            .unwrap();
+        assert_relative_eq!(w, f64::from(order) * rate, max_relative = 1e-12);
+        let exact = first_bending(
+            &blade
+                .assembly()
+                .modes(rate, ModalOptions::default())
+                .unwrap(),
+        );
+        assert_relative_eq!(exact, f64::from(order) * rate, max_relative = 1e-3);
+    }
+    assert!(first(1) > 4.0 && first(1) < 4.4);
+}
+
+#[test]
+fn bad_sweeps_are_errors() {
+    let blade = Spinning::default();
+    let a = blade.assembly();
+    assert!(a.campbell(&[], 2, ModalOptions::default()).is_err());
+    assert!(a.campbell(&[1.0, 0.5], 2, ModalOptions::default()).is_err());
+    assert!(a
+        .campbell(&[0.0, f64::NAN], 2, ModalOptions::default())
+        .is_err());
+    assert!(a.campbell(&[0.0, 1.0], 0, ModalOptions::default()).is_err());
+    assert!(a
+        .campbell(&[0.0, 1.0], 13, ModalOptions::default())
+        .is_err());
+    assert!(a.modes(f64::INFINITY, ModalOptions::default()).is_err());
+}
