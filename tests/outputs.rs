@@ -13,6 +13,15 @@
 //! - Drive torque (`Assembly::drive_torque`) along the spin-up: the free hub's inverse dynamics
 //!   (`NumericFreeBeam::torque_for`) at the same states gives the same history to 1e-6 of its
 //!   peak, and the drive's work `int tau w dt` equals the change of kinetic plus strain energy.
+//! - Section loads (`Assembly::section_loads`) through every node: under the static tip load
+//!   shear `-P` and moment `-P (L - x)` to 1e-8; under the centrifugal load the axial force is
+//!   minus the outboard part's `int_x^L rho A Omega^2 x dx` to 1e-6 of the root's.
+//! - Deformed shape (`Assembly::deformed_shape`): the static tip-loaded cantilever's exact
+//!   deflection between the nodes (which the element's shape functions contain) to 1e-10 of the
+//!   tip's, Timoshenko and Euler-Bernoulli; the inertial shape is the floating one turned by the
+//!   hub angle.
+//! - Energy balance (`Assembly::energy_balance`) of a damped spin-up: drive work equals the
+//!   energy gained plus the energy dissipated, to 1e-3 of the dissipated energy.
 //! - Strain energy (`Assembly::strain_energy`): generated kernels, in the floating and the chord
 //!   frames, against the numeric formalism's along the spin-up, to 1e-12.
 
@@ -233,4 +242,155 @@ fn generated_strain_energy_is_the_numeric_one() {
         largest = largest.max(n);
     }
     assert!(largest > 1.0, "{largest}");
+}
+
+#[test]
+fn a_static_tip_load_is_carried_through_every_section() {
+    let p = 250.0;
+    for shear in [true, false] {
+        let num = NumericBeam::new(NumericConfig {
+            elements: 6,
+            shear,
+            geometric_order: 0,
+            rotation: constant(0.0),
+            ..NumericConfig::default()
+        })
+        .unwrap();
+        let n = 18;
+        let y = tip_loaded(&num.tangent_stiffness(&vec![0.0; n]), p);
+        let length = num.params().length;
+        let mut cases = vec![num.assembly().section_loads_with(0.0, &y, &vec![0.0; n])];
+        if shear {
+            let generated = Rest::default();
+            cases.push(
+                generated
+                    .assembly()
+                    .section_loads_with(0.0, &y, &vec![0.0; n]),
+            );
+        }
+        for sections in cases {
+            assert_eq!(sections.len(), 7);
+            for s in &sections {
+                // The outboard part carries the tip load P: shear -P, moment -P (L - x).
+                assert!((s.shear + p).abs() <= 1e-8 * p, "{s:?}");
+                assert!(
+                    (s.moment + p * (length - s.x)).abs() <= 1e-8 * p * length,
+                    "{s:?}"
+                );
+                assert!(s.axial.abs() <= 1e-8 * p, "{s:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_centrifugal_load_accumulates_towards_the_root() {
+    let omega = 0.3;
+    let num = NumericBeam::new(NumericConfig {
+        elements: 8,
+        rotation: constant(omega),
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let q = centrifugal_equilibrium(&num, omega).unwrap();
+    let mut y = q.as_slice().to_vec();
+    y.extend(vec![0.0; q.len()]);
+    let sections = num.assembly().section_loads(0.0, &y).unwrap();
+    let p = num.params();
+    let tip = p.hub_radius + p.length;
+    let root = p.mass_per_length * omega * omega * tip * tip / 2.0;
+    for s in &sections {
+        // The outboard part's centrifugal load, int_x^L rho A Omega^2 x dx (small deflection:
+        // the stretch changes it by about 1.3e-7, as at the root).
+        let expected = -p.mass_per_length * omega * omega * (tip * tip - s.x * s.x) / 2.0;
+        assert!(
+            (s.axial - expected).abs() <= 1e-6 * root,
+            "{s:?} {expected}"
+        );
+        assert!(s.shear.abs() <= 1e-6 * root, "{s:?}");
+    }
+}
+
+#[test]
+fn the_deformed_shape_is_the_static_solution_between_the_nodes() {
+    // Model 1 cantilever under a tip load P: the elements' shape functions contain the exact
+    // static deflection v(x) = P x^2 (3 L - x) / (6 E I) + P x / (kappa G A) (the shear term
+    // for Timoshenko elements only), so the interpolated shape is exact between the nodes.
+    let p = 25.0;
+    for shear in [true, false] {
+        let num = NumericBeam::new(NumericConfig {
+            elements: 5,
+            shear,
+            geometric_order: 0,
+            rotation: constant(0.0),
+            ..NumericConfig::default()
+        })
+        .unwrap();
+        let y = tip_loaded(&num.tangent_stiffness(&[0.0; 15]), p);
+        let bp = *num.params();
+        let (l, ei) = (bp.length, bp.youngs_modulus * bp.second_moment);
+        let kga = bp.kappa_g() * bp.area;
+        let shape = num.assembly().deformed_shape(0.0, &y, 7).unwrap();
+        assert_eq!(shape.len(), 5 * 7 + 1);
+        let tip = p * l.powi(3) / (3.0 * ei);
+        for pt in &shape {
+            let x = pt.x;
+            let exact =
+                p * x * x * (3.0 * l - x) / (6.0 * ei) + if shear { p * x / kga } else { 0.0 };
+            assert!(
+                (pt.floating[1] - exact).abs() <= 1e-10 * tip,
+                "{pt:?} {exact}"
+            );
+            assert!((pt.floating[0] - x).abs() <= 1e-12 * l, "{pt:?}");
+            assert_eq!(pt.inertial, pt.floating);
+        }
+    }
+}
+
+#[test]
+fn the_inertial_shape_is_the_floating_one_turned_by_the_hub_angle() {
+    let mut blade = Blade::default();
+    let run = blade.simulate(0.0..=9.0).unwrap();
+    let k = run.times().len() - 1;
+    let (t, y) = (run.times()[k], &run.states()[k]);
+    let theta = flexbeam_testkit::scene::rotation().at(t).theta;
+    let shape = blade.assembly().deformed_shape(t, y, 4).unwrap();
+    let (ux, uy) = blade.tip(y);
+    let end = shape.last().unwrap();
+    assert!((end.floating[0] - (10.0 + ux)).abs() < 1e-12 && (end.floating[1] - uy).abs() < 1e-12);
+    for pt in &shape {
+        let [x, y] = pt.floating;
+        let (s, c) = theta.sin_cos();
+        assert!((pt.inertial[0] - (c * x - s * y)).abs() < 1e-12);
+        assert!((pt.inertial[1] - (s * x + c * y)).abs() < 1e-12);
+    }
+    assert!(blade.assembly().deformed_shape(t, y, 0).is_err());
+}
+
+#[test]
+fn the_energy_balance_closes_with_damping() {
+    let mut beam = NumericBeam::new(NumericConfig {
+        membrane: flexbeam::numeric::Membrane::Averaged,
+        damping: flexbeam::Damping::Rayleigh { a: 0.05, b: 1e-3 },
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let run = beam
+        .simulator()
+        .rtol(1e-9)
+        .atol(1e-11)
+        .output_step(0.002)
+        .run(0.0..=8.0)
+        .unwrap();
+    let balance = beam.assembly().energy_balance(&run).unwrap();
+    let last = balance.last().unwrap();
+    println!("{last:?}");
+    assert!(last.dissipated > 1e-4 * last.drive_work, "{last:?}");
+    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
+    // Measured: 2321.19 J of work, 0.268 J dissipated, residual 6.8e-5 J (the trapezoidal rule
+    // over 2 ms outputs, of order dt^2 / 12 of the power's second derivative over the run):
+    // the account closes to well within the dissipated energy, so leaving the damping out of it
+    // would fail.
+    assert!(worst <= 1e-3 * last.dissipated, "{worst} {last:?}");
+    assert!(worst <= 1e-7 * last.drive_work, "{worst} {last:?}");
 }

@@ -72,6 +72,7 @@ pub fn kernel_struct(cfg: &Config, prog: &Program, k: &KernelNames) -> TokenStre
         #[derive(Clone, Debug)]
         #vis struct #kernel {
             coef: ::std::vec::Vec<[f64; #nc]>,
+            phi: f64,
         }
 
         impl #kernel {
@@ -88,7 +89,7 @@ pub fn kernel_struct(cfg: &Config, prog: &Program, k: &KernelNames) -> TokenStre
                     let s = [#(#names),*];
                     #calls
                 }
-                #kernel { coef }
+                #kernel { coef, phi }
             }
 
             #fns
@@ -183,6 +184,11 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
             #[inline]
             fn elements(&self) -> usize {
                 #n_el
+            }
+
+            #[inline]
+            fn shear_parameter(&self, _k: usize) -> f64 {
+                self.phi
             }
 
             #mass

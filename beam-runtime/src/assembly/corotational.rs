@@ -264,6 +264,10 @@ impl<K: ElementKernel> ElementKernel for Corotational<K> {
         self.inner.elements()
     }
 
+    fn shear_parameter(&self, k: usize) -> f64 {
+        self.inner.shear_parameter(k)
+    }
+
     fn mass(&self, k: usize, m: &mut Block6) {
         self.inner.mass(k, m);
     }

@@ -14,10 +14,15 @@
 //! root, in floating-frame components (`R_psi` conjugate to the section rotation, counter-
 //! clockwise positive); the beam loads the hub with `-R`. They satisfy the beam's overall balance
 //! exactly, whatever the mesh: a static tip load `P` is met by `R_v = -P` and `R_psi = -P L`.
+//!
+//! The same reading of element `k`'s node-a equations gives the loads through node `k`
+//! ([`SectionLoads`]): what the inboard part of the beam applies to the outboard part, in
+//! equilibrium with the outboard part's inertia and applied loads, so under the static tip
+//! load `R_v = -P` and `R_psi = -P (L - x_k)` at every node.
 
 use super::mesh::gather;
 use super::{Assembly, ElementKernel, HubKernel};
-use crate::beam::Run;
+use crate::beam::{BeamModel, Run};
 use crate::error::Error;
 
 /// The generalized forces the hub applies to the beam through the clamp, floating frame.
@@ -30,6 +35,20 @@ pub struct RootLoads {
     /// Shear force `R_v` along the frame's y axis (N).
     pub shear: f64,
     /// Bending moment `R_psi` (N m), counter-clockwise positive.
+    pub moment: f64,
+}
+
+/// The generalized forces transmitted through one node of the beam, floating frame: those the
+/// inboard part applies to the outboard part (the signs of [`RootLoads`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SectionLoads {
+    /// The node's undeformed station `x` (m from the hub axis).
+    pub x: f64,
+    /// Axial force along the frame's x axis (N).
+    pub axial: f64,
+    /// Shear force along the frame's y axis (N).
+    pub shear: f64,
+    /// Bending moment (N m), counter-clockwise positive.
     pub moment: f64,
 }
 
@@ -59,29 +78,80 @@ impl<K: ElementKernel> Assembly<K> {
     /// rather than solved for: at a static equilibrium under loads the system does not contain
     /// (a tip load, say), `qdd = 0` gives the reaction to them.
     pub fn root_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> RootLoads {
+        let r = self.element_residual(0, t, y, qdd);
+        RootLoads {
+            t,
+            axial: r[0],
+            shear: r[1],
+            moment: r[2],
+        }
+    }
+
+    /// The loads at every node `j = 0 ..= n_e` at time `t` in the state `y = [q, q']`: the
+    /// generalized forces the part of the beam inboard of the node applies to the part outboard
+    /// of it, in floating-frame components. Node 0 is the root ([`root_loads`](Self::root_loads));
+    /// at the free tip they vanish (to rounding: they are the tip node's equation).
+    pub fn section_loads(&self, t: f64, y: &[f64]) -> Result<Vec<SectionLoads>, Error> {
+        Ok(self.section_loads_with(t, y, &self.accelerations(t, y)?))
+    }
+
+    /// [`section_loads`](Self::section_loads) with the accelerations `qdd` given (see
+    /// [`root_loads_with`](Self::root_loads_with)).
+    pub fn section_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> Vec<SectionLoads> {
+        let ne = self.kernel().elements();
+        let l = self.params().length / ne as f64;
+        let station = |j: usize| self.params().hub_radius + j as f64 * l;
+        let mut out: Vec<SectionLoads> = (0..ne)
+            .map(|k| {
+                // Element k's node-a equations: what node k must supply to it.
+                let r = self.element_residual(k, t, y, qdd);
+                SectionLoads {
+                    x: station(k),
+                    axial: r[0],
+                    shear: r[1],
+                    moment: r[2],
+                }
+            })
+            .collect();
+        // At the tip, from the inboard side: minus the last element's node-b equations.
+        let r = self.element_residual(ne - 1, t, y, qdd);
+        out.push(SectionLoads {
+            x: station(ne),
+            axial: -r[3],
+            shear: -r[4],
+            moment: -r[5],
+        });
+        out
+    }
+
+    /// [`section_loads`](Self::section_loads) at every output of `run`.
+    pub fn section_history(&self, run: &Run) -> Result<Vec<Vec<SectionLoads>>, Error> {
+        run.times()
+            .iter()
+            .zip(run.states())
+            .map(|(&t, y)| self.section_loads(t, y))
+            .collect()
+    }
+
+    /// The residual `M_e e'' - f_e(e, e', w, alpha) + C_e e'` of element `k`'s six equations:
+    /// the generalized forces its nodes receive from the rest of the beam.
+    fn element_residual(&self, k: usize, t: f64, y: &[f64], qdd: &[f64]) -> [f64; 6] {
         let (q, qd) = y.split_at(self.dof());
         let kin = self.rotation().at(t);
-        let (w, alpha) = (kin.omega, kin.alpha);
         let kernel = self.kernel();
-        let (e, d, a) = (gather(q, 0), gather(qd, 0), gather(qdd, 0));
+        let (e, d, a) = (gather(q, k), gather(qd, k), gather(qdd, k));
         let mut me = [[0.0; 6]; 6];
-        kernel.mass(0, &mut me);
+        kernel.mass(k, &mut me);
         let mut fe = [0.0; 6];
-        kernel.force(0, &e, &d, w, alpha, &mut fe);
-        let damping = self.damping_block(0);
-        let r = |i: usize| {
+        kernel.force(k, &e, &d, kin.omega, kin.alpha, &mut fe);
+        let damping = self.damping_block(k);
+        std::array::from_fn(|i| {
             let mut v = -fe[i];
             for j in 0..6 {
                 v += me[i][j] * a[j] + damping.map_or(0.0, |c| c[i][j] * d[j]);
             }
             v
-        };
-        RootLoads {
-            t,
-            axial: r(0),
-            shear: r(1),
-            moment: r(2),
-        }
+        })
     }
 }
 
@@ -152,6 +222,80 @@ impl<K: HubKernel> Assembly<K> {
     }
 }
 
+/// The energy account of a run on a prescribed rotation at one output time: what the drive put
+/// in, what damping took out, and where the rest is.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyBalance {
+    /// Time (s).
+    pub t: f64,
+    /// Kinetic energy `T` of the beam (J; the hub's own not included).
+    pub kinetic: f64,
+    /// Strain energy `U` (J).
+    pub strain: f64,
+    /// Drive power `tau w` (W).
+    pub drive_power: f64,
+    /// Damping power `q'^T C q'` (W).
+    pub damping_power: f64,
+    /// The drive's work since the run's first output, `int tau w dt` (J, trapezoidal rule
+    /// over the outputs).
+    pub drive_work: f64,
+    /// The energy dissipated since the first output, `int q'^T C q' dt` (J, trapezoidal).
+    pub dissipated: f64,
+    /// `T + U - (T_0 + U_0) - work + dissipated` (J): zero for the exact solution; the
+    /// integration error plus the trapezoidal rule's over the output grid.
+    pub residual: f64,
+}
+
+impl<K: HubKernel> Assembly<K> {
+    /// The energy account at every output of `run` ([`EnergyBalance`]); an error if the
+    /// kernel provides no strain energy.
+    pub fn energy_balance(&self, run: &Run) -> Result<Vec<EnergyBalance>, Error> {
+        let n = self.dof();
+        let mut out: Vec<EnergyBalance> = Vec::with_capacity(run.times().len());
+        for (&t, y) in run.times().iter().zip(run.states()) {
+            let strain = self.strain_energy(&y[..n]).ok_or(Error::InvalidInput {
+                field: "kernel",
+                reason: "provides no strain energy for the energy balance".into(),
+            })?;
+            let kinetic = self.kinetic_energy(t, y);
+            let drive_power = self.drive_torque(t, y)? * self.rotation().at(t).omega;
+            let damping_power = self.damping_power(&y[n..]);
+            let mut now = EnergyBalance {
+                t,
+                kinetic,
+                strain,
+                drive_power,
+                damping_power,
+                ..EnergyBalance::default()
+            };
+            if let (Some(first), Some(last)) = (out.first(), out.last()) {
+                let dt = t - last.t;
+                now.drive_work = last.drive_work + 0.5 * dt * (last.drive_power + drive_power);
+                now.dissipated = last.dissipated + 0.5 * dt * (last.damping_power + damping_power);
+                now.residual = kinetic + strain - (first.kinetic + first.strain) - now.drive_work
+                    + now.dissipated;
+            }
+            out.push(now);
+        }
+        Ok(out)
+    }
+
+    /// `q'^T C q'`, element by element.
+    fn damping_power(&self, qd: &[f64]) -> f64 {
+        (0..self.kernel().elements())
+            .filter_map(|k| {
+                let c = self.damping_block(k)?;
+                let d = gather(qd, k);
+                Some(
+                    (0..6)
+                        .map(|i| d[i] * super::mesh::dot6(&c[i], &d))
+                        .sum::<f64>(),
+                )
+            })
+            .sum()
+    }
+}
+
 /// Writes the root loads as CSV with the header `t,axial_n,shear_n,moment_nm`.
 pub fn write_csv(loads: &[RootLoads], path: impl AsRef<std::path::Path>) -> Result<(), Error> {
     use std::io::Write;
@@ -159,6 +303,35 @@ pub fn write_csv(loads: &[RootLoads], path: impl AsRef<std::path::Path>) -> Resu
     writeln!(out, "t,axial_n,shear_n,moment_nm")?;
     for l in loads {
         writeln!(out, "{},{:e},{:e},{:e}", l.t, l.axial, l.shear, l.moment)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// Writes a history of section loads ([`Assembly::section_history`] with the run's times) as
+/// CSV with the header `t,x_m,axial_n,shear_n,moment_nm`, one row per node and time.
+pub fn write_sections_csv(
+    times: &[f64],
+    history: &[Vec<SectionLoads>],
+    path: impl AsRef<std::path::Path>,
+) -> Result<(), Error> {
+    use std::io::Write;
+    if times.len() != history.len() {
+        return Err(Error::InvalidInput {
+            field: "history",
+            reason: format!("has {} entries for {} times", history.len(), times.len()),
+        });
+    }
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(out, "t,x_m,axial_n,shear_n,moment_nm")?;
+    for (t, sections) in times.iter().zip(history) {
+        for s in sections {
+            writeln!(
+                out,
+                "{t},{},{:e},{:e},{:e}",
+                s.x, s.axial, s.shear, s.moment
+            )?;
+        }
     }
     out.flush()?;
     Ok(())

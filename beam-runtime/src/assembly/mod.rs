@@ -10,7 +10,9 @@
 //! - [`Assembly`]: a beam on a prescribed rotation, state `[q, q']` (FORMULATION.md §4).
 //! - [`FreeAssembly`]: a beam on a freely rotating hub, state `[theta, q, w, q']`.
 //! - [`Corotational`]: any kernel with its strain energy taken in the element's chord frame.
-//! - [`loads`]: the loads at the clamped root, from element 0's equations.
+//! - [`loads`]: the loads at the clamped root and through every node, from the elements'
+//!   equations; the drive torque and the energies.
+//! - `shape`: the deformed axis along the span in both frames ([`Assembly::deformed_shape`]).
 //! - `linearize`: the centrifugal equilibrium at a constant rate, the linearisation about it,
 //!   its modes and Campbell diagram ([`Assembly::modes`], [`Assembly::campbell`]).
 //!
@@ -24,11 +26,13 @@ mod linearize;
 pub mod loads;
 pub mod mesh;
 mod prescribed;
+mod shape;
 
 pub use corotational::Corotational;
 pub use free::{FreeAssembly, FreeHub, TorqueLaw};
-pub use loads::RootLoads;
+pub use loads::{EnergyBalance, RootLoads, SectionLoads};
 pub use prescribed::{Assembly, HALF_BANDWIDTH};
+pub use shape::ShapePoint;
 
 use crate::error::Error;
 
@@ -47,6 +51,11 @@ pub type LocalPattern = [(usize, usize)];
 pub trait ElementKernel {
     /// Number of elements.
     fn elements(&self) -> usize;
+
+    /// The shear parameter `phi = 12 E I / (kappa G A l^2)` of element `k`'s shape functions
+    /// (FORMULATION.md §2; 0 for an Euler-Bernoulli element): what interpolates the element's
+    /// displacement field between its nodes.
+    fn shear_parameter(&self, k: usize) -> f64;
 
     /// Writes the constant element mass matrix `M_e = ∫rho N^T N dV` of element `k`.
     fn mass(&self, k: usize, m: &mut Block6);

@@ -52,6 +52,10 @@ impl ElementKernel for QuadratureKernel {
         self.elements
     }
 
+    fn shear_parameter(&self, _k: usize) -> f64 {
+        self.element.phi
+    }
+
     fn mass(&self, _k: usize, m: &mut Block6) {
         *m = [[0.0; 6]; 6];
         self.element.add_mass(m);
