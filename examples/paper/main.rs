@@ -11,6 +11,7 @@ mod common;
 mod convergence;
 mod exact;
 mod models;
+mod pictures;
 mod plot;
 mod sections;
 
@@ -268,7 +269,8 @@ fn main() {
         index,
         "## Figure 3: models 1, 2, 3\n\n[`figure3.csv`](figure3.csv), \
          [`figure3.svg`](figure3.svg), [`figure3.png`](figure3.png): tip u_x and u_y, 4 elements, \
-         NDF with Table III settings.\n\n{fig3}\nModel 1 (constant stiffness) has no centrifugal \
+         NDF with Table III settings; each panel clips the curves at four times model 3's peak \
+         of its component, and the legend says where a curve ends and why.\n\n{fig3}\nModel 1 (constant stiffness) has no centrifugal \
          stiffening: once the rate passes its first bending frequency (3.80 rad/s) the \
          linearisation has w² = w₀² − Ω² < 0 and the tip diverges. Model 2's strain energy is \
          unbounded below (FORMULATION.md §3).\n"
@@ -517,6 +519,15 @@ fn main() {
     let blade = M3E16::default();
     let cb = campbell::campbell(&dir, png, blade.assembly());
     let _ = writeln!(index, "## Modes and Campbell diagram\n\n{cb}");
+
+    // Pictures of the spin-up and the loads along it.
+    eprintln!("pictures ...");
+    let mut blade = M3E16::default();
+    let run = blade
+        .simulate(0.0..=t_end)
+        .expect("the 16-element blade completes the spin-up");
+    let pics = pictures::pictures(&dir, png, blade.assembly(), &run);
+    let _ = writeln!(index, "## Pictures of the spin-up and its loads\n\n{pics}");
 
     let _ = writeln!(
         index,

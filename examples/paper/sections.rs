@@ -171,25 +171,39 @@ pub fn figure3(
     }
     write(&dir.join("reference.csv"), &ref_csv);
 
-    // Model 1 diverges by orders of magnitude; clip its curve to the plotted range so the
-    // other models stay readable, and say so in the title.
-    let clip = 4.0
-        * histories[2]
+    // Model 1 diverges by orders of magnitude: each panel clips the curves at four times model
+    // 3's peak of that component, so that model 3 stays readable in both; the legend says
+    // where a curve ends and why.
+    let peak3 = |pick: fn(&(f64, f64, f64)) -> f64| {
+        4.0 * histories[2]
             .iter()
-            .map(|p| p.2.abs())
+            .map(|p| pick(p).abs())
             .fold(0.0, f64::max)
-            .max(1e-3);
+            .max(1e-6)
+    };
+    let fates: Vec<Option<f64>> = findings.models.iter().map(|m| m.1).collect();
     let panel = |pick: fn(&(f64, f64, f64)) -> f64| -> Vec<Series> {
+        let clip = peak3(pick);
         histories
             .iter()
             .enumerate()
-            .map(|(i, h)| Series {
-                name: format!("model {}", i + 1),
-                points: h
+            .map(|(i, h)| {
+                let points: Vec<(f64, f64)> = h
                     .iter()
                     .take_while(|p| pick(p).abs() <= clip)
                     .map(|p| (p.0, pick(p)))
-                    .collect(),
+                    .collect();
+                let clipped = points.len() < h.len();
+                let name = match fates[i] {
+                    Some(t) => format!("model {} (fails at {t:.2} s)", i + 1),
+                    None if clipped => format!(
+                        "model {} (leaves the plot at {:.1} s)",
+                        i + 1,
+                        points.last().map_or(0.0, |p| p.0)
+                    ),
+                    None => format!("model {}", i + 1),
+                };
+                Series { name, points }
             })
             .collect()
     };
@@ -198,14 +212,14 @@ pub fn figure3(
         &dir.join("figure3"),
         &[
             Panel {
-                title: "Tip u_y in the floating frame (4 elements, NDF; curves end where |u| > 4x model 3's peak or the run failed)",
+                title: "Figure 3: tip u_y, floating frame (4 elements, NDF, Table III)",
                 xlabel: "t (s)",
                 ylabel: "u_y (m)",
                 series: &uy,
                 axes: Axes::Linear,
             },
             Panel {
-                title: "Tip u_x",
+                title: "Tip u_x, floating frame (axes clipped at 4x model 3's peak)",
                 xlabel: "t (s)",
                 ylabel: "u_x (m)",
                 series: &ux,
