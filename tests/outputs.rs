@@ -22,6 +22,9 @@
 //!   hub angle.
 //! - Energy balance (`Assembly::energy_balance`) of a damped spin-up: drive work equals the
 //!   energy gained plus the energy dissipated, to 1e-3 of the dissipated energy.
+//! - A free hub (`FreeAssembly::accelerations`, `root_loads`, `deformed_shape`): along a slew
+//!   its accelerations are its ODE system's mass solve (1e-10), and its root loads those of the
+//!   prescribed rotation with the hub's angle, rate and acceleration at each instant (1e-9).
 //! - Strain energy (`Assembly::strain_energy`): generated kernels, in the floating and the chord
 //!   frames, against the numeric formalism's along the spin-up, to 1e-12.
 
@@ -393,4 +396,74 @@ fn the_energy_balance_closes_with_damping() {
     // would fail.
     assert!(worst <= 1e-3 * last.dissipated, "{worst} {last:?}");
     assert!(worst <= 1e-7 * last.drive_work, "{worst} {last:?}");
+}
+
+/// A slewing torque: on for 2 s, then reversed for 2 s.
+fn slew(t: f64, _y: &[f64]) -> f64 {
+    if t < 2.0 {
+        80.0
+    } else if t < 4.0 {
+        -80.0
+    } else {
+        0.0
+    }
+}
+
+#[test]
+fn a_free_hubs_loads_are_those_of_its_motion() {
+    // Along a slew: the free hub's accelerations (`FreeAssembly::accelerations`) are those of
+    // its ODE system's mass solve, and its root loads are those of the same beam on the
+    // prescribed rotation that has the hub's angle, rate and acceleration at that instant.
+    let hub_inertia = 20.0;
+    let config = NumericConfig {
+        membrane: flexbeam::numeric::Membrane::Averaged,
+        ..NumericConfig::default()
+    };
+    let mut beam = NumericFreeBeam::new(config.clone(), FreeHub::new(hub_inertia, slew)).unwrap();
+    let run = beam.simulate(0.0..=5.0).unwrap();
+    let roots = beam.root_history(&run).unwrap().unwrap();
+    let scale = roots.iter().fold(0.0f64, |m, r| m.max(r.moment.abs()));
+    assert!(scale > 10.0, "{scale}");
+    let size = beam.size();
+    let o = size / 2;
+    for (k, r) in roots.iter().enumerate().step_by(5) {
+        let (t, y) = (run.times()[k], &run.states()[k]);
+        let (alpha, qdd) = beam.assembly().accelerations(t, y).unwrap();
+        let mut m = DMatrix::zeros(size, size);
+        let mut f = vec![0.0; size];
+        beam.mass(t, y, &mut m);
+        beam.rhs(t, y, &mut f);
+        let yd = m.lu().solve(&DVector::from_vec(f)).unwrap();
+        assert!((yd[o] - alpha).abs() <= 1e-10 * alpha.abs().max(1.0), "{t}");
+        for (a, b) in qdd.iter().zip(yd.iter().skip(o + 1)) {
+            assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{t}: {a} {b}");
+        }
+        let (theta, w) = (y[0], y[o]);
+        let prescribed = NumericBeam::new(NumericConfig {
+            rotation: custom(move |_| Kinematics {
+                theta,
+                omega: w,
+                alpha,
+            }),
+            ..config.clone()
+        })
+        .unwrap();
+        let mut yp = y[1..o].to_vec();
+        yp.extend_from_slice(&y[o + 1..]);
+        let p = prescribed.assembly().root_loads(t, &yp).unwrap();
+        for (a, b) in [(r.axial, p.axial), (r.shear, p.shear), (r.moment, p.moment)] {
+            assert!((a - b).abs() <= 1e-9 * scale, "{t}: {r:?} {p:?}");
+        }
+        // The shape follows the hub angle of the state.
+        let tip = *beam
+            .assembly()
+            .deformed_shape(y, 3)
+            .unwrap()
+            .last()
+            .unwrap();
+        let (s, c) = theta.sin_cos();
+        let [x, v] = tip.floating;
+        assert!((tip.inertial[0] - (c * x - s * v)).abs() < 1e-12);
+        assert!((tip.inertial[1] - (s * x + c * v)).abs() < 1e-12);
+    }
 }

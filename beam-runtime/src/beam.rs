@@ -50,7 +50,7 @@ pub trait BeamModel: OdeSystem {
 
     /// The loads the hub applies to the beam at the clamped root at time `t` in state `y`
     /// ([`RootLoads`](crate::assembly::RootLoads)); `None` for a system that does not provide
-    /// them (so far, a free hub).
+    /// them (every assembled system, prescribed or free hub, does).
     fn root_loads(&self, t: f64, y: &[f64]) -> Option<Result<crate::assembly::RootLoads, Error>> {
         let _ = (t, y);
         None

@@ -161,6 +161,60 @@ impl<K: HubKernel> FreeAssembly<K> {
         Ok(())
     }
 
+    /// The damping matrix `C_e` of element `k`, if the beam is damped.
+    pub(super) fn damping_block(&self, k: usize) -> Option<&Block6> {
+        self.damping_blocks.get(k)
+    }
+
+    /// The hub's angular acceleration and the elastic accelerations `(alpha, q'')` of the state
+    /// `y = [theta, q, w, q']` at time `t`: the coupled mass system
+    /// `[[J_hub + m_tt, R^T], [R, M]] [alpha, q''] = [tau + g, f]`, solved dense (for outputs,
+    /// not the integrators' hot path).
+    pub fn accelerations(&self, t: f64, y: &[f64]) -> Result<(f64, Vec<f64>), Error> {
+        let (n, o) = (self.dof(), self.coordinates());
+        let (q, w, qd) = (&y[1..o], y[o], &y[o + 1..]);
+        let mut f = vec![0.0; n];
+        let g = self.elastic_force(w, q, qd, &mut f);
+        let mut r = vec![0.0; n];
+        let m_tt = self.hub_coupling(q, &mut r);
+        let mut m = DMatrix::zeros(o, o);
+        m.view_mut((1, 1), (n, n)).copy_from(&self.mass_matrix());
+        m[(0, 0)] = self.hub.hub_inertia + m_tt;
+        for (i, x) in r.iter().enumerate() {
+            m[(0, i + 1)] = *x;
+            m[(i + 1, 0)] = *x;
+        }
+        let mut rhs = nalgebra::DVector::zeros(o);
+        rhs[0] = self.torque(t, y) + g;
+        rhs.rows_mut(1, n).copy_from_slice(&f);
+        let a = m.lu().solve(&rhs).ok_or(Error::Singular {
+            what: "mass matrix",
+            t,
+            stats: Default::default(),
+        })?;
+        Ok((a[0], a.as_slice()[1..].to_vec()))
+    }
+
+    /// The loads through every node at time `t` in the state `y` (see
+    /// [`Assembly::section_loads`]): the frame's rate and angular acceleration are the hub's.
+    pub fn section_loads(&self, t: f64, y: &[f64]) -> Result<Vec<super::SectionLoads>, Error> {
+        let o = self.coordinates();
+        let (alpha, qdd) = self.accelerations(t, y)?;
+        Ok(super::loads::sections(
+            &self.kernel,
+            |k| self.damping_block(k),
+            &self.params,
+            (y[o], alpha),
+            (&y[1..o], &y[o + 1..], &qdd),
+        ))
+    }
+
+    /// The root loads at time `t` in the state `y` (node 0 of
+    /// [`section_loads`](Self::section_loads)).
+    pub fn root_loads(&self, t: f64, y: &[f64]) -> Result<super::RootLoads, Error> {
+        Ok(self.section_loads(t, y)?[0].at(t))
+    }
+
     /// The damping in use.
     pub fn damping(&self) -> Damping {
         self.damping
@@ -465,6 +519,10 @@ impl<K: HubKernel> BeamModel for FreeAssembly<K> {
 
     fn elastic_offset(&self) -> usize {
         1
+    }
+
+    fn root_loads(&self, t: f64, y: &[f64]) -> Option<Result<super::RootLoads, Error>> {
+        Some(FreeAssembly::root_loads(self, t, y))
     }
 
     fn initial_state(&self) -> Vec<f64> {

@@ -21,9 +21,10 @@
 //! load `R_v = -P` and `R_psi = -P (L - x_k)` at every node.
 
 use super::mesh::gather;
-use super::{Assembly, ElementKernel, HubKernel};
+use super::{Assembly, Block6, ElementKernel, HubKernel};
 use crate::beam::{BeamModel, Run};
 use crate::error::Error;
+use crate::params::BeamParams;
 
 /// The generalized forces the hub applies to the beam through the clamp, floating frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -52,6 +53,18 @@ pub struct SectionLoads {
     pub moment: f64,
 }
 
+impl SectionLoads {
+    /// These loads as the [`RootLoads`] at time `t` (the station dropped).
+    pub fn at(&self, t: f64) -> RootLoads {
+        RootLoads {
+            t,
+            axial: self.axial,
+            shear: self.shear,
+            moment: self.moment,
+        }
+    }
+}
+
 impl<K: ElementKernel> Assembly<K> {
     /// The root loads at time `t` in the state `y = [q, q']`.
     pub fn root_loads(&self, t: f64, y: &[f64]) -> Result<RootLoads, Error> {
@@ -78,13 +91,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// rather than solved for: at a static equilibrium under loads the system does not contain
     /// (a tip load, say), `qdd = 0` gives the reaction to them.
     pub fn root_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> RootLoads {
-        let r = self.element_residual(0, t, y, qdd);
-        RootLoads {
-            t,
-            axial: r[0],
-            shear: r[1],
-            moment: r[2],
-        }
+        self.section_loads_with(t, y, qdd)[0].at(t)
     }
 
     /// The loads at every node `j = 0 ..= n_e` at time `t` in the state `y = [q, q']`: the
@@ -98,30 +105,15 @@ impl<K: ElementKernel> Assembly<K> {
     /// [`section_loads`](Self::section_loads) with the accelerations `qdd` given (see
     /// [`root_loads_with`](Self::root_loads_with)).
     pub fn section_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> Vec<SectionLoads> {
-        let ne = self.kernel().elements();
-        let l = self.params().length / ne as f64;
-        let station = |j: usize| self.params().hub_radius + j as f64 * l;
-        let mut out: Vec<SectionLoads> = (0..ne)
-            .map(|k| {
-                // Element k's node-a equations: what node k must supply to it.
-                let r = self.element_residual(k, t, y, qdd);
-                SectionLoads {
-                    x: station(k),
-                    axial: r[0],
-                    shear: r[1],
-                    moment: r[2],
-                }
-            })
-            .collect();
-        // At the tip, from the inboard side: minus the last element's node-b equations.
-        let r = self.element_residual(ne - 1, t, y, qdd);
-        out.push(SectionLoads {
-            x: station(ne),
-            axial: -r[3],
-            shear: -r[4],
-            moment: -r[5],
-        });
-        out
+        let (q, qd) = y.split_at(self.dof());
+        let kin = self.rotation().at(t);
+        sections(
+            self.kernel(),
+            |k| self.damping_block(k),
+            self.params(),
+            (kin.omega, kin.alpha),
+            (q, qd, qdd),
+        )
     }
 
     /// [`section_loads`](Self::section_loads) at every output of `run`.
@@ -131,27 +123,6 @@ impl<K: ElementKernel> Assembly<K> {
             .zip(run.states())
             .map(|(&t, y)| self.section_loads(t, y))
             .collect()
-    }
-
-    /// The residual `M_e e'' - f_e(e, e', w, alpha) + C_e e'` of element `k`'s six equations:
-    /// the generalized forces its nodes receive from the rest of the beam.
-    fn element_residual(&self, k: usize, t: f64, y: &[f64], qdd: &[f64]) -> [f64; 6] {
-        let (q, qd) = y.split_at(self.dof());
-        let kin = self.rotation().at(t);
-        let kernel = self.kernel();
-        let (e, d, a) = (gather(q, k), gather(qd, k), gather(qdd, k));
-        let mut me = [[0.0; 6]; 6];
-        kernel.mass(k, &mut me);
-        let mut fe = [0.0; 6];
-        kernel.force(k, &e, &d, kin.omega, kin.alpha, &mut fe);
-        let damping = self.damping_block(k);
-        std::array::from_fn(|i| {
-            let mut v = -fe[i];
-            for j in 0..6 {
-                v += me[i][j] * a[j] + damping.map_or(0.0, |c| c[i][j] * d[j]);
-            }
-            v
-        })
     }
 }
 
@@ -294,6 +265,63 @@ impl<K: HubKernel> Assembly<K> {
             })
             .sum()
     }
+}
+
+/// The residual `M_e e'' - f_e(e, e', w, alpha) + C_e e'` of element `k`'s six equations: the
+/// generalized forces its nodes receive from the rest of the beam.
+fn element_residual<K: ElementKernel>(
+    kernel: &K,
+    damping: Option<&Block6>,
+    k: usize,
+    (w, alpha): (f64, f64),
+    (q, qd, qdd): (&[f64], &[f64], &[f64]),
+) -> [f64; 6] {
+    let (e, d, a) = (gather(q, k), gather(qd, k), gather(qdd, k));
+    let mut me = [[0.0; 6]; 6];
+    kernel.mass(k, &mut me);
+    let mut fe = [0.0; 6];
+    kernel.force(k, &e, &d, w, alpha, &mut fe);
+    std::array::from_fn(|i| {
+        let mut v = -fe[i];
+        for j in 0..6 {
+            v += me[i][j] * a[j] + damping.map_or(0.0, |c| c[i][j] * d[j]);
+        }
+        v
+    })
+}
+
+/// The loads through every node `0 ..= n_e` of a beam whose frame turns at `w` with
+/// acceleration `alpha`: element `k`'s node-a equations for node `k`, minus the last element's
+/// node-b equations at the tip.
+pub(super) fn sections<'a, K: ElementKernel>(
+    kernel: &K,
+    damping: impl Fn(usize) -> Option<&'a Block6>,
+    params: &BeamParams,
+    rates: (f64, f64),
+    states: (&[f64], &[f64], &[f64]),
+) -> Vec<SectionLoads> {
+    let ne = kernel.elements();
+    let l = params.length / ne as f64;
+    let station = |j: usize| params.hub_radius + j as f64 * l;
+    let mut out: Vec<SectionLoads> = (0..ne)
+        .map(|k| {
+            let r = element_residual(kernel, damping(k), k, rates, states);
+            SectionLoads {
+                x: station(k),
+                axial: r[0],
+                shear: r[1],
+                moment: r[2],
+            }
+        })
+        .collect();
+    let r = element_residual(kernel, damping(ne - 1), ne - 1, rates, states);
+    out.push(SectionLoads {
+        x: station(ne),
+        axial: -r[3],
+        shear: -r[4],
+        moment: -r[5],
+    });
+    out
 }
 
 /// Writes the root loads as CSV with the header `t,axial_n,shear_n,moment_nm`.

@@ -3,10 +3,11 @@
 //! (FORMULATION.md §2), so that a plotted shape is the finite-element solution itself.
 
 use super::mesh::gather;
-use super::{Assembly, ElementKernel};
+use super::{Assembly, ElementKernel, FreeAssembly, HubKernel};
 use crate::beam::BeamModel;
 use crate::error::Error;
 use crate::numeric::shape_at;
+use crate::params::BeamParams;
 
 /// One point of the deformed centroidal axis.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -20,7 +21,7 @@ pub struct ShapePoint {
 }
 
 /// The position `s = (x + u_x, u_y)` of element `k`'s axis at `xi` in `[0, 1]`.
-pub(super) fn axis_point<K: ElementKernel>(
+fn axis_point<K: ElementKernel>(
     kernel: &K,
     k: usize,
     x_a: f64,
@@ -34,9 +35,55 @@ pub(super) fn axis_point<K: ElementKernel>(
 }
 
 /// `R(theta) s`.
-pub(super) fn turned(theta: f64, s: [f64; 2]) -> [f64; 2] {
+fn turned(theta: f64, s: [f64; 2]) -> [f64; 2] {
     let (sin, cos) = theta.sin_cos();
     [cos * s[0] - sin * s[1], sin * s[0] + cos * s[1]]
+}
+
+/// The deformed axis of the beam of `kernel` with elastic coordinates `q`, its frame at hub
+/// angle `theta`: `per_element` intervals per element, root to tip.
+pub(super) fn axis<K: ElementKernel>(
+    kernel: &K,
+    params: &BeamParams,
+    theta: f64,
+    q: &[f64],
+    per_element: usize,
+) -> Result<Vec<ShapePoint>, Error> {
+    if per_element == 0 {
+        return Err(Error::InvalidInput {
+            field: "per_element",
+            reason: "needs at least one interval per element".into(),
+        });
+    }
+    let ne = kernel.elements();
+    if q.len() < 3 * ne {
+        return Err(Error::InvalidInput {
+            field: "y",
+            reason: format!("has {} entries for {} coordinates", q.len(), 3 * ne),
+        });
+    }
+    let l = params.length / ne as f64;
+    let mut points = Vec::with_capacity(ne * per_element + 1);
+    for k in 0..ne {
+        let e = gather(q, k);
+        let x_a = params.hub_radius + k as f64 * l;
+        // Each element's end is the next one's start; the last element closes at the tip.
+        let last = if k + 1 == ne {
+            per_element
+        } else {
+            per_element - 1
+        };
+        for i in 0..=last {
+            let xi = i as f64 / per_element as f64;
+            let floating = axis_point(kernel, k, x_a, l, xi, &e);
+            points.push(ShapePoint {
+                x: x_a + xi * l,
+                floating,
+                inertial: turned(theta, floating),
+            });
+        }
+    }
+    Ok(points)
 }
 
 impl<K: ElementKernel> Assembly<K> {
@@ -49,43 +96,28 @@ impl<K: ElementKernel> Assembly<K> {
         y: &[f64],
         per_element: usize,
     ) -> Result<Vec<ShapePoint>, Error> {
-        if per_element == 0 {
-            return Err(Error::InvalidInput {
-                field: "per_element",
-                reason: "needs at least one interval per element".into(),
-            });
-        }
-        if y.len() < self.dof() {
+        let q = &y[..self.dof().min(y.len())];
+        axis(
+            self.kernel(),
+            self.params(),
+            self.rotation().at(t).theta,
+            q,
+            per_element,
+        )
+    }
+}
+
+impl<K: HubKernel> FreeAssembly<K> {
+    /// The deformed centroidal axis in the state `y = [theta, q, w, q']` (see
+    /// [`Assembly::deformed_shape`]); the hub angle is the state's.
+    pub fn deformed_shape(&self, y: &[f64], per_element: usize) -> Result<Vec<ShapePoint>, Error> {
+        let o = self.coordinates();
+        if y.len() < o {
             return Err(Error::InvalidInput {
                 field: "y",
-                reason: format!("has {} entries for {} coordinates", y.len(), self.dof()),
+                reason: format!("has {} entries for {o} coordinates", y.len()),
             });
         }
-        let theta = self.rotation().at(t).theta;
-        let kernel = self.kernel();
-        let ne = kernel.elements();
-        let l = self.params().length / ne as f64;
-        let q = &y[..self.dof()];
-        let mut points = Vec::with_capacity(ne * per_element + 1);
-        for k in 0..ne {
-            let e = gather(q, k);
-            let x_a = self.params().hub_radius + k as f64 * l;
-            // Each element's end is the next one's start; the last element closes at the tip.
-            let last = if k + 1 == ne {
-                per_element
-            } else {
-                per_element - 1
-            };
-            for i in 0..=last {
-                let xi = i as f64 / per_element as f64;
-                let floating = axis_point(kernel, k, x_a, l, xi, &e);
-                points.push(ShapePoint {
-                    x: x_a + xi * l,
-                    floating,
-                    inertial: turned(theta, floating),
-                });
-            }
-        }
-        Ok(points)
+        axis(self.kernel(), self.params(), y[0], &y[1..o], per_element)
     }
 }
