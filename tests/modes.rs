@@ -14,6 +14,11 @@
 //! - Mass-proportional damping `C = a M` without Coriolis: `lambda = -a/2 + i sqrt(w^2 - a^2/4)`.
 //! - A kernel without an analytic Jacobian (finite differences) gives the analytic kernel's
 //!   frequencies to 1e-10 (5.7e-13 measured on the first).
+//! - A free hub (`FreeAssembly::modes`, the hub eliminated at constant angular momentum): an
+//!   infinitely heavy hub gives the prescribed rotation's frequencies (1e-9); a massless hub at
+//!   rest is the same elements with the root section released (1e-9), close to the pinned-free
+//!   beam's closed form (within twice the rotary-inertia estimate); at 6 rad/s with a light hub
+//!   a run started in the first mode vibrates at its frequency (1e-7, 1.4e-8 measured).
 //! - The Campbell diagram follows modes by shape: without Coriolis the first axial mode crosses
 //!   the eighth bending mode near 36 rad/s, where the frequency order of the two swaps while
 //!   each track keeps its character; with Coriolis the axial mode and the seventh bending mode
@@ -22,10 +27,12 @@
 
 use approx::assert_relative_eq;
 use flexbeam::modal::{ModalOptions, ModeKind};
-use flexbeam::numeric::modal::modes;
+use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
+use flexbeam::numeric::modal::{generalized_modes, modes};
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
 use flexbeam::Damping;
+use nalgebra::DMatrix;
 
 beam_system! {
     /// The benchmark blade (model 3, Timoshenko) on 16 elements.
@@ -316,4 +323,158 @@ fn bad_sweeps_are_errors() {
         .campbell(&[0.0, 1.0], 13, ModalOptions::default())
         .is_err());
     assert!(a.modes(f64::INFINITY, ModalOptions::default()).is_err());
+}
+
+fn free_beam(elements: usize, shear: bool, hub_inertia: f64) -> NumericFreeBeam {
+    let config = NumericConfig {
+        elements,
+        shear,
+        ..NumericConfig::default()
+    };
+    NumericFreeBeam::new(config, FreeHub::new(hub_inertia, |_, _| 0.0)).unwrap()
+}
+
+#[test]
+fn a_heavy_free_hub_gives_the_prescribed_rotations_modes() {
+    let free = free_beam(8, true, 1e15);
+    let clamped = numeric(8, 2);
+    for omega in [0.0, 6.0] {
+        let a = free
+            .assembly()
+            .modes(omega, ModalOptions::default())
+            .unwrap();
+        let b = clamped
+            .assembly()
+            .modes(omega, ModalOptions::default())
+            .unwrap();
+        for (x, y) in a.iter().zip(&b).take(12) {
+            assert_relative_eq!(x.frequency, y.frequency, max_relative = 1e-9);
+        }
+    }
+}
+
+/// The modes of the beam of `num` with node 0's axial and transverse displacements held and
+/// its section free to turn: a pinned root, assembled here from the element matrices.
+fn pinned_frequencies(num: &NumericBeam) -> Vec<f64> {
+    use flexbeam::ElementKernel;
+    let kernel = num.assembly().kernel();
+    let ne = kernel.elements();
+    let size = 3 * (ne + 1);
+    let (mut m, mut k) = (DMatrix::zeros(size, size), DMatrix::zeros(size, size));
+    for e in 0..ne {
+        let (mut me, mut ke) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+        kernel.mass(e, &mut me);
+        assert!(kernel.elastic_stiffness(e, &[0.0; 6], &mut ke));
+        for a in 0..6 {
+            for b in 0..6 {
+                m[(3 * e + a, 3 * e + b)] += me[a][b];
+                k[(3 * e + a, 3 * e + b)] += ke[a][b];
+            }
+        }
+    }
+    let keep: Vec<usize> = (2..size).collect();
+    let m = m.select_rows(&keep).select_columns(&keep);
+    let k = k.select_rows(&keep).select_columns(&keep);
+    generalized_modes(&k, &m)
+        .unwrap()
+        .iter()
+        .filter(|m| m.axial_fraction < 0.5)
+        .map(|m| m.frequency)
+        // The rigid rotation about the pin, which the free hub's constant angular momentum
+        // excludes.
+        .filter(|w| w.abs() > 1e-3)
+        .collect()
+}
+
+#[test]
+fn a_massless_hub_at_rest_pins_the_beam() {
+    // With no hub inertia and no rate the root turns freely. The frame's rotation is in the
+    // elements' space (v = x theta, psi = theta), so the free hub is exactly the same elements
+    // with the root section released; and close to the pinned-free Euler-Bernoulli beam,
+    // (beta L)^2 sqrt(E I / (rho A L^4)) with tan(beta L) = tanh(beta L), less the elements'
+    // rotary inertia (about (beta r)^2 / 2 with r = sqrt(I / A): 4e-5 and 1.3e-4 for the first
+    // two modes).
+    let free = free_beam(16, false, 0.0);
+    let modes = free.assembly().modes(0.0, SOUTHWELL).unwrap();
+    let bending: Vec<f64> = modes
+        .iter()
+        .filter(|m| m.axial_fraction < 0.5)
+        .map(|m| m.frequency)
+        .collect();
+    let pinned = pinned_frequencies(free.beam());
+    let p = flexbeam::BeamParams::default();
+    let unit = (p.youngs_modulus * p.second_moment / (p.mass_per_length * p.length.powi(4))).sqrt();
+    for (k, w) in bending.iter().take(3).enumerate() {
+        assert_relative_eq!(*w, pinned[k], max_relative = 1e-9);
+        // The root of tan x = tanh x in ((k + 1) pi, (k + 1.5) pi), by bisection.
+        let pi = std::f64::consts::PI;
+        let (mut lo, mut hi) = ((k as f64 + 1.0) * pi + 0.1, (k as f64 + 1.5) * pi - 0.1);
+        let g = |x: f64| x.tan() - x.tanh();
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if g(lo) * g(mid) <= 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let exact = lo * lo * unit;
+        let rotary = 0.5 * (lo / p.length).powi(2) * p.second_moment / p.area;
+        assert_relative_eq!(*w, exact, max_relative = 2.0 * rotary);
+    }
+}
+
+#[test]
+fn a_free_hubs_frequency_is_the_one_the_integrator_sees() {
+    let (omega, hub_inertia) = (6.0, 30.0);
+    let mut beam = free_beam(4, true, hub_inertia);
+    let lin = beam.assembly().linearize(omega).unwrap();
+    let mode = lin.modes(ModalOptions::default()).unwrap()[0].clone();
+    let clamped = numeric(4, 2)
+        .assembly()
+        .modes(omega, ModalOptions::default())
+        .unwrap();
+    // A hub much lighter than the blade (30 against 400 kg m^2) nearly pins the root: the
+    // first vibration is close to the pinned-free beam's, far from the clamped one.
+    let shift = (mode.frequency - clamped[0].frequency) / clamped[0].frequency;
+    assert!(shift > 1.0, "{shift}");
+
+    let n = lin.equilibrium.len();
+    let scale = 1e-4 / mode.shape[n - 2].norm();
+    let q: Vec<f64> = lin
+        .equilibrium
+        .iter()
+        .zip(mode.shape.iter())
+        .map(|(q, x)| q + scale * x.re)
+        .collect();
+    let qd: Vec<f64> = mode
+        .shape
+        .iter()
+        .map(|x| -scale * mode.frequency * x.im)
+        .collect();
+    // The hub's rate that keeps the steady spin's angular momentum.
+    let a = beam.assembly();
+    let mut r = vec![0.0; n];
+    let m_star = a.hub_coupling(&lin.equilibrium, &mut r);
+    let h_star = (hub_inertia + m_star) * omega;
+    let m_tt = a.hub_coupling(&q, &mut r);
+    let coupling: f64 = r.iter().zip(&qd).map(|(a, b)| a * b).sum();
+    let w0 = (h_star - coupling) / (hub_inertia + m_tt);
+    let mut y0 = vec![0.0];
+    y0.extend(&q);
+    y0.push(w0);
+    y0.extend(&qd);
+    let t_end = 16.0 * std::f64::consts::TAU / mode.frequency + 0.5;
+    let run = beam
+        .simulator()
+        .rtol(1e-9)
+        .atol(1e-12)
+        .output_step(1e-3)
+        .initial_state(y0)
+        .run(0.0..=t_end)
+        .unwrap();
+    let v: Vec<f64> = run.tip().uy().collect();
+    let measured = measured_frequency(run.times(), &v);
+    // 1.4e-8 measured: the nonlinear shift of the 0.1 mm amplitude, as on the clamped beam.
+    assert_relative_eq!(measured, mode.frequency, max_relative = 1e-7);
 }

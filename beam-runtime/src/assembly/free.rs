@@ -161,6 +161,16 @@ impl<K: HubKernel> FreeAssembly<K> {
         Ok(())
     }
 
+    /// The view of this beam that its linearisation works on.
+    pub(super) fn spinning(&self) -> super::linearize::Spinning<'_, K> {
+        super::linearize::Spinning {
+            kernel: &self.kernel,
+            params: &self.params,
+            damping: &self.damping_blocks,
+            mass: &self.mass,
+        }
+    }
+
     /// The damping matrix `C_e` of element `k`, if the beam is damped.
     pub(super) fn damping_block(&self, k: usize) -> Option<&Block6> {
         self.damping_blocks.get(k)

@@ -9,13 +9,15 @@
 //! kernel's analytic Jacobian blocks where it has them and central differences of the
 //! assembled force otherwise.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 use super::mesh::{self, for_each_entry, gather};
-use super::{Assembly, Block6, ElementKernel};
-use crate::beam::BeamModel;
+use super::prescribed::{assemble_force, dense};
+use super::{Assembly, Block6, ElementKernel, FreeAssembly, HubKernel};
+use crate::band::BandMatrix;
 use crate::error::Error;
 use crate::modal::{self, Campbell, Linearization, ModalOptions, Mode};
+use crate::params::BeamParams;
 
 /// Newton iterations per attempt at the centrifugal equilibrium.
 const NEWTON_ITERATIONS: usize = 40;
@@ -23,17 +25,29 @@ const NEWTON_ITERATIONS: usize = 40;
 /// Halvings of the squared rate allowed when Newton's method from the start fails.
 const CONTINUATION_DEPTH: u32 = 8;
 
-impl<K: ElementKernel> Assembly<K> {
-    /// The steady centrifugal equilibrium `q*` at the constant rate `omega` (rad/s):
-    /// `f(q*, 0, omega) = 0`, by Newton's method from the undeformed beam, with continuation in
-    /// `omega^2` if that fails. An error if no equilibrium is found (a beam spun beyond the
-    /// rate its model can carry).
-    pub fn centrifugal_equilibrium(&self, omega: f64) -> Result<Vec<f64>, Error> {
-        self.equilibrium_from(omega, &vec![0.0; self.dof()])
+/// What the linearisation needs of an assembled beam, prescribed or free hub: its kernel,
+/// parameters, damping and mass.
+pub(super) struct Spinning<'a, K> {
+    pub(super) kernel: &'a K,
+    pub(super) params: &'a BeamParams,
+    pub(super) damping: &'a [Block6],
+    pub(super) mass: &'a BandMatrix,
+}
+
+impl<K: ElementKernel> Spinning<'_, K> {
+    fn dof(&self) -> usize {
+        3 * self.kernel.elements()
     }
 
+    /// The elastic force `f(q, q', w)` at no angular acceleration, damping included.
+    fn force(&self, w: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        assemble_force(self.kernel, self.damping, (w, 0.0), (q, qd), out);
+    }
+}
+
+impl<K: ElementKernel> Spinning<'_, K> {
     /// The equilibrium at `omega` from the start `q0` (a nearby rate's equilibrium, say).
-    fn equilibrium_from(&self, omega: f64, q0: &[f64]) -> Result<Vec<f64>, Error> {
+    pub(super) fn equilibrium_from(&self, omega: f64, q0: &[f64]) -> Result<Vec<f64>, Error> {
         if !omega.is_finite() {
             return Err(Error::InvalidParameter {
                 field: "omega",
@@ -79,11 +93,11 @@ impl<K: ElementKernel> Assembly<K> {
         let mut q = q0.to_vec();
         let mut f = vec![0.0; n];
         // The scale of the load: the centrifugal force on the undeformed beam.
-        self.force_at_rate(omega, 0.0, &zero, &zero, &mut f);
+        self.force(omega, &zero, &zero, &mut f);
         let load = inf_norm(&f);
-        let length = self.params().length;
+        let length = self.params.length;
         for _ in 0..NEWTON_ITERATIONS {
-            self.force_at_rate(omega, 0.0, &q, &zero, &mut f);
+            self.force(omega, &q, &zero, &mut f);
             if !f.iter().all(|v| v.is_finite()) {
                 return None;
             }
@@ -107,9 +121,9 @@ impl<K: ElementKernel> Assembly<K> {
         let n = self.dof();
         let mut jq = DMatrix::zeros(n, n);
         let mut jd = DMatrix::zeros(n, n);
-        for k in 0..self.kernel().elements() {
+        for k in 0..self.kernel.elements() {
             let (bq, mut bd) = self.element_jacobians(k, w, &gather(q, k), &gather(qd, k));
-            if let Some(c) = self.damping_block(k) {
+            if let Some(c) = self.damping.get(k) {
                 for (row, c_row) in bd.iter_mut().zip(c) {
                     for (x, c) in row.iter_mut().zip(c_row) {
                         *x -= c;
@@ -129,7 +143,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// central differences of the inertial force (linear in `e` and `e'` at a given rate, so the
     /// differences are exact up to rounding), or central differences of the whole force.
     fn element_jacobians(&self, k: usize, w: f64, e: &[f64; 6], d: &[f64; 6]) -> (Block6, Block6) {
-        let kernel = self.kernel();
+        let kernel = self.kernel;
         let (mut jq, mut jd) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
         if kernel.has_jacobian() {
             kernel.jacobian(k, e, d, w, 0.0, &mut jq, &mut jd);
@@ -150,7 +164,7 @@ impl<K: ElementKernel> Assembly<K> {
         // stiffness being 1e7 times the bending stiffness, costs the lowest frequencies six
         // digits at any usable step. Steps are relative to the element length for positions,
         // to one radian for section rotations, to `(|w| + 1) l` for rates.
-        let l = self.params().length / kernel.elements() as f64;
+        let l = self.params.length / kernel.elements() as f64;
         let unit = |a: usize| if a % 3 == 2 { 1.0 } else { l };
         let column = |x: &[f64; 6], b: usize, h: f64, f: &dyn Fn(&[f64; 6], &mut [f64; 6])| {
             let mut sum = [0.0; 6];
@@ -182,24 +196,16 @@ impl<K: ElementKernel> Assembly<K> {
     fn damping_matrix(&self) -> DMatrix<f64> {
         let n = self.dof();
         let mut c = DMatrix::zeros(n, n);
-        for k in 0..self.kernel().elements() {
-            if let Some(block) = self.damping_block(k) {
+        for k in 0..self.kernel.elements() {
+            if let Some(block) = self.damping.get(k) {
                 for_each_entry(k, mesh::FULL_BLOCK, |i, j, a, b| c[(i, j)] += block[a][b]);
             }
         }
         c
     }
 
-    /// The beam linearised about its centrifugal equilibrium at the constant rate `omega`
-    /// (rad/s): `M`, `K`, the Coriolis `G` and the damping `C`. The rotation law the beam was
-    /// built with plays no part.
-    pub fn linearize(&self, omega: f64) -> Result<Linearization, Error> {
-        let q = self.centrifugal_equilibrium(omega)?;
-        Ok(self.linearize_at(omega, q))
-    }
-
-    /// [`linearize`](Self::linearize) about the equilibrium `q` already found.
-    fn linearize_at(&self, omega: f64, q: Vec<f64>) -> Linearization {
+    /// The linearisation of a beam on a prescribed rotation about the equilibrium `q`.
+    pub(super) fn linearize_at(&self, omega: f64, q: Vec<f64>) -> Linearization {
         let n = self.dof();
         let (jq, jd) = self.force_jacobians(omega, &q, &vec![0.0; n]);
         let damping = self.damping_matrix();
@@ -211,11 +217,30 @@ impl<K: ElementKernel> Assembly<K> {
         Linearization {
             rate: omega,
             equilibrium: q,
-            mass: self.mass_matrix(),
+            mass: dense(self.mass),
             stiffness: k,
             gyroscopic: g,
             damping,
         }
+    }
+}
+
+impl<K: ElementKernel> Assembly<K> {
+    /// The steady centrifugal equilibrium `q*` at the constant rate `omega` (rad/s):
+    /// `f(q*, 0, omega) = 0`, by Newton's method from the undeformed beam, with continuation in
+    /// `omega^2` if that fails. An error if no equilibrium is found (a beam spun beyond the
+    /// rate its model can carry).
+    pub fn centrifugal_equilibrium(&self, omega: f64) -> Result<Vec<f64>, Error> {
+        self.spinning()
+            .equilibrium_from(omega, &vec![0.0; self.dof()])
+    }
+
+    /// The beam linearised about its centrifugal equilibrium at the constant rate `omega`
+    /// (rad/s): `M`, `K`, the Coriolis `G` and the damping `C`. The rotation law the beam was
+    /// built with plays no part.
+    pub fn linearize(&self, omega: f64) -> Result<Linearization, Error> {
+        let q = self.centrifugal_equilibrium(omega)?;
+        Ok(self.spinning().linearize_at(omega, q))
     }
 
     /// The modes about the centrifugal equilibrium at the constant rate `omega` (rad/s), sorted
@@ -254,13 +279,86 @@ impl<K: ElementKernel> Assembly<K> {
                 Some((_, q)) => q.clone(),
                 None => vec![0.0; self.dof()],
             };
-            let q = self.equilibrium_from(rate, &start)?;
+            let q = self.spinning().equilibrium_from(rate, &start)?;
             last = Some((rate, q.clone()));
-            self.linearize_at(rate, q).modes(options)
+            self.spinning().linearize_at(rate, q).modes(options)
         })
     }
 }
 
 fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |a, x| a.max(x.abs()))
+}
+
+impl<K: HubKernel> FreeAssembly<K> {
+    /// The steady centrifugal equilibrium `q*` of the beam spinning freely at the rate `omega`
+    /// (rad/s), as [`Assembly::centrifugal_equilibrium`].
+    pub fn centrifugal_equilibrium(&self, omega: f64) -> Result<Vec<f64>, Error> {
+        self.spinning()
+            .equilibrium_from(omega, &vec![0.0; self.dof()])
+    }
+
+    /// The free-hub beam spinning freely at the rate `omega` (rad/s), linearised about its
+    /// centrifugal equilibrium, with the hub's motion eliminated at constant angular momentum
+    /// (FORMULATION.md §5): its vibrations leave the angular momentum unchanged, so the hub's
+    /// rate follows the beam's coordinates, `J_t dw = -(2 omega S^T x + R^T x')` with
+    /// `J_t = J_hub + m_tt(q*)`. That gives
+    ///
+    /// ```text
+    /// M_eff = M - R R^T / J_t
+    /// G_eff = G_c + 2 omega (S R^T - R S^T) / J_t
+    /// K_eff = K + 4 omega^2 S S^T / J_t
+    /// ```
+    ///
+    /// with `M`, `G_c`, `K` those of the clamped beam on a prescribed rotation at the same rate
+    /// and `R`, `S` the hub terms at `q*`. The hub's torque law plays no part (a freely
+    /// spinning rotor); an infinitely heavy hub gives the prescribed rotation's linearisation.
+    pub fn linearize(&self, omega: f64) -> Result<Linearization, Error> {
+        let q = self.centrifugal_equilibrium(omega)?;
+        Ok(self.linearize_at(omega, q))
+    }
+
+    /// [`linearize`](Self::linearize) about the equilibrium `q` already found.
+    fn linearize_at(&self, omega: f64, q: Vec<f64>) -> Linearization {
+        let n = self.dof();
+        let kernel = self.kernel();
+        let mut r = vec![0.0; n];
+        let j_t = super::hub_row(kernel, &q, self.hub().hub_inertia, |g, x| r[g] += x);
+        // S(q) = S0 + M q, the centrifugal force at unit rate (the inertial force at rest).
+        let mut s = vec![0.0; n];
+        for k in 0..kernel.elements() {
+            let mut se = [0.0; 6];
+            kernel.inertial_force(k, &gather(&q, k), &[0.0; 6], 1.0, 0.0, &mut se);
+            super::mesh::scatter(&mut s, k, &se);
+        }
+        let (r, s) = (DVector::from_vec(r), DVector::from_vec(s));
+        let mut lin = self.spinning().linearize_at(omega, q);
+        lin.mass -= &r * r.transpose() / j_t;
+        lin.gyroscopic += (&s * r.transpose() - &r * s.transpose()) * (2.0 * omega / j_t);
+        lin.stiffness += &s * s.transpose() * (4.0 * omega * omega / j_t);
+        lin
+    }
+
+    /// The modes of the freely spinning beam at the rate `omega` (rad/s) ([`linearize`]
+    /// (Self::linearize)), sorted by frequency.
+    pub fn modes(&self, omega: f64, options: ModalOptions) -> Result<Vec<Mode>, Error> {
+        self.linearize(omega)?.modes(options)
+    }
+
+    /// The Campbell diagram of the freely spinning beam (see [`Assembly::campbell`]).
+    pub fn campbell(
+        &self,
+        rates: &[f64],
+        count: usize,
+        options: ModalOptions,
+    ) -> Result<Campbell, Error> {
+        let mut start = vec![0.0; self.dof()];
+        // Shapes are tracked in the metric of the clamped beam's mass (constant over the sweep).
+        let mass = self.mass_matrix();
+        modal::track(rates, count, &mass, |rate| {
+            let q = self.spinning().equilibrium_from(rate, &start)?;
+            start.clone_from(&q);
+            self.linearize_at(rate, q).modes(options)
+        })
+    }
 }

@@ -48,6 +48,29 @@ pub(super) fn damping_blocks<K: ElementKernel>(
         .collect()
 }
 
+/// `sum_e f_e(e, e', w, alpha) - C q'` into `out` (overwritten): the assembled force of `M q'' =
+/// f` at frame rate `w` and acceleration `alpha`.
+pub(super) fn assemble_force<K: ElementKernel>(
+    kernel: &K,
+    damping_blocks: &[Block6],
+    (w, alpha): (f64, f64),
+    (q, qd): (&[f64], &[f64]),
+    out: &mut [f64],
+) {
+    out.fill(0.0);
+    for k in 0..kernel.elements() {
+        let (e, d) = (gather(q, k), gather(qd, k));
+        let mut fe = [0.0; 6];
+        kernel.force(k, &e, &d, w, alpha, &mut fe);
+        if let Some(c) = damping_blocks.get(k) {
+            for (f, row) in fe.iter_mut().zip(c) {
+                *f -= mesh::dot6(row, &d);
+            }
+        }
+        scatter(out, k, &fe);
+    }
+}
+
 /// Half-bandwidth of the assembled element matrices: an element couples the three coordinates
 /// of each of its two nodes.
 pub const HALF_BANDWIDTH: usize = 5;
@@ -219,17 +242,16 @@ impl<K: ElementKernel> Assembly<K> {
     /// The generalized force `f` of `M q'' = f` at frame rate `w` and acceleration `alpha`
     /// (overwrites `out`): `sum_e f_e(e, e', w, alpha) - C q'`.
     pub fn force_at_rate(&self, w: f64, alpha: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
-        for k in 0..self.kernel.elements() {
-            let (e, d) = (gather(q, k), gather(qd, k));
-            let mut fe = [0.0; 6];
-            self.kernel.force(k, &e, &d, w, alpha, &mut fe);
-            if let Some(c) = self.damping_blocks.get(k) {
-                for (f, row) in fe.iter_mut().zip(c) {
-                    *f -= mesh::dot6(row, &d);
-                }
-            }
-            scatter(out, k, &fe);
+        assemble_force(&self.kernel, &self.damping_blocks, (w, alpha), (q, qd), out);
+    }
+
+    /// The view of this beam that its linearisation works on.
+    pub(super) fn spinning(&self) -> super::linearize::Spinning<'_, K> {
+        super::linearize::Spinning {
+            kernel: &self.kernel,
+            params: &self.params,
+            damping: &self.damping_blocks,
+            mass: &self.mass,
         }
     }
 
