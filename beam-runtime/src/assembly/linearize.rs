@@ -339,8 +339,8 @@ impl<K: HubKernel> FreeAssembly<K> {
         lin
     }
 
-    /// The modes of the freely spinning beam at the rate `omega` (rad/s) ([`linearize`]
-    /// (Self::linearize)), sorted by frequency.
+    /// The modes of the freely spinning beam at the rate `omega` (rad/s)
+    /// ([`linearize`](Self::linearize)), sorted by frequency.
     pub fn modes(&self, omega: f64, options: ModalOptions) -> Result<Vec<Mode>, Error> {
         self.linearize(omega)?.modes(options)
     }
