@@ -117,8 +117,8 @@ pub mod prelude {
     pub use beam_macros::beam_system;
     pub use beam_runtime::rotation::{constant, custom, spin_up};
     pub use beam_runtime::{
-        BeamModel, BeamParams, Error, Kinematics, Method, OdeSystem, Options, Rotation, Run,
-        Simulate, Stats,
+        BeamModel, BeamParams, Error, Gravity, Kinematics, Method, OdeSystem, Options, Rotation,
+        Run, Simulate, StaticOptions, Stats, TipBody, TipLoad,
     };
 }
 

@@ -118,6 +118,20 @@ pub enum Error {
         /// Statistics so far.
         stats: Stats,
     },
+    /// A static equilibrium could not be found: Newton's method did not converge even with the
+    /// smallest load step ([`Assembly::static_equilibrium`](crate::Assembly::static_equilibrium)).
+    #[error(
+        "no static equilibrium found beyond the load factor {load_factor} (after {iterations} \
+         Newton iterations; largest residual {residual:e})"
+    )]
+    NoEquilibrium {
+        /// The largest load factor (0..1) at which an equilibrium was found.
+        load_factor: f64,
+        /// Newton iterations spent.
+        iterations: usize,
+        /// The largest residual entry of the last iteration.
+        residual: f64,
+    },
     /// Writing output failed.
     #[error("I/O error: {0}")]
     Io(#[from] std::io::Error),

@@ -22,7 +22,8 @@ pub mod stats;
 pub mod system;
 
 pub use assembly::{
-    Assembly, Corotational, Damping, ElementKernel, FreeAssembly, FreeHub, HubKernel,
+    Assembly, Corotational, Damping, ElementKernel, Equilibrium, FreeAssembly, FreeHub, Gravity,
+    HubKernel, StaticOptions, TipBody, TipLoad,
 };
 pub use band::BandMatrix;
 pub use beam::{BeamModel, Run, Simulate, Simulator, TipHistory};

@@ -171,6 +171,12 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
                 &self.assembly
             }
 
+            /// The run-time assembly, mutable: for what it configures at run time (a tip body,
+            /// gravity, a tip load; `set_tip_body`, `set_gravity`, `set_tip_load`).
+            pub fn assembly_mut(&mut self) -> &mut #assembly_ty {
+                &mut self.assembly
+            }
+
             #patterns
         }
 

@@ -18,6 +18,7 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
+use super::attachments::{Attachments, Gravity, Slot, TipBody, TipLoad};
 use super::mesh::{self, gather, scatter};
 use super::prescribed::{add_force_bands, assemble_mass, damping_blocks, dense, HALF_BANDWIDTH};
 use super::{Assembly, Block6, Damping, HubKernel};
@@ -99,6 +100,8 @@ pub struct FreeAssembly<K> {
     hub: FreeHub,
     damping: Damping,
     damping_blocks: Vec<Block6>,
+    /// The tip body, gravity and tip load.
+    attachments: Attachments,
     /// The constant elastic block `M` of the mass matrix.
     mass: BandMatrix,
     jacobian_pattern: Vec<(usize, usize)>,
@@ -118,20 +121,95 @@ impl<K: HubKernel> FreeAssembly<K> {
         hub.validate()?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;
-        let (lq, lqd) = kernel.local_patterns();
-        let jacobian_pattern =
-            mesh::free_jacobian_pattern(kernel.elements(), lq, lqd, !damping_blocks.is_empty());
-        Ok(FreeAssembly {
-            mass: assemble_mass(&kernel),
+        let attachments = Attachments::new(&params, kernel.elements());
+        let mut assembly = FreeAssembly {
+            mass: assemble_mass(&kernel, &attachments),
             mass_pattern: mesh::free_mass_pattern(kernel.elements()),
-            jacobian_pattern,
+            jacobian_pattern: Vec::new(),
             scratch: Vec::new(),
+            attachments,
             kernel,
             params,
             hub,
             damping,
             damping_blocks,
-        })
+        };
+        assembly.lay_out_jacobian();
+        Ok(assembly)
+    }
+
+    /// The Jacobian pattern of the kernel's blocks, damping, the tip body's block and
+    /// gravity's hub-angle column.
+    fn lay_out_jacobian(&mut self) {
+        let (lq, lqd) = self.kernel.local_patterns();
+        let damped = !self.damping_blocks.is_empty();
+        let (n, o) = (self.dof(), self.coordinates());
+        let mut pattern = mesh::free_jacobian_pattern(self.kernel.elements(), lq, lqd, damped);
+        if self.attachments.has_tip_block() {
+            pattern = mesh::with_node_block(pattern, n - 3, (o + 1, 1, o + 1));
+        }
+        if self.attachments.gravity().is_some() {
+            pattern = mesh::with_column(pattern, o + 1..o + 1 + n, 0);
+        }
+        self.jacobian_pattern = pattern;
+    }
+
+    /// The tip body, if any.
+    pub fn tip_body(&self) -> Option<&TipBody> {
+        self.attachments.tip_body()
+    }
+
+    /// Clamps `tip` to the tip node (validated; [`TipBody::default`] removes it). Reassembles
+    /// the mass and the Jacobian pattern: set it before an integration, not during one.
+    pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
+        let elements = self.kernel.elements();
+        self.attachments.set_tip_body(tip, &self.params, elements)?;
+        self.mass = assemble_mass(&self.kernel, &self.attachments);
+        self.lay_out_jacobian();
+        Ok(())
+    }
+
+    /// [`set_tip_body`](Self::set_tip_body) as a builder.
+    pub fn with_tip_body(mut self, tip: TipBody) -> Result<Self, Error> {
+        self.set_tip_body(tip)?;
+        Ok(self)
+    }
+
+    /// Gravity, if any.
+    pub fn gravity(&self) -> Option<&Gravity> {
+        self.attachments.gravity()
+    }
+
+    /// Sets gravity, fixed in the inertial frame (validated; zero removes it): a load on the
+    /// beam that turns with `-theta` and a moment about the hub. Lays out the Jacobian pattern
+    /// again (its hub-angle column): set it before an integration, not during one.
+    pub fn set_gravity(&mut self, gravity: Gravity) -> Result<(), Error> {
+        self.attachments.set_gravity(gravity)?;
+        self.lay_out_jacobian();
+        Ok(())
+    }
+
+    /// [`set_gravity`](Self::set_gravity) as a builder.
+    pub fn with_gravity(mut self, gravity: Gravity) -> Result<Self, Error> {
+        self.set_gravity(gravity)?;
+        Ok(self)
+    }
+
+    /// The tip load, if any.
+    pub fn tip_load(&self) -> Option<&TipLoad> {
+        self.attachments.tip_load()
+    }
+
+    /// Sets the load applied at the tip node, fixed in the floating frame (validated; `None`
+    /// removes it). Its moment about the hub drives the hub too.
+    pub fn set_tip_load(&mut self, load: Option<TipLoad>) -> Result<(), Error> {
+        self.attachments.set_tip_load(load)
+    }
+
+    /// [`set_tip_load`](Self::set_tip_load) as a builder.
+    pub fn with_tip_load(mut self, load: TipLoad) -> Result<Self, Error> {
+        self.set_tip_load(Some(load))?;
+        Ok(self)
     }
 
     /// The element kernel.
@@ -193,21 +271,52 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// `start + m_tt(q)` (returned) and the entries of `R(q)`, handed to `add(g, value)`
     /// element by element (`g` the elastic coordinate).
     fn hub_row(&self, q: &[f64], start: f64, add: impl FnMut(usize, f64)) -> f64 {
-        super::hub_row(&self.kernel, q, start, add)
+        super::hub_row((&self.kernel, &self.attachments), q, start, add)
     }
 
     /// Angular momentum about the hub axis, `(J_hub + m_tt(q)) w + R(q)^T q'`, of a state
-    /// `[theta, q, w, q']` (conserved without torque or damping).
+    /// `[theta, q, w, q']` (conserved without torque, damping, gravity or tip load).
     pub fn angular_momentum(&self, y: &[f64]) -> f64 {
         let o = self.coordinates();
         let (q, w, qd) = (&y[1..o], y[o], &y[o + 1..]);
-        let mut h = self.hub.hub_inertia * w;
-        for k in 0..self.kernel.elements() {
-            let (e, d) = (gather(q, k), gather(qd, k));
-            let mut re = [0.0; 6];
-            h += self.kernel.hub_mass(k, &e, &mut re) * w + mesh::dot6(&re, &d);
+        let mut rq = 0.0;
+        let m = self.hub_row(q, self.hub.hub_inertia, |g, x| rq += x * qd[g]);
+        m * w + rq
+    }
+
+    /// The kinetic energy of hub, beam and tip body in the state `y = [theta, q, w, q']`:
+    /// `1/2 (J_hub + m_tt(q)) w^2 + w R(q)^T q' + 1/2 q'^T M q'`.
+    pub fn kinetic_energy(&self, y: &[f64]) -> f64 {
+        let o = self.coordinates();
+        let (q, w, qd) = (&y[1..o], y[o], &y[o + 1..]);
+        let mut rq = 0.0;
+        let m = self.hub_row(q, self.hub.hub_inertia, |g, x| rq += x * qd[g]);
+        let mut relative = 0.0;
+        for i in 0..qd.len() {
+            for j in self.mass.row_columns(i) {
+                relative += qd[i] * self.mass.get(i, j) * qd[j];
+            }
         }
-        h
+        0.5 * m * w * w + w * rq + 0.5 * relative
+    }
+
+    /// The strain energy `U(q)`, if the kernel provides it.
+    pub fn strain_energy(&self, q: &[f64]) -> Option<f64> {
+        (0..self.kernel.elements())
+            .map(|k| self.kernel.strain_energy(k, &gather(q, k)))
+            .sum()
+    }
+
+    /// Gravity's potential `V(theta, q)` of beam and tip body in the state `y` (0 without).
+    pub fn gravity_potential(&self, y: &[f64]) -> f64 {
+        self.attachments.potential(y[0], &y[1..self.coordinates()])
+    }
+
+    /// Kinetic plus strain energy plus gravity's potential of the state `y`, conserved without
+    /// torque, damping or tip load (`None` when the kernel has no strain energy).
+    pub fn energy(&self, y: &[f64]) -> Option<f64> {
+        let q = &y[1..self.coordinates()];
+        Some(self.kinetic_energy(y) + self.strain_energy(q)? + self.gravity_potential(y))
     }
 
     /// `d tau / dy_j` of the torque law by central differences, handed to `add(j, value)` for
@@ -231,10 +340,18 @@ impl<K: HubKernel> FreeAssembly<K> {
         self.scratch = yp;
     }
 
-    /// The elastic rows' force at rate `w` (alpha on the left-hand side) into `out`.
-    fn elastic_force(&self, w: f64, q: &[f64], qd: &[f64], out: &mut [f64]) -> f64 {
+    /// The elastic rows' force at time `t`, hub angle `theta` and rate `w` (alpha on the
+    /// left-hand side) into `out`; returns the hub equation's right-hand side without the
+    /// torque law.
+    fn elastic_force(
+        &self,
+        t: f64,
+        (theta, w): (f64, f64),
+        q: &[f64],
+        qd: &[f64],
+        out: &mut [f64],
+    ) -> f64 {
         out.fill(0.0);
-        let mut g = 0.0;
         for k in 0..self.kernel.elements() {
             let (e, d) = (gather(q, k), gather(qd, k));
             let mut fe = [0.0; 6];
@@ -245,20 +362,33 @@ impl<K: HubKernel> FreeAssembly<K> {
                 }
             }
             scatter(out, k, &fe);
-            g += self.kernel.hub_force(k, &e, &d, w);
         }
-        g
+        self.attachments.add_inertial((w, 0.0), q, qd, out);
+        self.attachments.add_applied(t, theta, q, out);
+        super::hub_force((&self.kernel, &self.attachments), (t, theta, w), q, qd)
     }
 
     /// Inverse dynamics: the hub torque that gives the hub the rate `kin.omega` and angular
     /// acceleration `kin.alpha` when the beam is in the state `(q, q')`. Solves the elastic
     /// equations `M q'' = f(w, q, q') - alpha R(q)` for `q''`, then the hub equation for the
-    /// torque.
+    /// torque. A tip load's time law is taken at `t = 0` (see
+    /// [`torque_for_at`](Self::torque_for_at)).
     pub fn torque_for(&self, kin: Kinematics, q: &[f64], qd: &[f64]) -> Result<f64, Error> {
+        self.torque_for_at(0.0, kin, q, qd)
+    }
+
+    /// [`torque_for`](Self::torque_for) at time `t` (for a tip load's time law).
+    pub fn torque_for_at(
+        &self,
+        t: f64,
+        kin: Kinematics,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<f64, Error> {
         let n = self.dof();
         let mut f = vec![0.0; n];
         let mut r = vec![0.0; n];
-        let g = self.elastic_force(kin.omega, q, qd, &mut f);
+        let g = self.elastic_force(t, (kin.theta, kin.omega), q, qd, &mut f);
         let m_tt = self.hub_coupling(q, &mut r);
         let rhs =
             nalgebra::DVector::from_iterator(n, f.iter().zip(&r).map(|(f, r)| f - r * kin.alpha));
@@ -313,7 +443,7 @@ impl<K: HubKernel> OdeSystem for FreeAssembly<K> {
         f[..o].copy_from_slice(&y[o..]);
         let tau = self.torque(t, y);
         let (head, elastic) = f.split_at_mut(o + 1);
-        let g = self.elastic_force(w, q, qd, elastic);
+        let g = self.elastic_force(t, (y[0], w), q, qd, elastic);
         head[o] = tau + g;
     }
 
@@ -337,7 +467,7 @@ impl<K: HubKernel> OdeSystem for FreeAssembly<K> {
         }
         Assembly::<K>::add_force_jacobian(
             &self.kernel,
-            &self.damping_blocks,
+            (&self.damping_blocks, &self.attachments),
             (w, 0.0),
             (q, qd),
             (o + 1, 1, o + 1),
@@ -357,6 +487,16 @@ impl<K: HubKernel> OdeSystem for FreeAssembly<K> {
                 }
             }
         }
+        let index = |s: Slot| match s {
+            Slot::Hub => (o, 0),
+            Slot::HubRate => (o, o),
+            Slot::Elastic(g) => (o + 1 + g, 1 + g),
+            Slot::ElasticRate(g) => (o + 1 + g, o + 1 + g),
+        };
+        self.attachments
+            .add_hub_jacobian(t, (y[0], w), (q, qd), |r, c, v| {
+                jac[(index(r).0, index(c).1)] += v
+            });
         self.torque_row(t, y, |j, d| jac[(o, j)] += d);
     }
 
@@ -404,7 +544,7 @@ impl<K: HubKernel> OdeSystem for FreeAssembly<K> {
         let (q, w, qd) = (&y[1..o], y[o], &y[o + 1..]);
         add_force_bands(
             &self.kernel,
-            &self.damping_blocks,
+            (&self.damping_blocks, &self.attachments),
             (w, 0.0),
             (q, qd),
             1,
@@ -426,6 +566,20 @@ impl<K: HubKernel> OdeSystem for FreeAssembly<K> {
                 }
             }
         }
+        // Rows and columns over x = [theta, q]; rate columns go to `jv`.
+        self.attachments
+            .add_hub_jacobian(t, (y[0], w), (q, qd), |r, c, v| {
+                let row = match r {
+                    Slot::Elastic(g) => 1 + g,
+                    _ => 0,
+                };
+                match c {
+                    Slot::Hub => jq.add(row, 0, v),
+                    Slot::Elastic(g) => jq.add(row, 1 + g, v),
+                    Slot::HubRate => jv.add(row, 0, v),
+                    Slot::ElasticRate(g) => jv.add(row, 1 + g, v),
+                }
+            });
         self.torque_row(t, y, |j, d| {
             if j < o {
                 jq.add(0, j, d)

@@ -42,9 +42,8 @@ impl<K: ElementKernel> Assembly<K> {
     /// The accelerations `q''` of the state `y = [q, q']` at time `t`: `M q'' = f`.
     fn accelerations(&self, t: f64, y: &[f64]) -> Result<Vec<f64>, Error> {
         let (q, qd) = y.split_at(self.dof());
-        let kin = self.rotation().at(t);
         let mut qdd = vec![0.0; q.len()];
-        self.force_at_rate(kin.omega, kin.alpha, q, qd, &mut qdd);
+        self.force(t, q, qd, &mut qdd);
         if !self.solve_mass(&mut qdd) {
             return Err(Error::Singular {
                 what: "mass matrix",
@@ -69,8 +68,10 @@ impl<K: ElementKernel> Assembly<K> {
         let mut fe = [0.0; 6];
         kernel.force(0, &e, &d, w, alpha, &mut fe);
         let damping = self.damping_block(0);
+        // Gravity's consistent load on the clamped node is carried by the clamp too.
+        let weight = self.attachments().root_weight(kin.theta);
         let r = |i: usize| {
-            let mut v = -fe[i];
+            let mut v = -fe[i] - weight[i];
             for j in 0..6 {
                 v += me[i][j] * a[j] + damping.map_or(0.0, |c| c[i][j] * d[j]);
             }
@@ -101,13 +102,17 @@ impl<K: HubKernel> Assembly<K> {
     /// coefficients of `w^2 / 2` and `w` in the kinetic energy.
     fn hub_terms(&self, q: &[f64], r: &mut [f64]) -> f64 {
         r.fill(0.0);
-        super::hub_row(self.kernel(), q, 0.0, |g, x| r[g] += x)
+        super::hub_row((self.kernel(), self.attachments()), q, 0.0, |g, x| {
+            r[g] += x
+        })
     }
 
     /// The torque the drive applies to the beam at time `t` in state `y = [q, q']` to impose the
     /// prescribed rotation: `m_tt(q) alpha + R(q)^T q'' + 2 w S(q)^T q'` from the hub-angle
     /// equation of FORMULATION.md §4 (a free hub's inverse dynamics), with the accelerations
-    /// `q''` of the state. The hub's own inertia `J_hub alpha` comes on top.
+    /// `q''` of the state. The hub's own inertia `J_hub alpha` comes on top. With a tip body,
+    /// gravity or a tip load, their hub terms enter as in the free hub's equation: the body's
+    /// inertia, and minus the moments of gravity and of the tip load about the hub.
     pub fn drive_torque(&self, t: f64, y: &[f64]) -> Result<f64, Error> {
         let n = self.dof();
         let (q, qd) = y.split_at(n);
@@ -115,10 +120,12 @@ impl<K: HubKernel> Assembly<K> {
         let qdd = self.accelerations(t, y)?;
         let mut r = vec![0.0; n];
         let m_tt = self.hub_terms(q, &mut r);
-        let kernel = self.kernel();
-        let g: f64 = (0..kernel.elements())
-            .map(|k| kernel.hub_force(k, &gather(q, k), &gather(qd, k), kin.omega))
-            .sum();
+        let g = super::hub_force(
+            (self.kernel(), self.attachments()),
+            (t, kin.theta, kin.omega),
+            q,
+            qd,
+        );
         let rq: f64 = r.iter().zip(&qdd).map(|(a, b)| a * b).sum();
         Ok(m_tt * kin.alpha + rq - g)
     }
@@ -133,7 +140,7 @@ impl<K: HubKernel> Assembly<K> {
     }
 
     /// The kinetic energy `T = 1/2 q'^T M q' + w R(q)^T q' + 1/2 w^2 m_tt(q)` at time `t` in
-    /// state `y` (the beam's; the hub's `1/2 J_hub w^2` not included).
+    /// state `y` (the beam's and the tip body's; the hub's `1/2 J_hub w^2` not included).
     pub fn kinetic_energy(&self, t: f64, y: &[f64]) -> f64 {
         let n = self.dof();
         let (q, qd) = y.split_at(n);
@@ -149,6 +156,12 @@ impl<K: HubKernel> Assembly<K> {
         }
         let coupling: f64 = r.iter().zip(qd).map(|(a, b)| a * b).sum();
         0.5 * relative + w * coupling + 0.5 * w * w * m_tt
+    }
+
+    /// Gravity's potential `V = -int rho g . r dV` of the beam and the tip body at time `t`
+    /// (the frame at the law's angle) and coordinates `q`; 0 without gravity.
+    pub fn gravity_potential(&self, t: f64, q: &[f64]) -> f64 {
+        self.attachments().potential(self.rotation().at(t).theta, q)
     }
 }
 

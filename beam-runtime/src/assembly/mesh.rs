@@ -119,6 +119,33 @@ pub fn prescribed_jacobian_pattern(
     finish(v)
 }
 
+/// `pattern` with the 3 x 3 block of the node whose first coordinate is `node` (in `q`) added
+/// to `df/dq` and to `df/dq'`: rows from `row0`, columns from `col_q` and `col_qd` (the tip
+/// body's terms, which couple every coordinate of the tip node).
+pub fn with_node_block(
+    mut pattern: Vec<(usize, usize)>,
+    node: usize,
+    (row0, col_q, col_qd): (usize, usize, usize),
+) -> Vec<(usize, usize)> {
+    for i in 0..3 {
+        for j in 0..3 {
+            pattern.push((row0 + node + i, col_q + node + j));
+            pattern.push((row0 + node + i, col_qd + node + j));
+        }
+    }
+    finish(pattern)
+}
+
+/// `pattern` with the column `col` over the rows `rows` added (gravity's hub-angle column).
+pub fn with_column(
+    mut pattern: Vec<(usize, usize)>,
+    rows: std::ops::Range<usize>,
+    col: usize,
+) -> Vec<(usize, usize)> {
+    pattern.extend(rows.map(|i| (i, col)));
+    finish(pattern)
+}
+
 /// The structural non-zeros of the mass `diag(I, M)` of a prescribed-rotation beam.
 pub fn prescribed_mass_pattern(elements: usize) -> Vec<(usize, usize)> {
     let n = 3 * elements;

@@ -11,21 +11,28 @@
 //! - [`FreeAssembly`]: a beam on a freely rotating hub, state `[theta, q, w, q']`.
 //! - [`Corotational`]: any kernel with its strain energy taken in the element's chord frame.
 //! - [`loads`]: the loads at the clamped root, from element 0's equations.
+//! - [`TipBody`], [`Gravity`], [`TipLoad`]: a rigid body at the tip, gravity and an applied tip
+//!   load, added by both assemblies to any kernel's equations (FORMULATION.md §4).
+//! - [`Assembly::static_equilibrium`]: the deformed shape at rest in the rotating frame.
 //!
 //! The element coordinates are `e = [u_a, v_a, psi_a, u_b, v_b, psi_b]` of the element's two
 //! nodes in the floating frame; node 0 (the hub node) is clamped, so element 0's first three
 //! entries are always zero.
 
+mod attachments;
 mod corotational;
 mod free;
 pub mod loads;
 pub mod mesh;
 mod prescribed;
+mod statics;
 
+pub use attachments::{element_weight, Gravity, LoadLaw, TipBody, TipLoad};
 pub use corotational::Corotational;
 pub use free::{FreeAssembly, FreeHub, TorqueLaw};
 pub use loads::RootLoads;
 pub use prescribed::{Assembly, HALF_BANDWIDTH};
+pub use statics::{Equilibrium, StaticOptions};
 
 use crate::error::Error;
 
@@ -198,10 +205,10 @@ pub trait HubKernel: ElementKernel {
 }
 
 /// `start + m_tt(q)` (returned) and the entries of `R(q)`, handed to `add(g, value)` element by
-/// element (`g` the elastic coordinate): the hub terms of the kinetic energy, which a free hub's
-/// mass row and a prescribed rotation's drive torque share.
-pub(super) fn hub_row<K: HubKernel>(
-    kernel: &K,
+/// element and then for the tip body (`g` the elastic coordinate): the hub terms of the kinetic
+/// energy, which a free hub's mass row and a prescribed rotation's drive torque share.
+fn hub_row<K: HubKernel>(
+    (kernel, attachments): (&K, &attachments::Attachments),
     q: &[f64],
     start: f64,
     mut add: impl FnMut(usize, f64),
@@ -216,7 +223,21 @@ pub(super) fn hub_row<K: HubKernel>(
             }
         }
     }
-    m_tt
+    m_tt + attachments.add_hub_row(q, add)
+}
+
+/// `sum_e g_e(e, e', w)` and the attachments' share of the hub equation's right-hand side at
+/// time `t`, hub angle `theta` (FORMULATION.md §4).
+fn hub_force<K: HubKernel>(
+    (kernel, attachments): (&K, &attachments::Attachments),
+    (t, theta, w): (f64, f64, f64),
+    q: &[f64],
+    qd: &[f64],
+) -> f64 {
+    let g: f64 = (0..kernel.elements())
+        .map(|k| kernel.hub_force(k, &mesh::gather(q, k), &mesh::gather(qd, k), w))
+        .sum();
+    g + attachments.hub_force(t, theta, q, qd, w)
 }
 
 /// Structural damping of an assembled beam.

@@ -6,6 +6,7 @@ use std::sync::OnceLock;
 
 use nalgebra::DMatrix;
 
+use super::attachments::{Attachments, Gravity, TipBody, TipLoad};
 use super::mesh::{self, for_each_entry, gather, scatter};
 use super::{Block6, Damping, ElementKernel};
 use crate::band::BandMatrix;
@@ -61,8 +62,9 @@ fn subtract(a: &mut Block6, b: &Block6) {
     }
 }
 
-/// The assembled constant mass matrix `M` of the elastic coordinates, in band form.
-pub(super) fn assemble_mass<K: ElementKernel>(kernel: &K) -> BandMatrix {
+/// The assembled constant mass matrix `M` of the elastic coordinates, in band form, with the
+/// tip body's.
+pub(super) fn assemble_mass<K: ElementKernel>(kernel: &K, attachments: &Attachments) -> BandMatrix {
     let n = 3 * kernel.elements();
     let mut mass = BandMatrix::zeros(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
     for k in 0..kernel.elements() {
@@ -70,6 +72,7 @@ pub(super) fn assemble_mass<K: ElementKernel>(kernel: &K) -> BandMatrix {
         kernel.mass(k, &mut me);
         for_each_entry(k, mesh::FULL_BLOCK, |i, j, a, b| mass.add(i, j, me[a][b]));
     }
+    attachments.add_mass(&mut mass, 0);
     mass
 }
 
@@ -95,6 +98,8 @@ pub struct Assembly<K> {
     damping: Damping,
     /// `C_e` per element (empty without damping).
     damping_blocks: Vec<Block6>,
+    /// The tip body, gravity and tip load.
+    attachments: Attachments,
     mass: BandMatrix,
     /// The band LU of `mass`, factorized on first use by the output routines (`loads`).
     mass_lu: OnceLock<Option<BandLu<f64>>>,
@@ -114,21 +119,101 @@ impl<K: ElementKernel> Assembly<K> {
         rotation.validate()?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;
-        let (lq, lqd) = kernel.local_patterns();
-        let damped = !damping_blocks.is_empty();
-        let jacobian_pattern =
-            mesh::prescribed_jacobian_pattern(kernel.elements(), lq, lqd, damped);
-        Ok(Assembly {
-            mass: assemble_mass(&kernel),
+        let attachments = Attachments::new(&params, kernel.elements());
+        let mut assembly = Assembly {
+            mass: assemble_mass(&kernel, &attachments),
             mass_lu: OnceLock::new(),
             mass_pattern: mesh::prescribed_mass_pattern(kernel.elements()),
-            jacobian_pattern,
+            jacobian_pattern: Vec::new(),
+            attachments,
             kernel,
             params,
             rotation,
             damping,
             damping_blocks,
-        })
+        };
+        assembly.lay_out_jacobian();
+        Ok(assembly)
+    }
+
+    /// The Jacobian pattern of the kernel's blocks, damping and the tip body.
+    fn lay_out_jacobian(&mut self) {
+        let (lq, lqd) = self.kernel.local_patterns();
+        let damped = !self.damping_blocks.is_empty();
+        let elements = self.kernel.elements();
+        let mut pattern = mesh::prescribed_jacobian_pattern(elements, lq, lqd, damped);
+        if self.attachments.has_tip_block() {
+            let n = self.dof();
+            pattern = mesh::with_node_block(pattern, n - 3, (n, 0, n));
+        }
+        self.jacobian_pattern = pattern;
+    }
+
+    /// The tip body, if any.
+    pub fn tip_body(&self) -> Option<&TipBody> {
+        self.attachments.tip_body()
+    }
+
+    /// Clamps `tip` to the tip node (validated; [`TipBody::default`], without mass or inertia,
+    /// removes it). Reassembles the constant mass and the Jacobian pattern: set it before an
+    /// integration, not during one.
+    pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
+        let elements = self.kernel.elements();
+        self.attachments.set_tip_body(tip, &self.params, elements)?;
+        self.mass = assemble_mass(&self.kernel, &self.attachments);
+        self.mass_lu = OnceLock::new();
+        self.lay_out_jacobian();
+        Ok(())
+    }
+
+    /// [`set_tip_body`](Self::set_tip_body) as a builder.
+    pub fn with_tip_body(mut self, tip: TipBody) -> Result<Self, Error> {
+        self.set_tip_body(tip)?;
+        Ok(self)
+    }
+
+    /// Gravity, if any.
+    pub fn gravity(&self) -> Option<&Gravity> {
+        self.attachments.gravity()
+    }
+
+    /// Sets gravity, fixed in the inertial frame (validated; zero removes it). In the floating
+    /// frame it turns with `-theta(t)` of the rotation law.
+    pub fn set_gravity(&mut self, gravity: Gravity) -> Result<(), Error> {
+        self.attachments.set_gravity(gravity)
+    }
+
+    /// [`set_gravity`](Self::set_gravity) as a builder.
+    pub fn with_gravity(mut self, gravity: Gravity) -> Result<Self, Error> {
+        self.set_gravity(gravity)?;
+        Ok(self)
+    }
+
+    /// The tip load, if any.
+    pub fn tip_load(&self) -> Option<&TipLoad> {
+        self.attachments.tip_load()
+    }
+
+    /// Sets the load applied at the tip node, fixed in the floating frame (validated; `None`
+    /// removes it).
+    pub fn set_tip_load(&mut self, load: Option<TipLoad>) -> Result<(), Error> {
+        self.attachments.set_tip_load(load)
+    }
+
+    /// [`set_tip_load`](Self::set_tip_load) as a builder.
+    pub fn with_tip_load(mut self, load: TipLoad) -> Result<Self, Error> {
+        self.set_tip_load(Some(load))?;
+        Ok(self)
+    }
+
+    /// The tip body, gravity and tip load.
+    pub(super) fn attachments(&self) -> &Attachments {
+        &self.attachments
+    }
+
+    /// The physical parameters.
+    pub(super) fn beam_params(&self) -> &BeamParams {
+        &self.params
     }
 
     /// The element kernel.
@@ -216,8 +301,19 @@ impl<K: ElementKernel> Assembly<K> {
         &self.mass
     }
 
-    /// The generalized force `f` of `M q'' = f` at frame rate `w` and acceleration `alpha`
-    /// (overwrites `out`): `sum_e f_e(e, e', w, alpha) - C q'`.
+    /// The generalized force `f(t, q, q')` of `M q'' = f` (overwrites `out`): the element and
+    /// tip-body forces of the rotation law's rate and acceleration, damping, gravity at the
+    /// law's angle and the tip load.
+    pub fn force(&self, t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        let kin = self.rotation.at(t);
+        self.force_at_rate(kin.omega, kin.alpha, q, qd, out);
+        self.attachments.add_applied(t, kin.theta, q, out);
+    }
+
+    /// The generalized force of the motion at frame rate `w` and acceleration `alpha`
+    /// (overwrites `out`): `sum_e f_e(e, e', w, alpha) - C q'` and the tip body's inertial
+    /// force, without the applied loads (gravity, the tip load) that [`force`](Self::force)
+    /// adds at a time and angle.
     pub fn force_at_rate(&self, w: f64, alpha: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
         out.fill(0.0);
         for k in 0..self.kernel.elements() {
@@ -231,13 +327,14 @@ impl<K: ElementKernel> Assembly<K> {
             }
             scatter(out, k, &fe);
         }
+        self.attachments.add_inertial((w, alpha), q, qd, out);
     }
 
     /// Writes `df/dq` and `df/dq'` at `(w, alpha, q, q')` into the lower half of `jac` (rows
     /// `row0..`, columns `col_q..` and `col_qd..`), over the element blocks (cleared first).
     pub(super) fn add_force_jacobian(
         kernel: &K,
-        damping_blocks: &[Block6],
+        (damping_blocks, attachments): (&[Block6], &Attachments),
         (w, alpha): (f64, f64),
         (q, qd): (&[f64], &[f64]),
         (row0, col_q, col_qd): (usize, usize, usize),
@@ -280,6 +377,12 @@ impl<K: ElementKernel> Assembly<K> {
                 }
             }
         }
+        let base = q.len() - 3;
+        for (which, col) in [(0, col_q), (1, col_qd)] {
+            attachments.tip_jacobian((w, alpha), which, |i, j, v| {
+                jac[(row0 + base + i, col + base + j)] += v
+            });
+        }
     }
 }
 
@@ -306,11 +409,10 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
 
     fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
         let n = self.dof();
-        let kin = self.rotation.at(t);
         let (q, qd) = y.split_at(n);
         let (fq, fv) = f.split_at_mut(n);
         fq.copy_from_slice(qd);
-        self.force_at_rate(kin.omega, kin.alpha, q, qd, fv);
+        self.force(t, q, qd, fv);
     }
 
     fn has_jacobian(&self) -> bool {
@@ -327,7 +429,7 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
         }
         Self::add_force_jacobian(
             &self.kernel,
-            &self.damping_blocks,
+            (&self.damping_blocks, &self.attachments),
             (kin.omega, kin.alpha),
             y.split_at(n),
             (n, 0, n),
@@ -372,7 +474,7 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
         let (q, qd) = y.split_at(self.dof());
         add_force_bands(
             &self.kernel,
-            &self.damping_blocks,
+            (&self.damping_blocks, &self.attachments),
             (kin.omega, kin.alpha),
             (q, qd),
             0,
@@ -391,7 +493,7 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
 /// leaves its blocks zero outside their patterns).
 pub(super) fn add_force_bands<K: ElementKernel>(
     kernel: &K,
-    damping_blocks: &[Block6],
+    (damping_blocks, attachments): (&[Block6], &Attachments),
     (w, alpha): (f64, f64),
     (q, qd): (&[f64], &[f64]),
     offset: usize,
@@ -415,6 +517,9 @@ pub(super) fn add_force_bands<K: ElementKernel>(
         jq.add_block(r0, skip, &bq);
         jv.add_block(r0, skip, &bd);
     }
+    let base = offset + q.len() - 3;
+    attachments.tip_jacobian((w, alpha), 0, |i, j, v| jq.add(base + i, base + j, v));
+    attachments.tip_jacobian((w, alpha), 1, |i, j, v| jv.add(base + i, base + j, v));
 }
 
 impl<K: ElementKernel> BeamModel for Assembly<K> {

@@ -12,8 +12,6 @@
 //!
 //! and the first-order system is `diag(I, M_x(q)) [x, x']' = [x', F]`.
 
-use nalgebra::DVector;
-
 use super::{NumericBeam, NumericConfig, NumericKernel};
 use crate::assembly::FreeAssembly;
 use crate::error::Error;
@@ -56,6 +54,11 @@ impl NumericFreeBeam {
         &self.assembly
     }
 
+    /// The assembly of this beam's kernels, mutable: for a tip body, gravity or a tip load.
+    pub fn assembly_mut(&mut self) -> &mut FreeAssembly<NumericKernel> {
+        &mut self.assembly
+    }
+
     /// Inverse dynamics: the hub torque that gives the hub the rate `kin.omega` and the angular
     /// acceleration `kin.alpha` when the beam is in the state `(q, q')`. Solves the elastic
     /// equations for `q''` with `alpha` given, then the theta equation for the torque.
@@ -68,17 +71,12 @@ impl NumericFreeBeam {
         self.assembly.angular_momentum(y)
     }
 
-    /// Total mechanical energy: hub and beam kinetic energy plus strain energy.
+    /// Total mechanical energy: hub, beam and tip-body kinetic energy, strain energy and
+    /// gravity's potential.
     pub fn energy(&self, y: &[f64]) -> f64 {
-        let n = self.assembly.dof();
-        let (q, w, qd) = (&y[1..=n], y[n + 1], &y[n + 2..]);
-        let mut r = vec![0.0; n];
-        let m_tt = self.assembly.hub_coupling(q, &mut r);
-        let v = DVector::from_column_slice(qd);
-        let rq: f64 = r.iter().zip(qd).map(|(a, b)| a * b).sum();
-        0.5 * (self.hub().hub_inertia + m_tt) * w * w
-            + w * rq
-            + 0.5 * v.dot(&(self.assembly.mass_matrix() * &v))
+        let q = &y[1..self.assembly.coordinates()];
+        self.assembly.kinetic_energy(y)
             + self.beam.strain_energy(q)
+            + self.assembly.gravity_potential(y)
     }
 }

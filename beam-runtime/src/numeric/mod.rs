@@ -154,6 +154,11 @@ impl NumericBeam {
         &self.assembly
     }
 
+    /// The assembly of this beam's kernels, mutable: for a tip body, gravity or a tip load.
+    pub fn assembly_mut(&mut self) -> &mut Assembly<NumericKernel> {
+        &mut self.assembly
+    }
+
     fn n(&self) -> usize {
         3 * self.config.elements
     }
@@ -169,7 +174,7 @@ impl NumericBeam {
         out
     }
 
-    /// The assembled mass matrix `M` (n x n).
+    /// The assembled mass matrix `M` (n x n), with the tip body's.
     pub fn mass_matrix(&self) -> DMatrix<f64> {
         self.assembly.mass_matrix().clone()
     }
@@ -225,8 +230,7 @@ impl NumericBeam {
 
     /// The generalized force `f(t, q, q')` of `M q'' = f` into `out` (overwritten).
     pub fn acceleration_force(&self, t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        let kin = self.config.rotation.at(t);
-        self.force_at_rate(kin.omega, kin.alpha, q, qd, out);
+        self.assembly.force(t, q, qd, out);
     }
 
     /// `w^2 (S0 + M q) - alpha (R0 + Gh q) - 2 w Gh q' - dU/dq - C q'` at frame rate `w` and

@@ -1,0 +1,543 @@
+//! Tip body, gravity, tip loads and static equilibrium (FORMULATION.md §4, "Tip body, gravity
+//! and tip loads", "Static equilibrium"): terms the run-time assemblies add to any kernel.
+//!
+//! Independent checks, against closed forms and hand computations:
+//!
+//! - Tip mass: the first two bending frequencies of a non-rotating Euler-Bernoulli cantilever
+//!   with a tip mass of 0.5 and 2 times the beam's, 16 elements, against the roots of the
+//!   frequency equation `1 + cos b cosh b + r b (cos b sinh b - sin b cosh b) = 0` found by
+//!   bisection here, to 1e-4 relative (the cubic elements' error at 16 elements is far below:
+//!   about 1e-7 is measured; the section's rotary inertia, which the closed form leaves out, is
+//!   made negligible with a slender section).
+//! - Gravity: the static sag of a horizontal cantilever under its own weight against
+//!   `rho A g L^4 / (8 E I)` (plus `rho A g L^2 / (2 kappa G A)` with shear), for models 1, 3
+//!   and 4, with `g` small enough that the nonlinearity is below 1e-9; the root shear and
+//!   moment balance the weight exactly.
+//! - A spinning tip mass on a stiff beam: the root's axial force is `m w^2 (L + u) +
+//!   rho A w^2 L^2 / 2`; a motor holding a horizontal arm with a tip mass against gravity needs
+//!   `g (rho A L^2 / 2 + m L)`; a static tip load is met by `-P` and `-P L` at the root.
+//! - Energy: a free-hub arm with a tip body falling under gravity conserves kinetic plus strain
+//!   plus gravity's potential energy; along a spin-up with a tip body under gravity the drive's
+//!   work equals the energy gained.
+//!
+//! And agreement: generated kernels against the numeric formalism's with every new term (mass,
+//! right-hand side, root loads, drive torque, energies, static equilibrium), and the analytic
+//! Jacobians against finite differences.
+
+use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
+use flexbeam::numeric::modal::{bending_and_axial, generalized_modes};
+use flexbeam::numeric::{NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
+use flexbeam::prelude::*;
+use flexbeam_testkit::jacobian::{check_jacobian, StateLayout};
+use nalgebra::DMatrix;
+
+fn no_torque(_t: f64, _y: &[f64]) -> f64 {
+    0.0
+}
+
+beam_system! {
+    struct Spin {
+        elements: 3,
+    }
+    struct Arm {
+        elements: 3,
+        rotation: free(hub_inertia = 0.5, torque = no_torque),
+    }
+}
+
+/// A tip body with every term: mass, rotary inertia and offset.
+const BODY: TipBody = TipBody {
+    mass: 0.7,
+    rotary_inertia: 0.05,
+    offset: 0.2,
+};
+
+/// Gravity at an angle to the inertial axes, so that both components enter.
+fn gravity() -> Gravity {
+    Gravity::from_angle(9.81, -1.1)
+}
+
+/// A tip load with a time law.
+fn tip_load() -> TipLoad {
+    TipLoad::constant(5.0, -3.0, 2.0).with_law(|t| (0.7 * t).cos())
+}
+
+/// Sets the tip body, gravity and the tip load on an assembly (prescribed or free).
+macro_rules! attach {
+    ($assembly:expr) => {{
+        let a = $assembly;
+        a.set_tip_body(BODY).unwrap();
+        a.set_gravity(gravity()).unwrap();
+        a.set_tip_load(Some(tip_load())).unwrap();
+    }};
+}
+
+/// Deterministic pseudo-random numbers in [-1, 1].
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+fn random_state(layout: StateLayout, size: usize, rng: &mut Lcg) -> Vec<f64> {
+    (0..size)
+        .map(|i| layout.magnitude(size / 2, i) * rng.next())
+        .collect()
+}
+
+fn inf(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |a, x| a.max(x.abs()))
+}
+
+/// The largest difference of `a` and `b` relative to the largest entry of `b`.
+fn rel(a: &[f64], b: &[f64]) -> f64 {
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    inf(&d) / inf(b)
+}
+
+/// Mass and right-hand side of `a` against `b` at random states; the worst relative differences.
+fn agree<A: OdeSystem, B: OdeSystem>(a: &mut A, b: &mut B, layout: StateLayout) -> (f64, f64) {
+    let m = b.size();
+    assert_eq!(a.size(), m);
+    let mut rng = Lcg(0x10ad ^ m as u64);
+    let (mut wm, mut wf) = (0.0f64, 0.0f64);
+    for &t in &[0.0, 3.0, 16.0] {
+        for _ in 0..3 {
+            let y = random_state(layout, m, &mut rng);
+            let (mut ma, mut mb) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+            a.mass(t, &y, &mut ma);
+            b.mass(t, &y, &mut mb);
+            wm = wm.max((&ma - &mb).amax() / mb.amax());
+            let (mut fa, mut fb) = (vec![0.0; m], vec![0.0; m]);
+            a.rhs(t, &y, &mut fa);
+            b.rhs(t, &y, &mut fb);
+            wf = wf.max(rel(&fa, &fb));
+        }
+    }
+    (wm, wf)
+}
+
+/// The analytic Jacobian of `sys` against differences of its right-hand side at random
+/// states, over the system's own pattern (which the attachments extend).
+fn jacobian_error<S: OdeSystem>(sys: &mut S, layout: StateLayout) -> f64 {
+    let pattern = sys.jacobian_pattern().unwrap().to_vec();
+    let m = sys.size();
+    let mut rng = Lcg(0x1ac ^ m as u64);
+    let mut worst = 0.0f64;
+    for &t in &[0.5, 7.0, 16.0] {
+        let y = random_state(layout, m, &mut rng);
+        worst = worst.max(check_jacobian(sys, layout, t, &y, &pattern));
+    }
+    worst
+}
+
+#[test]
+fn generated_and_numeric_prescribed_beams_agree_with_every_attachment() {
+    let mut spin = Spin::default();
+    attach!(spin.assembly_mut());
+    let mut num = NumericBeam::new(NumericConfig {
+        elements: 3,
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    attach!(num.assembly_mut());
+    let (wm, wf) = agree(&mut spin, &mut num, StateLayout::Prescribed);
+    println!("prescribed: mass {wm:.1e}, rhs {wf:.1e}");
+    assert!(wm < 1e-12 && wf < 1e-10, "{wm:e} {wf:e}");
+    let wj = jacobian_error(&mut spin, StateLayout::Prescribed);
+    println!("prescribed: Jacobian against differences {wj:.1e}");
+    assert!(wj < 1e-7, "{wj:e}");
+    // Outputs at a state along the spin-up (alpha and w both non-zero).
+    let mut rng = Lcg(7);
+    let y = random_state(StateLayout::Prescribed, 18, &mut rng);
+    let t = 4.0;
+    let (ga, na) = (spin.assembly(), num.assembly());
+    let (rg, rn) = (ga.root_loads(t, &y).unwrap(), na.root_loads(t, &y).unwrap());
+    let r = |l: &flexbeam::assembly::RootLoads| [l.axial, l.shear, l.moment];
+    assert!(rel(&r(&rg), &r(&rn)) < 1e-10, "{rg:?} {rn:?}");
+    let (tg, tn) = (
+        ga.drive_torque(t, &y).unwrap(),
+        na.drive_torque(t, &y).unwrap(),
+    );
+    assert!((tg - tn).abs() < 1e-10 * tn.abs(), "{tg} {tn}");
+    let (kg, kn) = (ga.kinetic_energy(t, &y), na.kinetic_energy(t, &y));
+    assert!((kg - kn).abs() < 1e-12 * kn.abs(), "{kg} {kn}");
+    let (vg, vn) = (
+        ga.gravity_potential(t, &y[..9]),
+        na.gravity_potential(t, &y[..9]),
+    );
+    assert!((vg - vn).abs() < 1e-12 * vn.abs(), "{vg} {vn}");
+}
+
+#[test]
+fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
+    let mut arm = Arm::default();
+    attach!(arm.assembly_mut());
+    let config = NumericConfig {
+        elements: 3,
+        ..NumericConfig::default()
+    };
+    let mut num = NumericFreeBeam::new(config, FreeHub::new(0.5, no_torque)).unwrap();
+    attach!(num.assembly_mut());
+    let (wm, wf) = agree(&mut arm, &mut num, StateLayout::FreeHub);
+    println!("free hub: mass {wm:.1e}, rhs {wf:.1e}");
+    assert!(wm < 1e-12 && wf < 1e-10, "{wm:e} {wf:e}");
+    let wj = jacobian_error(&mut arm, StateLayout::FreeHub);
+    println!("free hub: Jacobian against differences {wj:.1e}");
+    assert!(wj < 1e-7, "{wj:e}");
+}
+
+/// The roots of the tip-mass cantilever's frequency equation in `(0, 12)`, by bisection.
+fn frequency_roots(r: f64, count: usize) -> Vec<f64> {
+    // The equation divided by cosh b, which keeps it of order one.
+    let f = |b: f64| 1.0 / b.cosh() + b.cos() + r * b * (b.cos() * b.tanh() - b.sin());
+    let mut roots = Vec::new();
+    let step = 1e-3;
+    let mut a = step;
+    while roots.len() < count && a < 12.0 {
+        let b = a + step;
+        if f(a) * f(b) < 0.0 {
+            let (mut lo, mut hi) = (a, b);
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if f(lo) * f(mid) <= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            roots.push(0.5 * (lo + hi));
+        }
+        a = b;
+    }
+    roots
+}
+
+#[test]
+fn a_tip_mass_lowers_the_bending_frequencies_as_the_closed_form_says() {
+    // A slender section: the element's rotary inertia rho I, which the closed form leaves out,
+    // then shifts the second frequency by about 1e-7.
+    let params = BeamParams {
+        second_moment: 2e-9,
+        ..BeamParams::default()
+    };
+    let mut beam = NumericBeam::new(NumericConfig {
+        elements: 16,
+        shear: false,
+        geometric_order: 0,
+        rotation: constant(0.0),
+        params,
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let p = params;
+    let unit = (p.youngs_modulus * p.second_moment / (p.mass_per_length * p.length.powi(4))).sqrt();
+    let k = beam.tangent_stiffness(&[0.0; 48]);
+    for ratio in [0.5, 2.0] {
+        let tip = TipBody::point_mass(ratio * p.mass_per_length * p.length);
+        beam.assembly_mut().set_tip_body(tip).unwrap();
+        let modes = generalized_modes(&k, &beam.mass_matrix()).unwrap();
+        let (bending, _) = bending_and_axial(&modes, 2);
+        let roots = frequency_roots(ratio, 2);
+        for (w, b) in bending.iter().zip(&roots) {
+            let exact = b * b * unit;
+            let e = (w - exact).abs() / exact;
+            println!("mass ratio {ratio}: b = {b:.6}, {w:.8} rad/s against {exact:.8}, {e:.1e}");
+            assert!(e < 1e-4, "{w} {exact}");
+        }
+    }
+    // Without it the classical 1.8751, 4.6941 return.
+    let r0 = frequency_roots(0.0, 2);
+    assert!((r0[0] - 1.87510).abs() < 1e-5 && (r0[1] - 4.69409).abs() < 1e-5);
+}
+
+fn cantilever(shear: bool, order: u8) -> NumericBeam {
+    NumericBeam::new(NumericConfig {
+        elements: 8,
+        shear,
+        geometric_order: order,
+        rotation: constant(0.0),
+        ..NumericConfig::default()
+    })
+    .unwrap()
+}
+
+#[test]
+fn a_cantilever_sags_under_its_own_weight_as_the_closed_form_says() {
+    // Deflection 1e-6 m on a 10 m beam. The nonlinear terms grow like the slope squared, and
+    // model 3's membrane locking multiplies them by about A l^2 / I = 3000 (2.4e-8 is measured
+    // at g = 1e-3): at this load they are below 1e-11.
+    let g = 1e-5;
+    for (shear, order) in [
+        (false, 0),
+        (false, 2),
+        (false, GEOMETRIC_ORDER_FULL),
+        (true, 0),
+    ] {
+        let mut beam = cantilever(shear, order);
+        beam.assembly_mut()
+            .set_gravity(Gravity { x: 0.0, y: -g })
+            .unwrap();
+        let p = *beam.params();
+        let eq = beam
+            .assembly()
+            .static_equilibrium(&StaticOptions::default())
+            .unwrap();
+        let w = p.mass_per_length * g;
+        let ei = p.youngs_modulus * p.second_moment;
+        let mut exact = w * p.length.powi(4) / (8.0 * ei);
+        if shear {
+            let g_mod = p.youngs_modulus / (2.0 * (1.0 + p.poisson_ratio));
+            exact += w * p.length.powi(2) / (2.0 * p.shear_correction * g_mod * p.area);
+        }
+        let v = -eq.q[22];
+        let e = (v - exact).abs() / exact;
+        println!(
+            "shear {shear}, order {order}: sag {v:.10e} m against {exact:.10e}, {e:.1e} ({} iterations)",
+            eq.iterations
+        );
+        assert!(e < 1e-8, "{v} {exact}");
+        // The clamp carries the weight: R_v = w L, R_psi = w L^2 / 2.
+        let mut y = eq.q.clone();
+        y.extend([0.0; 24]);
+        let r = beam.assembly().root_loads_with(0.0, &y, &[0.0; 24]);
+        let (shear_force, moment) = (w * p.length, w * p.length * p.length / 2.0);
+        assert!((r.shear - shear_force).abs() < 1e-9 * shear_force, "{r:?}");
+        assert!((r.moment - moment).abs() < 1e-9 * moment, "{r:?}");
+    }
+}
+
+#[test]
+fn a_spinning_tip_mass_pulls_the_root_with_its_centrifugal_force() {
+    let (omega, m) = (3.0, 2.0);
+    // A stiff beam: the elongation changes the beam's own centrifugal force by ~1e-8.
+    let params = BeamParams {
+        youngs_modulus: 7e13,
+        ..BeamParams::default()
+    };
+    let mut beam = NumericBeam::new(NumericConfig {
+        elements: 6,
+        rotation: constant(omega),
+        params,
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    beam.assembly_mut()
+        .set_tip_body(TipBody::point_mass(m))
+        .unwrap();
+    let options = StaticOptions {
+        omega,
+        ..StaticOptions::default()
+    };
+    let eq = beam.assembly().static_equilibrium(&options).unwrap();
+    let mut y = eq.q.clone();
+    y.extend([0.0; 18]);
+    let r = beam.assembly().root_loads(0.0, &y).unwrap();
+    let (l, rho_a) = (params.length, params.mass_per_length);
+    let expected = -(m * omega * omega * (l + eq.q[15]) + rho_a * omega * omega * l * l / 2.0);
+    let e = (r.axial - expected).abs() / expected.abs();
+    println!(
+        "root axial {:.9e} N against {expected:.9e}, {e:.1e}",
+        r.axial
+    );
+    assert!(e < 1e-7, "{r:?} {expected}");
+}
+
+#[test]
+fn holding_an_arm_against_gravity_takes_the_weights_moment() {
+    let m = 3.0;
+    let mut beam = cantilever(false, 0);
+    beam.assembly_mut()
+        .set_tip_body(TipBody::point_mass(m))
+        .unwrap();
+    beam.assembly_mut()
+        .set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
+        .unwrap();
+    let eq = beam
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    let mut y = eq.q.clone();
+    y.extend([0.0; 24]);
+    let p = beam.params();
+    let tau = beam.assembly().drive_torque(0.0, &y).unwrap();
+    let expected = 9.81 * (p.mass_per_length * p.length * p.length / 2.0 + m * p.length);
+    println!("holding torque {tau:.9e} N m against {expected:.9e}");
+    assert!((tau - expected).abs() < 1e-9 * expected, "{tau} {expected}");
+}
+
+#[test]
+fn a_static_tip_load_is_met_at_the_root_and_bends_the_beam() {
+    // Small enough that model 3's nonlinearity, amplified by its membrane locking, is below
+    // 1e-11 (1.0e-8 is measured at 1e-3 N).
+    let pload = 1e-5;
+    let mut spin = Spin::default();
+    spin.assembly_mut()
+        .set_tip_load(Some(TipLoad::constant(0.0, pload, 0.0)))
+        .unwrap();
+    let eq = spin
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    let p = *spin.params();
+    let g_mod = p.youngs_modulus / (2.0 * (1.0 + p.poisson_ratio));
+    let exact = pload * p.length.powi(3) / (3.0 * p.youngs_modulus * p.second_moment)
+        + pload * p.length / (p.shear_correction * g_mod * p.area);
+    let e = (eq.q[7] - exact).abs() / exact;
+    println!(
+        "tip deflection {:.10e} m against {exact:.10e}, {e:.1e}",
+        eq.q[7]
+    );
+    assert!(e < 1e-8, "{} {exact}", eq.q[7]);
+    let mut y = eq.q.clone();
+    y.extend([0.0; 9]);
+    let r = spin.assembly().root_loads_with(0.0, &y, &[0.0; 9]);
+    assert!((r.shear + pload).abs() < 1e-9 * pload, "{r:?}");
+    assert!(
+        (r.moment + pload * p.length).abs() < 1e-9 * pload * p.length,
+        "{r:?}"
+    );
+}
+
+#[test]
+fn analytic_and_difference_tangents_find_the_same_equilibrium() {
+    let mut spin = Spin::default();
+    attach!(spin.assembly_mut());
+    let mut num = NumericBeam::new(NumericConfig {
+        elements: 3,
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    attach!(num.assembly_mut());
+    let options = StaticOptions {
+        omega: 3.0,
+        theta: 0.4,
+        time: 1.0,
+        load_steps: 4,
+        ..StaticOptions::default()
+    };
+    let a = spin.assembly().static_equilibrium(&options).unwrap();
+    let b = num.assembly().static_equilibrium(&options).unwrap();
+    let e = rel(&a.q, &b.q);
+    println!(
+        "analytic tangent: {} iterations, {} steps, residual {:.1e}; differences: {} \
+         iterations, residual {:.1e}; shapes differ by {e:.1e}",
+        a.iterations, a.load_steps, a.residual, b.iterations, b.residual
+    );
+    assert!(e < 1e-9, "{e:e}");
+    assert!(inf(&a.q) > 1e-3);
+    // An iteration cap of one cannot converge a nonlinear problem: a typed error.
+    let capped = StaticOptions {
+        max_iterations: 1,
+        ..options
+    };
+    let err = spin.assembly().static_equilibrium(&capped).unwrap_err();
+    assert!(matches!(err, Error::NoEquilibrium { .. }), "{err}");
+    let bad = StaticOptions {
+        omega: f64::NAN,
+        ..options
+    };
+    assert!(matches!(
+        spin.assembly().static_equilibrium(&bad),
+        Err(Error::InvalidParameter { field: "omega", .. })
+    ));
+    let negative = TipBody::point_mass(-1.0);
+    assert!(matches!(
+        spin.assembly_mut().set_tip_body(negative),
+        Err(Error::InvalidParameter {
+            field: "tip_body.mass",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn a_free_arm_falling_under_gravity_conserves_its_energy() {
+    let params = BeamParams {
+        length: 2.0,
+        ..Arm::default_params()
+    };
+    let mut arm = Arm::new(params).unwrap();
+    arm.assembly_mut().set_tip_body(BODY).unwrap();
+    arm.assembly_mut()
+        .set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
+        .unwrap();
+    let run = arm
+        .simulator()
+        .solver(Method::Radau5)
+        .rtol(1e-9)
+        .atol(1e-11)
+        .output_step(0.01)
+        .run(0.0..=2.0)
+        .unwrap();
+    let energy: Vec<f64> = run
+        .states()
+        .iter()
+        .map(|y| arm.assembly().energy(y).unwrap())
+        .collect();
+    let fallen = run.states().iter().fold(0.0f64, |m, y| m.max(-y[0]));
+    let potential = run.states().iter().fold(0.0f64, |m, y| {
+        m.max(arm.assembly().gravity_potential(y).abs())
+    });
+    let drift = energy
+        .iter()
+        .fold(0.0f64, |m, e| m.max((e - energy[0]).abs()));
+    println!(
+        "fell {fallen:.3} rad; energy drift {drift:.1e} J of {potential:.3} J ({:.1e})",
+        drift / potential
+    );
+    assert!(fallen > 1.0, "{fallen}");
+    assert!(drift < 1e-6 * potential, "{drift}");
+}
+
+#[test]
+fn the_drive_does_the_work_the_energy_gains_under_gravity() {
+    let mut spin = Spin::default();
+    spin.assembly_mut().set_tip_body(BODY).unwrap();
+    spin.assembly_mut().set_gravity(gravity()).unwrap();
+    // Started at rest in the static equilibrium under gravity: gravity switched on at an
+    // undeformed state would excite the axial modes (759 rad/s), which the output grid cannot
+    // integrate.
+    let rest = spin
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    let mut y0 = rest.q.clone();
+    y0.extend([0.0; 9]);
+    let (t_end, dt) = (4.0, 0.005);
+    let run = spin
+        .simulator()
+        .initial_state(y0)
+        .solver(Method::Radau5)
+        .rtol(1e-10)
+        .atol(1e-12)
+        .output_step(dt)
+        .run(0.0..=t_end)
+        .unwrap();
+    let a = spin.assembly();
+    let torque = a.drive_torque_history(&run).unwrap();
+    let power: Vec<f64> = torque
+        .iter()
+        .map(|&(t, tau)| tau * a.rotation().at(t).omega)
+        .collect();
+    let m = power.len() - 1;
+    assert_eq!(m % 2, 0);
+    let work: f64 = (0..m / 2)
+        .map(|i| dt / 3.0 * (power[2 * i] + 4.0 * power[2 * i + 1] + power[2 * i + 2]))
+        .sum();
+    let energy = |k: usize| {
+        let (t, y) = (run.times()[k], &run.states()[k]);
+        let q = &y[..9];
+        a.kinetic_energy(t, y) + a.strain_energy(q).unwrap() + a.gravity_potential(t, q)
+    };
+    let gained = energy(m) - energy(0);
+    let e = (work - gained).abs() / gained.abs();
+    println!("work {work:.9e} J, energy gained {gained:.9e} J, {e:.1e}");
+    assert!(gained.abs() > 1.0);
+    assert!(e < 1e-7, "{work} {gained}");
+}
