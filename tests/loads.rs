@@ -28,6 +28,7 @@ use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::{bending_and_axial, generalized_modes};
 use flexbeam::numeric::{NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
 use flexbeam::prelude::*;
+use flexbeam::BandMatrix;
 use flexbeam_testkit::jacobian::{check_jacobian, StateLayout};
 use nalgebra::DMatrix;
 
@@ -136,6 +137,42 @@ fn jacobian_error<S: OdeSystem>(sys: &mut S, layout: StateLayout) -> f64 {
     worst
 }
 
+/// The band form of the Jacobian and the mass (`jacobian_bands`, `mass_band`, which the
+/// integrators use from 11 elements on) against the dense one at a random state: the largest
+/// difference relative to the largest entry.
+fn band_error<S: OdeSystem>(sys: &mut S, layout: StateLayout) -> f64 {
+    let m = sys.size();
+    let o = m / 2;
+    let (kl, ku) = sys.band_widths().unwrap();
+    let border = sys.band_border();
+    let (mut jq, mut jv, mut mb) = (
+        BandMatrix::bordered(o, border, kl, ku),
+        BandMatrix::bordered(o, border, kl, ku),
+        BandMatrix::bordered(o, border, kl, ku),
+    );
+    let y = random_state(layout, m, &mut Lcg(0xba4d));
+    let t = 3.0;
+    sys.jacobian_bands(t, &y, &mut jq, &mut jv);
+    sys.mass_band(t, &y, &mut mb);
+    let (mut jac, mut mass) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+    sys.jacobian(t, &y, &mut jac);
+    sys.mass(t, &y, &mut mass);
+    let mut worst = 0.0f64;
+    for i in 0..o {
+        for j in 0..o {
+            let pairs = [
+                (jq.get(i, j), jac[(o + i, j)], jac.amax()),
+                (jv.get(i, j), jac[(o + i, o + j)], jac.amax()),
+                (mb.get(i, j), mass[(o + i, o + j)], mass.amax()),
+            ];
+            for (band, dense, scale) in pairs {
+                worst = worst.max((band - dense).abs() / scale);
+            }
+        }
+    }
+    worst
+}
+
 #[test]
 fn generated_and_numeric_prescribed_beams_agree_with_every_attachment() {
     let mut spin = Spin::default();
@@ -150,8 +187,9 @@ fn generated_and_numeric_prescribed_beams_agree_with_every_attachment() {
     println!("prescribed: mass {wm:.1e}, rhs {wf:.1e}");
     assert!(wm < 1e-12 && wf < 1e-10, "{wm:e} {wf:e}");
     let wj = jacobian_error(&mut spin, StateLayout::Prescribed);
-    println!("prescribed: Jacobian against differences {wj:.1e}");
-    assert!(wj < 1e-7, "{wj:e}");
+    let wb = band_error(&mut spin, StateLayout::Prescribed);
+    println!("prescribed: Jacobian against differences {wj:.1e}, band against dense {wb:.1e}");
+    assert!(wj < 1e-7 && wb < 1e-15, "{wj:e} {wb:e}");
     // Outputs at a state along the spin-up (alpha and w both non-zero).
     let mut rng = Lcg(7);
     let y = random_state(StateLayout::Prescribed, 18, &mut rng);
@@ -188,8 +226,9 @@ fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
     println!("free hub: mass {wm:.1e}, rhs {wf:.1e}");
     assert!(wm < 1e-12 && wf < 1e-10, "{wm:e} {wf:e}");
     let wj = jacobian_error(&mut arm, StateLayout::FreeHub);
-    println!("free hub: Jacobian against differences {wj:.1e}");
-    assert!(wj < 1e-7, "{wj:e}");
+    let wb = band_error(&mut arm, StateLayout::FreeHub);
+    println!("free hub: Jacobian against differences {wj:.1e}, band against dense {wb:.1e}");
+    assert!(wj < 1e-7 && wb < 1e-15, "{wj:e} {wb:e}");
 }
 
 /// The roots of the tip-mass cantilever's frequency equation in `(0, 12)`, by bisection.

@@ -433,7 +433,8 @@ fn patterns(cfg: &Config) -> TokenStream {
     };
     quote! {
         /// The structural non-zeros `(row, column)` of `dF/dy`, sorted; known at compile time
-        /// element by element.
+        /// element by element. A tip body (and, on a free hub, gravity) set at run time adds
+        /// entries, which `OdeSystem::jacobian_pattern` of the system includes.
         pub fn jacobian_pattern() -> &'static [(usize, usize)] {
             static PATTERN: ::std::sync::OnceLock<::std::vec::Vec<(usize, usize)>> = ::std::sync::OnceLock::new();
             PATTERN.get_or_init(|| {

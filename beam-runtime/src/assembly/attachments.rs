@@ -383,17 +383,17 @@ impl Attachments {
         r
     }
 
-    /// Calls `add(i, j, value)` with the tip body's `df/dz` (`which` 0) or `df/dz'` (1) at rate
+    /// Calls `add(i, j, value)` with the tip body's `df/dz` (or `df/dz'` when `rates`) at rate
     /// `w` and acceleration `alpha`, `i`, `j` in 0..3 on the tip node.
     pub(super) fn tip_jacobian(
         &self,
         (w, alpha): (f64, f64),
-        which: usize,
+        rates: bool,
         add: impl FnMut(usize, usize, f64),
     ) {
         let Some(tip) = &self.tip else { return };
         let g = tip.gyroscopic();
-        if which == 0 {
+        if !rates {
             // w^2 dS_b/dz - alpha dR_b/dz = w^2 m B^T B - alpha G_b.
             let mut a = [[0.0; 3]; 3];
             add3_into(&mut a, &tip.lumped(), w * w);
@@ -510,7 +510,8 @@ impl Attachments {
         [0, 1, 2].map(|a| gx * x[a] + gy * y[a])
     }
 
-    /// The local pattern the tip body adds on the tip node (its full 3 x 3 block), if any.
+    /// Whether a tip body couples every coordinate of the tip node in the Jacobian (its full
+    /// 3 x 3 block, which the kernel's patterns need not contain).
     pub(super) fn has_tip_block(&self) -> bool {
         self.tip.is_some()
     }

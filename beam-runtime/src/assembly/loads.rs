@@ -6,14 +6,16 @@
 //! the node-a rows of element 0, are what the clamp's reaction must satisfy:
 //!
 //! ```text
-//! R = M_e0[a, :] e0'' - f_e0[a](e0, e0', w, alpha) + C_e0[a, :] e0'
+//! R = M_e0[a, :] e0'' - f_e0[a](e0, e0', w, alpha) - P_e0[a](theta) + C_e0[a, :] e0'
 //! ```
 //!
-//! with the accelerations `q''` of the run's state (`M q'' = f`). `R = (R_u, R_v, R_psi)` are the
+//! with the accelerations `q''` of the run's state (`M q'' = f`) and `P_e0[a]` gravity's
+//! consistent load on the clamped node (zero without gravity). `R = (R_u, R_v, R_psi)` are the
 //! axial force, the shear force and the bending moment that the hub exerts on the beam at the
 //! root, in floating-frame components (`R_psi` conjugate to the section rotation, counter-
 //! clockwise positive); the beam loads the hub with `-R`. They satisfy the beam's overall balance
-//! exactly, whatever the mesh: a static tip load `P` is met by `R_v = -P` and `R_psi = -P L`.
+//! exactly, whatever the mesh: a static tip load `P` is met by `R_v = -P` and `R_psi = -P L`,
+//! the beam's own weight `rho A g L` by `R_v = rho A g L` and `R_psi = rho A g L^2 / 2`.
 
 use super::mesh::gather;
 use super::{Assembly, ElementKernel, HubKernel};

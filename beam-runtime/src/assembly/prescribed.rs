@@ -378,8 +378,8 @@ impl<K: ElementKernel> Assembly<K> {
             }
         }
         let base = q.len() - 3;
-        for (which, col) in [(0, col_q), (1, col_qd)] {
-            attachments.tip_jacobian((w, alpha), which, |i, j, v| {
+        for (rates, col) in [(false, col_q), (true, col_qd)] {
+            attachments.tip_jacobian((w, alpha), rates, |i, j, v| {
                 jac[(row0 + base + i, col + base + j)] += v
             });
         }
@@ -518,8 +518,8 @@ pub(super) fn add_force_bands<K: ElementKernel>(
         jv.add_block(r0, skip, &bd);
     }
     let base = offset + q.len() - 3;
-    attachments.tip_jacobian((w, alpha), 0, |i, j, v| jq.add(base + i, base + j, v));
-    attachments.tip_jacobian((w, alpha), 1, |i, j, v| jv.add(base + i, base + j, v));
+    attachments.tip_jacobian((w, alpha), false, |i, j, v| jq.add(base + i, base + j, v));
+    attachments.tip_jacobian((w, alpha), true, |i, j, v| jv.add(base + i, base + j, v));
 }
 
 impl<K: ElementKernel> BeamModel for Assembly<K> {
