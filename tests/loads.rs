@@ -30,6 +30,7 @@ use flexbeam::numeric::{NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
 use flexbeam::prelude::*;
 use flexbeam::BandMatrix;
 use flexbeam_testkit::jacobian::{check_jacobian, StateLayout};
+use flexbeam_testkit::numbers::{random_state, simpson, Lcg};
 use nalgebra::DMatrix;
 
 fn no_torque(_t: f64, _y: &[f64]) -> f64 {
@@ -71,24 +72,6 @@ macro_rules! attach {
         a.set_gravity(gravity()).unwrap();
         a.set_tip_load(Some(tip_load())).unwrap();
     }};
-}
-
-/// Deterministic pseudo-random numbers in [-1, 1].
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
-
-fn random_state(layout: StateLayout, size: usize, rng: &mut Lcg) -> Vec<f64> {
-    (0..size)
-        .map(|i| layout.magnitude(size / 2, i) * rng.next())
-        .collect()
 }
 
 fn inf(v: &[f64]) -> f64 {
@@ -173,8 +156,8 @@ fn band_error<S: OdeSystem>(sys: &mut S, layout: StateLayout) -> f64 {
     worst
 }
 
-#[test]
-fn generated_and_numeric_prescribed_beams_agree_with_every_attachment() {
+/// The generated prescribed scene and its numeric counterpart, with every attachment.
+fn prescribed_pair() -> (Spin, NumericBeam) {
     let mut spin = Spin::default();
     attach!(spin.assembly_mut());
     let mut num = NumericBeam::new(NumericConfig {
@@ -183,6 +166,12 @@ fn generated_and_numeric_prescribed_beams_agree_with_every_attachment() {
     })
     .unwrap();
     attach!(num.assembly_mut());
+    (spin, num)
+}
+
+#[test]
+fn generated_and_numeric_prescribed_beams_agree_with_every_attachment() {
+    let (mut spin, mut num) = prescribed_pair();
     let (wm, wf) = agree(&mut spin, &mut num, StateLayout::Prescribed);
     println!("prescribed: mass {wm:.1e}, rhs {wf:.1e}");
     assert!(wm < 1e-12 && wf < 1e-10, "{wm:e} {wf:e}");
@@ -445,14 +434,7 @@ fn a_static_tip_load_is_met_at_the_root_and_bends_the_beam() {
 
 #[test]
 fn analytic_and_difference_tangents_find_the_same_equilibrium() {
-    let mut spin = Spin::default();
-    attach!(spin.assembly_mut());
-    let mut num = NumericBeam::new(NumericConfig {
-        elements: 3,
-        ..NumericConfig::default()
-    })
-    .unwrap();
-    attach!(num.assembly_mut());
+    let (mut spin, num) = prescribed_pair();
     let options = StaticOptions {
         omega: 3.0,
         theta: 0.4,
@@ -565,10 +547,7 @@ fn the_drive_does_the_work_the_energy_gains_under_gravity() {
         .map(|&(t, tau)| tau * a.rotation().at(t).omega)
         .collect();
     let m = power.len() - 1;
-    assert_eq!(m % 2, 0);
-    let work: f64 = (0..m / 2)
-        .map(|i| dt / 3.0 * (power[2 * i] + 4.0 * power[2 * i + 1] + power[2 * i + 2]))
-        .sum();
+    let work = simpson(&power, dt).expect("an even number of output intervals");
     let energy = |k: usize| {
         let (t, y) = (run.times()[k], &run.states()[k]);
         let q = &y[..9];

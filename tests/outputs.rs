@@ -181,12 +181,8 @@ fn the_drive_does_the_work_that_the_energy_gains() {
         .iter()
         .map(|&(t, tau)| tau * rotation.at(t).omega)
         .collect();
-    // Simpson's rule over the even number of output intervals.
     let m = power.len() - 1;
-    assert_eq!(m % 2, 0);
-    let work: f64 = (0..m / 2)
-        .map(|i| dt / 3.0 * (power[2 * i] + 4.0 * power[2 * i + 1] + power[2 * i + 2]))
-        .sum();
+    let work = flexbeam_testkit::numbers::simpson(&power, dt).expect("an even number of intervals");
     let energy = |k: usize| {
         let (t, y) = (run.times()[k], &run.states()[k]);
         beam.assembly().kinetic_energy(t, y) + beam.strain_energy(&y[..12])

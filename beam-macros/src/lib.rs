@@ -86,7 +86,9 @@ mod validate;
 ///   accepts only constant rates), `with_damping(a, b)` (only with `rayleigh`);
 /// - `mass_matrix()` (the constant `n x n` matrix `M`, dense) and `mass_band()` (the same in
 ///   band form), `jacobian_pattern()` (the sorted structural non-zeros of `dF/dy`),
-///   `assembly()` (the run-time `Assembly` of the generated element kernel);
+///   `assembly()` (the run-time `Assembly` of the generated element kernel) and
+///   `assembly_mut()` (for what the assembly configures at run time: a tip body, gravity, a
+///   tip load; FORMULATION.md §4), `assembly().static_equilibrium(..)`;
 /// - `OdeSystem` (state `[q, q']`, `F = [q', f]`, constant mass `diag(I, M)`, analytic Jacobian
 ///   for `analytic`, also in band form, second-order structure) and `BeamModel`, hence
 ///   `simulate` and `simulator`.

@@ -17,11 +17,13 @@
 //!
 //! - [`jacobian`]: the check of an analytic Jacobian against Richardson-extrapolated central
 //!   differences of the right-hand side, for the prescribed and the free-hub state layouts;
+//! - [`numbers`]: deterministic pseudo-random states and Simpson's rule;
 //! - [`scene`]: the paper's benchmark scene and its Table III solver settings;
 //! - [`timing`]: the median of a sample and the median time per call;
 //! - [`report`]: the named sections of `report/performance.md` that the benchmarks write.
 
 pub mod jacobian;
+pub mod numbers;
 pub mod reissner;
 pub mod report;
 pub mod scene;

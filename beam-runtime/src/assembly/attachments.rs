@@ -227,6 +227,52 @@ pub fn element_weight(mass_per_length: f64, l: f64) -> ([f64; 6], [f64; 6]) {
     )
 }
 
+/// The getters and builders of the attachments, the same for both assemblies; each assembly
+/// writes its own `set_tip_body` and `set_gravity`, which lay out its matrices again.
+macro_rules! attachment_api {
+    () => {
+        /// The tip body, if any.
+        pub fn tip_body(&self) -> Option<&TipBody> {
+            self.attachments.tip_body()
+        }
+
+        /// [`set_tip_body`](Self::set_tip_body) as a builder.
+        pub fn with_tip_body(mut self, tip: TipBody) -> Result<Self, Error> {
+            self.set_tip_body(tip)?;
+            Ok(self)
+        }
+
+        /// Gravity, if any.
+        pub fn gravity(&self) -> Option<&Gravity> {
+            self.attachments.gravity()
+        }
+
+        /// [`set_gravity`](Self::set_gravity) as a builder.
+        pub fn with_gravity(mut self, gravity: Gravity) -> Result<Self, Error> {
+            self.set_gravity(gravity)?;
+            Ok(self)
+        }
+
+        /// The tip load, if any.
+        pub fn tip_load(&self) -> Option<&TipLoad> {
+            self.attachments.tip_load()
+        }
+
+        /// Sets the load applied at the tip node, fixed in the floating frame (validated;
+        /// `None` removes it). On a free hub its moment about the hub drives the hub too.
+        pub fn set_tip_load(&mut self, load: Option<TipLoad>) -> Result<(), Error> {
+            self.attachments.set_tip_load(load)
+        }
+
+        /// [`set_tip_load`](Self::set_tip_load) as a builder.
+        pub fn with_tip_load(mut self, load: TipLoad) -> Result<Self, Error> {
+            self.set_tip_load(Some(load))?;
+            Ok(self)
+        }
+    };
+}
+pub(super) use attachment_api;
+
 /// A beam's tip body, gravity and tip load, with what they need precomputed.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Attachments {

@@ -149,10 +149,7 @@ impl<K: ElementKernel> Assembly<K> {
         self.jacobian_pattern = pattern;
     }
 
-    /// The tip body, if any.
-    pub fn tip_body(&self) -> Option<&TipBody> {
-        self.attachments.tip_body()
-    }
+    super::attachments::attachment_api!();
 
     /// Clamps `tip` to the tip node (validated; [`TipBody::default`], without mass or inertia,
     /// removes it). Reassembles the constant mass and the Jacobian pattern: set it before an
@@ -166,44 +163,10 @@ impl<K: ElementKernel> Assembly<K> {
         Ok(())
     }
 
-    /// [`set_tip_body`](Self::set_tip_body) as a builder.
-    pub fn with_tip_body(mut self, tip: TipBody) -> Result<Self, Error> {
-        self.set_tip_body(tip)?;
-        Ok(self)
-    }
-
-    /// Gravity, if any.
-    pub fn gravity(&self) -> Option<&Gravity> {
-        self.attachments.gravity()
-    }
-
     /// Sets gravity, fixed in the inertial frame (validated; zero removes it). In the floating
     /// frame it turns with `-theta(t)` of the rotation law.
     pub fn set_gravity(&mut self, gravity: Gravity) -> Result<(), Error> {
         self.attachments.set_gravity(gravity)
-    }
-
-    /// [`set_gravity`](Self::set_gravity) as a builder.
-    pub fn with_gravity(mut self, gravity: Gravity) -> Result<Self, Error> {
-        self.set_gravity(gravity)?;
-        Ok(self)
-    }
-
-    /// The tip load, if any.
-    pub fn tip_load(&self) -> Option<&TipLoad> {
-        self.attachments.tip_load()
-    }
-
-    /// Sets the load applied at the tip node, fixed in the floating frame (validated; `None`
-    /// removes it).
-    pub fn set_tip_load(&mut self, load: Option<TipLoad>) -> Result<(), Error> {
-        self.attachments.set_tip_load(load)
-    }
-
-    /// [`set_tip_load`](Self::set_tip_load) as a builder.
-    pub fn with_tip_load(mut self, load: TipLoad) -> Result<Self, Error> {
-        self.set_tip_load(Some(load))?;
-        Ok(self)
     }
 
     /// The tip body, gravity and tip load.

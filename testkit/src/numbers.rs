@@ -1,0 +1,58 @@
+//! Small numerical tools the tests share: deterministic pseudo-random states and Simpson's rule
+//! on an output grid.
+
+use crate::jacobian::StateLayout;
+
+/// Deterministic pseudo-random numbers in [-1, 1] (a 64-bit linear congruential generator),
+/// so that a test's random states are the same on every run.
+#[derive(Clone, Debug)]
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    /// The next number, uniform in [-1, 1].
+    pub fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+/// A random state of `size` components of the layout `layout`, each within its typical
+/// magnitude ([`StateLayout::magnitude`]).
+pub fn random_state(layout: StateLayout, size: usize, rng: &mut Lcg) -> Vec<f64> {
+    (0..size)
+        .map(|i| layout.magnitude(size / 2, i) * rng.uniform())
+        .collect()
+}
+
+/// Simpson's rule over `values` sampled every `dt`; `None` unless the number of intervals is
+/// even and positive.
+pub fn simpson(values: &[f64], dt: f64) -> Option<f64> {
+    let m = values.len().checked_sub(1)?;
+    if m == 0 || m % 2 != 0 {
+        return None;
+    }
+    Some(
+        (0..m / 2)
+            .map(|i| dt / 3.0 * (values[2 * i] + 4.0 * values[2 * i + 1] + values[2 * i + 2]))
+            .sum(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn simpson_is_exact_for_cubics_and_refuses_odd_grids() {
+        let dt = 0.25;
+        let v: Vec<f64> = (0..=8).map(|i| (i as f64 * dt).powi(3)).collect();
+        // The integral of x^3 over [0, 2].
+        assert!((simpson(&v, dt).unwrap() - 4.0).abs() < 1e-14);
+        assert_eq!(simpson(&v[..8], dt), None);
+        let mut rng = Lcg(1);
+        assert!((0..100).all(|_| rng.uniform().abs() <= 1.0));
+    }
+}
