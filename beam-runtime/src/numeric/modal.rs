@@ -22,7 +22,9 @@ pub struct Mode {
 }
 
 /// The centrifugal equilibrium `dU/dq = omega^2 (S0 + M q)` at constant rate `omega`, by Newton's
-/// method from the undeformed state.
+/// method from the undeformed state (with a tip body, its centrifugal force too; gravity and a
+/// tip load are left out: see [`Assembly::static_equilibrium`](crate::Assembly::static_equilibrium)
+/// for them).
 pub fn centrifugal_equilibrium(beam: &NumericBeam, omega: f64) -> Result<DVector<f64>, Error> {
     if !omega.is_finite() {
         return Err(Error::InvalidParameter {
@@ -37,15 +39,14 @@ pub fn centrifugal_equilibrium(beam: &NumericBeam, omega: f64) -> Result<DVector
     let zero = vec![0.0; n];
     let mut fin = vec![0.0; n];
     let t = 0.0;
-    // The centrifugal load of the inertial force at zero displacement and velocity is w^2 S0.
-    let mut beam_spin = beam.clone();
-    beam_spin.config.rotation = crate::rotation::constant(omega);
+    // The force of the motion at rest in the frame turning at `omega`: centrifugal and elastic
+    // (and a tip body's centrifugal force); applied loads are not part of this equilibrium.
     for _ in 0..50 {
-        beam_spin.acceleration_force(t, q.as_slice(), &zero, &mut fin);
+        beam.force_at_rate(omega, 0.0, q.as_slice(), &zero, &mut fin);
         // Residual r = dU/dq - w^2 (S0 + M q) = -f (at rest, constant rate).
         let r = DVector::from_iterator(n, fin.iter().map(|v| -v));
         let scale = (m.norm() * q.norm()).max(1e-300) + r.norm();
-        let k = beam.tangent_stiffness(q.as_slice()) - &m * (omega * omega);
+        let k = centrifugal_tangent(beam, q.as_slice(), omega);
         let dq = k.lu().solve(&r).ok_or(Error::Singular {
             what: "tangent stiffness at the centrifugal equilibrium",
             t,
@@ -67,9 +68,20 @@ pub fn centrifugal_equilibrium(beam: &NumericBeam, omega: f64) -> Result<DVector
 /// squared frequency.
 pub fn modes(beam: &NumericBeam, omega: f64) -> Result<Vec<Mode>, Error> {
     let q = centrifugal_equilibrium(beam, omega)?;
-    let m = beam.mass_matrix();
-    let k = beam.tangent_stiffness(q.as_slice()) - &m * (omega * omega);
-    generalized_modes(&k, &m)
+    let k = centrifugal_tangent(beam, q.as_slice(), omega);
+    generalized_modes(&k, &beam.mass_matrix())
+}
+
+/// `K_t(q) - omega^2 dS/dq`: the stiffness about a state at a constant rate. `dS/dq` is the
+/// mass matrix except for a tip body's rotary inertia, whose polar inertia about the hub does
+/// not depend on its orientation (FORMULATION.md §4).
+fn centrifugal_tangent(beam: &NumericBeam, q: &[f64], omega: f64) -> DMatrix<f64> {
+    let mut k = beam.tangent_stiffness(q) - beam.mass_matrix() * (omega * omega);
+    if let Some(tip) = beam.assembly().tip_body() {
+        let last = q.len() - 1;
+        k[(last, last)] += omega * omega * tip.rotary_inertia;
+    }
+    k
 }
 
 /// Solves `K x = lambda M x` for symmetric `K` and symmetric positive definite `M`.
