@@ -6,16 +6,20 @@
 //! - Tip mass: the first two bending frequencies of a non-rotating Euler-Bernoulli cantilever
 //!   with a tip mass of 0.5 and 2 times the beam's, 16 elements, against the roots of the
 //!   frequency equation `1 + cos b cosh b + r b (cos b sinh b - sin b cosh b) = 0` found by
-//!   bisection here, to 1e-4 relative (the cubic elements' error at 16 elements is far below:
-//!   about 1e-7 is measured; the section's rotary inertia, which the closed form leaves out, is
-//!   made negligible with a slender section).
+//!   bisection here, to 1e-4 relative (measured: 2.6e-8 and 2.2e-6 at ratio 0.5, 1.2e-8 and
+//!   2.2e-6 at 2, the cubic elements' discretisation error; the section's rotary inertia, which
+//!   the closed form leaves out, is made negligible with a slender section).
 //! - Gravity: the static sag of a horizontal cantilever under its own weight against
 //!   `rho A g L^4 / (8 E I)` (plus `rho A g L^2 / (2 kappa G A)` with shear), for models 1, 3
 //!   and 4, with `g` small enough that the nonlinearity is below 1e-9; the root shear and
 //!   moment balance the weight exactly.
 //! - A spinning tip mass on a stiff beam: the root's axial force is `m w^2 (L + u) +
-//!   rho A w^2 L^2 / 2`; a motor holding a horizontal arm with a tip mass against gravity needs
+//!   rho A w^2 L^2 / 2` (1.7e-8 measured: the beam's own elongation, left out); a motor holding a horizontal arm with a tip mass against gravity needs
 //!   `g (rho A L^2 / 2 + m L)`; a static tip load is met by `-P` and `-P L` at the root.
+//! - Static equilibrium of a free hub: an arm released at -1 rad under gravity without torque
+//!   hangs straight down, stretched by `(rho A g L^2 / 2 + m g L) / (E A)`; on a torsion spring
+//!   `-k theta` it settles where `k theta + g cos(theta) (rho A L^2 / 2 + m L) = 0` (the rigid
+//!   arm, found by bisection here; the stiff arm's sag is a few 1e-8 of the moment).
 //! - Energy: a free-hub arm with a tip body falling under gravity conserves kinetic plus strain
 //!   plus gravity's potential energy; along a spin-up with a tip body under gravity the drive's
 //!   work equals the energy gained.
@@ -558,4 +562,91 @@ fn the_drive_does_the_work_the_energy_gains_under_gravity() {
     println!("work {work:.9e} J, energy gained {gained:.9e} J, {e:.1e}");
     assert!(gained.abs() > 1.0);
     assert!(e < 1e-7, "{work} {gained}");
+}
+
+#[test]
+fn a_free_arm_hangs_straight_down_stretched_by_its_weight() {
+    let m = 2.0;
+    let down = Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2);
+    let mut arm = Arm::default();
+    arm.assembly_mut()
+        .set_tip_body(TipBody::point_mass(m))
+        .unwrap();
+    arm.assembly_mut().set_gravity(down).unwrap();
+    let config = NumericConfig {
+        elements: 3,
+        ..NumericConfig::default()
+    };
+    let mut num = NumericFreeBeam::new(config, FreeHub::new(0.5, no_torque)).unwrap();
+    num.assembly_mut()
+        .set_tip_body(TipBody::point_mass(m))
+        .unwrap();
+    num.assembly_mut().set_gravity(down).unwrap();
+    // Released at -1 rad, the zero-torque hub settles where the weight has no moment.
+    let options = StaticOptions {
+        theta: -1.0,
+        ..StaticOptions::default()
+    };
+    let a = arm.assembly().static_equilibrium(&options).unwrap();
+    let b = num.assembly().static_equilibrium(&options).unwrap();
+    let p = arm.params();
+    // Pure tension: N(x) = rho A g (L - x) + m g, and model 3 is linear in a pure stretch.
+    let stretch = 9.81 * (p.mass_per_length * p.length * p.length / 2.0 + m * p.length)
+        / (p.youngs_modulus * p.area);
+    let angle = (a.q[0] + std::f64::consts::FRAC_PI_2).abs();
+    let e = (a.q[7] - stretch).abs() / stretch;
+    println!(
+        "hanging: angle off by {angle:.1e} rad, tip stretch {:.9e} m against {stretch:.9e} \
+         ({e:.1e}), {} iterations; numeric formalism differs by {:.1e}",
+        a.q[7],
+        a.iterations,
+        rel(&a.q, &b.q)
+    );
+    assert!(angle < 1e-12 && e < 1e-9, "{:?}", a.q);
+    assert!(inf(&a.q[1..]) < 1.01 * stretch, "{:?}", a.q);
+    assert!(rel(&a.q, &b.q) < 1e-9);
+}
+
+#[test]
+fn a_spring_hub_balances_the_weights_moment() {
+    // A stiff arm: its sag (about 1.7e-7 m) changes the weight's moment by a few 1e-8 of it.
+    let params = BeamParams {
+        length: 2.0,
+        youngs_modulus: 7e14,
+        ..Arm::default_params()
+    };
+    let (k, m) = (400.0, 1.5);
+    let mut arm = Arm::new(params).unwrap();
+    arm.assembly_mut()
+        .set_hub(FreeHub::new(0.5, move |_t, y| -k * y[0]))
+        .unwrap();
+    arm.assembly_mut()
+        .set_tip_body(TipBody::point_mass(m))
+        .unwrap();
+    arm.assembly_mut()
+        .set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
+        .unwrap();
+    let eq = arm
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    // The rigid arm: k theta + g cos(theta) (rho A L^2 / 2 + m L) = 0, by bisection.
+    let moment = 9.81 * (params.mass_per_length * params.length.powi(2) / 2.0 + m * params.length);
+    let f = |t: f64| k * t + moment * t.cos();
+    let (mut lo, mut hi) = (-1.5, 0.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(lo) * f(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let exact = 0.5 * (lo + hi);
+    let e = (eq.q[0] - exact).abs() / exact.abs();
+    println!(
+        "spring hub: theta {:.10} against {exact:.10} ({e:.1e}), {} iterations",
+        eq.q[0], eq.iterations
+    );
+    assert!(e < 2e-7, "{} {exact}", eq.q[0]);
 }

@@ -156,6 +156,11 @@ impl<K: HubKernel> FreeAssembly<K> {
 
     super::attachments::attachment_api!();
 
+    /// The tip body, gravity and tip load.
+    pub(super) fn attachments(&self) -> &Attachments {
+        &self.attachments
+    }
+
     /// Clamps `tip` to the tip node (validated; [`TipBody::default`] removes it). Reassembles
     /// the mass and the Jacobian pattern: set it before an integration, not during one.
     pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {

@@ -13,7 +13,8 @@
 //! - [`loads`]: the loads at the clamped root, from element 0's equations.
 //! - [`TipBody`], [`Gravity`], [`TipLoad`]: a rigid body at the tip, gravity and an applied tip
 //!   load, added by both assemblies to any kernel's equations (FORMULATION.md §4).
-//! - [`Assembly::static_equilibrium`]: the deformed shape at rest in the rotating frame.
+//! - [`Assembly::static_equilibrium`], [`FreeAssembly::static_equilibrium`]: the deformed shape
+//!   at rest in the rotating frame (and a free hub's angle).
 //!
 //! The element coordinates are `e = [u_a, v_a, psi_a, u_b, v_b, psi_b]` of the element's two
 //! nodes in the floating frame; node 0 (the hub node) is clamped, so element 0's first three

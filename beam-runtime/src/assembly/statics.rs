@@ -1,4 +1,5 @@
-//! Static equilibrium of a beam in the frame rotating at a constant rate: the deformed shape
+//! Static equilibrium of a beam in the frame rotating at a constant rate (and, on a free hub,
+//! of the hub angle): the deformed shape
 //! `q*` with `f(q*) = 0` at `q' = q'' = 0`, `alpha = 0`, with gravity fixed in the frame (the
 //! frame held at one angle) and the tip load at one instant (FORMULATION.md §4, "Static
 //! equilibrium").
@@ -9,8 +10,12 @@
 //! (`w^2`, gravity and the tip load scaled by `lambda`), each step started from the last
 //! converged shape, and halved when Newton's method does not converge.
 
+use nalgebra::{DMatrix, DVector};
+
+use super::attachments::Slot;
+use super::mesh::{for_each_entry, gather, scatter, FULL_BLOCK};
 use super::prescribed::{add_force_bands, HALF_BANDWIDTH};
-use super::{Assembly, ElementKernel};
+use super::{Assembly, ElementKernel, FreeAssembly, HubKernel};
 use crate::band::BandMatrix;
 use crate::error::Error;
 use crate::solvers::BandLu;
@@ -85,7 +90,7 @@ impl StaticOptions {
 /// The result of [`Assembly::static_equilibrium`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Equilibrium {
-    /// The deformed coordinates `q*`.
+    /// The deformed coordinates `q*` (for a free hub `[theta*, q*]`).
     pub q: Vec<f64>,
     /// Newton iterations over all load steps.
     pub iterations: usize,
@@ -98,47 +103,134 @@ pub struct Equilibrium {
 /// The smallest load step before the solve gives up.
 const MIN_LOAD_STEP: f64 = 1e-6;
 
+/// A static problem `r(lambda, x) = 0` for the load-stepping Newton solve.
+trait StaticProblem {
+    /// `r(lambda, x)` into `r`.
+    fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]);
+
+    /// Solves `dr/dx dx = rhs` in place at `x` (where the residual is `r`); `false` when the
+    /// tangent is singular.
+    fn solve_tangent(&self, lambda: f64, x: &[f64], r: &[f64], rhs: &mut [f64]) -> bool;
+}
+
+/// Newton's method with load stepping on `problem` from `x0` (FORMULATION.md §4, "Static
+/// equilibrium").
+fn solve(
+    problem: &impl StaticProblem,
+    x0: Vec<f64>,
+    options: &StaticOptions,
+) -> Result<Equilibrium, Error> {
+    options.validate()?;
+    let mut out = Equilibrium {
+        q: x0,
+        iterations: 0,
+        load_steps: 0,
+        residual: 0.0,
+    };
+    let (mut lambda, mut step) = (0.0, 1.0 / options.load_steps as f64);
+    while lambda < 1.0 {
+        let target = (lambda + step).min(1.0);
+        out.load_steps += 1;
+        match newton(problem, options, target, &out.q) {
+            Ok((q, iterations)) => {
+                out.iterations += iterations;
+                out.q = q;
+                lambda = target;
+            }
+            Err((iterations, residual)) => {
+                out.iterations += iterations;
+                step *= 0.5;
+                if step < MIN_LOAD_STEP {
+                    return Err(Error::NoEquilibrium {
+                        load_factor: lambda,
+                        iterations: out.iterations,
+                        residual,
+                    });
+                }
+            }
+        }
+    }
+    let mut r = vec![0.0; out.q.len()];
+    problem.residual(1.0, &out.q, &mut r);
+    out.residual = largest(&r);
+    Ok(out)
+}
+
+fn largest(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
+}
+
+/// Newton's method at load factor `lambda` from `x0`: the converged state and the iterations,
+/// or the iterations spent and the last residual's largest entry.
+fn newton(
+    problem: &impl StaticProblem,
+    options: &StaticOptions,
+    lambda: f64,
+    x0: &[f64],
+) -> Result<(Vec<f64>, usize), (usize, f64)> {
+    let mut x = x0.to_vec();
+    let mut r = vec![0.0; x.len()];
+    let mut last = f64::INFINITY;
+    for it in 1..=options.max_iterations {
+        problem.residual(lambda, &x, &mut r);
+        last = largest(&r);
+        if !last.is_finite() {
+            return Err((it, last));
+        }
+        if last == 0.0 {
+            return Ok((x, it));
+        }
+        // dr/dx dx = -r.
+        let mut dx: Vec<f64> = r.iter().map(|v| -v).collect();
+        if !problem.solve_tangent(lambda, &x, &r, &mut dx) {
+            return Err((it, last));
+        }
+        let (size, change) = (largest(&x), largest(&dx));
+        for (a, d) in x.iter_mut().zip(&dx) {
+            *a += d;
+        }
+        if !change.is_finite() {
+            return Err((it, last));
+        }
+        if change <= options.tolerance * size {
+            return Ok((x, it));
+        }
+    }
+    Err((options.max_iterations, last))
+}
+
+/// The static problem of a prescribed rotation: `f(q) = 0`.
+struct Prescribed<'a, K> {
+    assembly: &'a Assembly<K>,
+    options: &'a StaticOptions,
+}
+
+impl<K: ElementKernel> StaticProblem for Prescribed<'_, K> {
+    fn residual(&self, lambda: f64, q: &[f64], r: &mut [f64]) {
+        self.assembly.static_residual(self.options, lambda, q, r);
+    }
+
+    fn solve_tangent(&self, lambda: f64, q: &[f64], r: &[f64], rhs: &mut [f64]) -> bool {
+        let mut lu = self.assembly.static_tangent(self.options, lambda, q, r);
+        let ok = lu.factor();
+        if ok {
+            lu.solve(rhs);
+        }
+        ok
+    }
+}
+
 impl<K: ElementKernel> Assembly<K> {
     /// The static equilibrium `f(q*) = 0` at the constant rate and the frame angle of
     /// `options`: centrifugal load, gravity, the tip load and the tip body's inertia, against
     /// the strain energy's force. Fails with [`Error::NoEquilibrium`] when Newton's method does
     /// not converge even at the smallest load step (for instance past a buckling load).
     pub fn static_equilibrium(&self, options: &StaticOptions) -> Result<Equilibrium, Error> {
-        options.validate()?;
-        let n = self.dof();
-        let mut out = Equilibrium {
-            q: vec![0.0; n],
-            iterations: 0,
-            load_steps: 0,
-            residual: 0.0,
+        let problem = Prescribed {
+            assembly: self,
+            options,
         };
-        let (mut lambda, mut step) = (0.0, 1.0 / options.load_steps as f64);
-        while lambda < 1.0 {
-            let target = (lambda + step).min(1.0);
-            out.load_steps += 1;
-            match self.newton(options, target, &out.q) {
-                Ok((q, iterations)) => {
-                    out.iterations += iterations;
-                    out.q = q;
-                    lambda = target;
-                }
-                Err((iterations, residual)) => {
-                    out.iterations += iterations;
-                    step *= 0.5;
-                    if step < MIN_LOAD_STEP {
-                        return Err(Error::NoEquilibrium {
-                            load_factor: lambda,
-                            iterations: out.iterations,
-                            residual,
-                        });
-                    }
-                }
-            }
-        }
-        let mut r = vec![0.0; n];
-        self.static_residual(options, 1.0, &out.q, &mut r);
-        out.residual = r.iter().fold(0.0, |m, v| m.max(v.abs()));
-        Ok(out)
+        solve(&problem, vec![0.0; self.dof()], options)
     }
 
     /// `f(q)` at rest in the frame, with the loads scaled by `lambda`.
@@ -152,49 +244,6 @@ impl<K: ElementKernel> Assembly<K> {
         for (a, b) in r.iter_mut().zip(&applied) {
             *a += lambda * b;
         }
-    }
-
-    /// Newton's method at load factor `lambda` from `q0`: the converged shape and the
-    /// iterations, or the iterations spent and the last residual's largest entry.
-    fn newton(
-        &self,
-        options: &StaticOptions,
-        lambda: f64,
-        q0: &[f64],
-    ) -> Result<(Vec<f64>, usize), (usize, f64)> {
-        let n = q0.len();
-        let mut q = q0.to_vec();
-        let mut r = vec![0.0; n];
-        let mut last = f64::INFINITY;
-        for it in 1..=options.max_iterations {
-            self.static_residual(options, lambda, &q, &mut r);
-            last = r.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
-            if !last.is_finite() {
-                return Err((it, last));
-            }
-            if last == 0.0 {
-                return Ok((q, it));
-            }
-            let mut lu = self.static_tangent(options, lambda, &q, &r);
-            if !lu.factor() {
-                return Err((it, last));
-            }
-            // J dq = -r.
-            r.iter_mut().for_each(|v| *v = -*v);
-            lu.solve(&mut r);
-            let size = q.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
-            let change = r.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
-            for (x, d) in q.iter_mut().zip(&r) {
-                *x += d;
-            }
-            if !change.is_finite() {
-                return Err((it, last));
-            }
-            if change <= options.tolerance * size {
-                return Ok((q, it));
-            }
-        }
-        Err((options.max_iterations, last))
     }
 
     /// The band LU storage of `df/dq` at `q` (residual `r` there), unfactorized.
@@ -262,5 +311,148 @@ impl<K: ElementKernel> Assembly<K> {
                 qp[j] = q[j];
             }
         }
+    }
+}
+
+/// The static problem of a free hub at `x = [theta, q]`: the hub equation and `f`, the rate
+/// held at `w`.
+struct Free<'a, K> {
+    assembly: &'a FreeAssembly<K>,
+    options: &'a StaticOptions,
+}
+
+impl<K: HubKernel> StaticProblem for Free<'_, K> {
+    fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]) {
+        self.assembly.static_residual(self.options, lambda, x, r);
+    }
+
+    fn solve_tangent(&self, lambda: f64, x: &[f64], r: &[f64], rhs: &mut [f64]) -> bool {
+        let j = self.assembly.static_tangent(self.options, lambda, x, r);
+        match j.lu().solve(&DVector::from_column_slice(rhs)) {
+            Some(dx) => {
+                rhs.copy_from_slice(dx.as_slice());
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+impl<K: HubKernel> FreeAssembly<K> {
+    /// The static equilibrium of the free hub and the beam at the constant rate of `options`:
+    /// `x* = [theta*, q*]` (returned as [`Equilibrium::q`]) where the hub equation
+    /// `tau(t, y) + Q_theta + Q_load = 0` and the elastic equations `f = 0` hold with `w`
+    /// fixed, `x' = 0`, from `theta = options.theta`: for instance an arm hanging under gravity
+    /// against a torque law that reads the angle. The loads (`w^2`, gravity, the tip load) are
+    /// stepped, the torque law is not. The tangent is dense (size `n + 1`); without a torque
+    /// that depends on the angle, or gravity, the hub angle is undetermined and the tangent
+    /// singular.
+    pub fn static_equilibrium(&self, options: &StaticOptions) -> Result<Equilibrium, Error> {
+        let problem = Free {
+            assembly: self,
+            options,
+        };
+        let mut x0 = vec![0.0; self.coordinates()];
+        x0[0] = options.theta;
+        solve(&problem, x0, options)
+    }
+
+    /// The state `[x, w, 0]` of the coordinates `x` at rest at rate `w`.
+    fn resting(x: &[f64], w: f64) -> Vec<f64> {
+        let mut y = x.to_vec();
+        y.push(w);
+        y.extend(std::iter::repeat_n(0.0, x.len() - 1));
+        y
+    }
+
+    /// `[hub equation, f]` at `x = [theta, q]` at rest, loads scaled by `lambda`.
+    fn static_residual(&self, options: &StaticOptions, lambda: f64, x: &[f64], r: &mut [f64]) {
+        let (theta, q) = (x[0], &x[1..]);
+        let w = options.omega * lambda.sqrt();
+        let zero = vec![0.0; q.len()];
+        let kernel = self.kernel();
+        let elastic = &mut r[1..];
+        elastic.fill(0.0);
+        for k in 0..kernel.elements() {
+            let mut fe = [0.0; 6];
+            kernel.force(k, &gather(q, k), &[0.0; 6], w, 0.0, &mut fe);
+            scatter(elastic, k, &fe);
+        }
+        let attachments = self.attachments();
+        attachments.add_inertial((w, 0.0), q, &zero, elastic);
+        let mut applied = vec![0.0; q.len()];
+        attachments.add_applied(options.time, theta, q, &mut applied);
+        for (a, b) in elastic.iter_mut().zip(&applied) {
+            *a += lambda * b;
+        }
+        // The elements' and the tip body's hub forces vanish at rest (`-2 w S^T q'`): what is
+        // left of the hub equation is the torque law and the applied loads' moments.
+        let y = Self::resting(x, w);
+        let moments = attachments.hub_force(options.time, theta, q, &zero, w);
+        r[0] = self.torque(options.time, &y) + lambda * moments;
+    }
+
+    /// `d[hub equation, f]/dx` at `x`, dense: the kernel's blocks when it has them, else
+    /// forward differences of the residual `r`.
+    fn static_tangent(
+        &self,
+        options: &StaticOptions,
+        lambda: f64,
+        x: &[f64],
+        r: &[f64],
+    ) -> DMatrix<f64> {
+        let o = x.len();
+        let mut j = DMatrix::zeros(o, o);
+        if !self.kernel().has_jacobian() {
+            let (mut xp, mut rp) = (x.to_vec(), vec![0.0; o]);
+            for c in 0..o {
+                let h = 1e-7 * x[c].abs().max(1e-2);
+                xp[c] = x[c] + h;
+                self.static_residual(options, lambda, &xp, &mut rp);
+                for i in 0..o {
+                    j[(i, c)] = (rp[i] - r[i]) / h;
+                }
+                xp[c] = x[c];
+            }
+            return j;
+        }
+        let (theta, q) = (x[0], &x[1..]);
+        let w = options.omega * lambda.sqrt();
+        let kernel = self.kernel();
+        for k in 0..kernel.elements() {
+            let (mut jq, mut jd) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+            kernel.jacobian(k, &gather(q, k), &[0.0; 6], w, 0.0, &mut jq, &mut jd);
+            for_each_entry(k, FULL_BLOCK, |gi, gj, a, b| {
+                j[(1 + gi, 1 + gj)] += jq[a][b]
+            });
+        }
+        let attachments = self.attachments();
+        let base = 1 + q.len() - 3;
+        attachments.tip_jacobian((w, 0.0), false, |a, b, v| j[(base + a, base + b)] += v);
+        let index = |s: Slot| match s {
+            Slot::Hub => Some(0),
+            Slot::Elastic(g) => Some(1 + g),
+            Slot::HubRate | Slot::ElasticRate(_) => None,
+        };
+        let zero = vec![0.0; q.len()];
+        // At rest every remaining term is an applied load's (the tip body's vanish with q').
+        attachments.add_hub_jacobian(options.time, (theta, w), (q, &zero), |a, b, v| {
+            if let (Some(a), Some(b)) = (index(a), index(b)) {
+                j[(a, b)] += lambda * v;
+            }
+        });
+        // The torque law's derivatives by central differences, as in the dynamic Jacobian.
+        let mut y = Self::resting(x, w);
+        for c in 0..o {
+            let h = 6.0e-6 * y[c].abs().max(1.0);
+            let yc = y[c];
+            y[c] = yc + h;
+            let up = self.torque(options.time, &y);
+            y[c] = yc - h;
+            let down = self.torque(options.time, &y);
+            y[c] = yc;
+            j[(0, c)] += (up - down) / (2.0 * h);
+        }
+        j
     }
 }
