@@ -224,6 +224,19 @@ fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
     assert!(wj < 1e-7 && wb < 1e-15, "{wj:e} {wb:e}");
 }
 
+/// The root of `f` in `[lo, hi]`, where `f` changes sign, by bisection to rounding.
+fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(lo) * f(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// The roots of the tip-mass cantilever's frequency equation in `(0, 12)`, by bisection.
 fn frequency_roots(r: f64, count: usize) -> Vec<f64> {
     // The equation divided by cosh b, which keeps it of order one.
@@ -234,16 +247,7 @@ fn frequency_roots(r: f64, count: usize) -> Vec<f64> {
     while roots.len() < count && a < 12.0 {
         let b = a + step;
         if f(a) * f(b) < 0.0 {
-            let (mut lo, mut hi) = (a, b);
-            for _ in 0..100 {
-                let mid = 0.5 * (lo + hi);
-                if f(lo) * f(mid) <= 0.0 {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            roots.push(0.5 * (lo + hi));
+            roots.push(bisect(f, a, b));
         }
         a = b;
     }
@@ -632,17 +636,7 @@ fn a_spring_hub_balances_the_weights_moment() {
         .unwrap();
     // The rigid arm: k theta + g cos(theta) (rho A L^2 / 2 + m L) = 0, by bisection.
     let moment = 9.81 * (params.mass_per_length * params.length.powi(2) / 2.0 + m * params.length);
-    let f = |t: f64| k * t + moment * t.cos();
-    let (mut lo, mut hi) = (-1.5, 0.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(lo) * f(mid) <= 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let exact = 0.5 * (lo + hi);
+    let exact = bisect(|t| k * t + moment * t.cos(), -1.5, 0.0);
     let e = (eq.q[0] - exact).abs() / exact.abs();
     println!(
         "spring hub: theta {:.10} against {exact:.10} ({e:.1e}), {} iterations",
