@@ -22,7 +22,8 @@
 //!   arm, found by bisection here; the stiff arm's sag is a few 1e-8 of the moment).
 //! - Energy: a free-hub arm with a tip body falling under gravity conserves kinetic plus strain
 //!   plus gravity's potential energy; along a spin-up with a tip body under gravity the drive's
-//!   work equals the energy gained.
+//!   work equals the energy gained; at a constant rate with a tip body the Jacobi integral
+//!   `1/2 q'^T M q' + U - 1/2 w^2 m_tt` stays constant (1.5e-8 of the strain energy measured).
 //!
 //! And agreement: generated kernels against the numeric formalism's with every new term (mass,
 //! right-hand side, root loads, drive torque, energies, static equilibrium), and the analytic
@@ -643,4 +644,40 @@ fn a_spring_hub_balances_the_weights_moment() {
         eq.q[0], eq.iterations
     );
     assert!(e < 2e-7, "{} {exact}", eq.q[0]);
+}
+
+#[test]
+fn a_spinning_beam_with_a_tip_body_keeps_its_jacobi_integral() {
+    let omega = 2.0;
+    let mut spin = Spin::default().with_rotation(constant(omega)).unwrap();
+    spin.assembly_mut().set_tip_body(BODY).unwrap();
+    let run = spin
+        .simulator()
+        .solver(Method::Radau5)
+        .rtol(1e-10)
+        .atol(1e-12)
+        .output_step(0.01)
+        .run(0.0..=3.0)
+        .unwrap();
+    let a = spin.assembly();
+    // h = 1/2 q'^T M q' + U(q) - 1/2 omega^2 m_tt(q): the energy in the rotating frame.
+    let jacobi = |y: &[f64]| {
+        let (q, qd) = y.split_at(9);
+        let m = a.mass_matrix();
+        let v = nalgebra::DVector::from_column_slice(qd);
+        0.5 * v.dot(&(&m * &v)) + a.strain_energy(q).unwrap()
+            - 0.5 * omega * omega * a.polar_inertia(q)
+    };
+    let h: Vec<f64> = run.states().iter().map(|y| jacobi(y)).collect();
+    let swing = run
+        .states()
+        .iter()
+        .fold(0.0f64, |m, y| m.max(a.strain_energy(&y[..9]).unwrap()));
+    let drift = h.iter().fold(0.0f64, |m, x| m.max((x - h[0]).abs()));
+    println!(
+        "Jacobi integral drift {drift:.1e} J, strain energy up to {swing:.3e} J ({:.1e})",
+        drift / swing
+    );
+    assert!(swing > 1e-3, "{swing}");
+    assert!(drift < 1e-6 * swing, "{drift}");
 }

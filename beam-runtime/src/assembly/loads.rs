@@ -109,6 +109,12 @@ impl<K: HubKernel> Assembly<K> {
         })
     }
 
+    /// The polar moment of inertia `m_tt(q) = int rho |s|^2 dV` of the deformed beam and the
+    /// tip body about the hub axis.
+    pub fn polar_inertia(&self, q: &[f64]) -> f64 {
+        super::hub_row((self.kernel(), self.attachments()), q, 0.0, |_, _| {})
+    }
+
     /// The torque the drive applies to the beam at time `t` in state `y = [q, q']` to impose the
     /// prescribed rotation: `m_tt(q) alpha + R(q)^T q'' + 2 w S(q)^T q'` from the hub-angle
     /// equation of FORMULATION.md §4 (a free hub's inverse dynamics), with the accelerations

@@ -211,12 +211,10 @@ impl NumericBeam {
         })
     }
 
-    /// `∫rho |s|^2 dV`, the polar moment of inertia of the deformed beam about the hub.
+    /// `∫rho |s|^2 dV`, the polar moment of inertia of the deformed beam (and a tip body)
+    /// about the hub.
     pub fn polar_inertia(&self, q: &[f64]) -> f64 {
-        let kernel = self.assembly.kernel().inner();
-        (0..self.config.elements)
-            .map(|k| kernel.polar_inertia(k, &gather(q, k)))
-            .sum()
+        self.assembly.polar_inertia(q)
     }
 
     /// The Jacobi integral at constant rate `omega`: `1/2 q'^T M q' + U(q) - 1/2 omega^2 ∫rho|s|^2`,
