@@ -11,6 +11,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::attachments::Attachments;
 use super::mesh::{self, for_each_entry, gather};
 use super::prescribed::{assemble_force, dense};
 use super::{Assembly, Block6, ElementKernel, FreeAssembly, HubKernel};
@@ -26,11 +27,14 @@ const NEWTON_ITERATIONS: usize = 40;
 const CONTINUATION_DEPTH: u32 = 8;
 
 /// What the linearisation needs of an assembled beam, prescribed or free hub: its kernel,
-/// parameters, damping and mass.
+/// parameters, damping, tip body and mass. Gravity and a tip load are not part of it: the
+/// equilibrium is the steady one of the spinning beam, which gravity, turning in the frame,
+/// does not have.
 pub(super) struct Spinning<'a, K> {
     pub(super) kernel: &'a K,
     pub(super) params: &'a BeamParams,
     pub(super) damping: &'a [Block6],
+    pub(super) attachments: &'a Attachments,
     pub(super) mass: &'a BandMatrix,
 }
 
@@ -39,9 +43,11 @@ impl<K: ElementKernel> Spinning<'_, K> {
         3 * self.kernel.elements()
     }
 
-    /// The elastic force `f(q, q', w)` at no angular acceleration, damping included.
+    /// The force `f(q, q', w)` of the motion at no angular acceleration: elements, damping and
+    /// the tip body's inertia.
     fn force(&self, w: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
         assemble_force(self.kernel, self.damping, (w, 0.0), (q, qd), out);
+        self.attachments.add_inertial((w, 0.0), q, qd, out);
     }
 }
 
@@ -135,6 +141,11 @@ impl<K: ElementKernel> Spinning<'_, K> {
                 jd[(i, j)] += bd[a][b];
             });
         }
+        let base = n - 3;
+        self.attachments
+            .tip_jacobian((w, 0.0), false, |i, j, v| jq[(base + i, base + j)] += v);
+        self.attachments
+            .tip_jacobian((w, 0.0), true, |i, j, v| jd[(base + i, base + j)] += v);
         (jq, jd)
     }
 
@@ -323,14 +334,18 @@ impl<K: HubKernel> FreeAssembly<K> {
         let n = self.dof();
         let kernel = self.kernel();
         let mut r = vec![0.0; n];
-        let j_t = super::hub_row(kernel, &q, self.hub().hub_inertia, |g, x| r[g] += x);
-        // S(q) = S0 + M q, the centrifugal force at unit rate (the inertial force at rest).
+        let j_t = self.hub().hub_inertia + self.hub_coupling(&q, &mut r);
+        // S(q) = S0 + M q, the centrifugal force at unit rate (the inertial force at rest),
+        // the tip body's included.
         let mut s = vec![0.0; n];
         for k in 0..kernel.elements() {
             let mut se = [0.0; 6];
             kernel.inertial_force(k, &gather(&q, k), &[0.0; 6], 1.0, 0.0, &mut se);
             super::mesh::scatter(&mut s, k, &se);
         }
+        self.spinning()
+            .attachments
+            .add_inertial((1.0, 0.0), &q, &vec![0.0; n], &mut s);
         let (r, s) = (DVector::from_vec(r), DVector::from_vec(s));
         let mut lin = self.spinning().linearize_at(omega, q);
         lin.mass -= &r * r.transpose() / j_t;

@@ -6,14 +6,16 @@
 //! the node-a rows of element 0, are what the clamp's reaction must satisfy:
 //!
 //! ```text
-//! R = M_e0[a, :] e0'' - f_e0[a](e0, e0', w, alpha) + C_e0[a, :] e0'
+//! R = M_e0[a, :] e0'' - f_e0[a](e0, e0', w, alpha) - P_e0[a](theta) + C_e0[a, :] e0'
 //! ```
 //!
-//! with the accelerations `q''` of the run's state (`M q'' = f`). `R = (R_u, R_v, R_psi)` are the
+//! with the accelerations `q''` of the run's state (`M q'' = f`) and `P_e0[a]` gravity's
+//! consistent load on the clamped node (zero without gravity). `R = (R_u, R_v, R_psi)` are the
 //! axial force, the shear force and the bending moment that the hub exerts on the beam at the
 //! root, in floating-frame components (`R_psi` conjugate to the section rotation, counter-
 //! clockwise positive); the beam loads the hub with `-R`. They satisfy the beam's overall balance
-//! exactly, whatever the mesh: a static tip load `P` is met by `R_v = -P` and `R_psi = -P L`.
+//! exactly, whatever the mesh: a static tip load `P` is met by `R_v = -P` and `R_psi = -P L`,
+//! the beam's own weight `rho A g L` by `R_v = rho A g L` and `R_psi = rho A g L^2 / 2`.
 //!
 //! The same reading of element `k`'s node-a equations gives the loads through node `k`
 //! ([`SectionLoads`]): what the inboard part of the beam applies to the outboard part, in
@@ -74,9 +76,8 @@ impl<K: ElementKernel> Assembly<K> {
     /// The accelerations `q''` of the state `y = [q, q']` at time `t`: `M q'' = f`.
     fn accelerations(&self, t: f64, y: &[f64]) -> Result<Vec<f64>, Error> {
         let (q, qd) = y.split_at(self.dof());
-        let kin = self.rotation().at(t);
         let mut qdd = vec![0.0; q.len()];
-        self.force_at_rate(kin.omega, kin.alpha, q, qd, &mut qdd);
+        self.force(t, q, qd, &mut qdd);
         if !self.solve_mass(&mut qdd) {
             return Err(Error::Singular {
                 what: "mass matrix",
@@ -107,8 +108,9 @@ impl<K: ElementKernel> Assembly<K> {
     pub fn section_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> Vec<SectionLoads> {
         let (q, qd) = y.split_at(self.dof());
         let kin = self.rotation().at(t);
+        let gravity = self.attachments().element_gravity(kin.theta);
         sections(
-            self.kernel(),
+            (self.kernel(), gravity),
             |k| self.damping_block(k),
             self.params(),
             (kin.omega, kin.alpha),
@@ -142,13 +144,23 @@ impl<K: HubKernel> Assembly<K> {
     /// coefficients of `w^2 / 2` and `w` in the kinetic energy.
     fn hub_terms(&self, q: &[f64], r: &mut [f64]) -> f64 {
         r.fill(0.0);
-        super::hub_row(self.kernel(), q, 0.0, |g, x| r[g] += x)
+        super::hub_row((self.kernel(), self.attachments()), q, 0.0, |g, x| {
+            r[g] += x
+        })
+    }
+
+    /// The polar moment of inertia `m_tt(q) = int rho |s|^2 dV` of the deformed beam and the
+    /// tip body about the hub axis.
+    pub fn polar_inertia(&self, q: &[f64]) -> f64 {
+        super::hub_row((self.kernel(), self.attachments()), q, 0.0, |_, _| {})
     }
 
     /// The torque the drive applies to the beam at time `t` in state `y = [q, q']` to impose the
     /// prescribed rotation: `m_tt(q) alpha + R(q)^T q'' + 2 w S(q)^T q'` from the hub-angle
     /// equation of FORMULATION.md §4 (a free hub's inverse dynamics), with the accelerations
-    /// `q''` of the state. The hub's own inertia `J_hub alpha` comes on top.
+    /// `q''` of the state. The hub's own inertia `J_hub alpha` comes on top. With a tip body,
+    /// gravity or a tip load, their hub terms enter as in the free hub's equation: the body's
+    /// inertia, and minus the moments of gravity and of the tip load about the hub.
     pub fn drive_torque(&self, t: f64, y: &[f64]) -> Result<f64, Error> {
         let n = self.dof();
         let (q, qd) = y.split_at(n);
@@ -156,10 +168,12 @@ impl<K: HubKernel> Assembly<K> {
         let qdd = self.accelerations(t, y)?;
         let mut r = vec![0.0; n];
         let m_tt = self.hub_terms(q, &mut r);
-        let kernel = self.kernel();
-        let g: f64 = (0..kernel.elements())
-            .map(|k| kernel.hub_force(k, &gather(q, k), &gather(qd, k), kin.omega))
-            .sum();
+        let g = super::hub_force(
+            (self.kernel(), self.attachments()),
+            (t, kin.theta, kin.omega),
+            q,
+            qd,
+        );
         let rq: f64 = r.iter().zip(&qdd).map(|(a, b)| a * b).sum();
         Ok(m_tt * kin.alpha + rq - g)
     }
@@ -174,7 +188,7 @@ impl<K: HubKernel> Assembly<K> {
     }
 
     /// The kinetic energy `T = 1/2 q'^T M q' + w R(q)^T q' + 1/2 w^2 m_tt(q)` at time `t` in
-    /// state `y` (the beam's; the hub's `1/2 J_hub w^2` not included).
+    /// state `y` (the beam's and the tip body's; the hub's `1/2 J_hub w^2` not included).
     pub fn kinetic_energy(&self, t: f64, y: &[f64]) -> f64 {
         let n = self.dof();
         let (q, qd) = y.split_at(n);
@@ -190,6 +204,12 @@ impl<K: HubKernel> Assembly<K> {
         }
         let coupling: f64 = r.iter().zip(qd).map(|(a, b)| a * b).sum();
         0.5 * relative + w * coupling + 0.5 * w * w * m_tt
+    }
+
+    /// Gravity's potential `V = -int rho g . r dV` of the beam and the tip body at time `t`
+    /// (the frame at the law's angle) and coordinates `q`; 0 without gravity.
+    pub fn gravity_potential(&self, t: f64, q: &[f64]) -> f64 {
+        self.attachments().potential(self.rotation().at(t).theta, q)
     }
 }
 
@@ -270,8 +290,7 @@ impl<K: HubKernel> Assembly<K> {
 /// The residual `M_e e'' - f_e(e, e', w, alpha) + C_e e'` of element `k`'s six equations: the
 /// generalized forces its nodes receive from the rest of the beam.
 fn element_residual<K: ElementKernel>(
-    kernel: &K,
-    damping: Option<&Block6>,
+    (kernel, damping, gravity): (&K, Option<&Block6>, &[f64; 6]),
     k: usize,
     (w, alpha): (f64, f64),
     (q, qd, qdd): (&[f64], &[f64], &[f64]),
@@ -282,7 +301,7 @@ fn element_residual<K: ElementKernel>(
     let mut fe = [0.0; 6];
     kernel.force(k, &e, &d, w, alpha, &mut fe);
     std::array::from_fn(|i| {
-        let mut v = -fe[i];
+        let mut v = -fe[i] - gravity[i];
         for j in 0..6 {
             v += me[i][j] * a[j] + damping.map_or(0.0, |c| c[i][j] * d[j]);
         }
@@ -291,10 +310,10 @@ fn element_residual<K: ElementKernel>(
 }
 
 /// The loads through every node `0 ..= n_e` of a beam whose frame turns at `w` with
-/// acceleration `alpha`: element `k`'s node-a equations for node `k`, minus the last element's
-/// node-b equations at the tip.
+/// acceleration `alpha`, each element loaded by `gravity` (its consistent load): element `k`'s
+/// node-a equations for node `k`, minus the last element's node-b equations at the tip.
 pub(super) fn sections<'a, K: ElementKernel>(
-    kernel: &K,
+    (kernel, gravity): (&K, [f64; 6]),
     damping: impl Fn(usize) -> Option<&'a Block6>,
     params: &BeamParams,
     rates: (f64, f64),
@@ -305,7 +324,7 @@ pub(super) fn sections<'a, K: ElementKernel>(
     let station = |j: usize| params.hub_radius + j as f64 * l;
     let mut out: Vec<SectionLoads> = (0..ne)
         .map(|k| {
-            let r = element_residual(kernel, damping(k), k, rates, states);
+            let r = element_residual((kernel, damping(k), &gravity), k, rates, states);
             SectionLoads {
                 x: station(k),
                 axial: r[0],
@@ -314,7 +333,7 @@ pub(super) fn sections<'a, K: ElementKernel>(
             }
         })
         .collect();
-    let r = element_residual(kernel, damping(ne - 1), ne - 1, rates, states);
+    let r = element_residual((kernel, damping(ne - 1), &gravity), ne - 1, rates, states);
     out.push(SectionLoads {
         x: station(ne),
         axial: -r[3],

@@ -6,6 +6,7 @@ use std::sync::OnceLock;
 
 use nalgebra::DMatrix;
 
+use super::attachments::{Attachments, Gravity, TipBody, TipLoad};
 use super::mesh::{self, for_each_entry, gather, scatter};
 use super::{Block6, Damping, ElementKernel};
 use crate::band::BandMatrix;
@@ -84,8 +85,9 @@ fn subtract(a: &mut Block6, b: &Block6) {
     }
 }
 
-/// The assembled constant mass matrix `M` of the elastic coordinates, in band form.
-pub(super) fn assemble_mass<K: ElementKernel>(kernel: &K) -> BandMatrix {
+/// The assembled constant mass matrix `M` of the elastic coordinates, in band form, with the
+/// tip body's.
+pub(super) fn assemble_mass<K: ElementKernel>(kernel: &K, attachments: &Attachments) -> BandMatrix {
     let n = 3 * kernel.elements();
     let mut mass = BandMatrix::zeros(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
     for k in 0..kernel.elements() {
@@ -93,6 +95,7 @@ pub(super) fn assemble_mass<K: ElementKernel>(kernel: &K) -> BandMatrix {
         kernel.mass(k, &mut me);
         for_each_entry(k, mesh::FULL_BLOCK, |i, j, a, b| mass.add(i, j, me[a][b]));
     }
+    attachments.add_mass(&mut mass, 0);
     mass
 }
 
@@ -118,6 +121,8 @@ pub struct Assembly<K> {
     damping: Damping,
     /// `C_e` per element (empty without damping).
     damping_blocks: Vec<Block6>,
+    /// The tip body, gravity and tip load.
+    attachments: Attachments,
     mass: BandMatrix,
     /// The band LU of `mass`, factorized on first use by the output routines (`loads`).
     mass_lu: OnceLock<Option<BandLu<f64>>>,
@@ -137,21 +142,64 @@ impl<K: ElementKernel> Assembly<K> {
         rotation.validate()?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;
-        let (lq, lqd) = kernel.local_patterns();
-        let damped = !damping_blocks.is_empty();
-        let jacobian_pattern =
-            mesh::prescribed_jacobian_pattern(kernel.elements(), lq, lqd, damped);
-        Ok(Assembly {
-            mass: assemble_mass(&kernel),
+        let attachments = Attachments::new(&params, kernel.elements());
+        let mut assembly = Assembly {
+            mass: assemble_mass(&kernel, &attachments),
             mass_lu: OnceLock::new(),
             mass_pattern: mesh::prescribed_mass_pattern(kernel.elements()),
-            jacobian_pattern,
+            jacobian_pattern: Vec::new(),
+            attachments,
             kernel,
             params,
             rotation,
             damping,
             damping_blocks,
-        })
+        };
+        assembly.lay_out_jacobian();
+        Ok(assembly)
+    }
+
+    /// The Jacobian pattern of the kernel's blocks, damping and the tip body.
+    fn lay_out_jacobian(&mut self) {
+        let (lq, lqd) = self.kernel.local_patterns();
+        let damped = !self.damping_blocks.is_empty();
+        let elements = self.kernel.elements();
+        let mut pattern = mesh::prescribed_jacobian_pattern(elements, lq, lqd, damped);
+        if self.attachments.has_tip_block() {
+            let n = self.dof();
+            pattern = mesh::with_node_block(pattern, n - 3, (n, 0, n));
+        }
+        self.jacobian_pattern = pattern;
+    }
+
+    super::attachments::attachment_api!();
+
+    /// Clamps `tip` to the tip node (validated; [`TipBody::default`], without mass or inertia,
+    /// removes it). Reassembles the constant mass and the Jacobian pattern: set it before an
+    /// integration, not during one.
+    pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
+        let elements = self.kernel.elements();
+        self.attachments.set_tip_body(tip, &self.params, elements)?;
+        self.mass = assemble_mass(&self.kernel, &self.attachments);
+        self.mass_lu = OnceLock::new();
+        self.lay_out_jacobian();
+        Ok(())
+    }
+
+    /// Sets gravity, fixed in the inertial frame (validated; zero removes it). In the floating
+    /// frame it turns with `-theta(t)` of the rotation law.
+    pub fn set_gravity(&mut self, gravity: Gravity) -> Result<(), Error> {
+        self.attachments.set_gravity(gravity)
+    }
+
+    /// The tip body, gravity and tip load.
+    pub(super) fn attachments(&self) -> &Attachments {
+        &self.attachments
+    }
+
+    /// The physical parameters.
+    pub(super) fn beam_params(&self) -> &BeamParams {
+        &self.params
     }
 
     /// The element kernel.
@@ -239,10 +287,22 @@ impl<K: ElementKernel> Assembly<K> {
         &self.mass
     }
 
-    /// The generalized force `f` of `M q'' = f` at frame rate `w` and acceleration `alpha`
-    /// (overwrites `out`): `sum_e f_e(e, e', w, alpha) - C q'`.
+    /// The generalized force `f(t, q, q')` of `M q'' = f` (overwrites `out`): the element and
+    /// tip-body forces of the rotation law's rate and acceleration, damping, gravity at the
+    /// law's angle and the tip load.
+    pub fn force(&self, t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        let kin = self.rotation.at(t);
+        self.force_at_rate(kin.omega, kin.alpha, q, qd, out);
+        self.attachments.add_applied(t, kin.theta, q, out);
+    }
+
+    /// The generalized force of the motion at frame rate `w` and acceleration `alpha`
+    /// (overwrites `out`): `sum_e f_e(e, e', w, alpha) - C q'` and the tip body's inertial
+    /// force, without the applied loads (gravity, the tip load) that [`force`](Self::force)
+    /// adds at a time and angle.
     pub fn force_at_rate(&self, w: f64, alpha: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
         assemble_force(&self.kernel, &self.damping_blocks, (w, alpha), (q, qd), out);
+        self.attachments.add_inertial((w, alpha), q, qd, out);
     }
 
     /// The view of this beam that its linearisation works on.
@@ -251,6 +311,7 @@ impl<K: ElementKernel> Assembly<K> {
             kernel: &self.kernel,
             params: &self.params,
             damping: &self.damping_blocks,
+            attachments: &self.attachments,
             mass: &self.mass,
         }
     }
@@ -259,7 +320,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// `row0..`, columns `col_q..` and `col_qd..`), over the element blocks (cleared first).
     pub(super) fn add_force_jacobian(
         kernel: &K,
-        damping_blocks: &[Block6],
+        (damping_blocks, attachments): (&[Block6], &Attachments),
         (w, alpha): (f64, f64),
         (q, qd): (&[f64], &[f64]),
         (row0, col_q, col_qd): (usize, usize, usize),
@@ -302,6 +363,12 @@ impl<K: ElementKernel> Assembly<K> {
                 }
             }
         }
+        let base = q.len() - 3;
+        for (rates, col) in [(false, col_q), (true, col_qd)] {
+            attachments.tip_jacobian((w, alpha), rates, |i, j, v| {
+                jac[(row0 + base + i, col + base + j)] += v
+            });
+        }
     }
 }
 
@@ -328,11 +395,10 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
 
     fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
         let n = self.dof();
-        let kin = self.rotation.at(t);
         let (q, qd) = y.split_at(n);
         let (fq, fv) = f.split_at_mut(n);
         fq.copy_from_slice(qd);
-        self.force_at_rate(kin.omega, kin.alpha, q, qd, fv);
+        self.force(t, q, qd, fv);
     }
 
     fn has_jacobian(&self) -> bool {
@@ -349,7 +415,7 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
         }
         Self::add_force_jacobian(
             &self.kernel,
-            &self.damping_blocks,
+            (&self.damping_blocks, &self.attachments),
             (kin.omega, kin.alpha),
             y.split_at(n),
             (n, 0, n),
@@ -394,7 +460,7 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
         let (q, qd) = y.split_at(self.dof());
         add_force_bands(
             &self.kernel,
-            &self.damping_blocks,
+            (&self.damping_blocks, &self.attachments),
             (kin.omega, kin.alpha),
             (q, qd),
             0,
@@ -413,7 +479,7 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
 /// leaves its blocks zero outside their patterns).
 pub(super) fn add_force_bands<K: ElementKernel>(
     kernel: &K,
-    damping_blocks: &[Block6],
+    (damping_blocks, attachments): (&[Block6], &Attachments),
     (w, alpha): (f64, f64),
     (q, qd): (&[f64], &[f64]),
     offset: usize,
@@ -437,6 +503,9 @@ pub(super) fn add_force_bands<K: ElementKernel>(
         jq.add_block(r0, skip, &bq);
         jv.add_block(r0, skip, &bd);
     }
+    let base = offset + q.len() - 3;
+    attachments.tip_jacobian((w, alpha), false, |i, j, v| jq.add(base + i, base + j, v));
+    attachments.tip_jacobian((w, alpha), true, |i, j, v| jv.add(base + i, base + j, v));
 }
 
 impl<K: ElementKernel> BeamModel for Assembly<K> {

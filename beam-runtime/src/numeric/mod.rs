@@ -154,6 +154,11 @@ impl NumericBeam {
         &self.assembly
     }
 
+    /// The assembly of this beam's kernels, mutable: for a tip body, gravity or a tip load.
+    pub fn assembly_mut(&mut self) -> &mut Assembly<NumericKernel> {
+        &mut self.assembly
+    }
+
     fn n(&self) -> usize {
         3 * self.config.elements
     }
@@ -169,7 +174,7 @@ impl NumericBeam {
         out
     }
 
-    /// The assembled mass matrix `M` (n x n).
+    /// The assembled mass matrix `M` (n x n), with the tip body's.
     pub fn mass_matrix(&self) -> DMatrix<f64> {
         self.assembly.mass_matrix().clone()
     }
@@ -206,12 +211,10 @@ impl NumericBeam {
         })
     }
 
-    /// `∫rho |s|^2 dV`, the polar moment of inertia of the deformed beam about the hub.
+    /// `∫rho |s|^2 dV`, the polar moment of inertia of the deformed beam (and a tip body)
+    /// about the hub.
     pub fn polar_inertia(&self, q: &[f64]) -> f64 {
-        let kernel = self.assembly.kernel().inner();
-        (0..self.config.elements)
-            .map(|k| kernel.polar_inertia(k, &gather(q, k)))
-            .sum()
+        self.assembly.polar_inertia(q)
     }
 
     /// The Jacobi integral at constant rate `omega`: `1/2 q'^T M q' + U(q) - 1/2 omega^2 ∫rho|s|^2`,
@@ -225,8 +228,7 @@ impl NumericBeam {
 
     /// The generalized force `f(t, q, q')` of `M q'' = f` into `out` (overwritten).
     pub fn acceleration_force(&self, t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        let kin = self.config.rotation.at(t);
-        self.force_at_rate(kin.omega, kin.alpha, q, qd, out);
+        self.assembly.force(t, q, qd, out);
     }
 
     /// `w^2 (S0 + M q) - alpha (R0 + Gh q) - 2 w Gh q' - dU/dq - C q'` at frame rate `w` and

@@ -24,7 +24,8 @@ pub struct Mode {
 
 /// The centrifugal equilibrium `dU/dq = omega^2 (S0 + M q)` at constant rate `omega`
 /// ([`Assembly::centrifugal_equilibrium`](crate::Assembly::centrifugal_equilibrium), which every
-/// beam system has).
+/// beam system has; with a tip body, its centrifugal force too; gravity and a tip load are left
+/// out: see [`Assembly::static_equilibrium`](crate::Assembly::static_equilibrium) for them).
 pub fn centrifugal_equilibrium(beam: &NumericBeam, omega: f64) -> Result<DVector<f64>, Error> {
     beam.assembly()
         .centrifugal_equilibrium(omega)
@@ -35,9 +36,20 @@ pub fn centrifugal_equilibrium(beam: &NumericBeam, omega: f64) -> Result<DVector
 /// squared frequency.
 pub fn modes(beam: &NumericBeam, omega: f64) -> Result<Vec<Mode>, Error> {
     let q = centrifugal_equilibrium(beam, omega)?;
-    let m = beam.mass_matrix();
-    let k = beam.tangent_stiffness(q.as_slice()) - &m * (omega * omega);
-    generalized_modes(&k, &m)
+    let k = centrifugal_tangent(beam, q.as_slice(), omega);
+    generalized_modes(&k, &beam.mass_matrix())
+}
+
+/// `K_t(q) - omega^2 dS/dq`: the stiffness about a state at a constant rate. `dS/dq` is the
+/// mass matrix except for a tip body's rotary inertia, whose polar inertia about the hub does
+/// not depend on its orientation (FORMULATION.md §4).
+fn centrifugal_tangent(beam: &NumericBeam, q: &[f64], omega: f64) -> DMatrix<f64> {
+    let mut k = beam.tangent_stiffness(q) - beam.mass_matrix() * (omega * omega);
+    if let Some(tip) = beam.assembly().tip_body() {
+        let last = q.len() - 1;
+        k[(last, last)] += omega * omega * tip.rotary_inertia;
+    }
+    k
 }
 
 /// Solves `K x = lambda M x` for symmetric `K` and symmetric positive definite `M`.
