@@ -223,17 +223,23 @@ pub struct EnergyBalance {
     pub kinetic: f64,
     /// Strain energy `U` (J).
     pub strain: f64,
+    /// Gravity's potential `V` (J; zero without gravity).
+    pub gravity: f64,
     /// Drive power `tau w` (W).
     pub drive_power: f64,
+    /// Power of the tip load on the tip node's inertial velocity (W; zero without one).
+    pub load_power: f64,
     /// Damping power `q'^T C q'` (W).
     pub damping_power: f64,
     /// The drive's work since the run's first output, `int tau w dt` (J, trapezoidal rule
     /// over the outputs).
     pub drive_work: f64,
+    /// The tip load's work since the first output (J, trapezoidal).
+    pub load_work: f64,
     /// The energy dissipated since the first output, `int q'^T C q' dt` (J, trapezoidal).
     pub dissipated: f64,
-    /// `T + U - (T_0 + U_0) - work + dissipated` (J): zero for the exact solution; the
-    /// integration error plus the trapezoidal rule's over the output grid.
+    /// `E - E_0 - drive work - load work + dissipated` with `E = T + U + V` (J): zero for the
+    /// exact solution; the integration error plus the trapezoidal rule's over the output grid.
     pub residual: f64,
 }
 
@@ -249,26 +255,46 @@ impl<K: HubKernel> Assembly<K> {
                 reason: "provides no strain energy for the energy balance".into(),
             })?;
             let kinetic = self.kinetic_energy(t, y);
+            let gravity = self.gravity_potential(t, &y[..n]);
             let drive_power = self.drive_torque(t, y)? * self.rotation().at(t).omega;
+            let load_power = self
+                .tip_load()
+                .map_or(0.0, |load| self.tip_load_power(t, load.at(t), y));
             let damping_power = self.damping_power(&y[n..]);
             let mut now = EnergyBalance {
                 t,
                 kinetic,
                 strain,
+                gravity,
                 drive_power,
+                load_power,
                 damping_power,
                 ..EnergyBalance::default()
             };
             if let (Some(first), Some(last)) = (out.first(), out.last()) {
-                let dt = t - last.t;
-                now.drive_work = last.drive_work + 0.5 * dt * (last.drive_power + drive_power);
-                now.dissipated = last.dissipated + 0.5 * dt * (last.damping_power + damping_power);
-                now.residual = kinetic + strain - (first.kinetic + first.strain) - now.drive_work
-                    + now.dissipated;
+                let trapezoid = |a: f64, b: f64| 0.5 * (t - last.t) * (a + b);
+                now.drive_work = last.drive_work + trapezoid(last.drive_power, drive_power);
+                now.load_work = last.load_work + trapezoid(last.load_power, load_power);
+                now.dissipated = last.dissipated + trapezoid(last.damping_power, damping_power);
+                let energy = |b: &EnergyBalance| b.kinetic + b.strain + b.gravity;
+                now.residual =
+                    energy(&now) - energy(first) - now.drive_work - now.load_work + now.dissipated;
             }
             out.push(now);
         }
         Ok(out)
+    }
+
+    /// The power of the tip load `[F_u, F_v, M]` (floating frame) in the state `y`: on the
+    /// tip node's velocity in the inertial frame, its elastic rates plus the frame's rotation
+    /// `w` about the hub, `F . q'_tip + w ((x_tip + u) F_v - v F_u + M)`.
+    fn tip_load_power(&self, t: f64, [fu, fv, m]: [f64; 3], y: &[f64]) -> f64 {
+        let n = self.dof();
+        let (u, v) = (y[n - 3], y[n - 2]);
+        let (du, dv, dpsi) = (y[2 * n - 3], y[2 * n - 2], y[2 * n - 1]);
+        let x = self.params().hub_radius + self.params().length + u;
+        let w = self.rotation().at(t).omega;
+        fu * du + fv * dv + m * dpsi + w * (x * fv - v * fu + m)
     }
 
     /// `q'^T C q'`, element by element.
