@@ -626,6 +626,21 @@ impl Mass {
         Ok(mass)
     }
 
+    /// Re-evaluates and refactorizes a constant or state-dependent mass at `(t, y)` after the
+    /// system changed (the identity: nothing to do).
+    pub(crate) fn refresh<S: OdeSystem>(
+        &mut self,
+        p: &mut Problem<'_, S>,
+        t: f64,
+        y: &[f64],
+    ) -> Result<(), Error> {
+        if self.kind == MassKind::Identity {
+            return Ok(());
+        }
+        self.evaluate(p, t, y, 0.0)?;
+        self.factor(p, t)
+    }
+
     /// Factorizes the current `m`, counting the decomposition.
     pub(crate) fn factor<S: OdeSystem>(
         &mut self,

@@ -12,8 +12,8 @@
 //! `M` is evaluated and factorized at every stage. Meant as the explicit contrast: on stiff
 //! problems its step size is bounded by stability and the step cap ends the run.
 
-use super::common::{Config, Mass, Output, Problem};
-use super::options::Solution;
+use super::common::{Config, Mass, Problem};
+use super::stepper::Scheme;
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -85,170 +85,251 @@ fn deriv<S: OdeSystem>(
     Ok(())
 }
 
-/// Integrates with Dormand-Prince 5(4).
-pub(crate) fn solve<S: OdeSystem>(
-    p: &mut Problem<'_, S>,
-    cfg: &Config,
-    y0: &[f64],
-    out: &mut Output<'_>,
-) -> Result<Solution, Error> {
-    let n = p.n;
-    let (t0, tf, hmax) = (cfg.t0, cfg.tf, cfg.hmax);
-    let rtol = cfg.rtol;
-    let atol = &cfg.atol;
-    let fixed = cfg.fixed_step;
-    let (safe, fac1, fac2, beta) = (0.9, 0.2, 10.0, 0.04);
-    let expo1 = 0.2 - beta * 0.75;
-    let facc1 = 1.0 / fac1;
-    let facc2 = 1.0 / fac2;
+/// The state of a Dormand-Prince integration between steps.
+pub(crate) struct Dopri5 {
+    n: usize,
+    cfg: Config,
+    mass: Mass,
+    x: f64,
+    y: Vec<f64>,
+    k: Vec<Vec<f64>>,
+    ys: Vec<f64>,
+    y1: Vec<f64>,
+    /// The dense output's coefficients of the last step, its start and size.
+    rc: [Vec<f64>; 5],
+    xold: f64,
+    hlast: f64,
+    h: f64,
+    facold: f64,
+    reject: bool,
+    last: bool,
+    /// Whether the system changed since the last step.
+    restart: bool,
+}
 
-    let mut mass = Mass::setup(p, t0, y0)?;
-    let mut x = t0;
-    let mut y = y0.to_vec();
-    let mut k: Vec<Vec<f64>> = (0..7).map(|_| vec![0.0; n]).collect();
-    let mut ys = vec![0.0; n];
-    let mut y1 = vec![0.0; n];
-    let mut rc = [
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-    ];
-    deriv(p, &mut mass, x, &y, &mut k[0], 0.0)?;
+const SAFE: f64 = 0.9;
+const FAC1: f64 = 0.2;
+const FAC2: f64 = 10.0;
+const BETA: f64 = 0.04;
 
-    let sk = |i: usize, a: f64, b: f64| atol[i] + rtol * a.abs().max(b.abs());
-    let mut h = if let Some(hf) = fixed {
-        hf
-    } else if let Some(h0) = cfg.h0 {
-        h0.min(hmax)
-    } else {
-        let mut dnf = 0.0;
-        let mut dny = 0.0;
-        for i in 0..n {
-            let s = atol[i] + rtol * y[i].abs();
-            dnf += (k[0][i] / s).powi(2);
-            dny += (y[i] / s).powi(2);
-        }
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-            1e-6
+impl Dopri5 {
+    /// The set-up at `(t0, y0)`: the first stage and the initial step size.
+    pub(crate) fn new<S: OdeSystem>(
+        p: &mut Problem<'_, S>,
+        cfg: &Config,
+        y0: &[f64],
+    ) -> Result<Self, Error> {
+        let n = p.n;
+        let (t0, hmax) = (cfg.t0, cfg.hmax);
+        let rtol = cfg.rtol;
+        let atol = &cfg.atol;
+        let fixed = cfg.fixed_step;
+
+        let mut mass = Mass::setup(p, t0, y0)?;
+        let x = t0;
+        let y = y0.to_vec();
+        let mut k: Vec<Vec<f64>> = (0..7).map(|_| vec![0.0; n]).collect();
+        let mut ys = vec![0.0; n];
+        deriv(p, &mut mass, x, &y, &mut k[0], 0.0)?;
+
+        let h = if let Some(hf) = fixed {
+            hf
+        } else if let Some(h0) = cfg.h0 {
+            h0.min(hmax)
         } else {
-            (dny / dnf).sqrt() * 0.01
-        };
-        h = h.min(hmax);
-        for i in 0..n {
-            ys[i] = y[i] + h * k[0][i];
-        }
-        let (head, tail) = k.split_at_mut(1);
-        deriv(p, &mut mass, x + h, &ys, &mut tail[0], h)?;
-        let mut der2 = 0.0;
-        for i in 0..n {
-            let s = atol[i] + rtol * y[i].abs();
-            der2 += ((tail[0][i] - head[0][i]) / s).powi(2);
-        }
-        let der2 = der2.sqrt() / h;
-        let der12 = der2.abs().max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 {
-            1e-6_f64.max(h.abs() * 1e-3)
-        } else {
-            (0.01 / der12).powf(0.2)
-        };
-        (100.0 * h.abs()).min(h1).min(hmax)
-    };
-    let mut facold = 1e-4_f64;
-    let mut reject = false;
-    let mut last = false;
-    loop {
-        p.check_budget(cfg, x, h)?;
-        if 0.1 * h.abs() <= x.abs() * f64::EPSILON {
-            return Err(p.too_small(x, h));
-        }
-        if x + 1.01 * h - tf > 0.0 {
-            h = tf - x;
-            last = true;
-        }
-        for s in 1..7 {
+            let mut dnf = 0.0;
+            let mut dny = 0.0;
             for i in 0..n {
-                let mut acc = 0.0;
-                for j in 0..s {
-                    acc += A[s][j] * k[j][i];
-                }
-                ys[i] = y[i] + h * acc;
+                let s = atol[i] + rtol * y[i].abs();
+                dnf += (k[0][i] / s).powi(2);
+                dny += (y[i] / s).powi(2);
             }
-            if s == 6 {
-                y1.copy_from_slice(&ys);
-            }
-            let ts = if s == 6 && last { tf } else { x + C[s] * h };
-            let (_, tail) = k.split_at_mut(s);
-            deriv(p, &mut mass, ts, &ys, &mut tail[0], h)?;
-        }
-        let mut err = 0.0;
-        for i in 0..n {
-            let mut e = 0.0;
-            for (s, es) in E.iter().enumerate() {
-                e += es * k[s][i];
-            }
-            err += (h * e / sk(i, y[i], y1[i])).powi(2);
-        }
-        let err = (err / n as f64).sqrt();
-        if !err.is_finite() {
-            return Err(p.non_finite("error estimate", x, h));
-        }
-        let fac11 = err.powf(expo1);
-        let fac = (fac11 / facold.powf(beta) / safe).clamp(facc2, facc1);
-        let mut hnew = h / fac;
-        if err <= 1.0 || fixed.is_some() {
-            facold = err.max(1e-4);
-            p.stats.steps += 1;
-            // Dense output coefficients.
-            for i in 0..n {
-                let ydiff = y1[i] - y[i];
-                let bspl = h * k[0][i] - ydiff;
-                rc[0][i] = y[i];
-                rc[1][i] = ydiff;
-                rc[2][i] = bspl;
-                rc[3][i] = ydiff - h * k[6][i] - bspl;
-                let mut d = 0.0;
-                for (s, ds) in D.iter().enumerate() {
-                    d += ds * k[s][i];
-                }
-                rc[4][i] = h * d;
-            }
-            let xold = x;
-            x = if last { tf } else { x + h };
-            let stop = {
-                let (r, hs) = (&rc, h);
-                out.step(x, &y1, |ti, yi| {
-                    let th = (ti - xold) / hs;
-                    let th1 = 1.0 - th;
-                    for i in 0..yi.len() {
-                        yi[i] = r[0][i]
-                            + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
-                    }
-                })
+            let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+                1e-6
+            } else {
+                (dny / dnf).sqrt() * 0.01
             };
-            y.copy_from_slice(&y1);
-            k.swap(0, 6);
-            if last || stop {
-                break;
+            h = h.min(hmax);
+            for i in 0..n {
+                ys[i] = y[i] + h * k[0][i];
             }
-            if let Some(hf) = fixed {
-                hnew = hf;
+            let (head, tail) = k.split_at_mut(1);
+            deriv(p, &mut mass, x + h, &ys, &mut tail[0], h)?;
+            let mut der2 = 0.0;
+            for i in 0..n {
+                let s = atol[i] + rtol * y[i].abs();
+                der2 += ((tail[0][i] - head[0][i]) / s).powi(2);
             }
-            if hnew.abs() > hmax {
-                hnew = hmax;
-            }
-            if reject {
-                hnew = hnew.abs().min(h.abs());
-            }
-            reject = false;
-        } else {
-            hnew = h / facc1.min(fac11 / safe);
-            reject = true;
-            last = false;
-            p.stats.failed += 1;
-        }
-        h = hnew;
+            let der2 = der2.sqrt() / h;
+            let der12 = der2.abs().max(dnf.sqrt());
+            let h1 = if der12 <= 1e-15 {
+                1e-6_f64.max(h.abs() * 1e-3)
+            } else {
+                (0.01 / der12).powf(0.2)
+            };
+            (100.0 * h.abs()).min(h1).min(hmax)
+        };
+        let v = || vec![0.0; n];
+        Ok(Dopri5 {
+            n,
+            cfg: cfg.clone(),
+            mass,
+            x,
+            y,
+            k,
+            ys,
+            y1: v(),
+            rc: [v(), v(), v(), v(), v()],
+            xold: x,
+            hlast: h,
+            h,
+            facold: 1e-4,
+            reject: false,
+            last: false,
+            restart: false,
+        })
     }
-    Ok(out.finish(p.stats))
+}
+
+impl Scheme for Dopri5 {
+    fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error> {
+        let n = self.n;
+        let Dopri5 {
+            cfg,
+            mass,
+            y,
+            k,
+            ys,
+            y1,
+            rc,
+            ..
+        } = self;
+        if self.restart {
+            // The system changed: its mass and the first stage at the current point.
+            self.restart = false;
+            mass.refresh(p, self.x, y)?;
+            deriv(p, mass, self.x, y, &mut k[0], 0.0)?;
+        }
+        let (tf, hmax) = (cfg.tf, cfg.hmax);
+        let rtol = cfg.rtol;
+        let atol = &cfg.atol;
+        let fixed = cfg.fixed_step;
+        let expo1 = 0.2 - BETA * 0.75;
+        let facc1 = 1.0 / FAC1;
+        let facc2 = 1.0 / FAC2;
+        let sk = |i: usize, a: f64, b: f64| atol[i] + rtol * a.abs().max(b.abs());
+        let (mut x, mut h) = (self.x, self.h);
+        let (mut facold, mut reject, mut last) = (self.facold, self.reject, self.last);
+        loop {
+            p.check_budget(cfg, x, h)?;
+            if 0.1 * h.abs() <= x.abs() * f64::EPSILON {
+                return Err(p.too_small(x, h));
+            }
+            if x + 1.01 * h - tf > 0.0 {
+                h = tf - x;
+                last = true;
+            }
+            for s in 1..7 {
+                for i in 0..n {
+                    let mut acc = 0.0;
+                    for j in 0..s {
+                        acc += A[s][j] * k[j][i];
+                    }
+                    ys[i] = y[i] + h * acc;
+                }
+                if s == 6 {
+                    y1.copy_from_slice(ys);
+                }
+                let ts = if s == 6 && last { tf } else { x + C[s] * h };
+                let (_, tail) = k.split_at_mut(s);
+                deriv(p, mass, ts, ys, &mut tail[0], h)?;
+            }
+            let mut err = 0.0;
+            for i in 0..n {
+                let mut e = 0.0;
+                for (s, es) in E.iter().enumerate() {
+                    e += es * k[s][i];
+                }
+                err += (h * e / sk(i, y[i], y1[i])).powi(2);
+            }
+            let err = (err / n as f64).sqrt();
+            if !err.is_finite() {
+                return Err(p.non_finite("error estimate", x, h));
+            }
+            let fac11 = err.powf(expo1);
+            let fac = (fac11 / facold.powf(BETA) / SAFE).clamp(facc2, facc1);
+            let mut hnew = h / fac;
+            if err <= 1.0 || fixed.is_some() {
+                facold = err.max(1e-4);
+                p.stats.steps += 1;
+                // Dense output coefficients.
+                for i in 0..n {
+                    let ydiff = y1[i] - y[i];
+                    let bspl = h * k[0][i] - ydiff;
+                    rc[0][i] = y[i];
+                    rc[1][i] = ydiff;
+                    rc[2][i] = bspl;
+                    rc[3][i] = ydiff - h * k[6][i] - bspl;
+                    let mut d = 0.0;
+                    for (s, ds) in D.iter().enumerate() {
+                        d += ds * k[s][i];
+                    }
+                    rc[4][i] = h * d;
+                }
+                self.xold = x;
+                self.hlast = h;
+                x = if last { tf } else { x + h };
+                y.copy_from_slice(y1);
+                k.swap(0, 6);
+                // The next step size (unused when the run has ended).
+                if let Some(hf) = fixed {
+                    hnew = hf;
+                }
+                if hnew.abs() > hmax {
+                    hnew = hmax;
+                }
+                if reject {
+                    hnew = hnew.abs().min(h.abs());
+                }
+                reject = false;
+                h = hnew;
+                break;
+            } else {
+                hnew = h / facc1.min(fac11 / SAFE);
+                reject = true;
+                last = false;
+                p.stats.failed += 1;
+            }
+            h = hnew;
+        }
+        (self.x, self.h) = (x, h);
+        (self.facold, self.reject, self.last) = (facold, reject, last);
+        Ok(())
+    }
+
+    fn t(&self) -> f64 {
+        self.x
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn t_start(&self) -> f64 {
+        self.xold
+    }
+
+    fn interpolate(&self, ti: f64, yi: &mut [f64]) {
+        // The 4th-order dense output of Dormand and Prince.
+        let r = &self.rc;
+        let th = (ti - self.xold) / self.hlast;
+        let th1 = 1.0 - th;
+        for i in 0..yi.len() {
+            yi[i] = r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
+        }
+    }
+
+    fn system_changed(&mut self) {
+        self.restart = true;
+    }
 }

@@ -108,12 +108,14 @@ mod one_step;
 mod options;
 mod radau5;
 mod stability;
+mod stepper;
 pub mod test_problems;
 mod trapezoidal;
 mod trbdf2;
 
 pub use events::{Direction, Event, EventHit};
 pub use options::{AbsTol, Method, Options, Solution};
+pub use stepper::Stepper;
 
 #[doc(hidden)]
 pub use eigen::eigen_timing;
@@ -122,7 +124,7 @@ pub use newton::newton_timing;
 
 use crate::error::Error;
 use crate::system::OdeSystem;
-use common::{validate, Config, Output, Problem};
+use common::{validate, Config, Output};
 pub(crate) use linalg::BandLu;
 
 /// Integrates `system` from `t0` to `tf` starting at `y0` with `method`.
@@ -199,6 +201,7 @@ pub fn integrate_fixed_step<S: OdeSystem>(
     run(method, system, &cfg, y0, Vec::new())
 }
 
+/// The run: the [`Stepper`] driven to `tf` (or a terminal event), its output collected.
 fn run<S: OdeSystem>(
     method: Method,
     system: &mut S,
@@ -206,29 +209,32 @@ fn run<S: OdeSystem>(
     y0: &[f64],
     events: Vec<Event<'_>>,
 ) -> Result<Solution, Error> {
-    let mut p = Problem::new(system, cfg);
     let mut out = Output::new(cfg, y0, events);
-    let result = match method {
-        Method::Ndf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, false),
-        Method::Bdf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, true),
-        Method::Trapezoidal => trapezoidal::solve(&mut p, cfg, y0, &mut out),
-        Method::TrBdf2 => trbdf2::solve(&mut p, cfg, y0, &mut out),
-        Method::Radau5 => radau5::solve(&mut p, cfg, y0, &mut out),
-        Method::Dopri5 => dopri5::solve(&mut p, cfg, y0, &mut out),
+    let result = match Stepper::with_config(method, system, cfg.clone(), y0) {
+        // A failure in the set-up: the statistics are the error's.
+        Err(e) => {
+            let stats = e.stats().copied();
+            Err((e, stats))
+        }
+        Ok(mut stepper) => match stepper.drive(&mut out) {
+            Ok(()) => Ok(*stepper.stats()),
+            Err(e) => Err((e, Some(*stepper.stats()))),
+        },
     };
-    result.map_err(|e| {
-        if e.stats().is_none() {
-            return e;
+    match result {
+        Ok(stats) => Ok(out.finish(stats)),
+        Err((e, None)) => Err(e),
+        Err((e, Some(stats))) => {
+            let partial = out.partial(stats);
+            let diagnosis = diagnose(&e, &partial, cfg.tf);
+            Err(Error::Stopped {
+                cause: Box::new(e),
+                diagnosis,
+                partial: Box::new(partial),
+                run: None,
+            })
         }
-        let partial = out.partial(p.stats);
-        let diagnosis = diagnose(&e, &partial, cfg.tf);
-        Error::Stopped {
-            cause: Box::new(e),
-            diagnosis,
-            partial: Box::new(partial),
-            run: None,
-        }
-    })
+    }
 }
 
 /// What the state history of a failed run suggests happened, in words.

@@ -41,15 +41,13 @@
 
 use nalgebra::DMatrix;
 
-use super::common::{
-    mat_vec, norm_inf_div, norm_inf_mul, Config, Mass, MassStore, Output, Problem,
-};
+use super::common::{mat_vec, norm_inf_div, norm_inf_mul, Config, Mass, MassStore, Problem};
 use super::control::attempt;
 use super::jacobian::Jacobian;
 use super::newton::{jacobian_bandwidth, NewtonMatrix};
 use super::noise::AccelNoise;
-use super::options::Solution;
 use super::stability::{Spectrum, G, KAPPA};
+use super::stepper::Scheme;
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -179,167 +177,405 @@ fn update_spectrum(
     spec.update();
 }
 
-/// Integrates with the NDF (`bdf == false`) or the BDF.
-pub(crate) fn solve<S: OdeSystem>(
-    p: &mut Problem<'_, S>,
-    cfg: &Config,
-    y0: &[f64],
-    out: &mut Output<'_>,
-    bdf: bool,
-) -> Result<Solution, Error> {
-    let n = p.n;
-    let maxk = cfg.max_order;
-    let rtol = cfg.rtol;
-    let (t0, tf) = (cfg.t0, cfg.tf);
-    let hmax = cfg.hmax;
-    let fixed = cfg.fixed_step;
-    let threshold: Vec<f64> = cfg.atol.iter().map(|a| a / rtol).collect();
-    let ndf = !bdf;
-    let mut invga = [0.0; 5];
-    let mut erconst = [0.0; 5];
-    for k in 0..5 {
-        let kap = if bdf { 0.0 } else { KAPPA[k] };
-        invga[k] = 1.0 / (G[k] * (1.0 - kap));
-        erconst[k] = kap * G[k] + 1.0 / (k + 2) as f64;
-    }
-    // Fixed steps (convergence studies) iterate to the tolerance without giving up early.
-    let maxit: usize = if cfg.fixed_step.is_some() { 12 } else { 4 };
+/// The state of an NDF (`bdf == false`) or BDF integration between steps.
+pub(crate) struct Ndf {
+    n: usize,
+    maxk: usize,
+    rtol: f64,
+    tf: f64,
+    hmax: f64,
+    fixed: Option<f64>,
+    cfg: Config,
+    threshold: Vec<f64>,
+    ndf: bool,
+    invga: [f64; 5],
+    erconst: [f64; 5],
+    maxit: usize,
+    t: f64,
+    y: Vec<f64>,
+    f0: Vec<f64>,
+    mass: Mass,
+    state_mass: bool,
+    mnew: MassStore,
+    jac: Jacobian,
+    noise: AccelNoise,
+    jcurrent: bool,
+    mcurrent: bool,
+    use_stability: bool,
+    spec: Spectrum,
+    absh: f64,
+    h: f64,
+    k: usize,
+    klast: usize,
+    abshlast: f64,
+    dif: Vec<f64>,
+    hinvgak: f64,
+    nconhk: usize,
+    lu: NewtonMatrix<f64>,
+    lu_ok: bool,
+    havrate: bool,
+    rate: f64,
+    psi: Vec<f64>,
+    pred: Vec<f64>,
+    ynew: Vec<f64>,
+    difkp1: Vec<f64>,
+    invwt: Vec<f64>,
+    fnew: Vec<f64>,
+    rhs: Vec<f64>,
+    tmp: Vec<f64>,
+    propagated: bool,
+    fbuf: Vec<f64>,
+    done: bool,
+    tnew: f64,
+    err: f64,
+    /// Whether the order and step selection after the last accepted step is still to be made
+    /// (it is made at the start of the next step, so that a run that ends does not make it).
+    pending: bool,
+    /// Whether the system changed since the last step: the next one restarts at order 1.
+    restart: bool,
+}
 
-    let mut t = t0;
-    let mut y = y0.to_vec();
-    let mut f0 = vec![0.0; n];
-    p.rhs(t, &y, &mut f0, 0.0)?;
-    let mut mass = Mass::setup(p, t0, y0)?;
-    let state_mass = mass.kind == MassKind::StateDependent;
-    let mut mnew = if state_mass {
-        mass.stage()
-    } else {
-        MassStore::Dense(DMatrix::zeros(0, 0))
-    };
-    let mut yp = f0.clone();
-    mass.solve(p, &mut yp);
-    let mut jac = Jacobian::for_system(&*p.sys);
-    p.jacobian(t, &y, &f0, &mut jac, 0.0)?;
-    let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && cfg.fixed_step.is_none());
-    noise.update(p, &jac, &y, &mass);
-    let mut jcurrent = true;
-    let mut mcurrent = true;
+impl Ndf {
+    /// The set-up at `(t0, y0)`: `y0'`, the Jacobian, the spectrum, the initial step size and
+    /// the first iteration matrix.
+    pub(crate) fn new<S: OdeSystem>(
+        p: &mut Problem<'_, S>,
+        cfg: &Config,
+        y0: &[f64],
+        bdf: bool,
+    ) -> Result<Self, Error> {
+        let n = p.n;
+        let maxk = cfg.max_order;
+        let rtol = cfg.rtol;
+        let (t0, tf) = (cfg.t0, cfg.tf);
+        let hmax = cfg.hmax;
+        let fixed = cfg.fixed_step;
+        let threshold: Vec<f64> = cfg.atol.iter().map(|a| a / rtol).collect();
+        let ndf = !bdf;
+        let mut invga = [0.0; 5];
+        let mut erconst = [0.0; 5];
+        for k in 0..5 {
+            let kap = if bdf { 0.0 } else { KAPPA[k] };
+            invga[k] = 1.0 / (G[k] * (1.0 - kap));
+            erconst[k] = kap * G[k] + 1.0 / (k + 2) as f64;
+        }
+        // Fixed steps (convergence studies) iterate to the tolerance without giving up early.
+        let maxit: usize = if cfg.fixed_step.is_some() { 12 } else { 4 };
 
-    let use_stability = cfg.stability_detection && maxk >= 3 && fixed.is_none();
-    let mut spec = Spectrum::new(if use_stability { n } else { 0 });
-    if use_stability {
-        update_spectrum(&mut spec, &jac, p.analytic_pattern(), &mut mass);
-    }
+        let t = t0;
+        let y = y0.to_vec();
+        let mut f0 = vec![0.0; n];
+        p.rhs(t, &y, &mut f0, 0.0)?;
+        let mut mass = Mass::setup(p, t0, y0)?;
+        let state_mass = mass.kind == MassKind::StateDependent;
+        let mnew = if state_mass {
+            mass.stage()
+        } else {
+            MassStore::Dense(DMatrix::zeros(0, 0))
+        };
+        let mut yp = f0.clone();
+        mass.solve(p, &mut yp);
+        let mut jac = Jacobian::for_system(&*p.sys);
+        p.jacobian(t, &y, &f0, &mut jac, 0.0)?;
+        let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && cfg.fixed_step.is_none());
+        noise.update(p, &jac, &y, &mass);
 
-    let mut hmin = 16.0 * f64::EPSILON * t.abs();
-    let span = tf - t0;
-    let mut wt = vec![0.0; n];
-    let mut absh;
-    if let Some(h) = fixed {
-        absh = h;
-    } else if let Some(h0) = cfg.h0 {
-        absh = hmax.min(hmin.max(h0));
-    } else {
+        let use_stability = cfg.stability_detection && maxk >= 3 && fixed.is_none();
+        let mut spec = Spectrum::new(if use_stability { n } else { 0 });
+        if use_stability {
+            update_spectrum(&mut spec, &jac, p.analytic_pattern(), &mut mass);
+        }
+
+        let hmin = 16.0 * f64::EPSILON * t.abs();
+        let span = tf - t0;
+        let absh = if let Some(h) = fixed {
+            h
+        } else if let Some(h0) = cfg.h0 {
+            hmax.min(hmin.max(h0))
+        } else {
+            let wt: Vec<f64> = (0..n).map(|i| y[i].abs().max(threshold[i])).collect();
+            let rh = 1.25 * norm_inf_div(&yp, &wt) / rtol.sqrt();
+            let mut absh = hmax.min(span);
+            if absh * rh > 1.0 {
+                absh = 1.0 / rh;
+            }
+            absh = absh.max(hmin);
+            let tdel = (t + (f64::EPSILON.sqrt() * t.abs().max((t + absh).abs())).min(absh)) - t;
+            let mut f1 = vec![0.0; n];
+            p.rhs(t + tdel, &y, &mut f1, absh)?;
+            let mut v: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / tdel).collect();
+            p.jac_mul_add(&jac, &yp, &mut v);
+            mass.solve(p, &mut v);
+            let rh = 1.25 * (0.5 * norm_inf_div(&v, &wt) / rtol).sqrt();
+            absh = hmax.min(span);
+            if absh * rh > 1.0 {
+                absh = 1.0 / rh;
+            }
+            absh.max(hmin)
+        };
+        let h = absh;
+
+        let mut dif = vec![0.0; n * (maxk + 2)];
         for i in 0..n {
-            wt[i] = y[i].abs().max(threshold[i]);
+            dif[i] = h * yp[i];
         }
-        let rh = 1.25 * norm_inf_div(&yp, &wt) / rtol.sqrt();
-        absh = hmax.min(span);
-        if absh * rh > 1.0 {
-            absh = 1.0 / rh;
+        let hinvgak = h * invga[0];
+        let mut lu = NewtonMatrix::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
+        p.stats.lus += 1;
+        let lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
+        let propagated = cfg.propagated_estimate;
+        Ok(Ndf {
+            n,
+            maxk,
+            rtol,
+            tf,
+            hmax,
+            fixed,
+            cfg: cfg.clone(),
+            threshold,
+            ndf,
+            invga,
+            erconst,
+            maxit,
+            t,
+            ynew: y.clone(),
+            y,
+            f0,
+            mass,
+            state_mass,
+            mnew,
+            jac,
+            noise,
+            jcurrent: true,
+            mcurrent: true,
+            use_stability,
+            spec,
+            absh,
+            h,
+            k: 1,
+            klast: 1,
+            abshlast: absh,
+            dif,
+            hinvgak,
+            nconhk: 0,
+            lu,
+            lu_ok,
+            havrate: false,
+            rate: 0.0,
+            psi: vec![0.0; n],
+            pred: vec![0.0; n],
+            difkp1: vec![0.0; n],
+            invwt: vec![0.0; n],
+            fnew: vec![0.0; n],
+            rhs: vec![0.0; n],
+            tmp: vec![0.0; n],
+            propagated,
+            fbuf: vec![0.0; if propagated { n } else { 0 }],
+            done: false,
+            tnew: t0,
+            err: 0.0,
+            pending: false,
+            restart: false,
+        })
+    }
+}
+
+impl Scheme for Ndf {
+    fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error> {
+        let (n, maxk, rtol, tf, hmax, fixed, maxit, ndf, propagated) = (
+            self.n,
+            self.maxk,
+            self.rtol,
+            self.tf,
+            self.hmax,
+            self.fixed,
+            self.maxit,
+            self.ndf,
+            self.propagated,
+        );
+        let (invga, erconst, state_mass, use_stability) = (
+            self.invga,
+            self.erconst,
+            self.state_mass,
+            self.use_stability,
+        );
+        let mut t = self.t;
+        let mut jcurrent = self.jcurrent;
+        let mut mcurrent = self.mcurrent;
+        let hmin;
+        let mut absh = self.absh;
+        let mut h;
+        let mut k = self.k;
+        let mut klast = self.klast;
+        let mut abshlast = self.abshlast;
+        let mut hinvgak = self.hinvgak;
+        let mut nconhk = self.nconhk;
+        let mut lu_ok = self.lu_ok;
+        let mut havrate = self.havrate;
+        let mut rate = self.rate;
+        let mut done = self.done;
+        let mut tnew = self.tnew;
+        let mut err = self.err;
+        let mut force_lu = false;
+        let Ndf {
+            cfg,
+            threshold,
+            y,
+            f0,
+            mass,
+            mnew,
+            jac,
+            noise,
+            spec,
+            dif,
+            lu,
+            psi,
+            pred,
+            ynew,
+            difkp1,
+            invwt,
+            fnew,
+            rhs,
+            tmp,
+            fbuf,
+            ..
+        } = self;
+
+        macro_rules! form_lu {
+            () => {{
+                if state_mass && !mcurrent {
+                    mass.evaluate(p, t, &y, h)?;
+                    mcurrent = true;
+                }
+                p.stats.lus += 1;
+                lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
+                havrate = false;
+            }};
         }
-        absh = absh.max(hmin);
-        let tdel = (t + (f64::EPSILON.sqrt() * t.abs().max((t + absh).abs())).min(absh)) - t;
-        let mut f1 = vec![0.0; n];
-        p.rhs(t + tdel, &y, &mut f1, absh)?;
-        let mut v: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / tdel).collect();
-        p.jac_mul_add(&jac, &yp, &mut v);
-        mass.solve(p, &mut v);
-        let rh = 1.25 * (0.5 * norm_inf_div(&v, &wt) / rtol).sqrt();
-        absh = hmax.min(span);
-        if absh * rh > 1.0 {
-            absh = 1.0 / rh;
+        // The weighted norm of an error estimate `d` (a backward difference); when `propagated`,
+        // the larger of it and that of d propagated through the current iteration matrix,
+        // ||(M - hinvgak J)^-1 M d||.
+        macro_rules! est_norm {
+            ($d:expr) => {{
+                let d: &[f64] = $d;
+                let raw = norm_inf_mul(d, &invwt);
+                if propagated {
+                    mass.mul(d, fbuf);
+                    lu.solve(fbuf);
+                    p.stats.solves += 1;
+                    norm_inf_mul(&fbuf, &invwt).max(raw)
+                } else {
+                    raw
+                }
+            }};
         }
-        absh = absh.max(hmin);
-    }
-    let mut h = absh;
+        macro_rules! cap_order {
+            () => {{
+                if spec.known && k >= 3 {
+                    let kst = spec.max_stable_order(k, absh, ndf);
+                    if kst < k {
+                        k = kst;
+                        p.stats.order_caps += 1;
+                    }
+                }
+            }};
+        }
 
-    let mut k: usize = 1;
-    let mut klast = k;
-    let mut abshlast = absh;
-    let mut dif = vec![0.0; n * (maxk + 2)];
-    for i in 0..n {
-        dif[i] = h * yp[i];
-    }
-    let mut hinvgak = h * invga[0];
-    let mut nconhk: usize = 0;
-    let mut lu = NewtonMatrix::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
-    p.stats.lus += 1;
-    let mut lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
-    let mut havrate = false;
-    let mut rate = 0.0;
-
-    let mut psi = vec![0.0; n];
-    let mut pred = vec![0.0; n];
-    let mut ynew = vec![0.0; n];
-    let mut difkp1 = vec![0.0; n];
-    let mut invwt = vec![0.0; n];
-    let mut fnew = vec![0.0; n];
-    let mut rhs = vec![0.0; n];
-    let mut tmp = vec![0.0; n];
-    let propagated = cfg.propagated_estimate;
-    let mut fbuf = vec![0.0; if propagated { n } else { 0 }];
-
-    macro_rules! form_lu {
-        () => {{
-            if state_mass && !mcurrent {
-                mass.evaluate(p, t, &y, h)?;
-                mcurrent = true;
-            }
-            p.stats.lus += 1;
-            lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
-            havrate = false;
-        }};
-    }
-    // The weighted norm of an error estimate `d` (a backward difference); when `propagated`, the
-    // larger of it and that of d propagated through the current iteration matrix,
-    // ||(M - hinvgak J)^-1 M d||.
-    macro_rules! est_norm {
-        ($d:expr) => {{
-            let d: &[f64] = $d;
-            let raw = norm_inf_mul(d, &invwt);
-            if propagated {
-                mass.mul(d, &mut fbuf);
-                lu.solve(&mut fbuf);
-                p.stats.solves += 1;
-                norm_inf_mul(&fbuf, &invwt).max(raw)
-            } else {
-                raw
-            }
-        }};
-    }
-    macro_rules! cap_order {
-        () => {{
-            if spec.known && k >= 3 {
-                let kst = spec.max_stable_order(k, absh, ndf);
-                if kst < k {
-                    k = kst;
+        if self.pending {
+            // The order and step size after the last accepted step.
+            klast = k;
+            abshlast = absh;
+            nconhk = (nconhk + 1).min(maxk + 2);
+            if fixed.is_some() {
+                if nconhk >= k + 2 && k < maxk {
+                    k += 1;
+                }
+            } else if nconhk >= k + 2 {
+                let temp = 1.2 * (err / rtol).powf(1.0 / (k + 1) as f64);
+                let mut hopt = if temp > 0.1 { absh / temp } else { 10.0 * absh };
+                let mut kopt = k;
+                if k > 1 {
+                    let errkm1 = est_norm!(&dif[(k - 1) * n..k * n]) * erconst[k - 2];
+                    let temp = 1.3 * (errkm1 / rtol).powf(1.0 / k as f64);
+                    let hkm1 = if temp > 0.1 { absh / temp } else { 10.0 * absh };
+                    if hkm1 > hopt {
+                        hopt = hkm1;
+                        kopt = k - 1;
+                    }
+                }
+                if k < maxk {
+                    let errkp1 = est_norm!(&dif[(k + 1) * n..(k + 2) * n]) * erconst[k];
+                    let temp = 1.4 * (errkp1 / rtol).powf(1.0 / (k + 2) as f64);
+                    let hkp1 = if temp > 0.1 { absh / temp } else { 10.0 * absh };
+                    if hkp1 > hopt {
+                        hopt = hkp1;
+                        kopt = k + 1;
+                    }
+                }
+                if hopt > absh {
+                    absh = hopt;
+                    k = kopt;
+                }
+                if spec.known && k >= 3 && !spec.stable(k, absh, ndf) {
+                    // Cap the order and give the capped order the step its own estimate allows.
                     p.stats.order_caps += 1;
+                    let mut kc = k - 1;
+                    loop {
+                        let errj = est_norm!(&dif[kc * n..(kc + 1) * n]) * erconst[kc - 1];
+                        let temp = 1.3 * (errj / rtol).powf(1.0 / (kc + 1) as f64);
+                        let hj = if temp > 0.1 {
+                            abshlast / temp
+                        } else {
+                            10.0 * abshlast
+                        };
+                        if kc <= 2 || spec.stable(kc, hj, ndf) {
+                            k = kc;
+                            absh = hj;
+                            break;
+                        }
+                        kc -= 1;
+                    }
                 }
             }
-        }};
-    }
 
-    let mut done = false;
-    let mut tnew = t0;
-    let mut err;
-    loop {
+            t = tnew;
+            y.copy_from_slice(ynew);
+            jcurrent = false;
+            mcurrent = false;
+            self.pending = false;
+        }
+        if self.restart {
+            // The system changed: its mass, derivative and Jacobian at the current point, and
+            // a restart at order 1 from there, as at the initial point (the backward
+            // differences describe the solution of the former system).
+            self.restart = false;
+            mass.refresh(p, t, y)?;
+            mcurrent = true;
+            p.rhs(t, y, f0, 0.0)?;
+            tmp.copy_from_slice(f0);
+            mass.solve(p, tmp);
+            p.jacobian(t, y, f0, jac, absh)?;
+            noise.update(p, jac, y, mass);
+            jcurrent = true;
+            if use_stability {
+                update_spectrum(spec, jac, p.analytic_pattern(), mass);
+            }
+            k = 1;
+            klast = 1;
+            abshlast = absh;
+            for i in 0..n {
+                dif[i] = absh * tmp[i];
+            }
+            nconhk = 0;
+            force_lu = true;
+        }
+
         let next = attempt(t, tf, absh, hmax, fixed);
         (hmin, absh, h) = (next.hmin, next.absh, next.h);
         done |= next.last;
         cap_order!();
-        if absh != abshlast || k != klast {
-            rescale(&mut dif, n, k, absh / abshlast);
+        if absh != abshlast || k != klast || force_lu {
+            rescale(dif, n, k, absh / abshlast);
             hinvgak = h * invga[k - 1];
             nconhk = 0;
             form_lu!();
@@ -367,13 +603,13 @@ pub(crate) fn solve<S: OdeSystem>(
                     tnew = tf;
                 }
                 h = tnew - t;
-                ynew.copy_from_slice(&pred);
+                ynew.copy_from_slice(pred);
                 difkp1.iter_mut().for_each(|v| *v = 0.0);
                 for i in 0..n {
                     invwt[i] = 1.0 / y[i].abs().max(ynew[i].abs()).max(threshold[i]);
                 }
-                noise.floor_inverse_weights(&mut invwt, h, rtol);
-                let minnrm = 100.0 * f64::EPSILON * norm_inf_mul(&ynew, &invwt);
+                noise.floor_inverse_weights(invwt, h, rtol);
+                let minnrm = 100.0 * f64::EPSILON * norm_inf_mul(ynew, invwt);
 
                 let mut tooslow = !lu_ok;
                 let mut oldnrm = 0.0;
@@ -381,23 +617,23 @@ pub(crate) fn solve<S: OdeSystem>(
                     for iter in 1..=maxit {
                         p.stats.newton_iters += 1;
                         if state_mass {
-                            mnew.evaluate(p, tnew, &ynew, h)?;
+                            mnew.evaluate(p, tnew, ynew, h)?;
                         }
-                        p.rhs(tnew, &ynew, &mut fnew, h)?;
+                        p.rhs(tnew, ynew, fnew, h)?;
                         for i in 0..n {
                             tmp[i] = psi[i] + difkp1[i];
                         }
                         if state_mass {
-                            mnew.mul(mass.coordinates(), &tmp, &mut rhs);
+                            mnew.mul(mass.coordinates(), tmp, rhs);
                         } else {
-                            mass.mul(&tmp, &mut rhs);
+                            mass.mul(tmp, rhs);
                         }
                         for i in 0..n {
                             rhs[i] = hinvgak * fnew[i] - rhs[i];
                         }
-                        lu.solve(&mut rhs);
+                        lu.solve(rhs);
                         p.stats.solves += 1;
-                        let newnrm = norm_inf_mul(&rhs, &invwt);
+                        let newnrm = norm_inf_mul(rhs, invwt);
                         for i in 0..n {
                             difkp1[i] += rhs[i];
                             ynew[i] = pred[i] + difkp1[i];
@@ -448,15 +684,15 @@ pub(crate) fn solve<S: OdeSystem>(
                     p.stats.failed += 1;
                     p.stats.newton_failures += 1;
                     if !jcurrent {
-                        p.refresh_jacobian(t, &y, &mut f0, &mut jac, h)?;
-                        noise.update(p, &jac, &y, &mass);
+                        p.refresh_jacobian(t, y, f0, jac, h)?;
+                        noise.update(p, jac, y, mass);
                         jcurrent = true;
                         if state_mass && !mcurrent {
-                            mass.evaluate(p, t, &y, h)?;
+                            mass.evaluate(p, t, y, h)?;
                             mcurrent = true;
                         }
                         if use_stability {
-                            update_spectrum(&mut spec, &jac, p.analytic_pattern(), &mut mass);
+                            update_spectrum(spec, jac, p.analytic_pattern(), mass);
                             let kold = k;
                             cap_order!();
                             if k != kold {
@@ -473,7 +709,7 @@ pub(crate) fn solve<S: OdeSystem>(
                         absh = (0.3 * absh).max(hmin);
                         h = absh;
                         done = false;
-                        rescale(&mut dif, n, k, absh / abshlast);
+                        rescale(dif, n, k, absh / abshlast);
                         cap_order!();
                         hinvgak = h * invga[k - 1];
                         nconhk = 0;
@@ -483,7 +719,7 @@ pub(crate) fn solve<S: OdeSystem>(
             }
 
             // difkp1 is the backward difference of ynew of order k+1.
-            err = est_norm!(&difkp1) * erconst[k - 1];
+            err = est_norm!(difkp1) * erconst[k - 1];
             if fixed.is_some() || err <= rtol {
                 break;
             }
@@ -499,7 +735,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     for i in 0..n {
                         tmp[i] = dif[(k - 1) * n + i] + difkp1[i];
                     }
-                    let errkm1 = est_norm!(&tmp) * erconst[k - 2];
+                    let errkm1 = est_norm!(tmp) * erconst[k - 2];
                     let hkm1 = absh * 0.1_f64.max(0.769 * (rtol / errkm1).powf(1.0 / k as f64));
                     if hkm1 > hopt {
                         hopt = absh.min(hkm1);
@@ -514,7 +750,7 @@ pub(crate) fn solve<S: OdeSystem>(
             if absh < abshlast {
                 done = false;
             }
-            rescale(&mut dif, n, k, absh / abshlast);
+            rescale(dif, n, k, absh / abshlast);
             cap_order!();
             hinvgak = h * invga[k - 1];
             nconhk = 0;
@@ -534,77 +770,49 @@ pub(crate) fn solve<S: OdeSystem>(
             }
         }
 
-        let stop = {
-            let (dif_ref, ynew_ref, hh, kk) = (&dif, &ynew, h, k);
-            out.step(tnew, &ynew, |ti, yi| {
-                interpolate(ti, tnew, ynew_ref, hh, dif_ref, kk, yi)
-            })
-        };
-        if done || stop {
-            break;
-        }
-
-        klast = k;
-        abshlast = absh;
-        nconhk = (nconhk + 1).min(maxk + 2);
-        if fixed.is_some() {
-            if nconhk >= k + 2 && k < maxk {
-                k += 1;
-            }
-        } else if nconhk >= k + 2 {
-            let temp = 1.2 * (err / rtol).powf(1.0 / (k + 1) as f64);
-            let mut hopt = if temp > 0.1 { absh / temp } else { 10.0 * absh };
-            let mut kopt = k;
-            if k > 1 {
-                let errkm1 = est_norm!(&dif[(k - 1) * n..k * n]) * erconst[k - 2];
-                let temp = 1.3 * (errkm1 / rtol).powf(1.0 / k as f64);
-                let hkm1 = if temp > 0.1 { absh / temp } else { 10.0 * absh };
-                if hkm1 > hopt {
-                    hopt = hkm1;
-                    kopt = k - 1;
-                }
-            }
-            if k < maxk {
-                let errkp1 = est_norm!(&dif[(k + 1) * n..(k + 2) * n]) * erconst[k];
-                let temp = 1.4 * (errkp1 / rtol).powf(1.0 / (k + 2) as f64);
-                let hkp1 = if temp > 0.1 { absh / temp } else { 10.0 * absh };
-                if hkp1 > hopt {
-                    hopt = hkp1;
-                    kopt = k + 1;
-                }
-            }
-            if hopt > absh {
-                absh = hopt;
-                k = kopt;
-            }
-            if spec.known && k >= 3 && !spec.stable(k, absh, ndf) {
-                // Cap the order and give the capped order the step its own estimate allows.
-                p.stats.order_caps += 1;
-                let mut kc = k - 1;
-                loop {
-                    let errj = est_norm!(&dif[kc * n..(kc + 1) * n]) * erconst[kc - 1];
-                    let temp = 1.3 * (errj / rtol).powf(1.0 / (kc + 1) as f64);
-                    let hj = if temp > 0.1 {
-                        abshlast / temp
-                    } else {
-                        10.0 * abshlast
-                    };
-                    if kc <= 2 || spec.stable(kc, hj, ndf) {
-                        k = kc;
-                        absh = hj;
-                        break;
-                    }
-                    kc -= 1;
-                }
-            }
-        }
-
-        t = tnew;
-        y.copy_from_slice(&ynew);
-        jcurrent = false;
-        mcurrent = false;
+        self.t = t;
+        self.jcurrent = jcurrent;
+        self.mcurrent = mcurrent;
+        self.absh = absh;
+        self.h = h;
+        self.k = k;
+        self.klast = klast;
+        self.abshlast = abshlast;
+        self.hinvgak = hinvgak;
+        self.nconhk = nconhk;
+        self.lu_ok = lu_ok;
+        self.havrate = havrate;
+        self.rate = rate;
+        self.done = done;
+        self.tnew = tnew;
+        self.err = err;
+        self.pending = true;
+        Ok(())
     }
-    Ok(out.finish(p.stats))
+
+    fn t(&self) -> f64 {
+        self.tnew
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.ynew
+    }
+
+    fn t_start(&self) -> f64 {
+        if self.pending {
+            self.t
+        } else {
+            self.tnew
+        }
+    }
+
+    fn interpolate(&self, ti: f64, yi: &mut [f64]) {
+        interpolate(ti, self.tnew, &self.ynew, self.h, &self.dif, self.k, yi)
+    }
+
+    fn system_changed(&mut self) {
+        self.restart = true;
+    }
 }
 
 /// The backward-difference interpolant of `ode15s` (`ntrp15s`).

@@ -1,5 +1,6 @@
 //! What the trapezoidal rule and TR-BDF2 share (`ode23t`, `ode23tb`): the set-up at the initial
-//! point and the refresh policy of the Jacobian and the iteration matrix before each attempt.
+//! point, the refresh policy of the Jacobian and the iteration matrix before each attempt, and
+//! the restart after a change of the system.
 //!
 //! The Jacobian is re-evaluated only when flagged (a Newton failure with a stale one, or a slow
 //! contraction in TR-BDF2); the iteration matrix `M - c h J` is factorized when flagged (a new
@@ -111,6 +112,30 @@ impl OneStep {
             self.need_new_lu = true;
         }
         next.hmin
+    }
+
+    /// After a change of the system: its mass, `F` and Jacobian at `(t, y)`, and the scaled
+    /// derivative `z = absh y'` of the changed system; the iteration matrix is flagged.
+    pub(crate) fn restart<S: OdeSystem>(
+        &mut self,
+        p: &mut Problem<'_, S>,
+        t: f64,
+        y: &[f64],
+        absh: f64,
+        z: &mut [f64],
+    ) -> Result<(), Error> {
+        self.mass.refresh(p, t, y)?;
+        self.mcurrent = true;
+        p.rhs(t, y, &mut self.f0, 0.0)?;
+        z.copy_from_slice(&self.f0);
+        self.mass.solve(p, z);
+        z.iter_mut().for_each(|v| *v *= absh);
+        p.jacobian(t, y, &self.f0, &mut self.jac, absh)?;
+        self.noise.update(p, &self.jac, y, &self.mass);
+        self.jcurrent = true;
+        self.need_new_j = false;
+        self.need_new_lu = true;
+        Ok(())
     }
 
     /// Before an attempt from `(t, y)` with step `h` at tolerance `rtol`: the weights (with the

@@ -19,11 +19,11 @@
 
 use nalgebra::DMatrix;
 
-use super::common::{Config, Mass, MassStore, Output, Problem};
+use super::common::{Config, Mass, MassStore, Problem};
 use super::jacobian::Jacobian;
 use super::newton::{ComplexNewton, NewtonMatrix};
 use super::noise::AccelNoise;
-use super::options::Solution;
+use super::stepper::Scheme;
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -98,392 +98,237 @@ fn rms(v: &[f64], scal: &[f64]) -> f64 {
     (s / v.len() as f64).sqrt()
 }
 
-/// Integrates with Radau IIA of order 5.
-pub(crate) fn solve<S: OdeSystem>(
-    p: &mut Problem<'_, S>,
-    cfg: &Config,
-    y0: &[f64],
-    out: &mut Output<'_>,
-) -> Result<Solution, Error> {
-    let n = p.n;
-    let k = Consts::new();
-    let (t0, tf) = (cfg.t0, cfg.tf);
-    let fixed = cfg.fixed_step;
-    let eps = f64::EPSILON;
-    // Tolerance transformation of RADAU5.
-    let rtol = 0.1 * cfg.rtol.powf(2.0 / 3.0);
-    let atol: Vec<f64> = cfg.atol.iter().map(|a| rtol * a / cfg.rtol).collect();
-    // Fixed steps (convergence studies) may need more iterations from a poor Jacobian.
-    let nit: usize = if fixed.is_some() { 30 } else { 7 };
-    let fnewt = (10.0 * eps / rtol).max(0.03_f64.min(rtol.sqrt()));
-    let thet = 0.001;
-    let safe = 0.9_f64;
-    let facl = 5.0_f64;
-    let facr = 1.0_f64 / 8.0;
-    let quot1 = 1.0;
-    let quot2 = 1.2;
-    let cfac = safe * (1 + 2 * nit) as f64;
-    let hmaxn = cfg.hmax;
+/// The state of a Radau IIA integration between steps.
+pub(crate) struct Radau5 {
+    n: usize,
+    k: Consts,
+    cfg: Config,
+    /// The transformed tolerances of `RADAU5`.
+    rtol: f64,
+    atol: Vec<f64>,
+    nit: usize,
+    fnewt: f64,
+    cfac: f64,
+    x: f64,
+    /// The start of the last accepted step.
+    x_old: f64,
+    y: Vec<f64>,
+    fx: Vec<f64>,
+    mass: Mass,
+    state_mass: bool,
+    mcurrent: bool,
+    scal: Vec<f64>,
+    h: f64,
+    last: bool,
+    jac: Jacobian,
+    noise: AccelNoise,
+    e1: NewtonMatrix<f64>,
+    e2: ComplexNewton,
+    mstage: MassStore,
+    z: [Vec<f64>; 3],
+    w: [Vec<f64>; 3],
+    fs: [Vec<f64>; 3],
+    dw: [Vec<f64>; 3],
+    cont: [Vec<f64>; 4],
+    ystage: Vec<f64>,
+    tmp: Vec<f64>,
+    tmp2: Vec<f64>,
+    first: bool,
+    reject: bool,
+    caljac: bool,
+    nsing: usize,
+    faccon: f64,
+    theta: f64,
+    hold: f64,
+    hacc: f64,
+    erracc: f64,
+    naccpt: usize,
+    fac1: f64,
+    hnew: f64,
+    next: Next,
+    /// Whether the step-size decision after the last accepted step is still to be made (at the
+    /// start of the next step, with `F` at the new point).
+    pending: bool,
+    /// Whether the system changed since the last step.
+    restart: bool,
+}
 
-    let mut x = t0;
-    let mut y = y0.to_vec();
-    let mut fx = vec![0.0; n];
-    p.rhs(x, &y, &mut fx, 0.0)?;
-    let mut mass = Mass::setup(p, t0, y0)?;
-    let state_mass = mass.kind == MassKind::StateDependent;
-    let mut mcurrent = true;
-    let mut scal: Vec<f64> = (0..n).map(|i| atol[i] + rtol * y[i].abs()).collect();
+const THET: f64 = 0.001;
+const SAFE: f64 = 0.9;
+const FACL: f64 = 5.0;
+const FACR: f64 = 1.0 / 8.0;
+const QUOT1: f64 = 1.0;
+const QUOT2: f64 = 1.2;
 
-    let mut h = if let Some(hf) = fixed {
-        hf
-    } else if let Some(h0) = cfg.h0 {
-        h0.min(hmaxn)
-    } else {
-        let mut yp = fx.clone();
-        mass.solve(p, &mut yp);
-        let d0 = rms(&y, &scal);
-        let d1 = rms(&yp, &scal);
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
-            1e-6
+impl Radau5 {
+    /// The set-up at `(t0, y0)`: the transformed tolerances, the initial step size and the
+    /// first Jacobian.
+    pub(crate) fn new<S: OdeSystem>(
+        p: &mut Problem<'_, S>,
+        cfg: &Config,
+        y0: &[f64],
+    ) -> Result<Self, Error> {
+        let n = p.n;
+        let (t0, tf) = (cfg.t0, cfg.tf);
+        let fixed = cfg.fixed_step;
+        let eps = f64::EPSILON;
+        // Tolerance transformation of RADAU5.
+        let rtol = 0.1 * cfg.rtol.powf(2.0 / 3.0);
+        let atol: Vec<f64> = cfg.atol.iter().map(|a| rtol * a / cfg.rtol).collect();
+        // Fixed steps (convergence studies) may need more iterations from a poor Jacobian.
+        let nit: usize = if fixed.is_some() { 30 } else { 7 };
+        let fnewt = (10.0 * eps / rtol).max(0.03_f64.min(rtol.sqrt()));
+        let cfac = SAFE * (1 + 2 * nit) as f64;
+        let hmaxn = cfg.hmax;
+
+        let x = t0;
+        let y = y0.to_vec();
+        let mut fx = vec![0.0; n];
+        p.rhs(x, &y, &mut fx, 0.0)?;
+        let mass = Mass::setup(p, t0, y0)?;
+        let state_mass = mass.kind == MassKind::StateDependent;
+        let scal: Vec<f64> = (0..n).map(|i| atol[i] + rtol * y[i].abs()).collect();
+
+        let mut h = if let Some(hf) = fixed {
+            hf
+        } else if let Some(h0) = cfg.h0 {
+            h0.min(hmaxn)
         } else {
-            0.01 * d0 / d1
+            let mut yp = fx.clone();
+            mass.solve(p, &mut yp);
+            let d0 = rms(&y, &scal);
+            let d1 = rms(&yp, &scal);
+            let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+                1e-6
+            } else {
+                0.01 * d0 / d1
+            };
+            h0.min(hmaxn).min(tf - t0)
         };
-        h0.min(hmaxn).min(tf - t0)
-    };
-    let mut last = false;
-    if x + h * 1.0001 >= tf {
-        h = tf - x;
-        last = true;
-    }
-
-    let mut jac = Jacobian::for_system(&*p.sys);
-    p.jacobian(x, &y, &fx, &mut jac, h)?;
-    let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && fixed.is_none());
-    noise.update(p, &jac, &y, &mass);
-    let mut e1 = NewtonMatrix::<f64>::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
-    let mut e2 = ComplexNewton::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
-    let mut mstage = if state_mass {
-        mass.stage()
-    } else {
-        MassStore::Dense(DMatrix::zeros(0, 0))
-    };
-    let mut z = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let mut w = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let mut fs = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let mut dw = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let mut cont = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let mut ystage = vec![0.0; n];
-    let mut tmp = vec![0.0; n];
-    let mut tmp2 = vec![0.0; n];
-
-    let mut first = true;
-    let mut reject = false;
-    // The Jacobian of the first step is formed above, with the iteration matrices' layout.
-    let mut caljac = true;
-    let mut nsing = 0;
-    let mut faccon = 1.0_f64;
-    let mut theta;
-    let mut hold = h;
-    let mut hacc = h;
-    let mut erracc = 1e-2;
-    let mut naccpt = 0usize;
-    let mut fac1 = 0.0;
-    let mut next = Next::Decompose;
-
-    loop {
-        match next {
-            Next::Jacobian => {
-                p.jacobian(x, &y, &fx, &mut jac, h)?;
-                noise.update(p, &jac, &y, &mass);
-                caljac = true;
-                if state_mass && !mcurrent {
-                    mass.evaluate(p, x, &y, h)?;
-                    mcurrent = true;
-                }
-                next = Next::Decompose;
-                continue;
-            }
-            Next::Decompose => {
-                if state_mass && !mcurrent {
-                    mass.evaluate(p, x, &y, h)?;
-                    mcurrent = true;
-                }
-                fac1 = k.u1 / h;
-                let alphn = k.alph / h;
-                let betan = k.beta / h;
-                p.stats.lus += 2;
-                let jc = p.stats.jacobians;
-                let ok = e1.factor(jc, mass.matrix(), fac1, &jac, 1.0)
-                    && e2.factor(jc, mass.matrix(), alphn, betan, &jac);
-                if !ok {
-                    nsing += 1;
-                    if nsing >= 5 || fixed.is_some() {
-                        return Err(p.singular("iteration matrix", x));
-                    }
-                    p.stats.failed += 1;
-                    h *= 0.5;
-                    reject = true;
-                    last = false;
-                    continue;
-                }
-                next = Next::Step;
-                continue;
-            }
-            Next::Step => {}
+        let mut last = false;
+        if x + h * 1.0001 >= tf {
+            h = tf - x;
+            last = true;
         }
 
-        // One step attempt.
-        p.check_budget(cfg, x, h)?;
-        if 0.1 * h.abs() <= x.abs() * eps {
-            return Err(p.too_small(x, h));
-        }
-        // Scales of this attempt: the velocities' floored at the rounding noise of a step h
-        // (the scales are absolute, the error test `rms(err / scal) <= 1`).
-        for i in 0..n {
-            scal[i] = atol[i] + rtol * y[i].abs();
-        }
-        noise.floor_weights(&mut scal, h, 1.0);
-        let xph = if last { tf } else { x + h };
-        let alphn = k.alph / h;
-        let betan = k.beta / h;
-        if first {
-            for i in 0..3 {
-                z[i].iter_mut().for_each(|v| *v = 0.0);
-                w[i].iter_mut().for_each(|v| *v = 0.0);
-            }
+        let mut jac = Jacobian::for_system(&*p.sys);
+        p.jacobian(x, &y, &fx, &mut jac, h)?;
+        let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && fixed.is_none());
+        noise.update(p, &jac, &y, &mass);
+        let e1 = NewtonMatrix::<f64>::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
+        let e2 = ComplexNewton::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
+        let mstage = if state_mass {
+            mass.stage()
         } else {
-            let c3q = h / hold;
-            let c1q = k.c1 * c3q;
-            let c2q = k.c2 * c3q;
-            for i in 0..n {
-                let (ak1, ak2, ak3) = (cont[1][i], cont[2][i], cont[3][i]);
-                let z1i = c1q * (ak1 + (c1q - k.c2m1) * (ak2 + (c1q - k.c1m1) * ak3));
-                let z2i = c2q * (ak1 + (c2q - k.c2m1) * (ak2 + (c2q - k.c1m1) * ak3));
-                let z3i = c3q * (ak1 + (c3q - k.c2m1) * (ak2 + (c3q - k.c1m1) * ak3));
-                z[0][i] = z1i;
-                z[1][i] = z2i;
-                z[2][i] = z3i;
-                w[0][i] = TI11 * z1i + TI12 * z2i + TI13 * z3i;
-                w[1][i] = TI21 * z1i + TI22 * z2i + TI23 * z3i;
-                w[2][i] = TI31 * z1i + TI32 * z2i + TI33 * z3i;
-            }
-        }
+            MassStore::Dense(DMatrix::zeros(0, 0))
+        };
+        let v = || vec![0.0; n];
+        Ok(Radau5 {
+            n,
+            k: Consts::new(),
+            cfg: cfg.clone(),
+            rtol,
+            atol,
+            nit,
+            fnewt,
+            cfac,
+            x,
+            x_old: x,
+            y,
+            fx,
+            mass,
+            state_mass,
+            mcurrent: true,
+            scal,
+            h,
+            last,
+            jac,
+            noise,
+            e1,
+            e2,
+            mstage,
+            z: [v(), v(), v()],
+            w: [v(), v(), v()],
+            fs: [v(), v(), v()],
+            dw: [v(), v(), v()],
+            cont: [v(), v(), v(), v()],
+            ystage: v(),
+            tmp: v(),
+            tmp2: v(),
+            first: true,
+            reject: false,
+            // The Jacobian of the first step is formed above, with the iteration matrices'
+            // layout.
+            caljac: true,
+            nsing: 0,
+            faccon: 1.0,
+            theta: THET,
+            hold: h,
+            hacc: h,
+            erracc: 1e-2,
+            naccpt: 0,
+            fac1: 0.0,
+            hnew: h,
+            next: Next::Decompose,
+            pending: false,
+            restart: false,
+        })
+    }
+}
 
-        // Simplified Newton iteration.
-        let mut newt = 0;
-        faccon = faccon.max(eps).powf(0.8);
-        theta = thet;
-        let mut dynold = 0.0;
-        let mut thqold = 0.0;
-        // Outcome: None = converged; Some(true) = predicted slow convergence (h already
-        // reduced); Some(false) = unexpected failure.
-        let mut outcome: Option<bool> = None;
-        loop {
-            if newt >= nit {
-                outcome = Some(false);
-                break;
-            }
-            let ts = [x + k.c1 * h, x + k.c2 * h, xph];
-            for s in 0..3 {
-                for i in 0..n {
-                    ystage[i] = y[i] + z[s][i];
-                }
-                p.rhs(ts[s], &ystage, &mut fs[s], h)?;
-            }
-            p.stats.newton_iters += 1;
-            // Right-hand sides of the transformed systems.
-            if state_mass {
-                // R_i = F_i - M(Y_i) (T Lambda W)_i / h, then T^-1 R.
-                for i in 0..n {
-                    let lw1 = k.u1 * w[0][i];
-                    let lw2 = k.alph * w[1][i] - k.beta * w[2][i];
-                    let lw3 = k.beta * w[1][i] + k.alph * w[2][i];
-                    dw[0][i] = (T11 * lw1 + T12 * lw2 + T13 * lw3) / h;
-                    dw[1][i] = (T21 * lw1 + T22 * lw2 + T23 * lw3) / h;
-                    dw[2][i] = (T31 * lw1 + lw2) / h;
-                }
-                for s in 0..3 {
-                    for i in 0..n {
-                        ystage[i] = y[i] + z[s][i];
-                    }
-                    mstage.evaluate(p, ts[s], &ystage, h)?;
-                    mstage.mul(mass.coordinates(), &dw[s], &mut tmp);
-                    for i in 0..n {
-                        fs[s][i] -= tmp[i];
-                    }
-                }
-                for i in 0..n {
-                    let (a1, a2, a3) = (fs[0][i], fs[1][i], fs[2][i]);
-                    dw[0][i] = TI11 * a1 + TI12 * a2 + TI13 * a3;
-                    dw[1][i] = TI21 * a1 + TI22 * a2 + TI23 * a3;
-                    dw[2][i] = TI31 * a1 + TI32 * a2 + TI33 * a3;
-                }
-            } else {
-                for i in 0..n {
-                    let (a1, a2, a3) = (fs[0][i], fs[1][i], fs[2][i]);
-                    dw[0][i] = TI11 * a1 + TI12 * a2 + TI13 * a3;
-                    dw[1][i] = TI21 * a1 + TI22 * a2 + TI23 * a3;
-                    dw[2][i] = TI31 * a1 + TI32 * a2 + TI33 * a3;
-                }
-                for s in 0..3 {
-                    mass.mul(&w[s], &mut fs[s]);
-                }
-                for i in 0..n {
-                    dw[0][i] -= fac1 * fs[0][i];
-                    dw[1][i] -= alphn * fs[1][i] - betan * fs[2][i];
-                    dw[2][i] -= betan * fs[1][i] + alphn * fs[2][i];
-                }
-            }
-            e1.solve(&mut dw[0]);
-            {
-                let (a, b) = dw.split_at_mut(2);
-                e2.solve(&mut a[1], &mut b[0]);
-            }
-            p.stats.solves += 2;
-            newt += 1;
-            let mut sum = 0.0;
-            for s in 0..3 {
-                for i in 0..n {
-                    let q = dw[s][i] / scal[i];
-                    sum += q * q;
-                }
-            }
-            let dyno = (sum / (3 * n) as f64).sqrt();
-            if !dyno.is_finite() {
-                outcome = Some(false);
-                break;
-            }
-            if newt > 1 && newt < nit {
-                let thq = dyno / dynold;
-                theta = if newt == 2 {
-                    thq
-                } else {
-                    (thq * thqold).sqrt()
-                };
-                thqold = thq;
-                if theta < 0.99 {
-                    faccon = theta / (1.0 - theta);
-                    let dyth = faccon * dyno * theta.powi((nit - 1 - newt) as i32) / fnewt;
-                    if dyth >= 1.0 && fixed.is_none() {
-                        let qnewt = dyth.clamp(1e-4, 20.0);
-                        let hhfac = 0.8 * qnewt.powf(-1.0 / (4 + nit - 1 - newt) as f64);
-                        h *= hhfac;
-                        outcome = Some(true);
-                        break;
-                    }
-                } else {
-                    outcome = Some(false);
-                    break;
-                }
-            }
-            dynold = dyno.max(eps);
-            for s in 0..3 {
-                for i in 0..n {
-                    w[s][i] += dw[s][i];
-                }
-            }
-            for i in 0..n {
-                let (f1, f2, f3) = (w[0][i], w[1][i], w[2][i]);
-                z[0][i] = T11 * f1 + T12 * f2 + T13 * f3;
-                z[1][i] = T21 * f1 + T22 * f2 + T23 * f3;
-                z[2][i] = T31 * f1 + f2;
-            }
-            if faccon * dyno <= fnewt {
-                break;
-            }
-        }
-        if let Some(predicted) = outcome {
-            p.stats.failed += 1;
-            p.stats.newton_failures += 1;
-            if fixed.is_some() && caljac {
-                return Err(p.newton_failure(x, h));
-            }
-            if !predicted && fixed.is_none() {
-                h *= 0.5;
-            }
-            reject = true;
-            last = false;
-            next = if caljac {
-                Next::Decompose
-            } else {
-                Next::Jacobian
-            };
-            continue;
-        }
+impl Scheme for Radau5 {
+    fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error> {
+        let n = self.n;
+        let (tf, fixed, hmaxn) = (self.cfg.tf, self.cfg.fixed_step, self.cfg.hmax);
+        let (rtol, nit, fnewt, cfac, state_mass) =
+            (self.rtol, self.nit, self.fnewt, self.cfac, self.state_mass);
+        let eps = f64::EPSILON;
+        let (thet, safe, facl, facr, quot1, quot2) = (THET, SAFE, FACL, FACR, QUOT1, QUOT2);
+        let mut x = self.x;
+        let mut mcurrent = self.mcurrent;
+        let mut h = self.h;
+        let mut last = self.last;
+        let mut first = self.first;
+        let mut reject = self.reject;
+        let mut caljac = self.caljac;
+        let mut nsing = self.nsing;
+        let mut faccon = self.faccon;
+        let mut theta = self.theta;
+        let mut hold = self.hold;
+        let mut hacc = self.hacc;
+        let mut erracc = self.erracc;
+        let mut naccpt = self.naccpt;
+        let mut fac1 = self.fac1;
+        let mut hnew = self.hnew;
+        let mut next = self.next;
+        let Radau5 {
+            k,
+            cfg,
+            atol,
+            y,
+            fx,
+            mass,
+            scal,
+            jac,
+            noise,
+            e1,
+            e2,
+            mstage,
+            z,
+            w,
+            fs,
+            dw,
+            cont,
+            ystage,
+            tmp,
+            tmp2,
+            ..
+        } = self;
 
-        // Error estimate.
-        let hee = [k.dd[0] / h, k.dd[1] / h, k.dd[2] / h];
-        for i in 0..n {
-            tmp[i] = hee[0] * z[0][i] + hee[1] * z[1][i] + hee[2] * z[2][i];
-        }
-        mass.mul(&tmp, &mut tmp2);
-        for i in 0..n {
-            tmp[i] = tmp2[i] + fx[i];
-        }
-        e1.solve(&mut tmp);
-        p.stats.solves += 1;
-        let mut err = rms(&tmp, &scal).max(1e-10);
-        if err >= 1.0 && (first || reject) {
-            for i in 0..n {
-                ystage[i] = y[i] + tmp[i];
-            }
-            p.rhs(x, &ystage, &mut tmp, h)?;
-            for i in 0..n {
-                tmp[i] += tmp2[i];
-            }
-            e1.solve(&mut tmp);
-            p.stats.solves += 1;
-            err = rms(&tmp, &scal).max(1e-10);
-        }
-        if !err.is_finite() {
-            return Err(p.non_finite("error estimate", x, h));
-        }
-        let fac = safe.min(cfac / (newt + 2 * nit) as f64);
-        let mut quot = facr.max(facl.min(err.powf(0.25) / fac));
-        let mut hnew = h / quot;
-
-        if err < 1.0 || fixed.is_some() {
-            first = false;
-            naccpt += 1;
-            p.stats.steps += 1;
-            if naccpt > 1 {
-                let facgus =
-                    ((hacc / h) * (err * err / erracc).powf(0.25) / safe).clamp(facr, facl);
-                quot = quot.max(facgus);
-                hnew = h / quot;
-            }
-            hacc = h;
-            erracc = err.max(1e-2);
-            hold = h;
-            x = xph;
-            for i in 0..n {
-                y[i] += z[2][i];
-                let z1i = z[0][i];
-                let z2i = z[1][i];
-                cont[1][i] = (z2i - z[2][i]) / k.c2m1;
-                let ak = (z1i - z2i) / k.c1mc2;
-                let mut acont3 = z1i / k.c1;
-                acont3 = (ak - acont3) / k.c2;
-                cont[2][i] = (ak - cont[1][i]) / k.c1m1;
-                cont[3][i] = cont[2][i] - acont3;
-                cont[0][i] = y[i];
-            }
-            let stop = {
-                let (c, xs, hs) = (&cont, x, hold);
-                out.step(x, &y, |ti, yi| {
-                    let s = (ti - xs) / hs;
-                    for i in 0..yi.len() {
-                        yi[i] = c[0][i]
-                            + s * (c[1][i] + (s - k.c2m1) * (c[2][i] + (s - k.c1m1) * c[3][i]));
-                    }
-                })
-            };
-            caljac = false;
-            mcurrent = false;
-            if last || stop {
-                break;
-            }
-            p.rhs(x, &y, &mut fx, h)?;
+        if self.pending {
+            // The step size after the last accepted step, with F at the new point.
+            self.pending = false;
+            p.rhs(x, y, fx, h)?;
             if let Some(hf) = fixed {
                 h = hf;
                 if x + h * (1.0 + 1e-8) >= tf {
@@ -499,46 +344,387 @@ pub(crate) fn solve<S: OdeSystem>(
                     next = Next::Step;
                 }
                 reject = false;
-                continue;
-            }
-            hnew = hnew.abs().min(hmaxn);
-            if reject {
-                hnew = hnew.min(h);
-            }
-            reject = false;
-            if x + hnew / quot1 - tf >= 0.0 {
-                h = tf - x;
-                last = true;
             } else {
-                let qt = hnew / h;
-                if theta <= thet && (quot1..=quot2).contains(&qt) {
+                hnew = hnew.abs().min(hmaxn);
+                if reject {
+                    hnew = hnew.min(h);
+                }
+                reject = false;
+                let mut keep = false;
+                if x + hnew / quot1 - tf >= 0.0 {
+                    h = tf - x;
+                    last = true;
+                } else {
+                    let qt = hnew / h;
+                    if theta <= thet && (quot1..=quot2).contains(&qt) {
+                        next = Next::Step;
+                        keep = true;
+                    } else {
+                        h = hnew;
+                    }
+                }
+                if !keep {
+                    next = if theta <= thet {
+                        Next::Decompose
+                    } else {
+                        Next::Jacobian
+                    };
+                }
+            }
+        }
+        if self.restart {
+            // The system changed: its mass, F and Jacobian at the current point, and new
+            // iteration matrices.
+            self.restart = false;
+            mass.refresh(p, x, y)?;
+            mcurrent = true;
+            p.rhs(x, y, fx, h)?;
+            next = Next::Jacobian;
+        }
+
+        loop {
+            match next {
+                Next::Jacobian => {
+                    p.jacobian(x, y, fx, jac, h)?;
+                    noise.update(p, jac, y, mass);
+                    caljac = true;
+                    if state_mass && !mcurrent {
+                        mass.evaluate(p, x, y, h)?;
+                        mcurrent = true;
+                    }
+                    next = Next::Decompose;
+                    continue;
+                }
+                Next::Decompose => {
+                    if state_mass && !mcurrent {
+                        mass.evaluate(p, x, y, h)?;
+                        mcurrent = true;
+                    }
+                    fac1 = k.u1 / h;
+                    let alphn = k.alph / h;
+                    let betan = k.beta / h;
+                    p.stats.lus += 2;
+                    let jc = p.stats.jacobians;
+                    let ok = e1.factor(jc, mass.matrix(), fac1, jac, 1.0)
+                        && e2.factor(jc, mass.matrix(), alphn, betan, jac);
+                    if !ok {
+                        nsing += 1;
+                        if nsing >= 5 || fixed.is_some() {
+                            return Err(p.singular("iteration matrix", x));
+                        }
+                        p.stats.failed += 1;
+                        h *= 0.5;
+                        reject = true;
+                        last = false;
+                        continue;
+                    }
                     next = Next::Step;
                     continue;
                 }
-                h = hnew;
+                Next::Step => {}
             }
-            next = if theta <= thet {
-                Next::Decompose
-            } else {
-                Next::Jacobian
-            };
-        } else {
-            reject = true;
-            last = false;
-            p.stats.failed += 1;
+
+            // One step attempt.
+            p.check_budget(cfg, x, h)?;
+            if 0.1 * h.abs() <= x.abs() * eps {
+                return Err(p.too_small(x, h));
+            }
+            // Scales of this attempt: the velocities' floored at the rounding noise of a step h
+            // (the scales are absolute, the error test `rms(err / scal) <= 1`).
+            for i in 0..n {
+                scal[i] = atol[i] + rtol * y[i].abs();
+            }
+            noise.floor_weights(scal, h, 1.0);
+            let xph = if last { tf } else { x + h };
+            let alphn = k.alph / h;
+            let betan = k.beta / h;
             if first {
-                h *= 0.1;
+                for i in 0..3 {
+                    z[i].iter_mut().for_each(|v| *v = 0.0);
+                    w[i].iter_mut().for_each(|v| *v = 0.0);
+                }
             } else {
-                h = hnew;
+                let c3q = h / hold;
+                let c1q = k.c1 * c3q;
+                let c2q = k.c2 * c3q;
+                for i in 0..n {
+                    let (ak1, ak2, ak3) = (cont[1][i], cont[2][i], cont[3][i]);
+                    let z1i = c1q * (ak1 + (c1q - k.c2m1) * (ak2 + (c1q - k.c1m1) * ak3));
+                    let z2i = c2q * (ak1 + (c2q - k.c2m1) * (ak2 + (c2q - k.c1m1) * ak3));
+                    let z3i = c3q * (ak1 + (c3q - k.c2m1) * (ak2 + (c3q - k.c1m1) * ak3));
+                    z[0][i] = z1i;
+                    z[1][i] = z2i;
+                    z[2][i] = z3i;
+                    w[0][i] = TI11 * z1i + TI12 * z2i + TI13 * z3i;
+                    w[1][i] = TI21 * z1i + TI22 * z2i + TI23 * z3i;
+                    w[2][i] = TI31 * z1i + TI32 * z2i + TI33 * z3i;
+                }
             }
-            next = if caljac {
-                Next::Decompose
+
+            // Simplified Newton iteration.
+            let mut newt = 0;
+            faccon = faccon.max(eps).powf(0.8);
+            theta = thet;
+            let mut dynold = 0.0;
+            let mut thqold = 0.0;
+            // Outcome: None = converged; Some(true) = predicted slow convergence (h already
+            // reduced); Some(false) = unexpected failure.
+            let mut outcome: Option<bool> = None;
+            loop {
+                if newt >= nit {
+                    outcome = Some(false);
+                    break;
+                }
+                let ts = [x + k.c1 * h, x + k.c2 * h, xph];
+                for s in 0..3 {
+                    for i in 0..n {
+                        ystage[i] = y[i] + z[s][i];
+                    }
+                    p.rhs(ts[s], ystage, &mut fs[s], h)?;
+                }
+                p.stats.newton_iters += 1;
+                // Right-hand sides of the transformed systems.
+                if state_mass {
+                    // R_i = F_i - M(Y_i) (T Lambda W)_i / h, then T^-1 R.
+                    for i in 0..n {
+                        let lw1 = k.u1 * w[0][i];
+                        let lw2 = k.alph * w[1][i] - k.beta * w[2][i];
+                        let lw3 = k.beta * w[1][i] + k.alph * w[2][i];
+                        dw[0][i] = (T11 * lw1 + T12 * lw2 + T13 * lw3) / h;
+                        dw[1][i] = (T21 * lw1 + T22 * lw2 + T23 * lw3) / h;
+                        dw[2][i] = (T31 * lw1 + lw2) / h;
+                    }
+                    for s in 0..3 {
+                        for i in 0..n {
+                            ystage[i] = y[i] + z[s][i];
+                        }
+                        mstage.evaluate(p, ts[s], ystage, h)?;
+                        mstage.mul(mass.coordinates(), &dw[s], tmp);
+                        for i in 0..n {
+                            fs[s][i] -= tmp[i];
+                        }
+                    }
+                    for i in 0..n {
+                        let (a1, a2, a3) = (fs[0][i], fs[1][i], fs[2][i]);
+                        dw[0][i] = TI11 * a1 + TI12 * a2 + TI13 * a3;
+                        dw[1][i] = TI21 * a1 + TI22 * a2 + TI23 * a3;
+                        dw[2][i] = TI31 * a1 + TI32 * a2 + TI33 * a3;
+                    }
+                } else {
+                    for i in 0..n {
+                        let (a1, a2, a3) = (fs[0][i], fs[1][i], fs[2][i]);
+                        dw[0][i] = TI11 * a1 + TI12 * a2 + TI13 * a3;
+                        dw[1][i] = TI21 * a1 + TI22 * a2 + TI23 * a3;
+                        dw[2][i] = TI31 * a1 + TI32 * a2 + TI33 * a3;
+                    }
+                    for s in 0..3 {
+                        mass.mul(&w[s], &mut fs[s]);
+                    }
+                    for i in 0..n {
+                        dw[0][i] -= fac1 * fs[0][i];
+                        dw[1][i] -= alphn * fs[1][i] - betan * fs[2][i];
+                        dw[2][i] -= betan * fs[1][i] + alphn * fs[2][i];
+                    }
+                }
+                e1.solve(&mut dw[0]);
+                {
+                    let (a, b) = dw.split_at_mut(2);
+                    e2.solve(&mut a[1], &mut b[0]);
+                }
+                p.stats.solves += 2;
+                newt += 1;
+                let mut sum = 0.0;
+                for s in 0..3 {
+                    for i in 0..n {
+                        let q = dw[s][i] / scal[i];
+                        sum += q * q;
+                    }
+                }
+                let dyno = (sum / (3 * n) as f64).sqrt();
+                if !dyno.is_finite() {
+                    outcome = Some(false);
+                    break;
+                }
+                if newt > 1 && newt < nit {
+                    let thq = dyno / dynold;
+                    theta = if newt == 2 {
+                        thq
+                    } else {
+                        (thq * thqold).sqrt()
+                    };
+                    thqold = thq;
+                    if theta < 0.99 {
+                        faccon = theta / (1.0 - theta);
+                        let dyth = faccon * dyno * theta.powi((nit - 1 - newt) as i32) / fnewt;
+                        if dyth >= 1.0 && fixed.is_none() {
+                            let qnewt = dyth.clamp(1e-4, 20.0);
+                            let hhfac = 0.8 * qnewt.powf(-1.0 / (4 + nit - 1 - newt) as f64);
+                            h *= hhfac;
+                            outcome = Some(true);
+                            break;
+                        }
+                    } else {
+                        outcome = Some(false);
+                        break;
+                    }
+                }
+                dynold = dyno.max(eps);
+                for s in 0..3 {
+                    for i in 0..n {
+                        w[s][i] += dw[s][i];
+                    }
+                }
+                for i in 0..n {
+                    let (f1, f2, f3) = (w[0][i], w[1][i], w[2][i]);
+                    z[0][i] = T11 * f1 + T12 * f2 + T13 * f3;
+                    z[1][i] = T21 * f1 + T22 * f2 + T23 * f3;
+                    z[2][i] = T31 * f1 + f2;
+                }
+                if faccon * dyno <= fnewt {
+                    break;
+                }
+            }
+            if let Some(predicted) = outcome {
+                p.stats.failed += 1;
+                p.stats.newton_failures += 1;
+                if fixed.is_some() && caljac {
+                    return Err(p.newton_failure(x, h));
+                }
+                if !predicted && fixed.is_none() {
+                    h *= 0.5;
+                }
+                reject = true;
+                last = false;
+                next = if caljac {
+                    Next::Decompose
+                } else {
+                    Next::Jacobian
+                };
+                continue;
+            }
+
+            // Error estimate.
+            let hee = [k.dd[0] / h, k.dd[1] / h, k.dd[2] / h];
+            for i in 0..n {
+                tmp[i] = hee[0] * z[0][i] + hee[1] * z[1][i] + hee[2] * z[2][i];
+            }
+            mass.mul(tmp, tmp2);
+            for i in 0..n {
+                tmp[i] = tmp2[i] + fx[i];
+            }
+            e1.solve(tmp);
+            p.stats.solves += 1;
+            let mut err = rms(tmp, scal).max(1e-10);
+            if err >= 1.0 && (first || reject) {
+                for i in 0..n {
+                    ystage[i] = y[i] + tmp[i];
+                }
+                p.rhs(x, ystage, tmp, h)?;
+                for i in 0..n {
+                    tmp[i] += tmp2[i];
+                }
+                e1.solve(tmp);
+                p.stats.solves += 1;
+                err = rms(tmp, scal).max(1e-10);
+            }
+            if !err.is_finite() {
+                return Err(p.non_finite("error estimate", x, h));
+            }
+            let fac = safe.min(cfac / (newt + 2 * nit) as f64);
+            let mut quot = facr.max(facl.min(err.powf(0.25) / fac));
+            hnew = h / quot;
+
+            if err < 1.0 || fixed.is_some() {
+                first = false;
+                naccpt += 1;
+                p.stats.steps += 1;
+                if naccpt > 1 {
+                    let facgus =
+                        ((hacc / h) * (err * err / erracc).powf(0.25) / safe).clamp(facr, facl);
+                    quot = quot.max(facgus);
+                    hnew = h / quot;
+                }
+                hacc = h;
+                erracc = err.max(1e-2);
+                hold = h;
+                x = xph;
+                for i in 0..n {
+                    y[i] += z[2][i];
+                    let z1i = z[0][i];
+                    let z2i = z[1][i];
+                    cont[1][i] = (z2i - z[2][i]) / k.c2m1;
+                    let ak = (z1i - z2i) / k.c1mc2;
+                    let mut acont3 = z1i / k.c1;
+                    acont3 = (ak - acont3) / k.c2;
+                    cont[2][i] = (ak - cont[1][i]) / k.c1m1;
+                    cont[3][i] = cont[2][i] - acont3;
+                    cont[0][i] = y[i];
+                }
+                caljac = false;
+                mcurrent = false;
+                break;
             } else {
-                Next::Jacobian
-            };
+                reject = true;
+                last = false;
+                p.stats.failed += 1;
+                if first {
+                    h *= 0.1;
+                } else {
+                    h = hnew;
+                }
+                next = if caljac {
+                    Next::Decompose
+                } else {
+                    Next::Jacobian
+                };
+            }
+        }
+        self.x_old = self.x;
+        self.x = x;
+        self.mcurrent = mcurrent;
+        self.h = h;
+        self.last = last;
+        self.first = first;
+        self.reject = reject;
+        self.caljac = caljac;
+        self.nsing = nsing;
+        self.faccon = faccon;
+        self.theta = theta;
+        self.hold = hold;
+        self.hacc = hacc;
+        self.erracc = erracc;
+        self.naccpt = naccpt;
+        self.fac1 = fac1;
+        self.hnew = hnew;
+        self.next = next;
+        self.pending = true;
+        Ok(())
+    }
+
+    fn t(&self) -> f64 {
+        self.x
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    fn t_start(&self) -> f64 {
+        self.x_old
+    }
+
+    fn interpolate(&self, ti: f64, yi: &mut [f64]) {
+        // The collocation polynomial of the last step.
+        let (c, k) = (&self.cont, &self.k);
+        let s = (ti - self.x) / self.hold;
+        for i in 0..yi.len() {
+            yi[i] = c[0][i] + s * (c[1][i] + (s - k.c2m1) * (c[2][i] + (s - k.c1m1) * c[3][i]));
         }
     }
-    Ok(out.finish(p.stats))
+
+    fn system_changed(&mut self) {
+        self.restart = true;
+    }
 }
 
 #[cfg(test)]

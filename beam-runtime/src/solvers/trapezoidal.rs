@@ -14,55 +14,190 @@
 //! step. The trapezoidal rule is A-stable but not L-stable: stiff components are not damped
 //! (their amplification factor tends to -1).
 
-use super::common::{Config, Output, Problem};
+use super::common::{Config, Problem};
 use super::control::{after_rejection, after_success, rescale};
 use super::one_step::OneStep;
-use super::options::Solution;
+use super::stepper::Scheme;
 use super::trbdf2::itsolve;
 use crate::error::Error;
 use crate::system::OdeSystem;
 
-/// Integrates with the trapezoidal rule.
-pub(crate) fn solve<S: OdeSystem>(
-    p: &mut Problem<'_, S>,
-    cfg: &Config,
-    y0: &[f64],
-    out: &mut Output<'_>,
-) -> Result<Solution, Error> {
-    let n = p.n;
-    // The tolerances of the local error control (tolerance proportionality).
-    let cfg = &cfg.second_order_local();
-    let rtol = cfg.rtol;
-    let (t0, tf, hmax) = (cfg.t0, cfg.tf, cfg.hmax);
-    let fixed = cfg.fixed_step;
-    let mut pow = 0.5;
-    let mut gamma = 1.0;
-    let mut start = true;
+/// The state of a trapezoidal-rule integration between steps.
+pub(crate) struct Trapezoidal {
+    n: usize,
+    /// The configuration of the local error control (tolerance proportionality).
+    cfg: Config,
+    pow: f64,
+    gamma: f64,
+    start: bool,
+    t: f64,
+    y: Vec<f64>,
+    s: OneStep,
+    absh: f64,
+    h: f64,
+    z: Vec<f64>,
+    ynew: Vec<f64>,
+    znew: Vec<f64>,
+    y1: Vec<f64>,
+    y2: Vec<f64>,
+    t1: f64,
+    t2: f64,
+    tnew: f64,
+    done: bool,
+    err: f64,
+    nofailed: bool,
+    /// Whether the update after the last accepted step is still to be made (at the start of
+    /// the next step).
+    pending: bool,
+    /// Whether the system changed since the last step.
+    restart: bool,
+}
 
-    let mut t = t0;
-    let mut y = y0.to_vec();
-    let (mut s, yp, mut absh) = OneStep::new(p, cfg, y0, 0.5, 0.5)?;
-    let mut h = absh;
-    let mut z: Vec<f64> = yp.iter().map(|v| h * v).collect();
-    let mut ynew = vec![0.0; n];
-    let mut znew = vec![0.0; n];
-    let mut y1 = vec![0.0; n];
-    let mut y2 = vec![0.0; n];
-    let (mut t1, mut t2) = (t, t);
-    let mut done = false;
-    let mut err;
-    loop {
-        let hmin = s.next_attempt(t, tf, hmax, fixed, &mut absh, &mut h, &mut done, &mut z);
+impl Trapezoidal {
+    /// The set-up at `(t0, y0)`.
+    pub(crate) fn new<S: OdeSystem>(
+        p: &mut Problem<'_, S>,
+        cfg: &Config,
+        y0: &[f64],
+    ) -> Result<Self, Error> {
+        let n = p.n;
+        let cfg = cfg.second_order_local();
+        let (s, yp, absh) = OneStep::new(p, &cfg, y0, 0.5, 0.5)?;
+        let h = absh;
+        let z: Vec<f64> = yp.iter().map(|v| h * v).collect();
+        Ok(Trapezoidal {
+            n,
+            pow: 0.5,
+            gamma: 1.0,
+            start: true,
+            t: cfg.t0,
+            y: y0.to_vec(),
+            s,
+            absh,
+            h,
+            z,
+            ynew: y0.to_vec(),
+            znew: vec![0.0; n],
+            y1: vec![0.0; n],
+            y2: vec![0.0; n],
+            t1: cfg.t0,
+            t2: cfg.t0,
+            tnew: cfg.t0,
+            done: false,
+            err: 0.0,
+            nofailed: true,
+            pending: false,
+            restart: false,
+            cfg,
+        })
+    }
+
+    /// The update after an accepted step: the history of the predictor, then the next step
+    /// size.
+    fn advance(&mut self) {
+        let Trapezoidal {
+            s,
+            y,
+            ynew,
+            z,
+            znew,
+            y1,
+            y2,
+            ..
+        } = self;
+        let (t, h, tnew) = (self.t, self.h, self.tnew);
+        let fixed = self.cfg.fixed_step;
+        if self.start {
+            // Generate a "previous" solution by interpolation.
+            self.t1 = t + 0.5 * h;
+            hermite(self.t1, t, h, y, ynew, z, znew, y1);
+            self.t2 = t;
+            y2.copy_from_slice(y);
+            self.t = tnew;
+            y.copy_from_slice(ynew);
+            z.copy_from_slice(znew);
+            s.jcurrent = false;
+            s.mcurrent = false;
+            // Backward Euler to the trapezoidal rule: doubling h keeps the iteration matrix.
+            self.start = false;
+            self.pow = 1.0 / 3.0;
+            self.gamma = 0.5;
+            if fixed.is_none() {
+                self.absh *= 2.0;
+                z.iter_mut().for_each(|v| *v *= 2.0);
+            } else {
+                s.need_new_lu = true;
+            }
+        } else {
+            self.t2 = self.t1;
+            std::mem::swap(y2, y1);
+            self.t1 = t;
+            y1.copy_from_slice(y);
+            self.t = tnew;
+            y.copy_from_slice(ynew);
+            z.copy_from_slice(znew);
+            s.jcurrent = false;
+            s.mcurrent = false;
+            let (rtol, hmax) = (self.cfg.rtol, self.cfg.hmax);
+            if self.nofailed
+                && fixed.is_none()
+                && after_success(self.err, rtol, self.pow, hmax, &mut self.absh, z)
+            {
+                s.need_new_lu = true;
+            }
+        }
+    }
+}
+
+impl Scheme for Trapezoidal {
+    fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error> {
+        if self.pending {
+            self.advance();
+            self.pending = false;
+        }
+        if self.restart {
+            // The system changed: a restart with backward Euler from the current point (the
+            // predictor's history is the former system's solution).
+            self.restart = false;
+            self.s.restart(p, self.t, &self.y, self.absh, &mut self.z)?;
+            self.start = true;
+            self.pow = 0.5;
+            self.gamma = 1.0;
+        }
+        let n = self.n;
+        let cfg = &self.cfg;
+        let rtol = cfg.rtol;
+        let (tf, hmax) = (cfg.tf, cfg.hmax);
+        let fixed = cfg.fixed_step;
+        let (t, t1, t2) = (self.t, self.t1, self.t2);
+        let mut pow = self.pow;
+        let mut gamma = self.gamma;
+        let mut start = self.start;
+        let mut absh = self.absh;
+        let mut h = self.h;
+        let mut done = self.done;
+        let mut err;
+        let Trapezoidal {
+            s,
+            y,
+            z,
+            ynew,
+            znew,
+            y1,
+            y2,
+            ..
+        } = self;
+        let hmin = s.next_attempt(t, tf, hmax, fixed, &mut absh, &mut h, &mut done, z);
         let mut nofailed = true;
         let mut itfailed = 0;
         let mut tnew;
         loop {
             p.check_budget(cfg, t, h)?;
-            s.prepare(p, t, &y, h, rtol, gamma)?;
+            s.prepare(p, t, y, h, rtol, gamma)?;
             tnew = if done { tf } else { t + h };
             h = tnew - t;
             if start {
-                znew.copy_from_slice(&z);
+                znew.copy_from_slice(z);
                 for i in 0..n {
                     ynew[i] = y[i] + z[i];
                 }
@@ -78,10 +213,10 @@ pub(crate) fn solve<S: OdeSystem>(
             let ok = s.lu_ok
                 && itsolve(
                     p,
-                    &mut s,
+                    s,
                     tnew,
-                    &mut ynew,
-                    &mut znew,
+                    ynew,
+                    znew,
                     gamma,
                     h,
                     rtol,
@@ -120,7 +255,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     } else {
                         absh = (0.3 * absh).max(hmin);
                     }
-                    rescale(&mut z, absh / last);
+                    rescale(z, absh / last);
                     h = absh;
                     s.need_new_lu = true;
                     done = false;
@@ -153,61 +288,51 @@ pub(crate) fn solve<S: OdeSystem>(
                 break;
             }
             p.stats.failed += 1;
-            absh = after_rejection(p, t, absh, hmin, err, rtol, pow, &mut z)?;
+            absh = after_rejection(p, t, absh, hmin, err, rtol, pow, z)?;
             h = absh;
             nofailed = false;
             s.need_new_lu = true;
             done = false;
         }
         p.stats.steps += 1;
-        let stop = {
-            let (y_old, z_old, zn) = (&y, &z, &znew);
-            let ynr = &ynew;
-            out.step(tnew, &ynew, |ti, yi| {
-                hermite(ti, t, h, y_old, ynr, z_old, zn, yi)
-            })
-        };
-        if done || stop {
-            break;
-        }
-        if start {
-            // Generate a "previous" solution by interpolation.
-            t1 = t + 0.5 * h;
-            hermite(t1, t, h, &y, &ynew, &z, &znew, &mut y1);
-            t2 = t;
-            y2.copy_from_slice(&y);
-            t = tnew;
-            y.copy_from_slice(&ynew);
-            z.copy_from_slice(&znew);
-            s.jcurrent = false;
-            s.mcurrent = false;
-            // Backward Euler to the trapezoidal rule: doubling h keeps the iteration matrix.
-            start = false;
-            pow = 1.0 / 3.0;
-            gamma = 0.5;
-            if fixed.is_none() {
-                absh *= 2.0;
-                z.iter_mut().for_each(|v| *v *= 2.0);
-            } else {
-                s.need_new_lu = true;
-            }
+        self.pow = pow;
+        self.gamma = gamma;
+        self.start = start;
+        self.absh = absh;
+        self.h = h;
+        self.done = done;
+        self.err = err;
+        self.nofailed = nofailed;
+        self.tnew = tnew;
+        self.pending = true;
+        Ok(())
+    }
+
+    fn t(&self) -> f64 {
+        self.tnew
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.ynew
+    }
+
+    fn t_start(&self) -> f64 {
+        if self.pending {
+            self.t
         } else {
-            t2 = t1;
-            std::mem::swap(&mut y2, &mut y1);
-            t1 = t;
-            y1.copy_from_slice(&y);
-            t = tnew;
-            y.copy_from_slice(&ynew);
-            z.copy_from_slice(&znew);
-            s.jcurrent = false;
-            s.mcurrent = false;
-            if nofailed && fixed.is_none() && after_success(err, rtol, pow, hmax, &mut absh, &mut z)
-            {
-                s.need_new_lu = true;
-            }
+            self.tnew
         }
     }
-    Ok(out.finish(p.stats))
+
+    fn interpolate(&self, ti: f64, yi: &mut [f64]) {
+        hermite(
+            ti, self.t, self.h, &self.y, &self.ynew, &self.z, &self.znew, yi,
+        )
+    }
+
+    fn system_changed(&mut self) {
+        self.restart = true;
+    }
 }
 
 /// The free interpolant of `ode23t` (`ntrp23t`): the cubic Hermite polynomial through

@@ -61,11 +61,11 @@
 
 use nalgebra::DMatrix;
 
-use super::common::{norm_inf_div, norm_inf_div_max, Config, Mass, MassStore, Output, Problem};
+use super::common::{norm_inf_div, norm_inf_div_max, Config, Mass, MassStore, Problem};
 use super::control::{after_rejection, after_success, rescale};
 use super::jacobian::Jacobian;
 use super::one_step::OneStep;
-use super::options::Solution;
+use super::stepper::Scheme;
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -265,56 +265,170 @@ pub(crate) fn initial_step<S: OdeSystem>(
     Ok(absh.max(hmin))
 }
 
-/// Integrates with TR-BDF2.
-pub(crate) fn solve<S: OdeSystem>(
-    p: &mut Problem<'_, S>,
-    cfg: &Config,
-    y0: &[f64],
-    out: &mut Output<'_>,
-) -> Result<Solution, Error> {
-    let n = p.n;
-    // The tolerances of the local error control (tolerance proportionality).
-    let cfg = &cfg.second_order_local();
-    let rtol = cfg.rtol;
-    let (t0, tf, hmax) = (cfg.t0, cfg.tf, cfg.hmax);
-    let fixed = cfg.fixed_step;
-    let pow = 1.0 / 3.0;
-    let alpha = 2.0 - 2.0_f64.sqrt();
-    let d = alpha / 2.0;
-    let gg = 2.0_f64.sqrt() / 4.0;
-    let c1 = (alpha - 1.0) / 3.0;
-    let c2 = 1.0 / 3.0;
-    let c3 = -alpha / 3.0;
-    let p31 = 1.5 + 2.0_f64.sqrt();
-    let p32 = 2.5 + 2.0 * 2.0_f64.sqrt();
-    let p33 = -(6.0 + 4.5 * 2.0_f64.sqrt());
+/// The state of a TR-BDF2 integration between steps.
+pub(crate) struct TrBdf2 {
+    n: usize,
+    /// The configuration of the local error control (tolerance proportionality).
+    cfg: Config,
+    t: f64,
+    y: Vec<f64>,
+    s: OneStep,
+    absh: f64,
+    h: f64,
+    z: Vec<f64>,
+    y2: Vec<f64>,
+    z2: Vec<f64>,
+    ynew: Vec<f64>,
+    znew: Vec<f64>,
+    est: Vec<f64>,
+    est2: Vec<f64>,
+    t2: f64,
+    tnew: f64,
+    done: bool,
+    err: f64,
+    nofailed: bool,
+    /// The previous step's scaled derivatives at its three points (t, t + alpha h, t + h) and
+    /// its size, for the predictor of the trapezoidal stage (no previous step: 0).
+    zprev: Vec<f64>,
+    hprev: f64,
+    /// Whether the update after the last accepted step is still to be made (at the start of
+    /// the next step).
+    pending: bool,
+    /// Whether the system changed since the last step.
+    restart: bool,
+}
 
-    let mut t = t0;
-    let mut y = y0.to_vec();
-    let (mut s, yp, mut absh) = OneStep::new(p, cfg, y0, pow, pow)?;
-    let mut h = absh;
-    let mut z: Vec<f64> = yp.iter().map(|v| h * v).collect();
-    let mut y2 = vec![0.0; n];
-    let mut z2 = vec![0.0; n];
-    let mut ynew = vec![0.0; n];
-    let mut znew = vec![0.0; n];
-    let mut est = vec![0.0; n];
-    let mut est2 = vec![0.0; n];
-    let mut done = false;
-    let mut err;
-    // The previous step's scaled derivatives at its three points (t, t + alpha h, t + h) and
-    // its size, for the predictor of the trapezoidal stage.
-    let mut zprev = vec![0.0; 3 * n];
-    let mut hprev = 0.0;
-    loop {
-        let hmin = s.next_attempt(t, tf, hmax, fixed, &mut absh, &mut h, &mut done, &mut z);
+impl TrBdf2 {
+    /// The set-up at `(t0, y0)`.
+    pub(crate) fn new<S: OdeSystem>(
+        p: &mut Problem<'_, S>,
+        cfg: &Config,
+        y0: &[f64],
+    ) -> Result<Self, Error> {
+        let n = p.n;
+        let cfg = cfg.second_order_local();
+        let pow = 1.0 / 3.0;
+        let (s, yp, absh) = OneStep::new(p, &cfg, y0, pow, pow)?;
+        let h = absh;
+        let z: Vec<f64> = yp.iter().map(|v| h * v).collect();
+        Ok(TrBdf2 {
+            n,
+            t: cfg.t0,
+            y: y0.to_vec(),
+            s,
+            absh,
+            h,
+            z,
+            y2: vec![0.0; n],
+            z2: vec![0.0; n],
+            ynew: y0.to_vec(),
+            znew: vec![0.0; n],
+            est: vec![0.0; n],
+            est2: vec![0.0; n],
+            t2: cfg.t0,
+            tnew: cfg.t0,
+            done: false,
+            err: 0.0,
+            nofailed: true,
+            zprev: vec![0.0; 3 * n],
+            hprev: 0.0,
+            pending: false,
+            restart: false,
+            cfg,
+        })
+    }
+
+    /// The update after an accepted step: the predictor's history, the Jacobian policy and the
+    /// next step size.
+    fn advance(&mut self) {
+        let n = self.n;
+        let TrBdf2 {
+            s,
+            y,
+            z,
+            z2,
+            ynew,
+            znew,
+            zprev,
+            ..
+        } = self;
+        zprev[..n].copy_from_slice(z);
+        zprev[n..2 * n].copy_from_slice(z2);
+        zprev[2 * n..].copy_from_slice(znew);
+        self.hprev = self.h;
+        self.t = self.tnew;
+        y.copy_from_slice(ynew);
+        z.copy_from_slice(znew);
+        if s.rate.is_some_and(|r| r > JACOBIAN_RATE) {
+            s.need_new_j = true;
+        }
+        s.jcurrent = false;
+        s.mcurrent = false;
+        let (rtol, hmax) = (self.cfg.rtol, self.cfg.hmax);
+        if self.nofailed
+            && self.cfg.fixed_step.is_none()
+            && after_success(self.err, rtol, 1.0 / 3.0, hmax, &mut self.absh, z)
+        {
+            s.need_new_lu = true;
+        }
+    }
+}
+
+impl Scheme for TrBdf2 {
+    fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error> {
+        if self.pending {
+            self.advance();
+            self.pending = false;
+        }
+        if self.restart {
+            // The system changed: no predictor from the former system's derivatives.
+            self.restart = false;
+            self.s.restart(p, self.t, &self.y, self.absh, &mut self.z)?;
+            self.hprev = 0.0;
+        }
+        let n = self.n;
+        let cfg = &self.cfg;
+        let rtol = cfg.rtol;
+        let (tf, hmax) = (cfg.tf, cfg.hmax);
+        let fixed = cfg.fixed_step;
+        let pow = 1.0 / 3.0;
+        let alpha = 2.0 - 2.0_f64.sqrt();
+        let d = alpha / 2.0;
+        let gg = 2.0_f64.sqrt() / 4.0;
+        let c1 = (alpha - 1.0) / 3.0;
+        let c2 = 1.0 / 3.0;
+        let c3 = -alpha / 3.0;
+        let p31 = 1.5 + 2.0_f64.sqrt();
+        let p32 = 2.5 + 2.0 * 2.0_f64.sqrt();
+        let p33 = -(6.0 + 4.5 * 2.0_f64.sqrt());
+        let t = self.t;
+        let hprev = self.hprev;
+        let mut absh = self.absh;
+        let mut h = self.h;
+        let mut done = self.done;
+        let mut err;
+        let TrBdf2 {
+            s,
+            y,
+            z,
+            y2,
+            z2,
+            ynew,
+            znew,
+            est,
+            est2,
+            zprev,
+            ..
+        } = self;
+
+        let hmin = s.next_attempt(t, tf, hmax, fixed, &mut absh, &mut h, &mut done, z);
         let mut nofailed = true;
         let mut redone = false;
         let mut t2;
         let mut tnew;
         loop {
             p.check_budget(cfg, t, h)?;
-            s.prepare(p, t, &y, h, rtol, d)?;
+            s.prepare(p, t, y, h, rtol, d)?;
             t2 = t + alpha * h;
             tnew = if done { tf } else { t + h };
             s.bufs.first_iterate = false;
@@ -338,20 +452,9 @@ pub(crate) fn solve<S: OdeSystem>(
                     for i in 0..n {
                         y2[i] = y[i] + alpha * z[i];
                     }
-                    z2.copy_from_slice(&z);
+                    z2.copy_from_slice(z);
                 }
-                ok = itsolve(
-                    p,
-                    &mut s,
-                    t2,
-                    &mut y2,
-                    &mut z2,
-                    d,
-                    h,
-                    rtol,
-                    f64::INFINITY,
-                    fixed.is_some(),
-                )?;
+                ok = itsolve(p, s, t2, y2, z2, d, h, rtol, f64::INFINITY, fixed.is_some())?;
             }
             if ok {
                 for i in 0..n {
@@ -379,10 +482,10 @@ pub(crate) fn solve<S: OdeSystem>(
                 }
                 ok = itsolve(
                     p,
-                    &mut s,
+                    s,
                     tnew,
-                    &mut ynew,
-                    &mut znew,
+                    ynew,
+                    znew,
                     d,
                     h,
                     rtol,
@@ -400,7 +503,7 @@ pub(crate) fn solve<S: OdeSystem>(
                     }
                     let last = absh;
                     absh = (0.3 * absh).max(hmin);
-                    rescale(&mut z, absh / last);
+                    rescale(z, absh / last);
                     h = absh;
                     s.need_new_lu = true;
                     done = false;
@@ -413,13 +516,13 @@ pub(crate) fn solve<S: OdeSystem>(
                 s.wt[i] = s.wt[i].max(ynew[i].abs());
                 est[i] = c1 * z[i] + c2 * z2[i] + c3 * znew[i];
             }
-            let err1 = norm_inf_div(&est, &s.wt);
+            let err1 = norm_inf_div(est, &s.wt);
             // The filtered estimate (M - d h J)^-1 M est: M est first, so that it reduces to
             // est where d h J is small (and to est itself for M = I, as in ode23tb).
-            s.mass.mul(&est, &mut est2);
-            s.lu.solve(&mut est2);
+            s.mass.mul(est, est2);
+            s.lu.solve(est2);
             p.stats.solves += 1;
-            let err2 = norm_inf_div(&est2, &s.wt);
+            let err2 = norm_inf_div(est2, &s.wt);
             err = err2.max(err1 / 16.0);
             if fixed.is_some() || err <= rtol {
                 break;
@@ -436,42 +539,52 @@ pub(crate) fn solve<S: OdeSystem>(
                 nofailed = false;
                 continue;
             }
-            absh = after_rejection(p, t, absh, hmin, err, rtol, pow, &mut z)?;
+            absh = after_rejection(p, t, absh, hmin, err, rtol, pow, z)?;
             h = absh;
             nofailed = false;
             s.need_new_lu = true;
             done = false;
         }
         p.stats.steps += 1;
-        let stop = {
-            let (y_old, y2r, ynr) = (&y, &y2, &ynew);
-            out.step(tnew, &ynew, |ti, yi| {
-                let a1 = (ti - tnew) * (ti - t2) / ((t - tnew) * (t - t2));
-                let a2 = (ti - t) * (ti - tnew) / ((t2 - t) * (t2 - tnew));
-                let a3 = (ti - t) * (ti - t2) / ((tnew - t) * (tnew - t2));
-                for i in 0..yi.len() {
-                    yi[i] = a1 * y_old[i] + a2 * y2r[i] + a3 * ynr[i];
-                }
-            })
-        };
-        if done || stop {
-            break;
-        }
-        zprev[..n].copy_from_slice(&z);
-        zprev[n..2 * n].copy_from_slice(&z2);
-        zprev[2 * n..].copy_from_slice(&znew);
-        hprev = h;
-        t = tnew;
-        y.copy_from_slice(&ynew);
-        z.copy_from_slice(&znew);
-        if s.rate.is_some_and(|r| r > JACOBIAN_RATE) {
-            s.need_new_j = true;
-        }
-        s.jcurrent = false;
-        s.mcurrent = false;
-        if nofailed && fixed.is_none() && after_success(err, rtol, pow, hmax, &mut absh, &mut z) {
-            s.need_new_lu = true;
+        self.absh = absh;
+        self.h = h;
+        self.done = done;
+        self.err = err;
+        self.nofailed = nofailed;
+        self.t2 = t2;
+        self.tnew = tnew;
+        self.pending = true;
+        Ok(())
+    }
+
+    fn t(&self) -> f64 {
+        self.tnew
+    }
+
+    fn y(&self) -> &[f64] {
+        &self.ynew
+    }
+
+    fn t_start(&self) -> f64 {
+        if self.pending {
+            self.t
+        } else {
+            self.tnew
         }
     }
-    Ok(out.finish(p.stats))
+
+    fn interpolate(&self, ti: f64, yi: &mut [f64]) {
+        // The quadratic through the step's ends and its trapezoidal point.
+        let (t, t2, tnew) = (self.t, self.t2, self.tnew);
+        let a1 = (ti - tnew) * (ti - t2) / ((t - tnew) * (t - t2));
+        let a2 = (ti - t) * (ti - tnew) / ((t2 - t) * (t2 - tnew));
+        let a3 = (ti - t) * (ti - t2) / ((tnew - t) * (tnew - t2));
+        for i in 0..yi.len() {
+            yi[i] = a1 * self.y[i] + a2 * self.y2[i] + a3 * self.ynew[i];
+        }
+    }
+
+    fn system_changed(&mut self) {
+        self.restart = true;
+    }
 }

@@ -1,0 +1,332 @@
+//! Stepping: one integration advanced a step at a time.
+//!
+//! Every method keeps its state between steps in a type of its own that implements
+//! [`Scheme`]: take one accepted step (with the rejected attempts, step-size and order choices
+//! it needs), report the current point, and interpolate within the last step. [`Stepper`] owns
+//! one of them together with the counted access to the system, and is both the public stepping
+//! API and the driver of [`integrate`](super::integrate): a run is `step` repeated up to `tf`,
+//! with the output times and events served from the interpolant after every step
+//! ([`Stepper::drive`]), so there is one loop for both.
+//!
+//! What a method decides after an accepted step (NDF/BDF's order and step size, the one-step
+//! methods' next step size, Radau IIA's with `F` at the new point) is made at the start of the
+//! next step, not at the end of this one: a run that ends, or a stepper that is dropped, does
+//! not pay for it, and a change of the system between steps ([`Stepper::system_mut`]) is seen
+//! by it.
+
+use super::common::{validate, Config, Output, Problem};
+use super::dopri5::Dopri5;
+use super::ndf_bdf::Ndf;
+use super::options::{Method, Options};
+use super::radau5::Radau5;
+use super::trapezoidal::Trapezoidal;
+use super::trbdf2::TrBdf2;
+use crate::error::Error;
+use crate::stats::Stats;
+use crate::system::OdeSystem;
+
+/// The per-method state of an integration between steps.
+pub(crate) trait Scheme {
+    /// Takes one accepted step from the current point (the rejected attempts included).
+    fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error>;
+    /// The current time: the end of the last accepted step (`t0` before the first).
+    fn t(&self) -> f64;
+    /// The state at [`t`](Self::t).
+    fn y(&self) -> &[f64];
+    /// The start of the last accepted step (`t0` before the first).
+    fn t_start(&self) -> f64;
+    /// The method's interpolant of the last accepted step at `t` into `y`.
+    fn interpolate(&self, t: f64, y: &mut [f64]);
+    /// The system changed: the next step re-evaluates what depends on it (mass, `F` and
+    /// Jacobian at the current point, iteration matrices) and restarts a method's history.
+    fn system_changed(&mut self);
+}
+
+/// The state of one of the methods.
+enum State {
+    Ndf(Box<Ndf>),
+    Trapezoidal(Box<Trapezoidal>),
+    TrBdf2(Box<TrBdf2>),
+    Radau5(Box<Radau5>),
+    Dopri5(Box<Dopri5>),
+}
+
+/// `$body` with `$s` bound to the method's state.
+macro_rules! dispatch {
+    ($state:expr, $s:ident => $body:expr) => {
+        match $state {
+            State::Ndf($s) => $body,
+            State::Trapezoidal($s) => $body,
+            State::TrBdf2($s) => $body,
+            State::Radau5($s) => $body,
+            State::Dopri5($s) => $body,
+        }
+    };
+}
+
+/// An integration of `M(t, y) y' = F(t, y)` over `[t0, tf]` advanced one step at a time.
+///
+/// The stepper borrows the system mutably for its lifetime; between steps
+/// [`system_mut`](Self::system_mut) gives access to it, to change parameters or inputs (a
+/// controller's torque, a rotation law): the next step then re-evaluates the mass, the
+/// right-hand side and the Jacobian at the current point and refactorizes the iteration
+/// matrices, and the multistep and predictor histories restart from there (NDF/BDF at order
+/// 1, the trapezoidal rule with a backward Euler step, TR-BDF2 without its predictor from the
+/// previous step). Without a change, stepping takes exactly the steps of
+/// [`integrate`](super::integrate) with the same arguments, with the same statistics:
+/// `integrate` is this stepper driven to `tf`.
+///
+/// ```
+/// use beam_runtime::solvers::test_problems::Spiral;
+/// use beam_runtime::solvers::Stepper;
+/// use beam_runtime::{Method, Options};
+///
+/// let mut system = Spiral;
+/// let y0 = Spiral::exact(0.0);
+/// let mut stepper =
+///     Stepper::new(Method::Radau5, &mut system, 0.0, 2.0, &y0, &Options::default()).unwrap();
+/// // One step at a time ...
+/// stepper.step().unwrap();
+/// assert!(stepper.t() > 0.0);
+/// // ... or to given times, with the state there from the method's interpolant.
+/// let y = stepper.advance_to(1.0).unwrap().to_vec();
+/// assert!((y[0] - Spiral::exact(1.0)[0]).abs() < 1e-3);
+/// while !stepper.finished() {
+///     stepper.step().unwrap();
+/// }
+/// assert_eq!(stepper.t(), 2.0);
+/// ```
+pub struct Stepper<'a, S: OdeSystem> {
+    method: Method,
+    p: Problem<'a, S>,
+    cfg: Config,
+    state: State,
+    /// The state at the last time [`advance_to`](Self::advance_to) reached.
+    buf: Vec<f64>,
+    /// Why the stepper cannot go on (a failed step leaves a method's state undefined).
+    failed: Option<String>,
+    /// Whether the system was handed out by `system_mut` since the last step.
+    changed: bool,
+}
+
+impl<S: OdeSystem> std::fmt::Debug for Stepper<'_, S> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Stepper")
+            .field("method", &self.method)
+            .field("t", &self.t())
+            .field("tf", &self.cfg.tf)
+            .field("stats", &self.p.stats)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a, S: OdeSystem> Stepper<'a, S> {
+    /// A stepper of `method` for `system` from `t0` with state `y0` up to `tf`, with `options`
+    /// as for [`integrate`](super::integrate) (`tf` bounds the steps and sets the default
+    /// largest step, a tenth of the span; [`Options::output_times`] is not used: ask for
+    /// states with [`advance_to`](Self::advance_to)). The set-up at `t0` (first Jacobian,
+    /// initial step size) is done here; an invalid argument or a failure there is the error.
+    pub fn new(
+        method: Method,
+        system: &'a mut S,
+        t0: f64,
+        tf: f64,
+        y0: &[f64],
+        options: &Options,
+    ) -> Result<Self, Error> {
+        let mut cfg = validate(system.size(), t0, tf, y0, options)?;
+        cfg.output_times = None;
+        Self::with_config(method, system, cfg, y0)
+    }
+
+    /// The stepper of a validated configuration.
+    pub(crate) fn with_config(
+        method: Method,
+        system: &'a mut S,
+        cfg: Config,
+        y0: &[f64],
+    ) -> Result<Self, Error> {
+        let mut p = Problem::new(system, &cfg);
+        let state = match method {
+            Method::Ndf => State::Ndf(Box::new(Ndf::new(&mut p, &cfg, y0, false)?)),
+            Method::Bdf => State::Ndf(Box::new(Ndf::new(&mut p, &cfg, y0, true)?)),
+            Method::Trapezoidal => {
+                State::Trapezoidal(Box::new(Trapezoidal::new(&mut p, &cfg, y0)?))
+            }
+            Method::TrBdf2 => State::TrBdf2(Box::new(TrBdf2::new(&mut p, &cfg, y0)?)),
+            Method::Radau5 => State::Radau5(Box::new(Radau5::new(&mut p, &cfg, y0)?)),
+            Method::Dopri5 => State::Dopri5(Box::new(Dopri5::new(&mut p, &cfg, y0)?)),
+        };
+        Ok(Stepper {
+            method,
+            p,
+            buf: y0.to_vec(),
+            cfg,
+            state,
+            failed: None,
+            changed: false,
+        })
+    }
+
+    /// The method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The current time: the end of the last step, `t0` before the first.
+    pub fn t(&self) -> f64 {
+        dispatch!(&self.state, s => s.t())
+    }
+
+    /// The state at [`t`](Self::t).
+    pub fn y(&self) -> &[f64] {
+        dispatch!(&self.state, s => s.y())
+    }
+
+    /// The end of the span, `tf`.
+    pub fn tf(&self) -> f64 {
+        self.cfg.tf
+    }
+
+    /// The start of the last step (`t0` before the first): [`interpolate`](Self::interpolate)
+    /// serves times from here to [`t`](Self::t).
+    pub fn t_start(&self) -> f64 {
+        dispatch!(&self.state, s => s.t_start())
+    }
+
+    /// Whether the integration has reached `tf`.
+    pub fn finished(&self) -> bool {
+        self.t() >= self.cfg.tf
+    }
+
+    /// The statistics so far.
+    pub fn stats(&self) -> &Stats {
+        &self.p.stats
+    }
+
+    /// The system, to read.
+    pub fn system(&self) -> &S {
+        self.p.sys
+    }
+
+    /// The system, to change between steps (parameters, inputs, laws). Its size, the kind of
+    /// its mass and whether it has an analytic Jacobian must stay as they are (checked at the
+    /// next step). The next step re-evaluates everything that depends on it at the current
+    /// point (see [`Stepper`]); a change that does not alter the equations only costs that
+    /// refresh.
+    pub fn system_mut(&mut self) -> &mut S {
+        self.changed = true;
+        self.p.sys
+    }
+
+    /// Takes one step and returns the time reached. An error ends the stepper: later calls
+    /// return [`Error::InvalidInput`] naming the failure. Past `tf` it is an error too.
+    pub fn step(&mut self) -> Result<f64, Error> {
+        if let Some(why) = &self.failed {
+            return Err(Error::InvalidInput {
+                field: "step",
+                reason: format!("the stepper cannot go on: {why}"),
+            });
+        }
+        if self.finished() {
+            return Err(Error::InvalidInput {
+                field: "step",
+                reason: format!(
+                    "the integration has reached the end of its span {}",
+                    self.cfg.tf
+                ),
+            });
+        }
+        if std::mem::take(&mut self.changed) {
+            let p = &self.p;
+            if p.sys.size() != p.n
+                || p.sys.mass_kind() != p.mass_kind
+                || p.sys.has_jacobian() != p.analytic_jac
+            {
+                let reason = "the system changed its size, mass kind or Jacobian kind".to_string();
+                self.failed = Some(reason.clone());
+                return Err(Error::InvalidInput {
+                    field: "system",
+                    reason,
+                });
+            }
+            dispatch!(&mut self.state, s => s.system_changed());
+        }
+        let result = dispatch!(&mut self.state, s => s.step(&mut self.p));
+        match result {
+            Ok(()) => Ok(self.t()),
+            Err(e) => {
+                self.failed = Some(e.to_string());
+                Err(e)
+            }
+        }
+    }
+
+    /// Steps until `t` is reached and returns the state at exactly `t`: the last step's end
+    /// when it is `t`, otherwise the method's interpolant (the one that serves
+    /// [`Options::output_times`] in [`integrate`](super::integrate), so that advancing to
+    /// a sequence of times gives that run's output). `t` must lie in `[t_start, tf]`: not
+    /// before the start of the last step, not beyond the span.
+    pub fn advance_to(&mut self, t: f64) -> Result<&[f64], Error> {
+        if !(t.is_finite() && t >= self.t_start() && t <= self.cfg.tf) {
+            return Err(Error::InvalidInput {
+                field: "t",
+                reason: format!(
+                    "{t} is outside [{}, {}] (the start of the last step and the end of the span)",
+                    self.t_start(),
+                    self.cfg.tf
+                ),
+            });
+        }
+        while self.t() < t {
+            self.step()?;
+        }
+        if t == self.t() {
+            let y = dispatch!(&self.state, s => s.y());
+            self.buf.copy_from_slice(y);
+        } else {
+            dispatch!(&self.state, s => s.interpolate(t, &mut self.buf));
+        }
+        Ok(&self.buf)
+    }
+
+    /// The method's interpolant of the last step at `t` (in
+    /// `[t_start, t]`) into `y` (of the system's size).
+    pub fn interpolate(&self, t: f64, y: &mut [f64]) -> Result<(), Error> {
+        if !(t.is_finite() && t >= self.t_start() && t <= self.t()) {
+            return Err(Error::InvalidInput {
+                field: "t",
+                reason: format!(
+                    "{t} is outside the last step [{}, {}]",
+                    self.t_start(),
+                    self.t()
+                ),
+            });
+        }
+        if y.len() != self.p.n {
+            return Err(Error::InvalidInput {
+                field: "y",
+                reason: format!(
+                    "length {} differs from the system size {}",
+                    y.len(),
+                    self.p.n
+                ),
+            });
+        }
+        dispatch!(&self.state, s => s.interpolate(t, y));
+        Ok(())
+    }
+
+    /// The run of [`integrate`](super::integrate): steps to `tf`, recording every step or the
+    /// requested times and the events in `out`, until `tf` or a terminal event.
+    pub(crate) fn drive(&mut self, out: &mut Output<'_>) -> Result<(), Error> {
+        loop {
+            self.step()?;
+            let stop =
+                dispatch!(&self.state, s => out.step(s.t(), s.y(), |ti, yi| s.interpolate(ti, yi)));
+            if stop || self.finished() {
+                return Ok(());
+            }
+        }
+    }
+}
