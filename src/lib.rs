@@ -65,6 +65,43 @@
 //! # }
 //! ```
 //!
+//! A simulation can also be advanced step by step, with the model changed between steps: a
+//! [`Stepper`] from the builder borrows the beam, and its `system_mut` gives it back for
+//! changes, after which the integrator refreshes its Jacobian and iteration matrices. Here a
+//! controller samples the hub angle and rate of a free hub every 0.1 s (`stop_at` ends a step
+//! on each sample time) and holds until the next sample the torque that a PD law asks for, to
+//! turn the beam to 1 rad (`set_torque` is generated for `rotation: free(..)`):
+//!
+//! ```
+//! use flexbeam::prelude::*;
+//!
+//! fn idle(_t: f64, _y: &[f64]) -> f64 {
+//!     0.0
+//! }
+//!
+//! beam_system! {
+//!     pub struct Arm { elements: 2, geometric_order: 2, rotation: free(hub_inertia = 2.5, torque = idle) }
+//! }
+//!
+//! # fn main() -> Result<(), flexbeam::Error> {
+//! let mut arm = Arm::default();
+//! let w = Arm::COORDINATES; // the state is [theta, q, w, q']: the hub rate is y[w]
+//! let mut stepper = arm.simulator().solver(Method::Radau5).stepper(0.0..=4.0)?;
+//! let mut t = 0.0;
+//! while t < 4.0 {
+//!     let (theta, rate) = (stepper.y()[0], stepper.y()[w]);
+//!     let tau = 60.0 * (1.0 - theta) - 25.0 * rate;
+//!     stepper.system_mut().set_torque(move |_t, _y| tau); // held for the next 0.1 s
+//!     t = (t + 0.1_f64).min(4.0);
+//!     stepper.stop_at(t)?;
+//! }
+//! let theta = stepper.y()[0];
+//! println!("hub angle {theta:.3} rad at t = 4 s; {}", stepper.stats());
+//! assert!((theta - 1.0).abs() < 0.2);
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! Models 1, 2 and 3 are the same invocation with `geometric_order: 0`, `1`, `2`. The numeric
 //! formalism ([`numeric::NumericBeam`]) solves the same equations assembled by quadrature at
 //! run time, with a finite-difference Jacobian; the generated and numeric systems agree to
@@ -118,7 +155,7 @@ pub mod prelude {
     pub use beam_runtime::rotation::{constant, custom, spin_up};
     pub use beam_runtime::{
         BeamModel, BeamParams, Error, Kinematics, Method, OdeSystem, Options, Rotation, Run,
-        Simulate, Stats,
+        Simulate, Stats, Stepper,
     };
 }
 

@@ -99,12 +99,14 @@ fn fallback(decl: &crate::parse::SystemDecl) -> TokenStream {
             pub fn default_params() -> #rt::BeamParams { ::core::unreachable!() }
             pub fn new(params: #rt::BeamParams) -> #result { ::core::unreachable!() }
             pub fn with_rotation(mut self, rotation: #rt::Rotation) -> #result { ::core::unreachable!() }
+            pub fn set_rotation(&mut self, rotation: #rt::Rotation) -> ::core::result::Result<(), #rt::Error> { ::core::unreachable!() }
             pub fn rotation(&self) -> &#rt::Rotation { ::core::unreachable!() }
             pub fn with_damping(mut self, a: f64, b: f64) -> #result { ::core::unreachable!() }
             pub fn with_hub_inertia(mut self, hub_inertia: f64) -> #result { ::core::unreachable!() }
             pub fn hub_inertia(&self) -> f64 { ::core::unreachable!() }
             pub fn with_initial_rate(mut self, theta0: f64, omega0: f64) -> #result { ::core::unreachable!() }
             pub fn initial_rate(&self) -> (f64, f64) { ::core::unreachable!() }
+            pub fn set_torque(&mut self, torque: impl ::core::ops::Fn(f64, &[f64]) -> f64 + ::core::marker::Send + ::core::marker::Sync + 'static) { ::core::unreachable!() }
             pub fn torque(&self, t: f64, y: &[f64]) -> f64 { ::core::unreachable!() }
             pub fn hub_coupling(&self, q: &[f64], r: &mut [f64]) -> f64 { ::core::unreachable!() }
             pub fn angular_momentum(&self, y: &[f64]) -> f64 { ::core::unreachable!() }

@@ -1,6 +1,7 @@
 //! What every beam system offers beyond [`OdeSystem`]: its mesh, its parameters and where the tip
 //! is in the state; and the simulation entry points (`simulate`, `simulator()`) that any beam
-//! system, generated or numeric, gets for free.
+//! system, generated or numeric, gets for free: a run over a span (`Simulator::run`) or a
+//! [`Stepper`] advanced by the caller (`Simulator::stepper`).
 //!
 //! State layout: `y = [x, x']` with coordinates `x = [q]` for a prescribed rotation and
 //! `x = [theta, q]` for a free hub, `q` the `n = 3 n_e` elastic coordinates of the free nodes in
@@ -14,7 +15,9 @@ use std::path::Path;
 use crate::error::Error;
 use crate::health::{self, Warning};
 use crate::params::BeamParams;
-use crate::solvers::{integrate_with_events, AbsTol, Event, EventHit, Method, Options, Solution};
+use crate::solvers::{
+    integrate_with_events, AbsTol, Event, EventHit, Method, Options, Solution, Stepper,
+};
 use crate::stats::Stats;
 use crate::system::OdeSystem;
 
@@ -190,6 +193,8 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
     /// direction (a terminal [`Event`]): the run is then `Ok` and ends at the crossing, listed
     /// in [`Run::events`]. The tip displacement of a beam with a prescribed rotation is
     /// `(y[dof - 3], y[dof - 2])` ([`BeamModel::tip`]).
+    /// The facade crate's documentation (`flexbeam`) stops model 2 of the paper where its tip
+    /// deflection passes the beam's length.
     pub fn stop_when(mut self, g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Self {
         self.events.push(Event::new(g).terminal());
         self
@@ -213,15 +218,7 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
     /// [`Error::Stopped`], whose [`partial_run`](Error::partial_run) is the run up to the
     /// failure.
     pub fn run(mut self, span: RangeInclusive<f64>) -> Result<Run, Error> {
-        let (t0, tf) = (*span.start(), *span.end());
-        if !(t0.is_finite() && tf.is_finite() && tf > t0 && (tf - t0).is_finite()) {
-            return Err(Error::InvalidInput {
-                field: "span",
-                reason: format!(
-                    "needs finite start < end and a finite length, got {t0:?}..={tf:?}"
-                ),
-            });
-        }
+        let (t0, tf) = check_span(&span)?;
         if let Some(dt) = self.output_step {
             if !(dt.is_finite() && dt > 0.0) {
                 return Err(Error::InvalidParameter {
@@ -262,6 +259,35 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         }
     }
 
+    /// A [`Stepper`] over `span` with this builder's solver, tolerances and initial state, to
+    /// advance the model one step at a time or to chosen times, and to change it between steps
+    /// ([`Stepper::system_mut`]). The output grid does not apply (the caller asks for states
+    /// with [`Stepper::advance_to`]); events are refused ([`Error::InvalidInput`]): between
+    /// steps the caller tests its own conditions.
+    ///
+    /// The facade crate's documentation (`flexbeam`) steps a free-hub beam under a controller
+    /// that sets its hub torque between steps.
+    pub fn stepper(self, span: RangeInclusive<f64>) -> Result<Stepper<'a, B>, Error> {
+        let (t0, tf) = check_span(&span)?;
+        if !self.events.is_empty() {
+            return Err(Error::InvalidInput {
+                field: "events",
+                reason: "a stepper does not locate events: test conditions between steps, or \
+                         use `run`"
+                    .to_string(),
+            });
+        }
+        let y0 = match self.initial_state {
+            Some(y0) => y0,
+            None => self.model.initial_state(),
+        };
+        let options = Options {
+            output_times: None,
+            ..self.options
+        };
+        Stepper::new(self.method, self.model, t0, tf, &y0, &options)
+    }
+
     /// The run of `solution`: its tip history and the place of the elastic coordinates.
     fn finish(&mut self, solution: Solution) -> Run {
         let tip = solution.y.iter().map(|y| self.model.tip(y)).collect();
@@ -276,6 +302,18 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         run.warnings = health::check(&run.solution.t, &run.tip, self.model.params().length);
         run
     }
+}
+
+/// The ends of a simulation's span, checked: finite, increasing, of finite length.
+fn check_span(span: &RangeInclusive<f64>) -> Result<(f64, f64), Error> {
+    let (t0, tf) = (*span.start(), *span.end());
+    if !(t0.is_finite() && tf.is_finite() && tf > t0 && (tf - t0).is_finite()) {
+        return Err(Error::InvalidInput {
+            field: "span",
+            reason: format!("needs finite start < end and a finite length, got {t0:?}..={tf:?}"),
+        });
+    }
+    Ok((t0, tf))
 }
 
 /// Largest number of points of a uniform output grid ([`Simulator::output_step`]).

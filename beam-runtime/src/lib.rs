@@ -30,7 +30,7 @@ pub use error::Error;
 pub use health::Warning;
 pub use params::BeamParams;
 pub use rotation::{Kinematics, Rotation};
-pub use solvers::{integrate, AbsTol, Method, Options, Solution};
+pub use solvers::{integrate, AbsTol, Method, Options, Solution, Stepper};
 pub use stats::Stats;
 pub use system::{MassKind, OdeSystem, SecondOrder};
 

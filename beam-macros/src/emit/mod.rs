@@ -310,8 +310,13 @@ fn spin_up_api() -> TokenStream {
         /// Replaces the rotation law (any law: the generated equations keep the angular
         /// acceleration terms). The default is the macro's `spin_up(ws, ts)`.
         pub fn with_rotation(mut self, rotation: #rt::Rotation) -> ::core::result::Result<Self, #rt::Error> {
-            self.assembly.set_rotation(rotation)?;
+            self.set_rotation(rotation)?;
             ::core::result::Result::Ok(self)
+        }
+        /// `with_rotation` in place, e.g. between the steps of a `Stepper` (through its
+        /// `system_mut`).
+        pub fn set_rotation(&mut self, rotation: #rt::Rotation) -> ::core::result::Result<(), #rt::Error> {
+            self.assembly.set_rotation(rotation)
         }
         #getter
     }
@@ -325,6 +330,12 @@ fn constant_rate_api(name: &Ident) -> TokenStream {
         /// Replaces the constant rate. Only `Rotation::Constant` is accepted: this system was
         /// generated without angular acceleration terms.
         pub fn with_rotation(mut self, rotation: #rt::Rotation) -> ::core::result::Result<Self, #rt::Error> {
+            self.set_rotation(rotation)?;
+            ::core::result::Result::Ok(self)
+        }
+        /// `with_rotation` in place, e.g. between the steps of a `Stepper` (through its
+        /// `system_mut`).
+        pub fn set_rotation(&mut self, rotation: #rt::Rotation) -> ::core::result::Result<(), #rt::Error> {
             rotation.validate()?;
             if !::core::matches!(rotation, #rt::Rotation::Constant { .. }) {
                 return ::core::result::Result::Err(#rt::Error::InvalidInput {
@@ -335,8 +346,7 @@ fn constant_rate_api(name: &Ident) -> TokenStream {
                     ),
                 });
             }
-            self.assembly.set_rotation(rotation)?;
-            ::core::result::Result::Ok(self)
+            self.assembly.set_rotation(rotation)
         }
         #getter
     }
@@ -372,7 +382,13 @@ fn free_hub_api() -> TokenStream {
             let hub = self.assembly.hub();
             (hub.theta0, hub.omega0)
         }
-        /// The hub torque `tau(t, y)` of the declared law.
+        /// Replaces the hub's torque law `tau(t, y)` (`y` the state `[theta, q, w, q']`), e.g.
+        /// a controller's new gains between the steps of a `Stepper` (through its
+        /// `system_mut`). The default is the declared law.
+        pub fn set_torque(&mut self, torque: impl ::core::ops::Fn(f64, &[f64]) -> f64 + ::core::marker::Send + ::core::marker::Sync + 'static) {
+            self.assembly.set_torque(torque)
+        }
+        /// The hub torque `tau(t, y)` of the law in use.
         #[inline]
         pub fn torque(&self, t: f64, y: &[f64]) -> f64 {
             self.assembly.torque(t, y)

@@ -161,6 +161,13 @@ impl<K: HubKernel> FreeAssembly<K> {
         Ok(())
     }
 
+    /// Replaces the hub's torque law, keeping its inertia and initial angle and rate: a run-time
+    /// input such as a controller's output, changed between the steps of a
+    /// [`Stepper`](crate::solvers::Stepper) through its `system_mut`.
+    pub fn set_torque(&mut self, torque: impl Fn(f64, &[f64]) -> f64 + Send + Sync + 'static) {
+        self.hub.torque = Arc::new(torque);
+    }
+
     /// The damping in use.
     pub fn damping(&self) -> Damping {
         self.damping

@@ -307,11 +307,11 @@ impl Scheme for Dopri5 {
         Ok(())
     }
 
-    fn t(&self) -> f64 {
+    fn time(&self) -> f64 {
         self.x
     }
 
-    fn y(&self) -> &[f64] {
+    fn state(&self) -> &[f64] {
         &self.y
     }
 
@@ -331,5 +331,10 @@ impl Scheme for Dopri5 {
 
     fn system_changed(&mut self) {
         self.restart = true;
+    }
+
+    fn set_end(&mut self, tf: f64) {
+        self.cfg.tf = tf;
+        self.last = false;
     }
 }

@@ -85,6 +85,12 @@
 //!   accepted only once its last increment is within the tolerance (see the `trbdf2`
 //!   module).
 //!
+//! # Stepping
+//!
+//! [`Stepper`] advances an integration one step at a time, to a time through the method's
+//! dense output, or to exactly a time, and lets the system be changed between steps (see the
+//! `stepper` module); [`integrate`] is a stepper driven to `tf`, with the same steps.
+//!
 //! Every method takes the same [`Options`] and returns a [`Solution`] with MATLAB statistics.
 //! Jacobians are the system's own when it has one, otherwise forward differences (whose function
 //! evaluations count as `fevals`). Invalid input, a non-finite state, right-hand side or Jacobian,

@@ -47,7 +47,7 @@ use super::jacobian::Jacobian;
 use super::newton::{jacobian_bandwidth, NewtonMatrix};
 use super::noise::AccelNoise;
 use super::stability::{Spectrum, G, KAPPA};
-use super::stepper::Scheme;
+use super::stepper::{deferred_point, Scheme};
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -790,28 +790,16 @@ impl Scheme for Ndf {
         Ok(())
     }
 
-    fn t(&self) -> f64 {
-        self.tnew
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.ynew
-    }
-
-    fn t_start(&self) -> f64 {
-        if self.pending {
-            self.t
-        } else {
-            self.tnew
-        }
-    }
+    deferred_point!();
 
     fn interpolate(&self, ti: f64, yi: &mut [f64]) {
         interpolate(ti, self.tnew, &self.ynew, self.h, &self.dif, self.k, yi)
     }
 
-    fn system_changed(&mut self) {
-        self.restart = true;
+    fn set_end(&mut self, tf: f64) {
+        self.tf = tf;
+        self.cfg.tf = tf;
+        self.done = false;
     }
 }
 

@@ -701,11 +701,11 @@ impl Scheme for Radau5 {
         Ok(())
     }
 
-    fn t(&self) -> f64 {
+    fn time(&self) -> f64 {
         self.x
     }
 
-    fn y(&self) -> &[f64] {
+    fn state(&self) -> &[f64] {
         &self.y
     }
 
@@ -724,6 +724,20 @@ impl Scheme for Radau5 {
 
     fn system_changed(&mut self) {
         self.restart = true;
+    }
+
+    fn set_end(&mut self, tf: f64) {
+        self.cfg.tf = tf;
+        self.last = false;
+        // After a step the pending step-size decision fits the step to the end; before the
+        // first, the initial step is fitted here, as in the set-up.
+        if !self.pending && self.x + self.h * 1.0001 >= tf {
+            self.h = tf - self.x;
+            self.last = true;
+            if self.next == Next::Step {
+                self.next = Next::Decompose;
+            }
+        }
     }
 }
 

@@ -30,9 +30,9 @@ pub(crate) trait Scheme {
     /// Takes one accepted step from the current point (the rejected attempts included).
     fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error>;
     /// The current time: the end of the last accepted step (`t0` before the first).
-    fn t(&self) -> f64;
-    /// The state at [`t`](Self::t).
-    fn y(&self) -> &[f64];
+    fn time(&self) -> f64;
+    /// The state at [`time`](Self::time).
+    fn state(&self) -> &[f64];
     /// The start of the last accepted step (`t0` before the first).
     fn t_start(&self) -> f64;
     /// The method's interpolant of the last accepted step at `t` into `y`.
@@ -40,7 +40,38 @@ pub(crate) trait Scheme {
     /// The system changed: the next step re-evaluates what depends on it (mass, `F` and
     /// Jacobian at the current point, iteration matrices) and restarts a method's history.
     fn system_changed(&mut self);
+    /// Moves the end the steps stop at to `tf` (after the current point): the step that
+    /// reaches it is shortened or stretched to end there, as at the end of the span.
+    fn set_end(&mut self, tf: f64);
 }
+
+/// [`Scheme`]'s accessors for a method that keeps the last step's start in `t` and its end in
+/// `tnew` and `ynew` (the move to the new point made at the start of the next step, while
+/// `pending`), and notes a change of the system in `restart`.
+macro_rules! deferred_point {
+    () => {
+        fn time(&self) -> f64 {
+            self.tnew
+        }
+
+        fn state(&self) -> &[f64] {
+            &self.ynew
+        }
+
+        fn t_start(&self) -> f64 {
+            if self.pending {
+                self.t
+            } else {
+                self.tnew
+            }
+        }
+
+        fn system_changed(&mut self) {
+            self.restart = true;
+        }
+    };
+}
+pub(crate) use deferred_point;
 
 /// The state of one of the methods.
 enum State {
@@ -175,12 +206,12 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
 
     /// The current time: the end of the last step, `t0` before the first.
     pub fn t(&self) -> f64 {
-        dispatch!(&self.state, s => s.t())
+        dispatch!(&self.state, s => s.time())
     }
 
     /// The state at [`t`](Self::t).
     pub fn y(&self) -> &[f64] {
-        dispatch!(&self.state, s => s.y())
+        dispatch!(&self.state, s => s.state())
     }
 
     /// The end of the span, `tf`.
@@ -282,12 +313,42 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             self.step()?;
         }
         if t == self.t() {
-            let y = dispatch!(&self.state, s => s.y());
+            let y = dispatch!(&self.state, s => s.state());
             self.buf.copy_from_slice(y);
         } else {
             dispatch!(&self.state, s => s.interpolate(t, &mut self.buf));
         }
         Ok(&self.buf)
+    }
+
+    /// Steps to exactly `t_stop` (after [`t`](Self::t), at most `tf`), the last step shortened
+    /// or stretched to end there as at the end of the span, and returns the state there. The
+    /// stepper's current point is then `t_stop`, so that a change of the system
+    /// ([`system_mut`](Self::system_mut)) applies from `t_stop` on: a sampled controller's
+    /// hold, an input that jumps at a known time. (With [`advance_to`](Self::advance_to) the
+    /// integration may have passed `t`, and a change applies from where it stands.) The steps
+    /// then differ from those of a run over the span.
+    pub fn stop_at(&mut self, t_stop: f64) -> Result<&[f64], Error> {
+        if !(t_stop.is_finite() && t_stop > self.t() && t_stop <= self.cfg.tf) {
+            return Err(Error::InvalidInput {
+                field: "t_stop",
+                reason: format!(
+                    "{t_stop} is outside ({}, {}] (after the current time, up to the end of the \
+                     span)",
+                    self.t(),
+                    self.cfg.tf
+                ),
+            });
+        }
+        dispatch!(&mut self.state, s => s.set_end(t_stop));
+        let mut result = Ok(0.0);
+        while result.is_ok() && self.t() < t_stop {
+            result = self.step();
+        }
+        let tf = self.cfg.tf;
+        dispatch!(&mut self.state, s => s.set_end(tf));
+        result?;
+        Ok(self.y())
     }
 
     /// The method's interpolant of the last step at `t` (in
@@ -322,8 +383,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     pub(crate) fn drive(&mut self, out: &mut Output<'_>) -> Result<(), Error> {
         loop {
             self.step()?;
-            let stop =
-                dispatch!(&self.state, s => out.step(s.t(), s.y(), |ti, yi| s.interpolate(ti, yi)));
+            let stop = dispatch!(&self.state, s => out.step(s.time(), s.state(), |ti, yi| s.interpolate(ti, yi)));
             if stop || self.finished() {
                 return Ok(());
             }

@@ -17,7 +17,7 @@
 use super::common::{Config, Problem};
 use super::control::{after_rejection, after_success, rescale};
 use super::one_step::OneStep;
-use super::stepper::Scheme;
+use super::stepper::{deferred_point, Scheme};
 use super::trbdf2::itsolve;
 use crate::error::Error;
 use crate::system::OdeSystem;
@@ -113,11 +113,18 @@ impl Trapezoidal {
             hermite(self.t1, t, h, y, ynew, z, znew, y1);
             self.t2 = t;
             y2.copy_from_slice(y);
-            self.t = tnew;
-            y.copy_from_slice(ynew);
-            z.copy_from_slice(znew);
-            s.jcurrent = false;
-            s.mcurrent = false;
+        } else {
+            self.t2 = self.t1;
+            std::mem::swap(y2, y1);
+            self.t1 = t;
+            y1.copy_from_slice(y);
+        }
+        self.t = tnew;
+        y.copy_from_slice(ynew);
+        z.copy_from_slice(znew);
+        s.jcurrent = false;
+        s.mcurrent = false;
+        if self.start {
             // Backward Euler to the trapezoidal rule: doubling h keeps the iteration matrix.
             self.start = false;
             self.pow = 1.0 / 3.0;
@@ -129,15 +136,6 @@ impl Trapezoidal {
                 s.need_new_lu = true;
             }
         } else {
-            self.t2 = self.t1;
-            std::mem::swap(y2, y1);
-            self.t1 = t;
-            y1.copy_from_slice(y);
-            self.t = tnew;
-            y.copy_from_slice(ynew);
-            z.copy_from_slice(znew);
-            s.jcurrent = false;
-            s.mcurrent = false;
             let (rtol, hmax) = (self.cfg.rtol, self.cfg.hmax);
             if self.nofailed
                 && fixed.is_none()
@@ -308,21 +306,7 @@ impl Scheme for Trapezoidal {
         Ok(())
     }
 
-    fn t(&self) -> f64 {
-        self.tnew
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.ynew
-    }
-
-    fn t_start(&self) -> f64 {
-        if self.pending {
-            self.t
-        } else {
-            self.tnew
-        }
-    }
+    deferred_point!();
 
     fn interpolate(&self, ti: f64, yi: &mut [f64]) {
         hermite(
@@ -330,8 +314,9 @@ impl Scheme for Trapezoidal {
         )
     }
 
-    fn system_changed(&mut self) {
-        self.restart = true;
+    fn set_end(&mut self, tf: f64) {
+        self.cfg.tf = tf;
+        self.done = false;
     }
 }
 

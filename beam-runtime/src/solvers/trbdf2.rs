@@ -65,7 +65,7 @@ use super::common::{norm_inf_div, norm_inf_div_max, Config, Mass, MassStore, Pro
 use super::control::{after_rejection, after_success, rescale};
 use super::jacobian::Jacobian;
 use super::one_step::OneStep;
-use super::stepper::Scheme;
+use super::stepper::{deferred_point, Scheme};
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -557,21 +557,7 @@ impl Scheme for TrBdf2 {
         Ok(())
     }
 
-    fn t(&self) -> f64 {
-        self.tnew
-    }
-
-    fn y(&self) -> &[f64] {
-        &self.ynew
-    }
-
-    fn t_start(&self) -> f64 {
-        if self.pending {
-            self.t
-        } else {
-            self.tnew
-        }
-    }
+    deferred_point!();
 
     fn interpolate(&self, ti: f64, yi: &mut [f64]) {
         // The quadratic through the step's ends and its trapezoidal point.
@@ -584,7 +570,8 @@ impl Scheme for TrBdf2 {
         }
     }
 
-    fn system_changed(&mut self) {
-        self.restart = true;
+    fn set_end(&mut self, tf: f64) {
+        self.cfg.tf = tf;
+        self.done = false;
     }
 }

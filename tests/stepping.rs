@@ -1,0 +1,326 @@
+//! The stepping API (`Stepper`, `Simulator::stepper`) against whole runs, and changes of the
+//! system between steps.
+//!
+//! - Advancing to a sequence of times gives the states of one run with those output times
+//!   exactly (bit for bit) and the same statistics: `integrate` is the same stepper driven to
+//!   `tf`, and both serve a time from the same interpolant of the same step, so no tolerance
+//!   is needed. Every method, on VDPOL (identity mass, finite-difference Jacobian), the spiral
+//!   with a state-dependent mass, and the 4-element benchmark beam through the builder.
+//! - `step()` repeated reproduces a run's every-step output (times and states) and statistics.
+//! - A change between steps takes effect: the decay `y' = -a y` whose rate is changed after
+//!   the step that passes `t = 1`, and at exactly `t = 1` (`stop_at`), against the closed
+//!   form, every method; a free-hub beam whose constant hub torque
+//!   is changed at `t = 0.5` against the angular momentum the torque impulse gives (the
+//!   momentum balance `dL/dt = tau` of FORMULATION.md §4, independent of the integrator).
+//! - Misuse is a typed error: stepping past `tf`, advancing to a time before the last step.
+
+use flexbeam::prelude::*;
+use flexbeam::solvers::test_problems::{StateMassSpiral, Vdpol};
+use flexbeam::{integrate, AbsTol};
+
+/// Advancing a stepper to every time of `ts` against `integrate` with those output times:
+/// equal states bit for bit, equal statistics.
+fn check_against_run<S: OdeSystem>(
+    make: impl Fn() -> S,
+    method: Method,
+    (t0, tf): (f64, f64),
+    y0: &[f64],
+    options: &Options,
+    ts: &[f64],
+) {
+    let mut sys = make();
+    let run = integrate(
+        method,
+        &mut sys,
+        t0,
+        tf,
+        y0,
+        &Options {
+            output_times: Some(ts.to_vec()),
+            ..options.clone()
+        },
+    )
+    .unwrap_or_else(|e| panic!("{method}: {e}"));
+    let mut sys = make();
+    let mut stepper = Stepper::new(method, &mut sys, t0, tf, y0, options).unwrap();
+    for (k, &t) in ts.iter().enumerate() {
+        let y = stepper.advance_to(t).unwrap();
+        assert_eq!(y, &run.y[k][..], "{method} at t = {t}");
+    }
+    assert!(stepper.finished());
+    assert_eq!(*stepper.stats(), run.stats, "{method}");
+}
+
+fn grid(t0: f64, tf: f64, n: usize) -> Vec<f64> {
+    (0..=n)
+        .map(|k| t0 + (tf - t0) * k as f64 / n as f64)
+        .collect()
+}
+
+#[test]
+fn advancing_to_times_equals_a_run_with_those_output_times() {
+    let r = Vdpol::reference();
+    let options = Options {
+        rtol: 1e-5,
+        atol: AbsTol::Scalar(1e-7),
+        max_order: 5,
+        ..Options::default()
+    };
+    for method in [
+        Method::Ndf,
+        Method::Bdf,
+        Method::Trapezoidal,
+        Method::TrBdf2,
+        Method::Radau5,
+    ] {
+        let make = || Vdpol {
+            analytic_jacobian: false,
+        };
+        check_against_run(
+            make,
+            method,
+            (r.t0, r.tf),
+            &r.y0,
+            &options,
+            &grid(0.0, 2.0, 40),
+        );
+    }
+    let y0 = [1.0, 0.5];
+    for method in Method::ALL {
+        check_against_run(
+            || StateMassSpiral,
+            method,
+            (0.0, 3.0),
+            &y0,
+            &Options::default(),
+            &grid(0.0, 3.0, 17),
+        );
+    }
+}
+
+beam_system! {
+    /// The paper's benchmark scene, 4 elements.
+    struct Blade4 {
+        elements: 4,
+        geometric_order: 2,
+        rotation: spin_up(6.0, 15.0),
+    }
+}
+
+#[test]
+fn a_beam_stepper_advanced_over_the_output_grid_equals_its_run() {
+    for method in [Method::Radau5, Method::Ndf, Method::TrBdf2] {
+        let mut blade = Blade4::default();
+        let run = blade.simulator().solver(method).run(0.0..=3.0).unwrap();
+        let mut stepper = blade.simulator().solver(method).stepper(0.0..=3.0).unwrap();
+        for (&t, y) in run.times().iter().zip(run.states()) {
+            assert_eq!(
+                stepper.advance_to(t).unwrap(),
+                &y[..],
+                "{method} at t = {t}"
+            );
+        }
+        assert_eq!(stepper.stats(), run.stats(), "{method}");
+    }
+}
+
+#[test]
+fn stepping_reproduces_every_step_of_a_run() {
+    let r = Vdpol::reference();
+    let options = Options {
+        rtol: 1e-4,
+        ..Options::default()
+    };
+    for method in [
+        Method::Ndf,
+        Method::Bdf,
+        Method::Trapezoidal,
+        Method::TrBdf2,
+        Method::Radau5,
+    ] {
+        let mut sys = Vdpol {
+            analytic_jacobian: true,
+        };
+        let run = integrate(method, &mut sys, r.t0, r.tf, &r.y0, &options).unwrap();
+        let mut stepper = Stepper::new(method, &mut sys, r.t0, r.tf, &r.y0, &options).unwrap();
+        let mut k = 1;
+        while !stepper.finished() {
+            let t = stepper.step().unwrap();
+            assert_eq!(t, run.t[k], "{method} step {k}");
+            assert_eq!(stepper.y(), &run.y[k][..], "{method} step {k}");
+            assert_eq!(stepper.t_start(), run.t[k - 1], "{method} step {k}");
+            k += 1;
+        }
+        assert_eq!(k, run.t.len(), "{method}");
+        assert_eq!(stepper.stats().steps, k - 1, "{method}");
+        assert_eq!(*stepper.stats(), run.stats, "{method}");
+    }
+}
+
+/// `y' = -a y`, with the rate `a` a parameter changed between steps.
+struct Decay {
+    a: f64,
+}
+
+impl OdeSystem for Decay {
+    fn size(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = -self.a * y[0];
+    }
+}
+
+#[test]
+fn a_parameter_changed_between_steps_takes_effect() {
+    // a = 1 up to the end of the step that passes t = 1, then 5.
+    let options = Options {
+        rtol: 1e-8,
+        atol: AbsTol::Scalar(1e-12),
+        ..Options::default()
+    };
+    for method in Method::ALL {
+        let mut sys = Decay { a: 1.0 };
+        let mut stepper = Stepper::new(method, &mut sys, 0.0, 2.0, &[1.0], &options).unwrap();
+        while stepper.t() < 1.0 {
+            stepper.step().unwrap();
+        }
+        let (ts, ys) = (stepper.t(), stepper.y()[0]);
+        let rel = (ys - (-ts).exp()).abs() / ys;
+        assert!(rel < 1e-6, "{method}: y({ts}) = {ys} ({rel:.1e})");
+        stepper.system_mut().a = 5.0;
+        let y2 = stepper.advance_to(2.0).unwrap()[0];
+        let expect = ys * (-5.0 * (2.0 - ts)).exp();
+        let rel = (y2 - expect).abs() / expect;
+        println!("after a step: {method} relative error at t = 2: {rel:.1e}");
+        // Without the change y(2) would be exp(4 (2 - ts)) times larger.
+        assert!(
+            rel < 1e-5,
+            "{method}: y(2) = {y2}, expected {expect} ({rel:.1e})"
+        );
+        assert_eq!(stepper.system().a, 5.0);
+    }
+}
+
+#[test]
+fn a_change_at_a_stop_applies_from_that_time() {
+    // a = 1 up to exactly t = 1 (`stop_at`), then 5: y(2) = exp(-1 - 5).
+    let options = Options {
+        rtol: 1e-8,
+        atol: AbsTol::Scalar(1e-12),
+        ..Options::default()
+    };
+    let exact = (-6.0_f64).exp();
+    for method in Method::ALL {
+        let mut sys = Decay { a: 1.0 };
+        let mut stepper = Stepper::new(method, &mut sys, 0.0, 2.0, &[1.0], &options).unwrap();
+        let y1 = stepper.stop_at(1.0).unwrap()[0];
+        assert_eq!(stepper.t(), 1.0, "{method}");
+        let rel = (y1 - (-1.0_f64).exp()).abs() / y1;
+        assert!(rel < 1e-6, "{method}: y(1) = {y1} ({rel:.1e})");
+        stepper.system_mut().a = 5.0;
+        let y2 = stepper.stop_at(2.0).unwrap()[0];
+        assert!(stepper.finished(), "{method}");
+        let rel = (y2 - exact).abs() / exact;
+        println!("stop_at: {method} relative error at t = 2: {rel:.1e}");
+        assert!(
+            rel < 1e-5,
+            "{method}: y(2) = {y2}, expected {exact} ({rel:.1e})"
+        );
+    }
+}
+
+fn no_torque(_t: f64, _y: &[f64]) -> f64 {
+    0.0
+}
+
+beam_system! {
+    /// Model 3 on a free hub, 2 elements, undamped: `dL/dt = tau` exactly.
+    struct Hub2 {
+        elements: 2,
+        geometric_order: 2,
+        rotation: free(hub_inertia = 2.5, torque = no_torque),
+    }
+}
+
+#[test]
+fn a_hub_torque_changed_between_steps_drives_the_free_hub() {
+    // Torque 20 N m up to the end of the step that passes t = 0.5, then -10 N m to t = 1: the
+    // angular momentum about the hub is the torque's impulse (measured within 3e-10 of it at
+    // rtol 1e-7; bounded at 1e-7).
+    for method in [Method::Radau5, Method::TrBdf2, Method::Ndf] {
+        let mut hub = Hub2::default();
+        hub.set_torque(|_t, _y| 20.0);
+        let mut stepper = hub
+            .simulator()
+            .solver(method)
+            .rtol(1e-7)
+            .atol(1e-10)
+            .stepper(0.0..=1.0)
+            .unwrap();
+        while stepper.t() < 0.5 {
+            stepper.step().unwrap();
+        }
+        let t_switch = stepper.t();
+        let l_switch = stepper.system().angular_momentum(stepper.y());
+        assert!(
+            (l_switch - 20.0 * t_switch).abs() < 1e-7,
+            "{method}: L = {l_switch} at {t_switch}"
+        );
+        stepper.system_mut().set_torque(|_t, _y| -10.0);
+        let y = stepper.advance_to(1.0).unwrap().to_vec();
+        let l = stepper.system().angular_momentum(&y);
+        let expect = 20.0 * t_switch - 10.0 * (1.0 - t_switch);
+        println!("hub: {method} L(1) = {l}, impulse {expect}, t_switch {t_switch}");
+        assert!(
+            (l - expect).abs() < 1e-7,
+            "{method}: L(1) = {l}, expected {expect}"
+        );
+        // The torque in use is the new one.
+        assert_eq!(stepper.system().torque(1.0, &y), -10.0);
+    }
+}
+
+#[test]
+fn misuse_is_a_typed_error() {
+    let mut sys = Decay { a: 1.0 };
+    let mut stepper = Stepper::new(
+        Method::Radau5,
+        &mut sys,
+        0.0,
+        1.0,
+        &[1.0],
+        &Options::default(),
+    )
+    .unwrap();
+    stepper.advance_to(0.5).unwrap();
+    for t in [-1.0, 2.0, f64::NAN] {
+        assert!(matches!(
+            stepper.advance_to(t),
+            Err(Error::InvalidInput { field: "t", .. })
+        ));
+    }
+    assert!(matches!(
+        stepper.stop_at(0.2),
+        Err(Error::InvalidInput {
+            field: "t_stop",
+            ..
+        })
+    ));
+    let mut y = [0.0];
+    assert!(stepper.interpolate(stepper.t() + 1.0, &mut y).is_err());
+    assert!(stepper.interpolate(stepper.t(), &mut [0.0, 0.0]).is_err());
+    stepper.interpolate(stepper.t_start(), &mut y).unwrap();
+    stepper.advance_to(1.0).unwrap();
+    assert!(matches!(
+        stepper.step(),
+        Err(Error::InvalidInput { field: "step", .. })
+    ));
+    let mut blade = Blade4::default();
+    assert!(blade
+        .simulator()
+        .stop_when(|_t, _y| 1.0)
+        .stepper(0.0..=1.0)
+        .is_err());
+    assert!(blade.simulator().stepper(1.0..=0.0).is_err());
+}
