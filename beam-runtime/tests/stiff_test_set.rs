@@ -83,9 +83,10 @@ fn trapezoidal_four_digits_at_rtol_1e_6() {
 /// Four and a half digits at rtol 1e-6 on ROBER, HIRES and VDPOL for the NDF, the BDF, TR-BDF2
 /// and Radau IIA (lowest measured: TR-BDF2 on HIRES, 4.83), and on OREGO for Radau IIA (5.99).
 /// On OREGO the others stop near 4.3 (NDF 4.32, BDF 4.31, TR-BDF2 4.29; the trapezoidal rule
-/// 4.18), whatever TR-BDF2's error estimate (see the `trbdf2` module): their global error there
-/// is about 50 times rtol, and `ndf_four_digits_at_rtol_1e_6` and its siblings hold them to
-/// four digits.
+/// 4.18), whatever TR-BDF2's error estimate (see the `trbdf2` module), and
+/// `ndf_four_digits_at_rtol_1e_6` and its siblings hold them to four digits: their error at
+/// `tf` is a shift in time of the oscillation, which the digit measure amplifies
+/// (`orego_error_is_a_phase_shift`).
 #[test]
 fn four_and_a_half_digits_at_rtol_1e_6() {
     for method in [Method::Ndf, Method::Bdf, Method::TrBdf2, Method::Radau5] {
@@ -98,6 +99,59 @@ fn four_and_a_half_digits_at_rtol_1e_6() {
                 "{name} {method}: {scd:.2} significant digits ({steps} steps)"
             );
         }
+    }
+}
+
+/// OREGO's error at `tf = 360` for NDF, BDF and TR-BDF2 at rtol 1e-6 is one shift in time of
+/// the solution: the time shift that explains each component's error, `(y_i - y_ref,i) /
+/// y_i'(tf)`, is the same for the two components that move there (measured 2.8e-4 to 3.8e-4
+/// s, within 30 % of each other; `y_1` sits on a plateau, changing by 2e-5 of itself per second,
+/// and its relative error is below 1e-8), a phase drift of at most 1.1e-6 of the span, of the
+/// order of rtol.
+/// The digit measure turns it into a relative error of `|y_3'/y_3| = 0.16 /s` times the shift
+/// for the third component: at the final time the solution changes by 16 % per second, so a
+/// drift of rtol over the span costs `log10(0.16 tf) = 1.76` digits. 4.5 digits would need a
+/// drift below 2e-4 s, 5.5e-7 of the span, tighter than the tolerance asks; Radau IIA reaches
+/// it because `RADAU5`'s tolerance transformation controls its local error well below rtol.
+/// Neither error estimate is at fault (TR-BDF2's filtered and unfiltered estimates give the
+/// same digits, see the `trbdf2` module); nothing is changed.
+#[test]
+fn orego_error_is_a_phase_shift() {
+    use beam_runtime::solvers::test_problems::Orego;
+    use beam_runtime::OdeSystem;
+    let r = Orego::reference();
+    let mut f = vec![0.0; 3];
+    let mut sys = Orego {
+        analytic_jacobian: false,
+    };
+    sys.rhs(r.tf, &r.y_ref, &mut f);
+    assert!((f[2] / r.y_ref[2]).abs() > 0.15);
+    for method in [Method::Ndf, Method::Bdf, Method::TrBdf2] {
+        let o = Options {
+            rtol: 1e-6,
+            atol: test_set_atol(r.name, 1e-6),
+            max_steps: 100_000,
+            ..Default::default()
+        };
+        let sol = integrate(method, &mut sys, r.t0, r.tf, &r.y0, &o).unwrap();
+        let y = sol.y.last().unwrap();
+        assert!(
+            ((y[0] - r.y_ref[0]) / r.y_ref[0]).abs() < 1e-8,
+            "{method}: y_1 {}",
+            y[0]
+        );
+        let shift: Vec<f64> = (1..3).map(|i| (y[i] - r.y_ref[i]) / f[i]).collect();
+        let (lo, hi) = shift.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), s| {
+            (lo.min(s.abs()), hi.max(s.abs()))
+        });
+        assert!(
+            shift.iter().all(|s| s.signum() == shift[0].signum()) && hi < 1.35 * lo,
+            "{method}: time shifts {shift:?}"
+        );
+        assert!(
+            hi < 1.5e-6 * (r.tf - r.t0),
+            "{method}: time shifts {shift:?}"
+        );
     }
 }
 
