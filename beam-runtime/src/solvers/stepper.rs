@@ -97,6 +97,11 @@ macro_rules! dispatch {
 
 /// An integration of `M(t, y) y' = F(t, y)` over `[t0, tf]` advanced one step at a time.
 ///
+/// [`step`](Self::step) takes one step of the method's own choosing; [`advance_to`](Self::advance_to)
+/// steps past a time and interpolates there; [`stop_at`](Self::stop_at) fits the last step to
+/// end on a time, so that the integration stands exactly there (for a change that must apply
+/// from that time on).
+///
 /// The stepper borrows the system mutably for its lifetime; between steps
 /// [`system_mut`](Self::system_mut) gives access to it, to change parameters or inputs (a
 /// controller's torque, a rotation law): the next step then re-evaluates the mass, the
