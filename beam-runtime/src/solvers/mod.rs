@@ -85,6 +85,12 @@
 //!   accepted only once its last increment is within the tolerance (see the `trbdf2`
 //!   module).
 //!
+//! # Stepping
+//!
+//! [`Stepper`] advances an integration one step at a time, to a time through the method's
+//! dense output, or to exactly a time, and lets the system be changed between steps (see the
+//! `stepper` module); [`integrate`] is a stepper driven to `tf`, with the same steps.
+//!
 //! Every method takes the same [`Options`] and returns a [`Solution`] with MATLAB statistics.
 //! Jacobians are the system's own when it has one, otherwise forward differences (whose function
 //! evaluations count as `fevals`). Invalid input, a non-finite state, right-hand side or Jacobian,
@@ -108,12 +114,14 @@ mod one_step;
 mod options;
 mod radau5;
 mod stability;
+mod stepper;
 pub mod test_problems;
 mod trapezoidal;
 mod trbdf2;
 
 pub use events::{Direction, Event, EventHit};
 pub use options::{AbsTol, Method, Options, Solution};
+pub use stepper::Stepper;
 
 #[doc(hidden)]
 pub use eigen::eigen_timing;
@@ -122,7 +130,7 @@ pub use newton::newton_timing;
 
 use crate::error::Error;
 use crate::system::OdeSystem;
-use common::{validate, Config, Output, Problem};
+use common::{validate, Config, Output};
 pub(crate) use eigen::eigenvalues as eigen_values;
 pub(crate) use linalg::BandLu;
 
@@ -200,6 +208,7 @@ pub fn integrate_fixed_step<S: OdeSystem>(
     run(method, system, &cfg, y0, Vec::new())
 }
 
+/// The run: the [`Stepper`] driven to `tf` (or a terminal event), its output collected.
 fn run<S: OdeSystem>(
     method: Method,
     system: &mut S,
@@ -207,29 +216,32 @@ fn run<S: OdeSystem>(
     y0: &[f64],
     events: Vec<Event<'_>>,
 ) -> Result<Solution, Error> {
-    let mut p = Problem::new(system, cfg);
     let mut out = Output::new(cfg, y0, events);
-    let result = match method {
-        Method::Ndf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, false),
-        Method::Bdf => ndf_bdf::solve(&mut p, cfg, y0, &mut out, true),
-        Method::Trapezoidal => trapezoidal::solve(&mut p, cfg, y0, &mut out),
-        Method::TrBdf2 => trbdf2::solve(&mut p, cfg, y0, &mut out),
-        Method::Radau5 => radau5::solve(&mut p, cfg, y0, &mut out),
-        Method::Dopri5 => dopri5::solve(&mut p, cfg, y0, &mut out),
+    let result = match Stepper::with_config(method, system, cfg.clone(), y0) {
+        // A failure in the set-up: the statistics are the error's.
+        Err(e) => {
+            let stats = e.stats().copied();
+            Err((e, stats))
+        }
+        Ok(mut stepper) => match stepper.drive(&mut out) {
+            Ok(()) => Ok(*stepper.stats()),
+            Err(e) => Err((e, Some(*stepper.stats()))),
+        },
     };
-    result.map_err(|e| {
-        if e.stats().is_none() {
-            return e;
+    match result {
+        Ok(stats) => Ok(out.finish(stats)),
+        Err((e, None)) => Err(e),
+        Err((e, Some(stats))) => {
+            let partial = out.partial(stats);
+            let diagnosis = diagnose(&e, &partial, cfg.tf);
+            Err(Error::Stopped {
+                cause: Box::new(e),
+                diagnosis,
+                partial: Box::new(partial),
+                run: None,
+            })
         }
-        let partial = out.partial(p.stats);
-        let diagnosis = diagnose(&e, &partial, cfg.tf);
-        Error::Stopped {
-            cause: Box::new(e),
-            diagnosis,
-            partial: Box::new(partial),
-            run: None,
-        }
-    })
+    }
 }
 
 /// What the state history of a failed run suggests happened, in words.
