@@ -704,3 +704,115 @@ fn a_spinning_beam_with_a_tip_body_keeps_its_jacobi_integral() {
     assert!(swing > 1e-3, "{swing}");
     assert!(drift < 1e-6 * swing, "{drift}");
 }
+
+/// The elastica of a cantilever under a fixed transverse end load, `alpha = P L^2 / E I`:
+/// `theta'' = -alpha cos(theta)` on `s` in `[0, 1]`, `theta(0) = 0`, `theta'(1) = 0`, by
+/// shooting on the root curvature with classical Runge-Kutta (4000 steps; bisection to
+/// rounding). Returns the tip's `(x / L, y / L)` below the root's tangent.
+fn elastica_tip(alpha: f64) -> (f64, f64) {
+    let steps = 4000;
+    let h = 1.0 / steps as f64;
+    // State (theta, theta', x, y).
+    let rhs = |s: [f64; 4]| [s[1], -alpha * s[0].cos(), s[0].cos(), s[0].sin()];
+    let shoot = |k0: f64| {
+        let mut s = [0.0, k0, 0.0, 0.0];
+        for _ in 0..steps {
+            let add = |a: [f64; 4], b: [f64; 4], c: f64| std::array::from_fn(|i| a[i] + c * b[i]);
+            let k1 = rhs(s);
+            let k2 = rhs(add(s, k1, h / 2.0));
+            let k3 = rhs(add(s, k2, h / 2.0));
+            let k4 = rhs(add(s, k3, h));
+            s = std::array::from_fn(|i| {
+                s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+        }
+        s
+    };
+    // The root curvature is alpha times the tip's horizontal reach: in (0, alpha].
+    let (mut lo, mut hi) = (0.0, alpha);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if shoot(mid)[1] > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let s = shoot(0.5 * (lo + hi));
+    (s[2], s[3])
+}
+
+#[test]
+fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
+    // Bisshopp and Drucker's tip deflections y / L for P L^2 / E I = 1, 2, 5, 10 (Q. Appl.
+    // Math. 3, 1945), which the shooting reproduces.
+    for (alpha, table) in [
+        (1.0, 0.30172),
+        (2.0, 0.49346),
+        (5.0, 0.71379),
+        (10.0, 0.81061),
+    ] {
+        let (_, y) = elastica_tip(alpha);
+        assert!(
+            (y - table).abs() < 2e-5,
+            "alpha {alpha}: {y} against {table}"
+        );
+    }
+    let variants = [
+        ("model 4, chord frame, averaged", GEOMETRIC_ORDER_FULL, true),
+        (
+            "model 4, floating frame, averaged",
+            GEOMETRIC_ORDER_FULL,
+            false,
+        ),
+        ("model 3, floating frame, averaged", 2, false),
+    ];
+    for (label, order, corotational) in variants {
+        let mut beam = NumericBeam::new(NumericConfig {
+            elements: 16,
+            shear: false,
+            geometric_order: order,
+            membrane: flexbeam::numeric::Membrane::Averaged,
+            corotational,
+            rotation: constant(0.0),
+            ..NumericConfig::default()
+        })
+        .unwrap();
+        let p = *beam.params();
+        let (l, ei) = (p.length, p.youngs_modulus * p.second_moment);
+        for alpha in [1.0, 2.0, 5.0, 10.0] {
+            let load = alpha * ei / (l * l);
+            beam.assembly_mut()
+                .set_tip_load(Some(TipLoad::constant(0.0, -load, 0.0)))
+                .unwrap();
+            let options = StaticOptions {
+                load_steps: 10,
+                max_iterations: 50,
+                ..StaticOptions::default()
+            };
+            let (x, y) = elastica_tip(alpha);
+            let eq = beam.assembly().static_equilibrium(&options);
+            let Ok(eq) = eq else {
+                println!("{label}, PL^2/EI = {alpha}: no equilibrium");
+                assert!(!corotational, "{label} must converge");
+                continue;
+            };
+            let (u, v) = (eq.q[45], eq.q[46]);
+            let (ey, ex) = ((-v / l - y) / y, ((l + u) / l - x) / x);
+            println!(
+                "{label}, PL^2/EI = {alpha}: tip deflection {:.5} L against {y:.5} L ({ey:+.2e}), \
+                 reach {:.5} L against {x:.5} L ({ex:+.2e})",
+                -v / l,
+                (l + u) / l
+            );
+            if corotational {
+                // Measured at 16 elements: deflection +2.9e-4, +6.6e-4, +1.0e-3, +1.3e-3 and
+                // reach -3.5e-5 ... -3.3e-3 for P L^2 / E I = 1, 2, 5, 10 (the axial stretch
+                // P / E A is 5e-5 here). The floating-frame models find no equilibrium from
+                // P L^2 / E I = 1 (model 4) or 2 (model 3; at 1 it is 10 % off): their
+                // sections' large rotations are not rigid in the floating frame's kinematics.
+                assert!(ey.abs() < 5e-3 && ex.abs() < 5e-3, "{label}: {ey} {ex}");
+            }
+        }
+    }
+}
