@@ -808,9 +808,10 @@ fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
             if corotational {
                 // Measured at 16 elements: deflection +2.9e-4, +6.6e-4, +1.0e-3, +1.3e-3 and
                 // reach -3.5e-5 ... -3.3e-3 for P L^2 / E I = 1, 2, 5, 10 (the axial stretch
-                // P / E A is 5e-5 here). The floating-frame models find no equilibrium from
-                // P L^2 / E I = 1 (model 4) or 2 (model 3; at 1 it is 10 % off): their
-                // sections' large rotations are not rigid in the floating frame's kinematics.
+                // P / E A is 5e-5 here). In the floating frame model 3's strain is of the von
+                // Karman kind: with no axial force the foreshortening takes up the quadratic
+                // term and the deflection stays the linear P L^3 / 3 E I (+10.5 % at 1), and
+                // from 2 on Newton's method finds no equilibrium; model 4 finds none from 1 on.
                 assert!(ey.abs() < 5e-3 && ex.abs() < 5e-3, "{label}: {ey} {ex}");
             }
         }
