@@ -35,7 +35,7 @@ use flexbeam::numeric::{NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
 use flexbeam::prelude::*;
 use flexbeam::BandMatrix;
 use flexbeam_testkit::jacobian::{check_jacobian, StateLayout};
-use flexbeam_testkit::numbers::{random_state, simpson, Lcg};
+use flexbeam_testkit::numbers::{bisect, random_state, simpson, Lcg};
 use nalgebra::DMatrix;
 
 fn no_torque(_t: f64, _y: &[f64]) -> f64 {
@@ -223,19 +223,6 @@ fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
     let wb = band_error(&mut arm, StateLayout::FreeHub);
     println!("free hub: Jacobian against differences {wj:.1e}, band against dense {wb:.1e}");
     assert!(wj < 1e-7 && wb < 1e-15, "{wj:e} {wb:e}");
-}
-
-/// The root of `f` in `[lo, hi]`, where `f` changes sign, by bisection to rounding.
-fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(lo) * f(mid) <= 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 /// The roots of the tip-mass cantilever's frequency equation in `(0, 12)`, by bisection.
@@ -729,16 +716,7 @@ fn elastica_tip(alpha: f64) -> (f64, f64) {
         s
     };
     // The root curvature is alpha times the tip's horizontal reach: in (0, alpha].
-    let (mut lo, mut hi) = (0.0, alpha);
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if shoot(mid)[1] > 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let s = shoot(0.5 * (lo + hi));
+    let s = shoot(bisect(|k0| shoot(k0)[1], 0.0, alpha));
     (s[2], s[3])
 }
 

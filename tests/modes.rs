@@ -32,6 +32,7 @@ use flexbeam::numeric::modal::{generalized_modes, modes};
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
 use flexbeam::Damping;
+use flexbeam_testkit::numbers::bisect;
 use nalgebra::DMatrix;
 
 beam_system! {
@@ -137,6 +138,40 @@ fn measured_frequency(times: &[f64], v: &[f64]) -> f64 {
     std::f64::consts::PI * half_periods / (crossings[crossings.len() - 1] - crossings[0])
 }
 
+/// The start `(q, q')` of the motion `q* + Re(x e^{i w t})` in `mode`, scaled to a 0.1 mm
+/// tip amplitude: `q(0) = q* + Re x`, `q'(0) = -w Im x`.
+fn mode_start(equilibrium: &[f64], mode: &flexbeam::modal::Mode) -> (Vec<f64>, Vec<f64>) {
+    let n = equilibrium.len();
+    let scale = 1e-4 / mode.shape[n - 2].norm();
+    let q = equilibrium
+        .iter()
+        .zip(mode.shape.iter())
+        .map(|(q, x)| q + scale * x.re)
+        .collect();
+    let qd = mode
+        .shape
+        .iter()
+        .map(|x| -scale * mode.frequency * x.im)
+        .collect();
+    (q, qd)
+}
+
+/// The frequency at which `beam` started at `y0` vibrates, measured over 16 periods of
+/// `frequency` from the tip's zero crossings (Radau5 at rtol 1e-9, output every 1 ms).
+fn vibrate<B: BeamModel>(beam: &mut B, y0: Vec<f64>, frequency: f64) -> f64 {
+    let t_end = 16.0 * std::f64::consts::TAU / frequency + 0.5;
+    let run = beam
+        .simulator()
+        .rtol(1e-9)
+        .atol(1e-12)
+        .output_step(1e-3)
+        .initial_state(y0)
+        .run(0.0..=t_end)
+        .unwrap();
+    let v: Vec<f64> = run.tip().uy().collect();
+    measured_frequency(run.times(), &v)
+}
+
 #[test]
 fn the_coriolis_frequency_is_the_one_the_integrator_sees() {
     let mut blade = Spinning::default();
@@ -147,26 +182,9 @@ fn the_coriolis_frequency_is_the_one_the_integrator_sees() {
     let shift = (w_southwell - mode.frequency) / mode.frequency;
     assert!(shift > 1e-4 && shift < 1.5e-4, "Coriolis shift {shift:e}");
 
-    // x(t) = Re(x e^{i w t}) scaled to a 0.1 mm tip amplitude: x(0) = Re x, x'(0) = -w Im x.
-    let n = lin.equilibrium.len();
-    let scale = 1e-4 / mode.shape[n - 2].norm();
-    let mut y0 = lin.equilibrium.clone();
-    for (y, x) in y0.iter_mut().zip(mode.shape.iter()) {
-        *y += scale * x.re;
-    }
-    y0.extend(mode.shape.iter().map(|x| -scale * mode.frequency * x.im));
-    let periods = 16.0;
-    let t_end = periods * std::f64::consts::TAU / mode.frequency + 0.5;
-    let run = blade
-        .simulator()
-        .rtol(1e-9)
-        .atol(1e-12)
-        .output_step(1e-3)
-        .initial_state(y0)
-        .run(0.0..=t_end)
-        .unwrap();
-    let v: Vec<f64> = run.tip().uy().collect();
-    let measured = measured_frequency(run.times(), &v);
+    let (mut y0, qd) = mode_start(&lin.equilibrium, &mode);
+    y0.extend(qd);
+    let measured = vibrate(&mut blade, y0, mode.frequency);
     // 1.8e-8 measured at this 0.1 mm tip amplitude and 1.8e-6 at 1 mm: the nonlinear
     // frequency shift, quadratic in the amplitude. The crossing times interpolate a sinusoid at
     // its inflection (error of order dt^3).
@@ -408,18 +426,10 @@ fn a_massless_hub_at_rest_pins_the_beam() {
         assert_relative_eq!(*w, pinned[k], max_relative = 1e-9);
         // The root of tan x = tanh x in ((k + 1) pi, (k + 1.5) pi), by bisection.
         let pi = std::f64::consts::PI;
-        let (mut lo, mut hi) = ((k as f64 + 1.0) * pi + 0.1, (k as f64 + 1.5) * pi - 0.1);
-        let g = |x: f64| x.tan() - x.tanh();
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if g(lo) * g(mid) <= 0.0 {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        let exact = lo * lo * unit;
-        let rotary = 0.5 * (lo / p.length).powi(2) * p.second_moment / p.area;
+        let (lo, hi) = ((k as f64 + 1.0) * pi + 0.1, (k as f64 + 1.5) * pi - 0.1);
+        let root = bisect(|x| x.tan() - x.tanh(), lo, hi);
+        let exact = root * root * unit;
+        let rotary = 0.5 * (root / p.length).powi(2) * p.second_moment / p.area;
         assert_relative_eq!(*w, exact, max_relative = 2.0 * rotary);
     }
 }
@@ -440,18 +450,7 @@ fn a_free_hubs_frequency_is_the_one_the_integrator_sees() {
     assert!(shift > 1.0, "{shift}");
 
     let n = lin.equilibrium.len();
-    let scale = 1e-4 / mode.shape[n - 2].norm();
-    let q: Vec<f64> = lin
-        .equilibrium
-        .iter()
-        .zip(mode.shape.iter())
-        .map(|(q, x)| q + scale * x.re)
-        .collect();
-    let qd: Vec<f64> = mode
-        .shape
-        .iter()
-        .map(|x| -scale * mode.frequency * x.im)
-        .collect();
+    let (q, qd) = mode_start(&lin.equilibrium, &mode);
     // The hub's rate that keeps the steady spin's angular momentum.
     let a = beam.assembly();
     let mut r = vec![0.0; n];
@@ -464,17 +463,7 @@ fn a_free_hubs_frequency_is_the_one_the_integrator_sees() {
     y0.extend(&q);
     y0.push(w0);
     y0.extend(&qd);
-    let t_end = 16.0 * std::f64::consts::TAU / mode.frequency + 0.5;
-    let run = beam
-        .simulator()
-        .rtol(1e-9)
-        .atol(1e-12)
-        .output_step(1e-3)
-        .initial_state(y0)
-        .run(0.0..=t_end)
-        .unwrap();
-    let v: Vec<f64> = run.tip().uy().collect();
-    let measured = measured_frequency(run.times(), &v);
+    let measured = vibrate(&mut beam, y0, mode.frequency);
     // 1.4e-8 measured: the nonlinear shift of the 0.1 mm amplitude, as on the clamped beam.
     assert_relative_eq!(measured, mode.frequency, max_relative = 1e-7);
 }

@@ -94,6 +94,27 @@ fn a_static_tip_load_is_balanced_at_the_root() {
             assert!((g.shear + p).abs() <= 1e-8 * p, "{g:?}");
             assert!((g.moment + p * length).abs() <= 1e-8 * p * length, "{g:?}");
         }
+        // Through every node the outboard part carries the tip load P: shear -P, moment
+        // -P (L - x).
+        let mut cases = vec![num.assembly().section_loads_with(0.0, &y, &zero)];
+        if shear {
+            cases.push(
+                Rest::default()
+                    .assembly()
+                    .section_loads_with(0.0, &y, &zero),
+            );
+        }
+        for sections in cases {
+            assert_eq!(sections.len(), 7);
+            for s in &sections {
+                assert!((s.shear + p).abs() <= 1e-8 * p, "{s:?}");
+                assert!(
+                    (s.moment + p * (length - s.x)).abs() <= 1e-8 * p * length,
+                    "{s:?}"
+                );
+                assert!(s.axial.abs() <= 1e-8 * p, "{s:?}");
+            }
+        }
     }
 }
 
@@ -241,45 +262,6 @@ fn generated_strain_energy_is_the_numeric_one() {
         largest = largest.max(n);
     }
     assert!(largest > 1.0, "{largest}");
-}
-
-#[test]
-fn a_static_tip_load_is_carried_through_every_section() {
-    let p = 250.0;
-    for shear in [true, false] {
-        let num = NumericBeam::new(NumericConfig {
-            elements: 6,
-            shear,
-            geometric_order: 0,
-            rotation: constant(0.0),
-            ..NumericConfig::default()
-        })
-        .unwrap();
-        let n = 18;
-        let y = tip_loaded(&num.tangent_stiffness(&vec![0.0; n]), p);
-        let length = num.params().length;
-        let mut cases = vec![num.assembly().section_loads_with(0.0, &y, &vec![0.0; n])];
-        if shear {
-            let generated = Rest::default();
-            cases.push(
-                generated
-                    .assembly()
-                    .section_loads_with(0.0, &y, &vec![0.0; n]),
-            );
-        }
-        for sections in cases {
-            assert_eq!(sections.len(), 7);
-            for s in &sections {
-                // The outboard part carries the tip load P: shear -P, moment -P (L - x).
-                assert!((s.shear + p).abs() <= 1e-8 * p, "{s:?}");
-                assert!(
-                    (s.moment + p * (length - s.x)).abs() <= 1e-8 * p * length,
-                    "{s:?}"
-                );
-                assert!(s.axial.abs() <= 1e-8 * p, "{s:?}");
-            }
-        }
-    }
 }
 
 #[test]

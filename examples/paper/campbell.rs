@@ -12,6 +12,7 @@ use flexbeam::{Assembly, ElementKernel};
 use plotters::prelude::*;
 
 use crate::common::Table;
+use crate::plot::COLORS;
 
 const SOUTHWELL: ModalOptions = ModalOptions {
     coriolis: false,
@@ -217,19 +218,6 @@ fn axial_story(c: &Campbell) -> String {
     }
     s
 }
-
-const COLORS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
 
 fn plot(
     stem: &Path,

@@ -38,7 +38,8 @@ pub fn register_font() -> bool {
     false
 }
 
-const COLORS: [RGBColor; 10] = [
+/// The palette of every plot of the report.
+pub const COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),

@@ -56,3 +56,16 @@ mod tests {
         assert!((0..100).all(|_| rng.uniform().abs() <= 1.0));
     }
 }
+
+/// The root of `f` in `[lo, hi]`, where `f` changes sign, by bisection to rounding.
+pub fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(lo) * f(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}

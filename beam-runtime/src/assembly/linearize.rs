@@ -215,6 +215,23 @@ impl<K: ElementKernel> Spinning<'_, K> {
         c
     }
 
+    /// The Campbell diagram of `modes(rate, q*)` over `rates`, each rate's equilibrium `q*`
+    /// found from the previous one's; shapes tracked in the metric of the elastic mass
+    /// (constant over the sweep).
+    fn campbell(
+        &self,
+        rates: &[f64],
+        count: usize,
+        modes: impl Fn(f64, Vec<f64>) -> Result<Vec<Mode>, Error>,
+    ) -> Result<Campbell, Error> {
+        let mut start = vec![0.0; self.dof()];
+        modal::track(rates, count, &dense(self.mass), |rate| {
+            let q = self.equilibrium_from(rate, &start)?;
+            start.clone_from(&q);
+            modes(rate, q)
+        })
+    }
+
     /// The linearisation of a beam on a prescribed rotation about the equilibrium `q`.
     pub(super) fn linearize_at(&self, omega: f64, q: Vec<f64>) -> Linearization {
         let n = self.dof();
@@ -283,16 +300,9 @@ impl<K: ElementKernel> Assembly<K> {
         count: usize,
         options: ModalOptions,
     ) -> Result<Campbell, Error> {
-        let mass = self.mass_matrix();
-        let mut last: Option<(f64, Vec<f64>)> = None;
-        modal::track(rates, count, &mass, |rate| {
-            let start = match &last {
-                Some((_, q)) => q.clone(),
-                None => vec![0.0; self.dof()],
-            };
-            let q = self.spinning().equilibrium_from(rate, &start)?;
-            last = Some((rate, q.clone()));
-            self.spinning().linearize_at(rate, q).modes(options)
+        let spinning = self.spinning();
+        spinning.campbell(rates, count, |rate, q| {
+            spinning.linearize_at(rate, q).modes(options)
         })
     }
 }
@@ -367,12 +377,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         count: usize,
         options: ModalOptions,
     ) -> Result<Campbell, Error> {
-        let mut start = vec![0.0; self.dof()];
-        // Shapes are tracked in the metric of the clamped beam's mass (constant over the sweep).
-        let mass = self.mass_matrix();
-        modal::track(rates, count, &mass, |rate| {
-            let q = self.spinning().equilibrium_from(rate, &start)?;
-            start.clone_from(&q);
+        self.spinning().campbell(rates, count, |rate, q| {
             self.linearize_at(rate, q).modes(options)
         })
     }
