@@ -182,7 +182,7 @@ fn the_coriolis_frequency_is_the_one_the_integrator_sees() {
     let shift = (w_southwell - mode.frequency) / mode.frequency;
     assert!(shift > 1e-4 && shift < 1.5e-4, "Coriolis shift {shift:e}");
 
-    let (mut y0, qd) = mode_start(&lin.equilibrium, &mode);
+    let (mut y0, qd) = mode_start(&lin.equilibrium, mode);
     y0.extend(qd);
     let measured = vibrate(&mut blade, y0, mode.frequency);
     // 1.8e-8 measured at this 0.1 mm tip amplitude and 1.8e-6 at 1 mm: the nonlinear

@@ -6,9 +6,9 @@
 //! - Static cantilever, model 1, tip load `P` (the state `K^-1 P`, accelerations zero): shear
 //!   `-P` and moment `-P L` to 1e-8 relative, for generated and numeric beams, Timoshenko and
 //!   Euler-Bernoulli (the overall balance holds exactly for the discretised beam).
-//! - Centrifugal equilibrium at a constant 0.3 rad/s: the axial force is minus
-//!   `int rho A Omega^2 x dx` over the span to 1e-6 (the deflection changes it by about
-//!   `rho Omega^2 L^2 / (3 E)` = 1.3e-7 relative).
+//! - Centrifugal equilibrium at a constant 0.3 rad/s: the axial force at the root is minus
+//!   `int rho A Omega^2 x dx` over the span to 1e-6 of it (the deflection changes it by about
+//!   `rho Omega^2 L^2 / (3 E)` = 1.3e-7 relative), and through every node the outboard part's.
 //! - Along the spin-up the generated and the numeric beam give the same root history.
 //! - Drive torque (`Assembly::drive_torque`) along the spin-up: the free hub's inverse dynamics
 //!   (`NumericFreeBeam::torque_for`) at the same states gives the same history to 1e-6 of its
@@ -116,33 +116,6 @@ fn a_static_tip_load_is_balanced_at_the_root() {
             }
         }
     }
-}
-
-#[test]
-fn the_centrifugal_load_is_carried_at_the_root() {
-    let omega = 0.3;
-    let num = NumericBeam::new(NumericConfig {
-        elements: 8,
-        rotation: constant(omega),
-        ..NumericConfig::default()
-    })
-    .unwrap();
-    let q = centrifugal_equilibrium(&num, omega).unwrap();
-    let mut y = q.as_slice().to_vec();
-    y.extend(vec![0.0; q.len()]);
-    let r = num.assembly().root_loads(0.0, &y).unwrap();
-    let p = num.params();
-    let (a, b) = (p.hub_radius, p.hub_radius + p.length);
-    let expected = -p.mass_per_length * omega * omega * (b * b - a * a) / 2.0;
-    println!(
-        "axial {:.1e} relative",
-        (r.axial - expected).abs() / expected.abs()
-    );
-    assert!(
-        (r.axial - expected).abs() <= 1e-6 * expected.abs(),
-        "{r:?} {expected}"
-    );
-    assert!(r.shear.abs() <= 1e-6 * expected.abs(), "{r:?}");
 }
 
 #[test]
@@ -277,6 +250,9 @@ fn the_centrifugal_load_accumulates_towards_the_root() {
     let mut y = q.as_slice().to_vec();
     y.extend(vec![0.0; q.len()]);
     let sections = num.assembly().section_loads(0.0, &y).unwrap();
+    // The root loads are node 0's.
+    let r = num.assembly().root_loads(0.0, &y).unwrap();
+    assert_eq!(r, sections[0].at(0.0));
     let p = num.params();
     let tip = p.hub_radius + p.length;
     let root = p.mass_per_length * omega * omega * tip * tip / 2.0;

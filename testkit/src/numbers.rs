@@ -1,5 +1,5 @@
-//! Small numerical tools the tests share: deterministic pseudo-random states and Simpson's rule
-//! on an output grid.
+//! Small numerical tools the tests share: deterministic pseudo-random states, Simpson's rule
+//! on an output grid and bisection.
 
 use crate::jacobian::StateLayout;
 
@@ -41,6 +41,19 @@ pub fn simpson(values: &[f64], dt: f64) -> Option<f64> {
     )
 }
 
+/// The root of `f` in `[lo, hi]`, where `f` changes sign, by bisection to rounding.
+pub fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(lo) * f(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -55,17 +68,4 @@ mod tests {
         let mut rng = Lcg(1);
         assert!((0..100).all(|_| rng.uniform().abs() <= 1.0));
     }
-}
-
-/// The root of `f` in `[lo, hi]`, where `f` changes sign, by bisection to rounding.
-pub fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if f(lo) * f(mid) <= 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }
