@@ -111,9 +111,9 @@ pub fn campbell<K: ElementKernel>(dir: &Path, png: bool, blade: &Assembly<K>) ->
          from 0 to 15 rad/s in steps of 0.1 rad/s ({} rates, {seconds:.2} s; the plot shows the \
          two below 50 rad/s), with the engine orders 1P, 2P, 3P and their crossings (circles), \
          located by linear interpolation between rates. The first in-plane mode stiffens only \
-         weakly (`w^2 = w0^2 + 0.193 Omega^2` at low speed), so it stays below 1P from {:.2} rad/s \
-         on, where a once-per-revolution excitation (gravity on a horizontal-axis rotor) is \
-         resonant.\n\n{}",
+         weakly (`w^2 = w0^2 + 0.193 Omega^2` at low speed), so it meets 1P at {:.2} rad/s, \
+         where a once-per-revolution excitation (gravity on a horizontal-axis rotor) is \
+         resonant, and stays below it at higher rates.\n\n{}",
         low.len(),
         crossings
             .iter()
