@@ -255,21 +255,31 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// The loads through every node at time `t` in the state `y` (see
     /// [`Assembly::section_loads`]): the frame's rate and angular acceleration are the hub's.
     pub fn section_loads(&self, t: f64, y: &[f64]) -> Result<Vec<super::SectionLoads>, Error> {
+        self.loads_through(t, y, 0..=self.kernel.elements())
+    }
+
+    /// The root loads at time `t` in the state `y` (node 0 of
+    /// [`section_loads`](Self::section_loads)).
+    pub fn root_loads(&self, t: f64, y: &[f64]) -> Result<super::RootLoads, Error> {
+        Ok(self.loads_through(t, y, 0..=0)?[0].at(t))
+    }
+
+    /// The loads through the nodes `nodes` at time `t` in the state `y`.
+    fn loads_through(
+        &self,
+        t: f64,
+        y: &[f64],
+        nodes: std::ops::RangeInclusive<usize>,
+    ) -> Result<Vec<super::SectionLoads>, Error> {
         let o = self.coordinates();
         let (alpha, qdd) = self.accelerations(t, y)?;
         Ok(super::loads::sections(
             (&self.kernel, self.attachments.element_gravity(y[0])),
             |k| self.damping_block(k),
             &self.params,
-            (y[o], alpha),
-            (&y[1..o], &y[o + 1..], &qdd),
+            ((y[o], alpha), (&y[1..o], &y[o + 1..], &qdd)),
+            nodes,
         ))
-    }
-
-    /// The root loads at time `t` in the state `y` (node 0 of
-    /// [`section_loads`](Self::section_loads)).
-    pub fn root_loads(&self, t: f64, y: &[f64]) -> Result<super::RootLoads, Error> {
-        Ok(self.section_loads(t, y)?[0].at(t))
     }
 
     /// Replaces the hub's torque law, keeping its inertia and initial angle and rate: a run-time

@@ -92,7 +92,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// rather than solved for: at a static equilibrium under loads the system does not contain
     /// (a tip load, say), `qdd = 0` gives the reaction to them.
     pub fn root_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> RootLoads {
-        self.section_loads_with(t, y, qdd)[0].at(t)
+        self.loads_through(t, y, qdd, 0..=0)[0].at(t)
     }
 
     /// The loads at every node `j = 0 ..= n_e` at time `t` in the state `y = [q, q']`: the
@@ -106,6 +106,17 @@ impl<K: ElementKernel> Assembly<K> {
     /// [`section_loads`](Self::section_loads) with the accelerations `qdd` given (see
     /// [`root_loads_with`](Self::root_loads_with)).
     pub fn section_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> Vec<SectionLoads> {
+        self.loads_through(t, y, qdd, 0..=self.kernel().elements())
+    }
+
+    /// The loads through the nodes `nodes`, the accelerations `qdd` given.
+    fn loads_through(
+        &self,
+        t: f64,
+        y: &[f64],
+        qdd: &[f64],
+        nodes: std::ops::RangeInclusive<usize>,
+    ) -> Vec<SectionLoads> {
         let (q, qd) = y.split_at(self.dof());
         let kin = self.rotation().at(t);
         let gravity = self.attachments().element_gravity(kin.theta);
@@ -113,8 +124,8 @@ impl<K: ElementKernel> Assembly<K> {
             (self.kernel(), gravity),
             |k| self.damping_block(k),
             self.params(),
-            (kin.omega, kin.alpha),
-            (q, qd, qdd),
+            ((kin.omega, kin.alpha), (q, qd, qdd)),
+            nodes,
         )
     }
 
@@ -335,38 +346,41 @@ fn element_residual<K: ElementKernel>(
     })
 }
 
-/// The loads through every node `0 ..= n_e` of a beam whose frame turns at `w` with
-/// acceleration `alpha`, each element loaded by `gravity` (its consistent load): element `k`'s
-/// node-a equations for node `k`, minus the last element's node-b equations at the tip.
+/// The frame's rate and angular acceleration `(w, alpha)`.
+type Rates = (f64, f64);
+
+/// The elastic coordinates, their rates and accelerations `(q, q', q'')`.
+type States<'a> = (&'a [f64], &'a [f64], &'a [f64]);
+
+/// The loads through the nodes `nodes` (within `0 ..= n_e`) of a beam whose frame turns at `w`
+/// with acceleration `alpha`, each element loaded by `gravity` (its consistent load): element
+/// `k`'s node-a equations for node `k`, minus the last element's node-b equations at the tip.
 pub(super) fn sections<'a, K: ElementKernel>(
     (kernel, gravity): (&K, [f64; 6]),
     damping: impl Fn(usize) -> Option<&'a Block6>,
     params: &BeamParams,
-    rates: (f64, f64),
-    states: (&[f64], &[f64], &[f64]),
+    (rates, states): (Rates, States<'_>),
+    nodes: std::ops::RangeInclusive<usize>,
 ) -> Vec<SectionLoads> {
     let ne = kernel.elements();
     let l = params.length / ne as f64;
-    let station = |j: usize| params.hub_radius + j as f64 * l;
-    let mut out: Vec<SectionLoads> = (0..ne)
-        .map(|k| {
+    nodes
+        .map(|j| {
+            // The tip's from the inboard side: minus the last element's node-b equations.
+            let (k, first, sign) = if j < ne {
+                (j, 0, 1.0)
+            } else {
+                (ne - 1, 3, -1.0)
+            };
             let r = element_residual((kernel, damping(k), &gravity), k, rates, states);
             SectionLoads {
-                x: station(k),
-                axial: r[0],
-                shear: r[1],
-                moment: r[2],
+                x: params.hub_radius + j as f64 * l,
+                axial: sign * r[first],
+                shear: sign * r[first + 1],
+                moment: sign * r[first + 2],
             }
         })
-        .collect();
-    let r = element_residual((kernel, damping(ne - 1), &gravity), ne - 1, rates, states);
-    out.push(SectionLoads {
-        x: station(ne),
-        axial: -r[3],
-        shear: -r[4],
-        moment: -r[5],
-    });
-    out
+        .collect()
 }
 
 /// Writes the root loads as CSV with the header `t,axial_n,shear_n,moment_nm`.

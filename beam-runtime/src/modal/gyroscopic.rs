@@ -88,14 +88,13 @@ pub fn quadratic_modes(
     } else {
         general_pairs(&a, n)?
     };
-    let mass = m;
+    let (phi, mass) = (complex(&phi), complex(m));
     let mut modes: Vec<Mode> = pairs
         .into_iter()
         .map(|(lambda, v)| {
             // Back to physical coordinates: eta = p / s, x = Phi eta.
             let eta = DVector::from_fn(n, |i, _| v[i] / s[i]);
-            let x = phi.map(|c| Complex::new(c, 0.0)) * eta;
-            mode_from(lambda, normalized(x, mass), mass, &axial)
+            mode_from(lambda, normalized(&phi * eta, &mass), &mass, &axial)
         })
         .collect();
     modes.sort_by(|a, b| a.frequency.total_cmp(&b.frequency));
@@ -186,9 +185,14 @@ fn inverse_iteration(
     Ok(v)
 }
 
+/// `a` as a complex matrix.
+fn complex(a: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
+    a.map(|v| Complex::new(v, 0.0))
+}
+
 /// `x` scaled to `x^H M x = 1`, its largest entry real and positive.
-fn normalized(mut x: DVector<Complex<f64>>, m: &DMatrix<f64>) -> DVector<Complex<f64>> {
-    let energy = hermitian_form(&x, m, &x).re;
+fn normalized(mut x: DVector<Complex<f64>>, m: &DMatrix<Complex<f64>>) -> DVector<Complex<f64>> {
+    let energy = x.dotc(&(m * &x)).re;
     let big = x
         .iter()
         .copied()
@@ -203,24 +207,14 @@ fn normalized(mut x: DVector<Complex<f64>>, m: &DMatrix<f64>) -> DVector<Complex
     x
 }
 
-/// `a^H M b` for a real symmetric `M`.
-pub(crate) fn hermitian_form(
-    a: &DVector<Complex<f64>>,
-    m: &DMatrix<f64>,
-    b: &DVector<Complex<f64>>,
-) -> Complex<f64> {
-    let mb = m.map(|v| Complex::new(v, 0.0)) * b;
-    a.dotc(&mb)
-}
-
 /// A [`Mode`] from its eigenvalue and `M`-normalized shape.
 fn mode_from(
     lambda: Complex<f64>,
     shape: DVector<Complex<f64>>,
-    m: &DMatrix<f64>,
+    m: &DMatrix<Complex<f64>>,
     axial: &impl Fn(usize) -> bool,
 ) -> Mode {
-    let mx = m.map(|v| Complex::new(v, 0.0)) * &shape;
+    let mx = m * &shape;
     let axial_energy: f64 = (0..shape.len())
         .filter(|&j| axial(j))
         .map(|j| (shape[j].conj() * mx[j]).re)
