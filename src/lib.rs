@@ -156,7 +156,7 @@ pub mod prelude {
     pub use beam_runtime::rotation::{constant, custom, spin_up};
     pub use beam_runtime::{
         BeamModel, BeamParams, Error, Gravity, Kinematics, Method, OdeSystem, Options, Rotation,
-        Run, Simulate, StaticOptions, Stats, Stepper, TipBody, TipLoad,
+        Run, Section, Sections, Simulate, StaticOptions, Stats, Stepper, TipBody, TipLoad,
     };
 }
 
@@ -166,8 +166,9 @@ pub mod prelude {
 pub mod __private {
     pub use beam_runtime::{__forward_beam_system, __nalgebra};
     pub use beam_runtime::{
-        Assembly, BandMatrix, BeamModel, BeamParams, Corotational, Damping, ElementKernel, Error,
-        FreeAssembly, FreeHub, HubKernel, Kinematics, OdeSystem, Rotation,
+        Assembly, BandMatrix, BeamModel, BeamParams, Corotational, Damping, ElementKernel,
+        ElementSection, Error, FreeAssembly, FreeHub, HubKernel, Kinematics, OdeSystem, Rotation,
+        Sections,
     };
 
     /// The element assembly's local patterns and the mesh's global patterns.

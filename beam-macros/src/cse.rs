@@ -315,6 +315,7 @@ mod tests {
             accelerating: true,
             damping: true,
             averaged: false,
+            varying: false,
         };
         let eq = element_equations(&scene);
         let jac = jacobian(&eq);

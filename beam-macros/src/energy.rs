@@ -38,6 +38,9 @@ pub struct Scene {
     /// Model 3's quartic term with the element-averaged `(u_y,x)^2`, model 4's membrane part
     /// of `E_xx` by its element mean (no effect below order 2).
     pub averaged: bool,
+    /// Section properties linear along each element (the macro's `sections: varying`), with
+    /// the slope symbols [`var::slope`].
+    pub varying: bool,
 }
 
 /// The shape functions of one element: `u_x = nx0 . e + eta nx1 . e`, `u_y = ny . e`.
@@ -120,23 +123,38 @@ impl Shape {
 
 /// `int f dV` over the element, with section symbols `area_sym` (for `int m dA`) and
 /// `inertia_sym` (for `int m y^2 dA`) of the material property `m` that `f` is weighted by.
-pub fn volume_integral(f: &Poly, area_sym: usize, inertia_sym: usize) -> Poly {
-    section_integral(f, area_sym, inertia_sym, None)
+/// With `varying` sections every property is linear along the element, `p + dp (xi - 1/2)`
+/// with the slope symbol [`var::slope`]`(p)`.
+pub fn volume_integral(f: &Poly, area_sym: usize, inertia_sym: usize, varying: bool) -> Poly {
+    section_integral(f, [area_sym, inertia_sym], None, varying)
+}
+
+/// A section property along the element: `p`, or `p + dp (xi - 1/2)` for varying sections.
+fn property(sym: usize, varying: bool) -> Poly {
+    let p = Poly::var(sym);
+    if varying {
+        let centred = Poly::var(var::XI) - &Poly::int(1).scale(Rat::new(1, 2));
+        p + &(&Poly::var(var::slope(sym)) * &centred)
+    } else {
+        p
+    }
 }
 
 /// [`volume_integral`] of a density with powers of `eta` up to 4: `fourth_sym` stands for
 /// `int m y^4 dA`; odd powers vanish on a section symmetric about its bending axis.
 fn section_integral(
     f: &Poly,
-    area_sym: usize,
-    inertia_sym: usize,
+    [area_sym, inertia_sym]: [usize; 2],
     fourth_sym: Option<usize>,
+    varying: bool,
 ) -> Poly {
     let section = f.map_power(var::ETA, |k| match k {
-        0 => Some(Poly::var(area_sym)),
+        0 => Some(property(area_sym, varying)),
         1 | 3 => None,
-        2 => Some(Poly::var(inertia_sym).mul_var(var::L, -2)),
-        4 if fourth_sym.is_some() => Some(Poly::var(fourth_sym.unwrap()).mul_var(var::L, -4)),
+        2 => Some(property(inertia_sym, varying).mul_var(var::L, -2)),
+        4 if fourth_sym.is_some() => {
+            Some(property(fourth_sym.unwrap(), varying).mul_var(var::L, -4))
+        }
         _ => panic!("eta^{k} in an energy density: only A, I and J4 are known of the section"),
     });
     section.integrate_unit(var::XI).mul_var(var::L, 1)
@@ -156,7 +174,7 @@ pub fn undeformed() -> (Poly, Poly) {
 /// of the centrifugal term, `omega^2/2 int rho (eta Nx1 e)^2 dV`, is left out: it is the
 /// `omega^2/2 rho I psi^2` that the linearised section rotation `u_x = -y psi` adds to
 /// `int rho |s|^2`, where a rigidly turned section keeps `int rho y^2 dA = rho I`.
-pub fn kinetic(shape: &Shape, rigid_sections: bool) -> Poly {
+pub fn kinetic(shape: &Shape, rigid_sections: bool, varying: bool) -> Poly {
     let (ux, uy) = shape.displacement(var::E);
     let (vx, vy) = shape.displacement(var::D);
     let (x0, y0) = undeformed();
@@ -169,7 +187,7 @@ pub fn kinetic(shape: &Shape, rigid_sections: bool) -> Poly {
         let section = ux.map_power(var::ETA, |k| (k == 1).then(|| Poly::var(var::ETA)));
         density = density - &(&(&w * &w) * &(&section * &section)).scale(Rat::new(1, 2));
     }
-    volume_integral(&density, var::RHOA, var::RHOI)
+    volume_integral(&density, var::RHOA, var::RHOI, varying)
 }
 
 /// The strain gradients `(u_x,x, u_x,y, u_y,x)` in terms of `e`.
@@ -184,13 +202,13 @@ pub fn gradients(shape: &Shape) -> (Poly, Poly, Poly) {
 }
 
 /// The linear (model 1) strain energy `U_E + U_S` (`U_S` only with shear).
-pub fn strain_linear(shape: &Shape, shear: bool) -> Poly {
+pub fn strain_linear(shape: &Shape, shear: bool, varying: bool) -> Poly {
     let (a, c, d) = gradients(shape);
     let half = Rat::new(1, 2);
-    let mut u = volume_integral(&(&a * &a).scale(half), var::EA, var::EI);
+    let mut u = volume_integral(&(&a * &a).scale(half), var::EA, var::EI, varying);
     if shear {
         let g = &c + &d;
-        u = u + &volume_integral(&(&g * &g).scale(half), var::KGA, var::KGI);
+        u = u + &volume_integral(&(&g * &g).scale(half), var::KGA, var::KGI, varying);
     }
     u
 }
@@ -200,25 +218,27 @@ pub fn strain(shape: &Shape, scene: &Scene) -> Poly {
     if scene.geometric_order == crate::validate::FULL {
         return strain_full(shape, scene);
     }
-    let mut u = strain_linear(shape, scene.shear);
+    let v = scene.varying;
+    let mut u = strain_linear(shape, scene.shear, v);
     if scene.geometric_order >= 1 {
         let (a, c, d) = gradients(shape);
         let d2 = &d * &d;
-        u = u + &volume_integral(&(&a * &d2).scale(Rat::new(1, 2)), var::EA, var::EI);
+        u = u + &volume_integral(&(&a * &d2).scale(Rat::new(1, 2)), var::EA, var::EI, v);
         if scene.shear && scene.shear_geometric {
             let inner = &c * &c + &(&c * &d);
-            u = u + &volume_integral(&(&a * &inner), var::KGA, var::KGI);
+            u = u + &volume_integral(&(&a * &inner), var::KGA, var::KGI, v);
         }
         if scene.geometric_order >= 2 && scene.averaged {
             // E A l / 8 (mean over the element of d^2)^2; d = u_y,x has no eta, so the section
-            // integral is just A and the element mean is the integral over xi in [0, 1].
+            // integral is just A and the element mean is the integral over xi in [0, 1]. With
+            // varying sections the mean E A multiplies it (the slope integrates to zero).
             let mean = d2.integrate_unit(var::XI);
             u = u + &(&mean * &mean)
                 .mul_var(var::EA, 1)
                 .mul_var(var::L, 1)
                 .scale(Rat::new(1, 8));
         } else if scene.geometric_order >= 2 {
-            u = u + &volume_integral(&(&d2 * &d2).scale(Rat::new(1, 8)), var::EA, var::EI);
+            u = u + &volume_integral(&(&d2 * &d2).scale(Rat::new(1, 8)), var::EA, var::EI, v);
         }
     }
     u
@@ -236,13 +256,19 @@ fn strain_full(shape: &Shape, scene: &Scene) -> Poly {
         let membrane = exx.map_power(var::ETA, |k| (k == 0).then(|| Poly::int(1)));
         exx = &(exx - &membrane) + &membrane.integrate_unit(var::XI);
     }
-    let mut u = section_integral(&(&exx * &exx).scale(half), var::EA, var::EI, Some(var::EJ4));
+    let v = scene.varying;
+    let mut u = section_integral(
+        &(&exx * &exx).scale(half),
+        [var::EA, var::EI],
+        Some(var::EJ4),
+        v,
+    );
     if scene.shear {
         let mut gamma = &c + &d;
         if scene.shear_geometric {
             gamma = gamma + &(&p * &c);
         }
-        u = u + &volume_integral(&(&gamma * &gamma).scale(half), var::KGA, var::KGI);
+        u = u + &volume_integral(&(&gamma * &gamma).scale(half), var::KGA, var::KGI, v);
     }
     u
 }
@@ -329,6 +355,7 @@ mod tests {
                 accelerating: true,
                 damping: false,
                 averaged,
+                varying: false,
             };
             let u = strain(&Shape::new(shear), &scene);
             let ur = relative(&u);

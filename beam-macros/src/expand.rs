@@ -29,6 +29,7 @@ pub fn scene(cfg: &Config) -> Scene {
         ),
         damping: cfg.damping.is_some(),
         averaged: cfg.membrane == MembraneKind::Averaged,
+        varying: cfg.varying_sections,
     }
 }
 
@@ -97,6 +98,7 @@ fn fallback(decl: &crate::parse::SystemDecl) -> TokenStream {
             pub const STATE_SIZE: usize = 0;
             pub const DERIVATION_SECONDS: f64 = 0.0;
             pub fn default_params() -> #rt::BeamParams { ::core::unreachable!() }
+            pub fn with_sections(params: #rt::BeamParams, sections: #rt::Sections) -> #result { ::core::unreachable!() }
             pub fn new(params: #rt::BeamParams) -> #result { ::core::unreachable!() }
             pub fn with_rotation(mut self, rotation: #rt::Rotation) -> #result { ::core::unreachable!() }
             pub fn set_rotation(&mut self, rotation: #rt::Rotation) -> ::core::result::Result<(), #rt::Error> { ::core::unreachable!() }
@@ -268,6 +270,27 @@ mod tests {
         assert!(!text.contains("* 0.0") && !text.contains("0.0f64 *"));
         // The elastic force is written in the relative variables.
         assert!(force.contains("let dv = e4 - e1 ;") && force.contains("let r2 ="));
+    }
+
+    #[test]
+    fn varying_sections_add_the_slopes_and_their_constructor() {
+        let coefficients = |file: &syn::File| -> String {
+            let text = quote!(#file).to_string();
+            text.split("= * s ;")
+                .skip(1)
+                .map(|b| b.split("fn ").next().unwrap().to_string())
+                .collect()
+        };
+        let varying = expand_file(quote! { struct T { elements: 2, sections: varying } });
+        let uniform = expand_file(quote! { struct U { elements: 2 } });
+        let (cv, cu) = (coefficients(&varying), coefficients(&uniform));
+        for slope in ["dea", "dei", "dkga", "drhoa", "drhoi"] {
+            let word = format!(" {slope} ");
+            assert!(cv.contains(&word), "no `{slope}` in a varying section's coefficients");
+            assert!(!cu.contains(&word), "`{slope}` in a uniform section's coefficients");
+        }
+        assert!(impl_fns(&varying).iter().any(|f| f == "::with_sections"));
+        assert!(!impl_fns(&uniform).iter().any(|f| f == "::with_sections"));
     }
 
     #[test]

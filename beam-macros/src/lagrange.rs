@@ -81,7 +81,7 @@ pub fn diff_e(p: &Poly, j: usize) -> Poly {
 #[allow(clippy::needless_range_loop)] // `i` indexes the equations and the columns of `dr`
 pub fn element_equations(scene: &Scene) -> Equations {
     let shape = Shape::new(scene.shear);
-    let t = kinetic(&shape, scene.corotational);
+    let t = kinetic(&shape, scene.corotational, scene.varying);
     let u = relative(&strain(&shape, scene));
     let du: Vec<Poly> = (0..4).map(|k| u.diff(var::R + k)).collect();
     let dr = relative_jacobian();
@@ -108,7 +108,7 @@ pub fn element_equations(scene: &Scene) -> Equations {
     }
     let stiffness = scene
         .damping
-        .then(|| hessian(&strain_linear(&shape, scene.shear)));
+        .then(|| hessian(&strain_linear(&shape, scene.shear, scene.varying)));
     Equations {
         mass,
         force,
@@ -149,7 +149,7 @@ pub struct FreeJacobian {
 
 /// Derives the hub-angle equation terms of one element of `scene`.
 pub fn free_equations(scene: &Scene) -> FreeEquations {
-    let t = kinetic(&Shape::new(scene.shear), scene.corotational);
+    let t = kinetic(&Shape::new(scene.shear), scene.corotational, scene.varying);
     let eq = time_derivative(&t.diff(var::OMEGA));
     let polar = eq.diff(var::ALPHA);
     let coupling = (0..6).map(|j| eq.diff(var::DD + j)).collect();
@@ -205,6 +205,7 @@ mod tests {
             accelerating: true,
             damping: false,
             averaged: false,
+            varying: false,
         }
     }
 
@@ -316,7 +317,7 @@ mod tests {
                 let eq = element_equations(&sc);
                 let u = strain(&shape, &sc);
                 let (x0, y0) = undeformed();
-                let rho = |f: &Poly| volume_integral(f, var::RHOA, var::RHOI);
+                let rho = |f: &Poly| volume_integral(f, var::RHOA, var::RHOI, false);
                 let cols: Vec<(Poly, Poly)> = (0..6).map(|j| shape.column(j)).collect();
                 let w = p(var::OMEGA);
                 let w2 = &w * &w;
@@ -356,7 +357,7 @@ mod tests {
             let fr = free_equations(&sc);
             let eq = element_equations(&sc);
             let (x0, y0) = undeformed();
-            let rho = |f: &Poly| volume_integral(f, var::RHOA, var::RHOI);
+            let rho = |f: &Poly| volume_integral(f, var::RHOA, var::RHOI, false);
             let (ux, uy) = shape.displacement(var::E);
             let (sx, sy) = (&x0 + &ux, &y0 + &uy);
             assert_eq!(fr.polar, rho(&(&sx * &sx + &(&sy * &sy))));
@@ -389,7 +390,7 @@ mod tests {
         // Damping is the run-time assembly's: the force is unchanged, the linear stiffness is
         // supplied for `C_e = a M_e + b K0_e`.
         assert_eq!(eq.force, eqd.force);
-        let k0 = hessian(&strain_linear(&Shape::new(true), true));
+        let k0 = hessian(&strain_linear(&Shape::new(true), true, false));
         assert_eq!(eqd.stiffness, Some(k0));
     }
 }

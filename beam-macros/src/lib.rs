@@ -35,6 +35,8 @@ mod validate;
 ///         membrane: paper,              // paper (default) | averaged: model 3's quartic term
 ///                                       // E A l/8 (mean (u_y,x)^2)^2 per element (locking-free);
 ///                                       // model 4: the element mean of E_xx's membrane part
+///         sections: uniform,            // uniform (default) | varying: section properties along the
+///                                       // span, set at run time (`with_sections`)
 ///         shear_geometric: true,        // keep the shear strain's geometric part (default true)
 ///         corotational: false,          // strains in each element's chord frame (default false)
 ///         rotation: spin_up(6.0, 15.0), // spin_up(ws, ts) | constant(omega) | prescribed(path)
@@ -60,6 +62,11 @@ mod validate;
 /// integral uses the fourth moment `J4 = ∫y^4 dA` (`BeamParams::fourth_moment`).
 /// `shear_geometric: false` keeps only the linear shear strain `u_x,y + u_y,x` (models 2 and 3:
 /// leaves `U_nl12` out), as `NumericConfig::shear_geometric` does.
+///
+/// `sections: varying` adds the slope of every section property along an element to the
+/// derivation (each property linear in the element, FORMULATION.md §2, "Varying sections") and a
+/// constructor `with_sections(params, flexbeam::Sections)` taking a linear taper, a table of
+/// stations or a function of the span; the stations are fitted per element at run time.
 ///
 /// `corotational: true` evaluates each element's strain energy in the frame of its own chord
 /// (`flexbeam::Corotational`, `NumericConfig::corotational`): a rigid rotation of an element

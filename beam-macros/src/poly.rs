@@ -12,7 +12,7 @@ use std::ops::{Add, Mul, Neg, Sub};
 use crate::rational::Rat;
 
 /// Number of variables.
-pub const NV: usize = 37;
+pub const NV: usize = 44;
 
 /// Exponent vector of one monomial.
 pub type Mono = [i8; NV];
@@ -60,12 +60,50 @@ pub mod var {
     pub const ALPHA: usize = 35;
     /// `E J4` with `J4 = ∫y^4 dA`, the fourth moment of the section (model 4 only).
     pub const EJ4: usize = 36;
+    /// The slopes of the section properties along an element of a beam with varying
+    /// sections: property `p` is `p + dp (xi - 1/2)` (see [`slope`]), in the order `EA`, `EI`,
+    /// `kGA`, `kGI`, `rhoA`, `rhoI`, `EJ4`.
+    pub const DEA: usize = 37;
+    /// Slope of `E I`.
+    pub const DEI: usize = 38;
+    /// Slope of `kappa G A`.
+    pub const DKGA: usize = 39;
+    /// Slope of `kappa G I`.
+    pub const DKGI: usize = 40;
+    /// Slope of `rho A`.
+    pub const DRHOA: usize = 41;
+    /// Slope of `rho I`.
+    pub const DRHOI: usize = 42;
+    /// Slope of `E J4`.
+    pub const DEJ4: usize = 43;
     /// The symbols a coefficient may contain, in the order of the generated symbol array.
-    pub const PARAMS: [usize; 11] = [L, EA, EI, KGA, KGI, RHOA, RHOI, PHI, IP, XA, EJ4];
-    /// Names of the parameter symbols, aligned with [`PARAMS`].
-    pub const PARAM_NAMES: [&str; 11] = [
-        "l", "EA", "EI", "kGA", "kGI", "rhoA", "rhoI", "phi", "ip", "xa", "EJ4",
+    pub const PARAMS: [usize; 18] = [
+        L, EA, EI, KGA, KGI, RHOA, RHOI, PHI, IP, XA, EJ4, DEA, DEI, DKGA, DKGI, DRHOA, DRHOI,
+        DEJ4,
     ];
+    /// Names of the parameter symbols, aligned with [`PARAMS`].
+    pub const PARAM_NAMES: [&str; 18] = [
+        "l", "EA", "EI", "kGA", "kGI", "rhoA", "rhoI", "phi", "ip", "xa", "EJ4", "dEA", "dEI",
+        "dkGA", "dkGI", "drhoA", "drhoI", "dEJ4",
+    ];
+    /// The slope symbol of a section property symbol (`EA`, `EI`, `kGA`, `kGI`, `rhoA`,
+    /// `rhoI`, `EJ4`).
+    pub fn slope(v: usize) -> usize {
+        match v {
+            EA => DEA,
+            EI => DEI,
+            KGA => DKGA,
+            KGI => DKGI,
+            RHOA => DRHOA,
+            RHOI => DRHOI,
+            EJ4 => DEJ4,
+            _ => panic!("{} is not a section property", name(v)),
+        }
+    }
+    /// Whether `v` is the slope of a section property (present only for varying sections).
+    pub fn is_slope(v: usize) -> bool {
+        (DEA..=DEJ4).contains(&v)
+    }
     /// Whether `v` is a state variable (coordinate, rate, acceleration, relative strain
     /// variable, omega or alpha).
     pub fn is_state(v: usize) -> bool {

@@ -15,11 +15,12 @@ pub const FULL: u8 = 3;
 pub const MAX_ELEMENTS: usize = 4096;
 
 /// The settings a system accepts, in the order the docs list them.
-pub const KEYS: [&str; 18] = [
+pub const KEYS: [&str; 19] = [
     "elements",
     "shear",
     "geometric_order",
     "membrane",
+    "sections",
     "shear_geometric",
     "corotational",
     "rotation",
@@ -104,6 +105,9 @@ pub struct Config {
     pub shear_geometric: bool,
     /// Strains in each element's chord frame (`runtime::Corotational`).
     pub corotational: bool,
+    /// Section properties varying along the span (`sections: varying`): every element's
+    /// properties linear along it, set at run time (`runtime::Sections`).
+    pub varying_sections: bool,
     /// The rotation law.
     pub rotation: RotationSpec,
     /// Analytic or finite-difference Jacobian.
@@ -449,6 +453,7 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
         membrane: MembraneKind::Paper,
         shear_geometric: true,
         corotational: false,
+        varying_sections: false,
         rotation: RotationSpec::SpinUp { ws: 6.0, ts: 15.0 },
         jacobian: JacobianKind::Analytic,
         damping: None,
@@ -528,6 +533,23 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                         format!(
                             "`membrane` must be `paper` (the paper's pointwise quartic term) or \
                              `averaged` (element-averaged membrane strain){s}"
+                        ),
+                    );
+                }
+            },
+            "sections" => match word(v).map(|w| w.to_string()).as_deref() {
+                Some("uniform") => cfg.varying_sections = false,
+                Some("varying") => cfg.varying_sections = true,
+                other => {
+                    let s = other
+                        .and_then(|o| suggest(o, &["uniform", "varying"]))
+                        .map(|s| format!("; did you mean `{s}`?"))
+                        .unwrap_or_default();
+                    errs.at(
+                        v,
+                        format!(
+                            "`sections` must be `uniform` (the section of the parameters) or \
+                             `varying` (set along the span at run time with `with_sections`){s}"
                         ),
                     );
                 }
@@ -807,6 +829,19 @@ mod tests {
             .err()
             .unwrap()
             .contains("free(hub_inertia = J, torque = path::to::torque_law)"));
+    }
+
+    #[test]
+    fn section_words() {
+        let c = check(quote! { struct A { elements: 1 } });
+        assert!(!c.ok().unwrap().varying_sections);
+        let c = check(quote! { struct A { elements: 1, sections: varying } });
+        assert!(c.ok().unwrap().varying_sections);
+        let e = check(quote! { struct A { elements: 1, sections: varyng } })
+            .err()
+            .unwrap();
+        assert!(e.contains("did you mean `varying`?"), "{e}");
+        assert!(e.contains("`sections` must be `uniform`"), "{e}");
     }
 
     #[test]

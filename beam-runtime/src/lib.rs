@@ -9,7 +9,8 @@
 //!   Radau IIA 5 and Dormand-Prince 5(4), with MATLAB statistics.
 //! - [`modal`]: modes of a spinning beam about its centrifugal equilibrium, Coriolis coupling
 //!   included, and Campbell diagrams, for every beam system.
-//! - [`params`], [`rotation`]: physical parameters (paper Table I) and prescribed rotation laws.
+//! - [`params`], [`rotation`]: physical parameters (paper Table I) and prescribed rotation laws;
+//!   [`section`]: cross-sections varying along the span.
 
 pub mod assembly;
 pub mod band;
@@ -20,6 +21,7 @@ pub mod modal;
 pub mod numeric;
 pub mod params;
 pub mod rotation;
+pub mod section;
 pub mod solvers;
 pub mod stats;
 pub mod system;
@@ -34,6 +36,7 @@ pub use error::Error;
 pub use health::Warning;
 pub use params::BeamParams;
 pub use rotation::{Kinematics, Rotation};
+pub use section::{ElementSection, Section, SectionLaw, Sections};
 pub use solvers::{integrate, AbsTol, Method, Options, Solution, Stepper};
 pub use stats::Stats;
 pub use system::{MassKind, OdeSystem, SecondOrder};

@@ -15,6 +15,8 @@
 //!
 //! It also holds what the tests, benchmarks and examples share, declared once:
 //!
+//! - [`agreement`]: two systems that should be one function compared at random states, and
+//!   an analytic Jacobian against differences over its pattern;
 //! - [`jacobian`]: the check of an analytic Jacobian against Richardson-extrapolated central
 //!   differences of the right-hand side, for the prescribed and the free-hub state layouts;
 //! - [`numbers`]: deterministic pseudo-random states and Simpson's rule;
@@ -22,6 +24,7 @@
 //! - [`timing`]: the median of a sample and the median time per call;
 //! - [`report`]: the named sections of `report/performance.md` that the benchmarks write.
 
+pub mod agreement;
 pub mod jacobian;
 pub mod numbers;
 pub mod reissner;

@@ -184,20 +184,28 @@ pub fn coordinates(p: &Program, rates: bool) -> TokenStream {
 }
 
 /// The run-time value of parameter symbol `v` (one of [`var::PARAMS`]) for element `k` of a
-/// mesh with element length `l` and shear parameter `phi`, from the `BeamParams` `p`.
+/// mesh with element length `l` and shear parameter `phi`, from the `BeamParams` `p` and the
+/// element's `ElementSection` `sec` (a property's mean, or its slope for the slope symbols).
 pub fn param_value(v: usize) -> TokenStream {
     match v {
         var::L => quote!(l),
-        var::EA => quote!(p.youngs_modulus * p.area),
-        var::EI => quote!(p.youngs_modulus * p.second_moment),
-        var::KGA => quote!(p.kappa_g() * p.area),
-        var::KGI => quote!(p.kappa_g() * p.second_moment),
-        var::RHOA => quote!(p.mass_per_length),
-        var::RHOI => quote!(p.density() * p.second_moment),
+        var::EA => quote!(sec.ea[0]),
+        var::EI => quote!(sec.ei[0]),
+        var::KGA => quote!(sec.kga[0]),
+        var::KGI => quote!(sec.kgi[0]),
+        var::RHOA => quote!(sec.rho_a[0]),
+        var::RHOI => quote!(sec.rho_i[0]),
+        var::EJ4 => quote!(sec.ej4[0]),
+        var::DEA => quote!(sec.ea[1]),
+        var::DEI => quote!(sec.ei[1]),
+        var::DKGA => quote!(sec.kga[1]),
+        var::DKGI => quote!(sec.kgi[1]),
+        var::DRHOA => quote!(sec.rho_a[1]),
+        var::DRHOI => quote!(sec.rho_i[1]),
+        var::DEJ4 => quote!(sec.ej4[1]),
         var::PHI => quote!(phi),
         var::IP => quote!(1.0 / (1.0 + phi)),
         var::XA => quote!(p.hub_radius + k as f64 * l),
-        var::EJ4 => quote!(p.youngs_modulus * p.fourth_moment_or_default()),
         _ => panic!("{} is not a parameter symbol", var::name(v)),
     }
 }

@@ -31,10 +31,17 @@ fn allow() -> TokenStream {
 pub fn kernel_struct(cfg: &Config, prog: &Program, k: &KernelNames) -> TokenStream {
     let KernelNames { rt, kernel, nc } = k;
     let (vis, n_el) = (&cfg.vis, cfg.elements);
-    let names: Vec<Ident> = (0..var::PARAMS.len()).map(param_ident).collect();
+    // The slopes of the section properties exist only for varying sections.
+    let used: Vec<(usize, usize)> = var::PARAMS
+        .iter()
+        .enumerate()
+        .filter(|(_, &v)| cfg.varying_sections || !var::is_slope(v))
+        .map(|(i, &v)| (i, v))
+        .collect();
+    let names: Vec<Ident> = used.iter().map(|&(i, _)| param_ident(i)).collect();
     // Each symbol bound by name, then the array of names: in `var::PARAMS` order by
     // construction.
-    let bindings = var::PARAMS.iter().zip(&names).map(|(&v, id)| {
+    let bindings = used.iter().zip(&names).map(|(&(_, v), id)| {
         let value = param_value(v);
         quote!(let #id: f64 = #value;)
     });
@@ -59,7 +66,7 @@ pub fn kernel_struct(cfg: &Config, prog: &Program, k: &KernelNames) -> TokenStre
         calls.extend(quote!(Self::#f(&s, c);));
     }
     let phi = if cfg.shear {
-        quote!(p.phi(l))
+        quote!(sec.phi)
     } else {
         quote!(0.0)
     };
@@ -72,24 +79,28 @@ pub fn kernel_struct(cfg: &Config, prog: &Program, k: &KernelNames) -> TokenStre
         #[derive(Clone, Debug)]
         #vis struct #kernel {
             coef: ::std::vec::Vec<[f64; #nc]>,
-            phi: f64,
+            phi: ::std::vec::Vec<f64>,
+            sections: ::std::vec::Vec<#rt::ElementSection>,
         }
 
         impl #kernel {
             const LOCAL_PATTERN_Q: &'static [(usize, usize)] = #pq;
             const LOCAL_PATTERN_QD: &'static [(usize, usize)] = #pqd;
 
-            /// The coefficient table of every element of the beam `p` (validated).
-            fn new(p: &#rt::BeamParams) -> Self {
+            /// The coefficient table of every element of the beam `p` (validated) with the
+            /// elements' `sections`.
+            fn new(p: &#rt::BeamParams, sections: ::std::vec::Vec<#rt::ElementSection>) -> Self {
                 let l = p.length / (#n_el as f64);
-                let phi: f64 = #phi;
                 let mut coef = ::std::vec![[0.0; #nc]; #n_el];
-                for (k, c) in coef.iter_mut().enumerate() {
+                let mut phis = ::std::vec![0.0; #n_el];
+                for (k, (c, sec)) in coef.iter_mut().zip(&sections).enumerate() {
+                    let phi: f64 = #phi;
+                    phis[k] = phi;
                     #(#bindings)*
                     let s = [#(#names),*];
                     #calls
                 }
-                #kernel { coef, phi }
+                #kernel { coef, phi: phis, sections }
             }
 
             #fns
@@ -187,8 +198,13 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
             }
 
             #[inline]
-            fn shear_parameter(&self, _k: usize) -> f64 {
-                self.phi
+            fn shear_parameter(&self, k: usize) -> f64 {
+                self.phi[k]
+            }
+
+            #[inline]
+            fn section(&self, k: usize) -> &#rt::ElementSection {
+                &self.sections[k]
             }
 
             #mass

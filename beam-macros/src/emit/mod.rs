@@ -117,13 +117,28 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
     let make_kernel = if cfg.corotational {
         quote! {
             let kernel = #rt::Corotational::new(
-                #kernel::new(&params),
+                #kernel::new(&params, sections),
                 params.length / #n_el as f64,
                 true,
             );
         }
     } else {
-        quote!(let kernel = #kernel::new(&params);)
+        quote!(let kernel = #kernel::new(&params, sections);)
+    };
+    let sections_api = if cfg.varying_sections {
+        quote! {
+            /// A system with these physical parameters and cross-sections varying along the
+            /// span as `sections` describes (validated): each element takes the best linear
+            /// fit of every property over it (FORMULATION.md §2, "Varying sections").
+            pub fn with_sections(
+                params: #rt::BeamParams,
+                sections: #rt::Sections,
+            ) -> ::core::result::Result<Self, #rt::Error> {
+                Self::build(params, &sections)
+            }
+        }
+    } else {
+        TokenStream::new()
     };
     quote! {
         impl #name {
@@ -146,7 +161,17 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
             /// A system with these physical parameters (validated); evaluates the coefficient
             /// table and the mass matrix once.
             pub fn new(params: #rt::BeamParams) -> ::core::result::Result<Self, #rt::Error> {
+                Self::build(params, &#rt::Sections::Uniform)
+            }
+
+            #sections_api
+
+            fn build(
+                params: #rt::BeamParams,
+                sections: &#rt::Sections,
+            ) -> ::core::result::Result<Self, #rt::Error> {
                 params.validate()?;
+                let sections = sections.resolve(&params, #n_el)?;
                 #make_kernel
                 #assemble
                 ::core::result::Result::Ok(#name { assembly })

@@ -215,15 +215,29 @@ fn non_negative(field: &'static str, value: f64) -> Result<(), Error> {
     }
 }
 
-/// The consistent loads `int rho N^T dV` of one element of length `l` for a unit acceleration
-/// along the frame's `x` and `y` axes. Over the section `int eta dA = 0` removes the rotation's
-/// axial part, and along the element `int Nx0 dxi = [1/2, 0, 0, 1/2, 0, 0]` and
-/// `int Ny dxi = [0, 1/2, l/12, 0, 1/2, -l/12]` whatever the shear parameter `phi`.
-pub fn element_weight(mass_per_length: f64, l: f64) -> ([f64; 6], [f64; 6]) {
-    let m = mass_per_length * l;
+/// The consistent loads `int rho N^T dV` of one element of length `l` and shear parameter
+/// `phi` for a unit acceleration along the frame's `x` and `y` axes, with the element's mass
+/// per length `rho A = m + m' (xi - 1/2)` given as `rho_a = [m, m']`. Over the section
+/// `int eta dA = 0` removes the rotation's axial part; along the element
+/// `int Nx0 dxi = [1/2, 0, 0, 1/2, 0, 0]` and `int Ny dxi = [0, 1/2, l/12, 0, 1/2, -l/12]`
+/// whatever `phi`, and the slope's moments are `int (xi - 1/2) Nx0 dxi = [-1/12, 0, 0, 1/12, 0, 0]`
+/// and `int (xi - 1/2) Ny dxi = [0, -c, -l/120, 0, c, -l/120] / (1 + phi)` with
+/// `c = 1/10 + phi/12`.
+pub fn element_weight(rho_a: [f64; 2], l: f64, phi: f64) -> ([f64; 6], [f64; 6]) {
+    let (m, dm) = (rho_a[0] * l, rho_a[1] * l);
+    let ip = 1.0 / (1.0 + phi);
+    let c = ip * (0.1 + phi / 12.0);
+    let r = ip * l / 120.0;
     (
-        [0.5 * m, 0.0, 0.0, 0.5 * m, 0.0, 0.0],
-        [0.0, 0.5 * m, m * l / 12.0, 0.0, 0.5 * m, -m * l / 12.0],
+        [0.5 * m - dm / 12.0, 0.0, 0.0, 0.5 * m + dm / 12.0, 0.0, 0.0],
+        [
+            0.0,
+            0.5 * m - c * dm,
+            m * l / 12.0 - r * dm,
+            0.0,
+            0.5 * m + c * dm,
+            -m * l / 12.0 - r * dm,
+        ],
     )
 }
 
@@ -287,36 +301,43 @@ pub(super) struct Attachments {
     weight_y: Vec<f64>,
     /// First moment `int rho x dV` of the undeformed beam and tip body (the `y` moment is 0).
     first_moment: f64,
-    /// An element's consistent loads of a unit acceleration along `x` and `y` (the elements are
-    /// uniform), for the section loads.
-    element_weight: ([f64; 6], [f64; 6]),
+    /// The first moment of the undeformed beam alone.
+    beam_first_moment: f64,
+    /// Every element's consistent loads of a unit acceleration along `x` and `y`, for the
+    /// section loads.
+    element_weights: Vec<([f64; 6], [f64; 6])>,
 }
 
 impl Attachments {
-    /// None of them, for a beam of `elements` elements with `params`.
-    pub(super) fn new(params: &BeamParams, elements: usize) -> Self {
+    /// None of them, for the beam of `kernel`'s elements with `params`.
+    pub(super) fn new(params: &BeamParams, kernel: &impl super::ElementKernel) -> Self {
+        let elements = kernel.elements();
+        let l = params.length / elements as f64;
+        let x_a = |k: usize| params.hub_radius + k as f64 * l;
         let mut a = Attachments {
             x_tip: params.hub_radius + params.length,
+            element_weights: (0..elements)
+                .map(|k| element_weight(kernel.section(k).rho_a, l, kernel.shear_parameter(k)))
+                .collect(),
+            beam_first_moment: (0..elements)
+                .map(|k| kernel.section(k).first_moment(x_a(k), l))
+                .sum(),
             ..Attachments::default()
         };
-        a.weigh(params, elements);
+        a.weigh();
         a
     }
 
     /// The consistent loads of a unit acceleration and the first moment of the mass.
-    fn weigh(&mut self, params: &BeamParams, elements: usize) {
-        let n = 3 * elements;
-        let l = params.length / elements as f64;
-        let (ex, ey) = element_weight(params.mass_per_length, l);
+    fn weigh(&mut self) {
+        let n = 3 * self.element_weights.len();
         self.weight_x = vec![0.0; n];
         self.weight_y = vec![0.0; n];
-        for k in 0..elements {
-            super::mesh::scatter(&mut self.weight_x, k, &ex);
-            super::mesh::scatter(&mut self.weight_y, k, &ey);
+        for (k, (ex, ey)) in self.element_weights.iter().enumerate() {
+            super::mesh::scatter(&mut self.weight_x, k, ex);
+            super::mesh::scatter(&mut self.weight_y, k, ey);
         }
-        self.element_weight = (ex, ey);
-        let r = params.hub_radius;
-        self.first_moment = params.mass_per_length * params.length * (r + 0.5 * params.length);
+        self.first_moment = self.beam_first_moment;
         if let Some(tip) = self.tip {
             let (bx, by) = (tip.bt([1.0, 0.0]), tip.bt([0.0, 1.0]));
             for a in 0..3 {
@@ -340,15 +361,10 @@ impl Attachments {
     }
 
     /// Replaces the tip body (validated; an empty body removes it).
-    pub(super) fn set_tip_body(
-        &mut self,
-        tip: TipBody,
-        params: &BeamParams,
-        elements: usize,
-    ) -> Result<(), Error> {
+    pub(super) fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
         tip.validate()?;
         self.tip = (!tip.is_empty()).then_some(tip);
-        self.weigh(params, elements);
+        self.weigh();
         Ok(())
     }
 
@@ -547,14 +563,17 @@ impl Attachments {
         -(gx * (self.first_moment + mx) + gy * my)
     }
 
-    /// Gravity's consistent load on one element at hub angle `theta` (zero without gravity).
-    pub(super) fn element_gravity(&self, theta: f64) -> [f64; 6] {
-        let Some(gravity) = &self.gravity else {
-            return [0.0; 6];
-        };
-        let [gx, gy] = gravity.in_frame(theta);
-        let (x, y) = self.element_weight;
-        std::array::from_fn(|a| gx * x[a] + gy * y[a])
+    /// Gravity's consistent load on element `k` at hub angle `theta` (zero without gravity),
+    /// as a function of `k`.
+    pub(super) fn element_gravity(&self, theta: f64) -> impl Fn(usize) -> [f64; 6] + '_ {
+        let g = self.gravity.as_ref().map(|g| g.in_frame(theta));
+        move |k| match g {
+            None => [0.0; 6],
+            Some([gx, gy]) => {
+                let (x, y) = &self.element_weights[k];
+                std::array::from_fn(|a| gx * x[a] + gy * y[a])
+            }
+        }
     }
 
     /// Whether a tip body couples every coordinate of the tip node in the Jacobian (its full
@@ -604,30 +623,27 @@ mod tests {
     use super::*;
     use crate::numeric::shape_at;
 
-    /// The closed-form consistent loads against five-point quadrature of the shape functions.
+    /// The closed-form consistent loads against five-point quadrature of the shape functions,
+    /// for a uniform and a linearly varying mass per length.
     #[test]
     fn element_weight_is_the_integral_of_the_shape_functions() {
-        let gauss = [
-            (0.046910077030668, 0.118463442528095),
-            (0.230765344947158, 0.239314335249683),
-            (0.5, 0.284444444444444),
-            (0.769234655052842, 0.239314335249683),
-            (0.953089922969332, 0.118463442528095),
-        ];
-        let (rho_a, l) = (1.7, 0.4);
-        let (ex, ey) = element_weight(rho_a, l);
-        for phi in [0.0, 0.3, 2.0] {
-            let (mut qx, mut qy) = ([0.0; 6], [0.0; 6]);
-            for (xi, w) in gauss {
-                let s = shape_at(xi, l, phi);
-                for a in 0..6 {
-                    qx[a] += w * rho_a * l * s.nx0[a];
-                    qy[a] += w * rho_a * l * s.ny[a];
+        let l = 0.4;
+        for rho_a in [[1.7, 0.0], [1.7, -0.9]] {
+            for phi in [0.0, 0.3, 2.0] {
+                let (ex, ey) = element_weight(rho_a, l, phi);
+                let (mut qx, mut qy) = ([0.0; 6], [0.0; 6]);
+                for (xi, w) in crate::numeric::GAUSS5 {
+                    let s = shape_at(xi, l, phi);
+                    let m = rho_a[0] + rho_a[1] * (xi - 0.5);
+                    for a in 0..6 {
+                        qx[a] += w * m * l * s.nx0[a];
+                        qy[a] += w * m * l * s.ny[a];
+                    }
                 }
-            }
-            for a in 0..6 {
-                assert!((qx[a] - ex[a]).abs() < 1e-12, "phi {phi} x {a}");
-                assert!((qy[a] - ey[a]).abs() < 1e-12, "phi {phi} y {a}");
+                for a in 0..6 {
+                    assert!((qx[a] - ex[a]).abs() < 1e-14, "{rho_a:?} phi {phi} x {a}");
+                    assert!((qy[a] - ey[a]).abs() < 1e-14, "{rho_a:?} phi {phi} y {a}");
+                }
             }
         }
     }

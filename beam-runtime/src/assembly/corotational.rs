@@ -268,6 +268,10 @@ impl<K: ElementKernel> ElementKernel for Corotational<K> {
         self.inner.shear_parameter(k)
     }
 
+    fn section(&self, k: usize) -> &crate::section::ElementSection {
+        self.inner.section(k)
+    }
+
     fn mass(&self, k: usize, m: &mut Block6) {
         self.inner.mass(k, m);
     }

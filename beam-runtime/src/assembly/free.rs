@@ -121,7 +121,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         hub.validate()?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;
-        let attachments = Attachments::new(&params, kernel.elements());
+        let attachments = Attachments::new(&params, &kernel);
         let mut assembly = FreeAssembly {
             mass: assemble_mass(&kernel, &attachments),
             mass_pattern: mesh::free_mass_pattern(kernel.elements()),
@@ -164,8 +164,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// Clamps `tip` to the tip node (validated; [`TipBody::default`] removes it). Reassembles
     /// the mass and the Jacobian pattern: set it before an integration, not during one.
     pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
-        let elements = self.kernel.elements();
-        self.attachments.set_tip_body(tip, &self.params, elements)?;
+        self.attachments.set_tip_body(tip)?;
         self.mass = assemble_mass(&self.kernel, &self.attachments);
         self.lay_out_jacobian();
         Ok(())

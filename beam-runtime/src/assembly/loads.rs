@@ -353,10 +353,10 @@ type Rates = (f64, f64);
 type States<'a> = (&'a [f64], &'a [f64], &'a [f64]);
 
 /// The loads through the nodes `nodes` (within `0 ..= n_e`) of a beam whose frame turns at `w`
-/// with acceleration `alpha`, each element loaded by `gravity` (its consistent load): element
+/// with acceleration `alpha`, element `k` loaded by `gravity(k)` (its consistent load): element
 /// `k`'s node-a equations for node `k`, minus the last element's node-b equations at the tip.
 pub(super) fn sections<'a, K: ElementKernel>(
-    (kernel, gravity): (&K, [f64; 6]),
+    (kernel, gravity): (&K, impl Fn(usize) -> [f64; 6]),
     damping: impl Fn(usize) -> Option<&'a Block6>,
     params: &BeamParams,
     (rates, states): (Rates, States<'_>),
@@ -372,7 +372,7 @@ pub(super) fn sections<'a, K: ElementKernel>(
             } else {
                 (ne - 1, 3, -1.0)
             };
-            let r = element_residual((kernel, damping(k), &gravity), k, rates, states);
+            let r = element_residual((kernel, damping(k), &gravity(k)), k, rates, states);
             SectionLoads {
                 x: params.hub_radius + j as f64 * l,
                 axial: sign * r[first],

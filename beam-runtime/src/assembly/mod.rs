@@ -65,6 +65,11 @@ pub trait ElementKernel {
     /// displacement field between its nodes.
     fn shear_parameter(&self, k: usize) -> f64;
 
+    /// The section properties of element `k` (its linear fit of a varying section; see
+    /// [`Sections`](crate::section::Sections)), for what the assembly adds to the kernel's
+    /// equations: the weight under gravity and the mass distribution.
+    fn section(&self, k: usize) -> &crate::section::ElementSection;
+
     /// Writes the constant element mass matrix `M_e = ∫rho N^T N dV` of element `k`.
     fn mass(&self, k: usize, m: &mut Block6);
 

@@ -142,7 +142,7 @@ impl<K: ElementKernel> Assembly<K> {
         rotation.validate()?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;
-        let attachments = Attachments::new(&params, kernel.elements());
+        let attachments = Attachments::new(&params, &kernel);
         let mut assembly = Assembly {
             mass: assemble_mass(&kernel, &attachments),
             mass_lu: OnceLock::new(),
@@ -178,8 +178,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// removes it). Reassembles the constant mass and the Jacobian pattern: set it before an
     /// integration, not during one.
     pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
-        let elements = self.kernel.elements();
-        self.attachments.set_tip_body(tip, &self.params, elements)?;
+        self.attachments.set_tip_body(tip)?;
         self.mass = assemble_mass(&self.kernel, &self.attachments);
         self.mass_lu = OnceLock::new();
         self.lay_out_jacobian();

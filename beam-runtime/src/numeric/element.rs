@@ -30,6 +30,7 @@
 use super::green_lagrange::Constants;
 use super::shape::{shape_at, ShapeAt};
 use crate::params::BeamParams;
+use crate::section::ElementSection;
 
 /// The `geometric_order` of model 4: the complete Green-Lagrange strains, not truncated
 /// (FORMULATION.md §3, "Model 4"). Orders 0, 1, 2 are the paper's models 1, 2, 3.
@@ -116,6 +117,18 @@ struct Relative {
     chord: f64,
 }
 
+/// The section's properties at one Gauss point.
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    e_a: f64,
+    e_i: f64,
+    kg_a: f64,
+    rho_a: f64,
+    rho_i: f64,
+    /// Model 4's density constants (used only by model 4).
+    full: Constants,
+}
+
 /// Section and material constants of one element, and its shape functions at the Gauss points.
 #[derive(Clone, Debug)]
 pub struct Element {
@@ -123,18 +136,15 @@ pub struct Element {
     pub l: f64,
     /// Shear parameter (0 without shear).
     pub phi: f64,
+    /// The element mean of `E A` (what the averaged quartic term of model 3 takes).
     e_a: f64,
-    e_i: f64,
-    kg_a: f64,
-    rho_a: f64,
-    rho_i: f64,
     terms: Terms,
-    /// Model 4's density constants (used only by model 4).
-    full: Constants,
     /// Whether the sections turn rigidly in the kinetic energy (no `omega^2/2 rho I psi^2`
     /// from the linearised section rotation; the chord-frame formulation).
     rigid_sections: bool,
     gauss: [(f64, ShapeAt); 5],
+    /// The section at each Gauss point: linear along the element (its [`ElementSection`]).
+    points: [Point; 5],
 }
 
 #[inline]
@@ -143,37 +153,47 @@ fn dot(n: &[f64; 6], e: &[f64; 6]) -> f64 {
 }
 
 impl Element {
-    /// An element of length `l` of the beam `p` keeping `terms`.
+    /// An element of length `l` of the uniform beam `p` keeping `terms`.
     pub fn new(p: &BeamParams, l: f64, terms: Terms) -> Self {
-        let phi = if terms.shear { p.phi(l) } else { 0.0 };
+        Self::with_section(&ElementSection::uniform(p, l), l, terms)
+    }
+
+    /// An element of length `l` with the section `sec` (linear along it) keeping `terms`.
+    pub fn with_section(sec: &ElementSection, l: f64, terms: Terms) -> Self {
+        let phi = if terms.shear { sec.phi } else { 0.0 };
         let gauss = GAUSS5.map(|(xi, w)| (w, shape_at(xi, l, phi)));
         let il2 = 1.0 / (l * l);
-        let e = p.youngs_modulus;
-        let kg = if terms.shear { p.kappa_g() } else { 0.0 };
-        let full = Constants {
-            e_a: e * p.area,
-            e_i: e * p.second_moment * il2,
-            e_j: e * p.fourth_moment_or_default() * il2 * il2,
-            kg_a: kg * p.area,
-            kg_i: if terms.shear_geometric {
-                kg * p.second_moment * il2
-            } else {
-                0.0
-            },
-            shear_geometric: terms.shear_geometric,
-        };
+        let points = GAUSS5.map(|(xi, _)| {
+            let at = |pair: [f64; 2]| ElementSection::at(pair, xi);
+            let kg_a = at(sec.kga);
+            Point {
+                e_a: at(sec.ea),
+                e_i: at(sec.ei),
+                kg_a,
+                rho_a: at(sec.rho_a),
+                rho_i: at(sec.rho_i),
+                full: Constants {
+                    e_a: at(sec.ea),
+                    e_i: at(sec.ei) * il2,
+                    e_j: at(sec.ej4) * il2 * il2,
+                    kg_a: if terms.shear { kg_a } else { 0.0 },
+                    kg_i: if terms.shear && terms.shear_geometric {
+                        at(sec.kgi) * il2
+                    } else {
+                        0.0
+                    },
+                    shear_geometric: terms.shear_geometric,
+                },
+            }
+        });
         Element {
             l,
             phi,
-            e_a: p.youngs_modulus * p.area,
-            e_i: p.youngs_modulus * p.second_moment,
-            kg_a: p.kappa_g() * p.area,
-            rho_a: p.mass_per_length,
-            rho_i: p.mass_per_length * p.second_moment / p.area,
+            e_a: sec.ea[0],
             terms,
-            full,
             rigid_sections: false,
             gauss,
+            points,
         }
     }
 
@@ -245,20 +265,20 @@ impl Element {
         let il2 = 1.0 / (self.l * self.l);
         let mut u = 0.0;
         let mut mean_d2 = 0.0;
-        for (w, s) in &self.gauss {
+        for ((w, s), pt) in self.gauss.iter().zip(&self.points) {
             let (a, b, c, d) = self.strains(s, &r);
-            let mut dens = 0.5 * (self.e_a * a * a + self.e_i * il2 * b * b);
+            let mut dens = 0.5 * (pt.e_a * a * a + pt.e_i * il2 * b * b);
             if shear {
-                dens += 0.5 * self.kg_a * (c + d) * (c + d);
+                dens += 0.5 * pt.kg_a * (c + d) * (c + d);
             }
             if order >= 1 {
-                dens += 0.5 * self.e_a * a * d * d;
+                dens += 0.5 * pt.e_a * a * d * d;
                 if shear && self.terms.shear_geometric {
-                    dens += self.kg_a * a * (c * c + c * d);
+                    dens += pt.kg_a * a * (c * c + c * d);
                 }
             }
             if self.terms.pointwise_quartic() {
-                dens += 0.125 * self.e_a * d * d * d * d;
+                dens += 0.125 * pt.e_a * d * d * d * d;
             }
             mean_d2 += w * d * d;
             u += w * dens;
@@ -279,27 +299,27 @@ impl Element {
         let il2 = 1.0 / (self.l * self.l);
         // mean(d^2) and mean(d dny), for the averaged quartic term.
         let (mut mean_d2, mut mean_d_dny) = (0.0, [0.0; 6]);
-        for (w, s) in &self.gauss {
+        for ((w, s), pt) in self.gauss.iter().zip(&self.points) {
             let (a, b, c, d) = self.strains(s, &r);
             // dW/da, dW/db, dW/dc, dW/dd.
-            let mut fa = self.e_a * a;
-            let fb = self.e_i * il2 * b;
+            let mut fa = pt.e_a * a;
+            let fb = pt.e_i * il2 * b;
             let (mut fc, mut fd) = (0.0, 0.0);
             if shear {
-                fc += self.kg_a * (c + d);
-                fd += self.kg_a * (c + d);
+                fc += pt.kg_a * (c + d);
+                fd += pt.kg_a * (c + d);
             }
             if order >= 1 {
-                fa += 0.5 * self.e_a * d * d;
-                fd += self.e_a * a * d;
+                fa += 0.5 * pt.e_a * d * d;
+                fd += pt.e_a * a * d;
                 if shear && self.terms.shear_geometric {
-                    fa += self.kg_a * (c * c + c * d);
-                    fc += self.kg_a * a * (2.0 * c + d);
-                    fd += self.kg_a * a * c;
+                    fa += pt.kg_a * (c * c + c * d);
+                    fc += pt.kg_a * a * (2.0 * c + d);
+                    fd += pt.kg_a * a * c;
                 }
             }
             if self.terms.pointwise_quartic() {
-                fd += 0.5 * self.e_a * d * d * d;
+                fd += 0.5 * pt.e_a * d * d * d;
             }
             if self.terms.averaged_quartic() {
                 mean_d2 += w * d * d;
@@ -331,33 +351,33 @@ impl Element {
         let il = 1.0 / self.l;
         let il2 = il * il;
         let (mut mean_d2, mut mean_d_dny, mut mean_dny_dny) = (0.0, [0.0; 6], [[0.0; 6]; 6]);
-        for (w, s) in &self.gauss {
+        for ((w, s), pt) in self.gauss.iter().zip(&self.points) {
             let (a, _, c, d) = self.strains(s, &r);
             // Hessian of W in (a, b, c, d).
             let mut h = [[0.0; 4]; 4];
-            h[0][0] = self.e_a;
-            h[1][1] = self.e_i * il2;
+            h[0][0] = pt.e_a;
+            h[1][1] = pt.e_i * il2;
             if shear {
                 for (i, j) in [(2, 2), (2, 3), (3, 2), (3, 3)] {
-                    h[i][j] += self.kg_a;
+                    h[i][j] += pt.kg_a;
                 }
             }
             if order >= 1 {
-                h[0][3] += self.e_a * d;
-                h[3][0] += self.e_a * d;
-                h[3][3] += self.e_a * a;
+                h[0][3] += pt.e_a * d;
+                h[3][0] += pt.e_a * d;
+                h[3][3] += pt.e_a * a;
                 if shear && self.terms.shear_geometric {
-                    h[0][2] += self.kg_a * (2.0 * c + d);
-                    h[2][0] += self.kg_a * (2.0 * c + d);
-                    h[0][3] += self.kg_a * c;
-                    h[3][0] += self.kg_a * c;
-                    h[2][2] += 2.0 * self.kg_a * a;
-                    h[2][3] += self.kg_a * a;
-                    h[3][2] += self.kg_a * a;
+                    h[0][2] += pt.kg_a * (2.0 * c + d);
+                    h[2][0] += pt.kg_a * (2.0 * c + d);
+                    h[0][3] += pt.kg_a * c;
+                    h[3][0] += pt.kg_a * c;
+                    h[2][2] += 2.0 * pt.kg_a * a;
+                    h[2][3] += pt.kg_a * a;
+                    h[3][2] += pt.kg_a * a;
                 }
             }
             if self.terms.pointwise_quartic() {
-                h[3][3] += 1.5 * self.e_a * d * d;
+                h[3][3] += 1.5 * pt.e_a * d * d;
             }
             if self.terms.averaged_quartic() {
                 mean_d2 += w * d * d;
@@ -409,9 +429,9 @@ impl Element {
         let mut u = 0.0;
         for (g, (w, _)) in self.gauss.iter().enumerate() {
             u += w * if self.averaged() {
-                self.full.density(z[g], mean_m).w
+                self.points[g].full.density(z[g], mean_m).w
             } else {
-                self.full.pointwise(z[g]).0
+                self.points[g].full.pointwise(z[g]).0
             };
         }
         u * self.l
@@ -439,11 +459,11 @@ impl Element {
         let mut w_m = 0.0;
         for (g, (w, s)) in self.gauss.iter().enumerate() {
             let grad = if self.averaged() {
-                let k = self.full.density(z[g], mean_m);
+                let k = self.points[g].full.density(z[g], mean_m);
                 w_m += w * k.w_m;
                 k.w_z
             } else {
-                self.full.pointwise(z[g]).1
+                self.points[g].full.pointwise(z[g]).1
             };
             // d z / de = (dnx0, dnx1, nx1, dny) / l; the element integral carries a factor l.
             for j in 0..6 {
@@ -471,7 +491,7 @@ impl Element {
         let (mut w_m, mut w_mm, mut w_me) = (0.0, 0.0, [0.0; 6]);
         for (g, (w, s)) in self.gauss.iter().enumerate() {
             let hess = if self.averaged() {
-                let k = self.full.density(z[g], mean_m);
+                let k = self.points[g].full.density(z[g], mean_m);
                 w_m += w * k.w_m;
                 w_mm += w * k.w_mm;
                 for j in 0..6 {
@@ -483,7 +503,7 @@ impl Element {
                 }
                 k.w_zz
             } else {
-                self.full.pointwise(z[g]).2
+                self.points[g].full.pointwise(z[g]).2
             };
             add_congruence(&hess, s, w * il, out);
         }
@@ -511,14 +531,14 @@ impl Element {
 
     /// Adds the element's consistent mass matrix `∫rho N^T N dV` (with rotary inertia) to `out`.
     pub fn add_mass(&self, out: &mut [[f64; 6]; 6]) {
-        let ri = self.rho_i / (self.l * self.l);
-        for (w, s) in &self.gauss {
+        let il2 = 1.0 / (self.l * self.l);
+        for ((w, s), pt) in self.gauss.iter().zip(&self.points) {
             let k = w * self.l;
             for i in 0..6 {
                 for j in 0..6 {
                     out[i][j] += k
-                        * (self.rho_a * (s.nx0[i] * s.nx0[j] + s.ny[i] * s.ny[j])
-                            + ri * s.nx1[i] * s.nx1[j]);
+                        * (pt.rho_a * (s.nx0[i] * s.nx0[j] + s.ny[i] * s.ny[j])
+                            + pt.rho_i * il2 * s.nx1[i] * s.nx1[j]);
                 }
             }
         }
@@ -540,8 +560,8 @@ impl Element {
         out: &mut [f64; 6],
     ) {
         let (l, w2) = (self.l, w * w);
-        let ri = self.rho_i / (l * l);
-        for (wg, s) in &self.gauss {
+        let il2 = 1.0 / (l * l);
+        for ((wg, s), pt) in self.gauss.iter().zip(&self.points) {
             let xi_pos = x_a + self.l * gauss_xi(s);
             let (ux0, ux1, uy) = (dot(&s.nx0, e), dot(&s.nx1, e), dot(&s.ny, e));
             let (vx0, vy) = (dot(&s.nx0, ed), dot(&s.ny, ed));
@@ -553,7 +573,7 @@ impl Element {
             let gy0 = w2 * uy - alpha * (xi_pos + ux0) - 2.0 * w * vx0;
             let k = wg * l;
             for j in 0..6 {
-                out[j] += k * (self.rho_a * (s.nx0[j] * gx0 + s.ny[j] * gy0) + ri * s.nx1[j] * gx1);
+                out[j] += k * (pt.rho_a * (s.nx0[j] * gx0 + s.ny[j] * gy0) + pt.rho_i * il2 * s.nx1[j] * gx1);
             }
         }
     }

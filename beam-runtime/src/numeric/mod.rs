@@ -19,6 +19,7 @@ pub mod modal;
 mod shape;
 
 pub use element::{Element, Membrane, Terms, GEOMETRIC_ORDER_FULL};
+pub(crate) use element::GAUSS5;
 pub use kernel::QuadratureKernel;
 pub use shape::{shape_at, ShapeAt};
 
@@ -29,6 +30,7 @@ use crate::assembly::{Assembly, Corotational, ElementKernel};
 use crate::error::Error;
 use crate::params::{validate_elements, BeamParams};
 use crate::rotation::{spin_up, Rotation};
+use crate::section::{ElementSection, Sections};
 
 pub use crate::assembly::Damping;
 
@@ -62,6 +64,9 @@ pub struct NumericConfig {
     /// the kinetic energy ([`Element::with_rigid_sections`]). Default `false` (the paper's
     /// formulation).
     pub corotational: bool,
+    /// The cross-section along the span: [`Sections::Uniform`] (the default) takes the
+    /// section of `params`.
+    pub sections: Sections,
 }
 
 impl Default for NumericConfig {
@@ -77,6 +82,7 @@ impl Default for NumericConfig {
             membrane: Membrane::Paper,
             shear_geometric: true,
             corotational: false,
+            sections: Sections::Uniform,
         }
     }
 }
@@ -129,10 +135,23 @@ impl NumericBeam {
             membrane: config.membrane,
             shear_geometric: config.shear_geometric,
         };
+        let sections = config.sections.resolve(&config.params, config.elements)?;
+        // A uniform beam shares one element (and one model-1 element) between all.
+        let distinct = if config.sections.is_uniform() {
+            &sections[..1]
+        } else {
+            &sections[..]
+        };
+        let element = |sec: &ElementSection, terms: Terms| {
+            Element::with_section(sec, l, terms).with_rigid_sections(config.corotational)
+        };
         let kernel = QuadratureKernel {
-            element: Element::new(&config.params, l, terms)
-                .with_rigid_sections(config.corotational),
-            linear: Element::new(&config.params, l, Terms { order: 0, ..terms }),
+            elements_: distinct.iter().map(|sec| element(sec, terms)).collect(),
+            linear: distinct
+                .iter()
+                .map(|sec| Element::with_section(sec, l, Terms { order: 0, ..terms }))
+                .collect(),
+            sections,
             params: config.params,
             elements: config.elements,
         };
@@ -144,9 +163,14 @@ impl NumericBeam {
         &self.config
     }
 
-    /// The (shared) element.
+    /// Element 0 (on a uniform beam, every element; see [`element_at`](Self::element_at)).
     pub fn element(&self) -> &Element {
-        &self.assembly.kernel().inner().element
+        self.element_at(0)
+    }
+
+    /// Element `k`.
+    pub fn element_at(&self, k: usize) -> &Element {
+        self.assembly.kernel().inner().element(k)
     }
 
     /// The assembly of this beam's kernels.
@@ -184,7 +208,7 @@ impl NumericBeam {
         let kernel = self.assembly.kernel();
         (0..self.config.elements)
             .map(|k| {
-                self.element()
+                self.element_at(k)
                     .energy(&kernel.strain_coordinates(&gather(q, k)))
             })
             .sum()

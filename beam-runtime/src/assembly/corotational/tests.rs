@@ -22,7 +22,7 @@ const MODELS: [(u8, bool); 4] = [
 ];
 
 fn energy(k: &NumericKernel, e: &[f64; 6]) -> f64 {
-    k.inner().element.energy(&k.strain_coordinates(e))
+    k.inner().element(0).energy(&k.strain_coordinates(e))
 }
 
 /// An element of the 2.5 m mesh turned by 0.3 rad with a small deformation of its own, and

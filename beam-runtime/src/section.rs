@@ -1,0 +1,459 @@
+//! Cross-section properties that vary along the span: a linear taper, a table of stations or a
+//! user function, and what each element makes of them (FORMULATION.md §2, "Varying sections").
+//!
+//! An element takes every property as its best linear fit over the element, the `L2`
+//! projection `p_e(xi) = mean + slope (xi - 1/2)` with `mean = ∫p dxi` and
+//! `slope = 12 ∫p (xi - 1/2) dxi`, and integrates the energies exactly with it. So a linear
+//! taper is represented exactly, and for any distribution the element keeps the integrals of
+//! `p` against 1 and `xi` exactly: the element's mass and its first moment (the centrifugal
+//! force at the root) are those of the given distribution on every mesh. The projection is
+//! integrated exactly for a table of stations (piecewise linear: each element is split at the
+//! stations it contains) and by five-point Gauss-Legendre quadrature for a function.
+//!
+//! The shear parameter of an element, `phi = 12 E I / (kappa G A l^2)`, which shapes its
+//! interpolation, is taken with the element means of `E I` and `kappa G A`. A section given by
+//! its stiffnesses has one material across it: `kappa G I = kappa G A (E I) / (E A)` and
+//! `E J4 = c (E I)^2 / (E A)` with the beam's `c = J4 A / I^2` (9/5 for a rectangle; see
+//! [`BeamParams::fourth_moment`]).
+
+use std::fmt;
+use std::sync::Arc;
+
+use crate::error::Error;
+use crate::params::BeamParams;
+
+/// The stiffness and inertia of the cross-section at one station of the span, in SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Section {
+    /// Axial stiffness `E A` (N).
+    pub axial_stiffness: f64,
+    /// Bending stiffness `E I` about the axis normal to the plane of motion (N m^2).
+    pub bending_stiffness: f64,
+    /// Shear stiffness `kappa G A` (N).
+    pub shear_stiffness: f64,
+    /// Mass per unit length `rho A` (kg/m).
+    pub mass_per_length: f64,
+    /// Rotary inertia per unit length `rho I` (kg m).
+    pub rotary_inertia: f64,
+}
+
+impl Section {
+    /// The uniform section of `params`.
+    pub fn of(params: &BeamParams) -> Self {
+        Section {
+            axial_stiffness: params.youngs_modulus * params.area,
+            bending_stiffness: params.youngs_modulus * params.second_moment,
+            shear_stiffness: params.kappa_g() * params.area,
+            mass_per_length: params.mass_per_length,
+            rotary_inertia: params.density() * params.second_moment,
+        }
+    }
+
+    /// Every property multiplied by `factor` (for a quick taper of a reference section).
+    pub fn scaled(&self, factor: f64) -> Self {
+        self.map(|v| v * factor)
+    }
+
+    fn map(&self, f: impl Fn(f64) -> f64) -> Self {
+        Section {
+            axial_stiffness: f(self.axial_stiffness),
+            bending_stiffness: f(self.bending_stiffness),
+            shear_stiffness: f(self.shear_stiffness),
+            mass_per_length: f(self.mass_per_length),
+            rotary_inertia: f(self.rotary_inertia),
+        }
+    }
+
+    /// The straight-line interpolation `self + t (other - self)`.
+    pub fn lerp(&self, other: &Section, t: f64) -> Self {
+        let f = |a: f64, b: f64| a + t * (b - a);
+        Section {
+            axial_stiffness: f(self.axial_stiffness, other.axial_stiffness),
+            bending_stiffness: f(self.bending_stiffness, other.bending_stiffness),
+            shear_stiffness: f(self.shear_stiffness, other.shear_stiffness),
+            mass_per_length: f(self.mass_per_length, other.mass_per_length),
+            rotary_inertia: f(self.rotary_inertia, other.rotary_inertia),
+        }
+    }
+
+    /// Checks that the stiffnesses and the mass are finite and positive and the rotary inertia
+    /// finite and non-negative; `at` names the station in the message.
+    pub fn validate(&self, at: &str) -> Result<(), Error> {
+        let fields = [
+            ("axial_stiffness", self.axial_stiffness, true),
+            ("bending_stiffness", self.bending_stiffness, true),
+            ("shear_stiffness", self.shear_stiffness, true),
+            ("mass_per_length", self.mass_per_length, true),
+            ("rotary_inertia", self.rotary_inertia, false),
+        ];
+        for (name, v, strictly) in fields {
+            let ok = v.is_finite() && (v > 0.0 || (!strictly && v == 0.0));
+            if !ok {
+                let need = if strictly {
+                    "finite and positive"
+                } else {
+                    "finite and non-negative"
+                };
+                return Err(Error::InvalidInput {
+                    field: "sections",
+                    reason: format!("{name} = {v} {at}: must be {need}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The seven properties the energies use, `[EA, EI, kGA, kGI, rhoA, rhoI, EJ4]`, with
+    /// `j4_ratio = J4 A / I^2`.
+    fn properties(&self, j4_ratio: f64) -> [f64; 7] {
+        let (ea, ei, kga) = (
+            self.axial_stiffness,
+            self.bending_stiffness,
+            self.shear_stiffness,
+        );
+        [
+            ea,
+            ei,
+            kga,
+            kga * ei / ea,
+            self.mass_per_length,
+            self.rotary_inertia,
+            j4_ratio * ei * ei / ea,
+        ]
+    }
+}
+
+/// A user function from the span coordinate (m from the root) to the section there.
+pub type SectionLaw = Arc<dyn Fn(f64) -> Section + Send + Sync>;
+
+/// How the cross-section varies along the span. The span coordinate `r` runs from the root
+/// (`r = 0`, at the hub radius) to the tip (`r = L`).
+#[derive(Clone, Default)]
+pub enum Sections {
+    /// The uniform section of the beam's [`BeamParams`].
+    #[default]
+    Uniform,
+    /// A linear taper from the section at the root to the one at the tip.
+    Linear {
+        /// The section at `r = 0`.
+        root: Section,
+        /// The section at `r = L`.
+        tip: Section,
+    },
+    /// Stations `(r, section)` with `r` increasing from 0 to `L`, interpolated linearly between
+    /// them (a published table of blade properties).
+    Stations(Vec<(f64, Section)>),
+    /// A function `r -> section`, sampled at five Gauss points per element.
+    Function(SectionLaw),
+}
+
+impl fmt::Debug for Sections {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Sections::Uniform => f.write_str("Uniform"),
+            Sections::Linear { root, tip } => f
+                .debug_struct("Linear")
+                .field("root", root)
+                .field("tip", tip)
+                .finish(),
+            Sections::Stations(s) => f.debug_tuple("Stations").field(&s.len()).finish(),
+            Sections::Function(_) => f.write_str("Function(..)"),
+        }
+    }
+}
+
+/// Five-point Gauss-Legendre nodes and weights on `[0, 1]`.
+fn gauss5() -> [(f64, f64); 5] {
+    crate::numeric::GAUSS5
+}
+
+impl Sections {
+    /// A function `r -> section`.
+    pub fn function(law: impl Fn(f64) -> Section + Send + Sync + 'static) -> Self {
+        Sections::Function(Arc::new(law))
+    }
+
+    /// Whether this is the beam's uniform section.
+    pub fn is_uniform(&self) -> bool {
+        matches!(self, Sections::Uniform)
+    }
+
+    /// Checks the description against a beam of length `length`: valid sections, stations
+    /// strictly increasing from 0 to `length`.
+    pub fn validate(&self, length: f64) -> Result<(), Error> {
+        match self {
+            Sections::Uniform | Sections::Function(_) => Ok(()),
+            Sections::Linear { root, tip } => {
+                root.validate("at the root")?;
+                tip.validate("at the tip")
+            }
+            Sections::Stations(s) => {
+                let bad = |reason: String| {
+                    Err(Error::InvalidInput {
+                        field: "sections",
+                        reason,
+                    })
+                };
+                if s.len() < 2 {
+                    return bad(format!("{} station(s): at least two are needed", s.len()));
+                }
+                let tol = 1e-9 * length;
+                let (first, last) = (s[0].0, s[s.len() - 1].0);
+                if first.abs() > tol || (last - length).abs() > tol {
+                    return bad(format!(
+                        "the stations span r = {first} ... {last} m: they must run from the root \
+                         (0) to the tip ({length} m)"
+                    ));
+                }
+                for (i, (r, sec)) in s.iter().enumerate() {
+                    if i > 0 && !(*r > s[i - 1].0) {
+                        return bad(format!(
+                            "station {i} at r = {r} m does not lie beyond station {} at {} m",
+                            i - 1,
+                            s[i - 1].0
+                        ));
+                    }
+                    sec.validate(&format!("at station {i} (r = {r} m)"))?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The section at span coordinate `r` (clamped to the stations' range).
+    pub fn at(&self, params: &BeamParams, r: f64) -> Section {
+        match self {
+            Sections::Uniform => Section::of(params),
+            Sections::Linear { root, tip } => root.lerp(tip, r / params.length),
+            Sections::Function(f) => f(r),
+            Sections::Stations(s) => {
+                let i = s.partition_point(|(ri, _)| *ri <= r).clamp(1, s.len() - 1);
+                let ((r0, a), (r1, b)) = (s[i - 1], s[i]);
+                a.lerp(&b, ((r - r0) / (r1 - r0)).clamp(0.0, 1.0))
+            }
+        }
+    }
+
+    /// What each of `elements` equal elements makes of the sections (validated; a function is
+    /// checked at every point it is sampled at).
+    pub fn resolve(
+        &self,
+        params: &BeamParams,
+        elements: usize,
+    ) -> Result<Vec<ElementSection>, Error> {
+        self.validate(params.length)?;
+        let l = params.length / elements as f64;
+        if self.is_uniform() {
+            return Ok(vec![ElementSection::uniform(params, l); elements]);
+        }
+        let ratio = params.fourth_moment_or_default() * params.area
+            / (params.second_moment * params.second_moment);
+        (0..elements)
+            .map(|k| {
+                let (a, b) = (k as f64 * l, (k + 1) as f64 * l);
+                let mut sum = [[0.0; 7]; 2];
+                let mut add = |r: f64, w: f64| -> Result<(), Error> {
+                    let sec = self.at(params, r);
+                    if let Sections::Function(_) = self {
+                        sec.validate(&format!("at r = {r} m"))?;
+                    }
+                    let xi = (r - a) / l;
+                    for (j, p) in sec.properties(ratio).into_iter().enumerate() {
+                        sum[0][j] += w * p;
+                        sum[1][j] += 12.0 * w * p * (xi - 0.5);
+                    }
+                    Ok(())
+                };
+                for (lo, hi) in self.pieces(a, b) {
+                    for (x, w) in gauss5() {
+                        add(lo + x * (hi - lo), w * (hi - lo) / l)?;
+                    }
+                }
+                Ok(ElementSection::from_fit(sum, l))
+            })
+            .collect()
+    }
+
+    /// `[a, b]` split at the stations inside it (a table's interpolant is linear on each piece,
+    /// so Gauss quadrature on the pieces is exact).
+    fn pieces(&self, a: f64, b: f64) -> Vec<(f64, f64)> {
+        let mut cuts = vec![a];
+        if let Sections::Stations(s) = self {
+            cuts.extend(s.iter().map(|(r, _)| *r).filter(|&r| r > a && r < b));
+        }
+        cuts.push(b);
+        cuts.windows(2).map(|w| (w[0], w[1])).collect()
+    }
+}
+
+/// One element's section properties as `[mean, slope]` of its linear fit
+/// `p(xi) = mean + slope (xi - 1/2)`, and its shear parameter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ElementSection {
+    /// Axial stiffness `E A`.
+    pub ea: [f64; 2],
+    /// Bending stiffness `E I`.
+    pub ei: [f64; 2],
+    /// Shear stiffness `kappa G A`.
+    pub kga: [f64; 2],
+    /// `kappa G I`, the shear stiffness of the section's `eta^2` moment (model 4).
+    pub kgi: [f64; 2],
+    /// Mass per length `rho A`.
+    pub rho_a: [f64; 2],
+    /// Rotary inertia per length `rho I`.
+    pub rho_i: [f64; 2],
+    /// `E J4` (model 4).
+    pub ej4: [f64; 2],
+    /// `phi = 12 E I / (kappa G A l^2)` with the element means.
+    pub phi: f64,
+}
+
+impl ElementSection {
+    /// An element of length `l` of the uniform beam `params`: no slopes, and the values
+    /// computed as the uniform formalisms always have.
+    pub fn uniform(params: &BeamParams, l: f64) -> Self {
+        let (e, kg) = (params.youngs_modulus, params.kappa_g());
+        ElementSection {
+            ea: [e * params.area, 0.0],
+            ei: [e * params.second_moment, 0.0],
+            kga: [kg * params.area, 0.0],
+            kgi: [kg * params.second_moment, 0.0],
+            rho_a: [params.mass_per_length, 0.0],
+            rho_i: [params.density() * params.second_moment, 0.0],
+            ej4: [e * params.fourth_moment_or_default(), 0.0],
+            phi: params.phi(l),
+        }
+    }
+
+    fn from_fit(fit: [[f64; 7]; 2], l: f64) -> Self {
+        let p = |j: usize| [fit[0][j], fit[1][j]];
+        ElementSection {
+            ea: p(0),
+            ei: p(1),
+            kga: p(2),
+            kgi: p(3),
+            rho_a: p(4),
+            rho_i: p(5),
+            ej4: p(6),
+            phi: 12.0 * fit[0][1] / (fit[0][2] * l * l),
+        }
+    }
+
+    /// `p(xi) = mean + slope (xi - 1/2)` of one of the pairs.
+    #[inline]
+    pub fn at(pair: [f64; 2], xi: f64) -> f64 {
+        pair[0] + pair[1] * (xi - 0.5)
+    }
+
+    /// The element's mass `∫rho A dx` over its length `l`.
+    pub fn mass(&self, l: f64) -> f64 {
+        self.rho_a[0] * l
+    }
+
+    /// The first moment `∫rho A x dx` of the element starting at `x_a`, of length `l`.
+    pub fn first_moment(&self, x_a: f64, l: f64) -> f64 {
+        l * (self.rho_a[0] * (x_a + 0.5 * l) + self.rho_a[1] * l / 12.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn params() -> BeamParams {
+        BeamParams::default()
+    }
+
+    #[test]
+    fn uniform_sections_resolve_to_the_parameters() {
+        let p = params();
+        let s = Sections::Uniform.resolve(&p, 4).unwrap();
+        assert_eq!(s.len(), 4);
+        assert_eq!(s[2].ea, [p.youngs_modulus * p.area, 0.0]);
+        assert_eq!(s[2].phi, p.phi(2.5));
+        // The same values from a linear "taper" between two equal sections.
+        let sec = Section::of(&p);
+        let lin = Sections::Linear {
+            root: sec,
+            tip: sec,
+        }
+        .resolve(&p, 4)
+        .unwrap();
+        for (a, b) in s.iter().zip(&lin) {
+            assert_relative_eq!(a.ei[0], b.ei[0], max_relative = 1e-14);
+            assert_relative_eq!(a.kgi[0], b.kgi[0], max_relative = 1e-14);
+            assert_relative_eq!(a.ej4[0], b.ej4[0], max_relative = 1e-14);
+            assert!(b.ei[1].abs() < 1e-12 * a.ei[0]);
+            assert_relative_eq!(a.phi, b.phi, max_relative = 1e-14);
+        }
+    }
+
+    #[test]
+    fn a_linear_taper_is_fitted_exactly_by_every_description() {
+        let p = params();
+        let root = Section::of(&p);
+        let tip = root.scaled(0.25);
+        let linear = Sections::Linear { root, tip };
+        let stations = Sections::Stations(vec![(0.0, root), (3.0, root.lerp(&tip, 0.3)), (10.0, tip)]);
+        let function = Sections::function(move |r| root.lerp(&tip, r / 10.0));
+        let exact = linear.resolve(&p, 3).unwrap();
+        for other in [stations, function] {
+            for (a, b) in exact.iter().zip(other.resolve(&p, 3).unwrap()) {
+                for (x, y) in [(a.ea, b.ea), (a.rho_a, b.rho_a), (a.ei, b.ei)] {
+                    assert_relative_eq!(x[0], y[0], max_relative = 1e-13);
+                    assert_relative_eq!(x[1], y[1], max_relative = 1e-12);
+                }
+            }
+        }
+        // Element 0 spans r in [0, 10/3]: mean at r = 5/3, slope = the change over it.
+        let (m0, m1) = (root.mass_per_length, tip.mass_per_length);
+        let e0 = exact[0];
+        assert_relative_eq!(e0.rho_a[0], m0 + (m1 - m0) / 6.0, max_relative = 1e-14);
+        assert_relative_eq!(e0.rho_a[1], (m1 - m0) / 3.0, max_relative = 1e-13);
+    }
+
+    #[test]
+    fn the_fit_keeps_mass_and_first_moment_of_any_distribution() {
+        let p = params();
+        let law = |r: f64| Section::of(&params()).scaled(1.0 + 0.5 * (r / 3.0).sin());
+        let s = Sections::function(law).resolve(&p, 5).unwrap();
+        let l = 2.0;
+        // Reference integrals by a fine midpoint rule.
+        let n = 200_000;
+        let (mut mass, mut moment) = (0.0, 0.0);
+        for i in 0..n {
+            let r = (i as f64 + 0.5) * 10.0 / n as f64;
+            let m = law(r).mass_per_length * 10.0 / n as f64;
+            mass += m;
+            moment += m * r;
+        }
+        let fit_mass: f64 = s.iter().map(|e| e.mass(l)).sum();
+        let fit_moment: f64 = s
+            .iter()
+            .enumerate()
+            .map(|(k, e)| e.first_moment(k as f64 * l, l))
+            .sum();
+        assert_relative_eq!(fit_mass, mass, max_relative = 1e-9);
+        assert_relative_eq!(fit_moment, moment, max_relative = 1e-9);
+    }
+
+    #[test]
+    fn bad_stations_are_named() {
+        let p = params();
+        let sec = Section::of(&p);
+        let err = |s: Sections| s.resolve(&p, 2).unwrap_err().to_string();
+        let e = err(Sections::Stations(vec![(0.0, sec), (6.0, sec), (5.0, sec), (10.0, sec)]));
+        assert!(e.contains("station 2 at r = 5"), "{e}");
+        let e = err(Sections::Stations(vec![(0.0, sec), (9.0, sec)]));
+        assert!(e.contains("to the tip (10 m)"), "{e}");
+        let mut bad = sec;
+        bad.bending_stiffness = f64::NAN;
+        let e = err(Sections::Stations(vec![(0.0, sec), (10.0, bad)]));
+        assert!(e.contains("bending_stiffness = NaN at station 1"), "{e}");
+        let e = err(Sections::function(move |r| if r > 7.0 { bad } else { sec }));
+        assert!(e.contains("bending_stiffness = NaN at r = 7."), "{e}");
+        let e = err(Sections::Linear { root: sec, tip: sec.scaled(-1.0) });
+        assert!(e.contains("at the tip"), "{e}");
+    }
+}
