@@ -170,12 +170,17 @@ fn shooting_frequencies(d: &Distribution, len: f64, w_max: f64, count: usize) ->
             let k2 = rate(r + 0.5 * h, add(y, k1, 0.5 * h), w2);
             let k3 = rate(r + 0.5 * h, add(y, k2, 0.5 * h), w2);
             let k4 = rate(r + h, add(y, k3, h), w2);
-            y = std::array::from_fn(|j| y[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]));
+            y = std::array::from_fn(|j| {
+                y[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+            });
         }
         y
     };
     let det = |w: f64| {
-        let (a, b) = (tip([0.0, 0.0, 1.0, 0.0], w * w), tip([0.0, 0.0, 0.0, 1.0], w * w));
+        let (a, b) = (
+            tip([0.0, 0.0, 1.0, 0.0], w * w),
+            tip([0.0, 0.0, 0.0, 1.0], w * w),
+        );
         a[2] * b[3] - a[3] * b[2]
     };
     let mut roots = Vec::new();
@@ -247,7 +252,12 @@ fn tapered_errors(
         } else {
             f64::INFINITY
         };
-        [x.bending_stiffness, kga, x.mass_per_length, x.rotary_inertia]
+        [
+            x.bending_stiffness,
+            kga,
+            x.mass_per_length,
+            x.rotary_inertia,
+        ]
     };
     let coarse = fe_frequencies(
         NumericConfig {
@@ -295,7 +305,10 @@ fn a_width_tapered_cantilever_vibrates_at_the_exact_frequencies() {
     let errors = tapered_errors(p, false, move |r| {
         scaled_section(&BeamParams::default(), 1.0 - 0.7 * r / 10.0, 1.0, false)
     });
-    eprintln!("width taper, errors at 4, 8, 16, 32 elements: {}", table(&errors));
+    eprintln!(
+        "width taper, errors at 4, 8, 16, 32 elements: {}",
+        table(&errors)
+    );
     assert_fourth_order(&errors);
 }
 
@@ -304,7 +317,11 @@ fn a_width_tapered_cantilever_vibrates_at_the_exact_frequencies() {
 fn assert_fourth_order(errors: &[[f64; 3]]) {
     for i in 0..3 {
         assert!(errors[3][i] < 1e-5, "mode {i}: {}", table(errors));
-        assert!(order(errors[2][i], errors[3][i]) > 3.6, "mode {i}: {}", table(errors));
+        assert!(
+            order(errors[2][i], errors[3][i]) > 3.6,
+            "mode {i}: {}",
+            table(errors)
+        );
     }
 }
 
@@ -318,7 +335,10 @@ fn a_depth_tapered_cantilever_converges_to_the_exact_frequencies() {
     let errors = tapered_errors(p, false, move |r| {
         scaled_section(&BeamParams::default(), 1.0, 1.0 - 0.5 * r / 10.0, false)
     });
-    eprintln!("depth taper, errors at 4, 8, 16, 32 elements: {}", table(&errors));
+    eprintln!(
+        "depth taper, errors at 4, 8, 16, 32 elements: {}",
+        table(&errors)
+    );
     assert_fourth_order(&errors);
 }
 
@@ -358,7 +378,8 @@ fn a_tapered_cantilever_sags_under_its_weight_as_its_moment_integral_says() {
     // trapezoidal rule on a fine grid (error O(h^2) = 1e-8 relative).
     let p = BeamParams::default();
     let g = 1e-3;
-    let section = move |r: f64| scaled_section(&BeamParams::default(), 1.0, 1.0 - 0.5 * r / 10.0, false);
+    let section =
+        move |r: f64| scaled_section(&BeamParams::default(), 1.0, 1.0 - 0.5 * r / 10.0, false);
     let n = 20_000;
     let h = p.length / n as f64;
     let r: Vec<f64> = (0..=n).map(|i| i as f64 * h).collect();
@@ -400,7 +421,13 @@ fn a_tapered_cantilever_sags_under_its_weight_as_its_moment_integral_says() {
             .assembly()
             .root_loads(0.0, &[eq.q.clone(), vec![0.0; eq.q.len()]].concat())
             .unwrap();
-        assert!((root.shear - weight).abs() < 1e-7 * weight, "{root:?} {weight}");
-        assert!((root.moment - weight_moment).abs() < 1e-7 * weight_moment, "{root:?} {weight_moment}");
+        assert!(
+            (root.shear - weight).abs() < 1e-7 * weight,
+            "{root:?} {weight}"
+        );
+        assert!(
+            (root.moment - weight_moment).abs() < 1e-7 * weight_moment,
+            "{root:?} {weight_moment}"
+        );
     }
 }

@@ -286,8 +286,14 @@ mod tests {
         let (cv, cu) = (coefficients(&varying), coefficients(&uniform));
         for slope in ["dea", "dei", "dkga", "drhoa", "drhoi"] {
             let word = format!(" {slope} ");
-            assert!(cv.contains(&word), "no `{slope}` in a varying section's coefficients");
-            assert!(!cu.contains(&word), "`{slope}` in a uniform section's coefficients");
+            assert!(
+                cv.contains(&word),
+                "no `{slope}` in a varying section's coefficients"
+            );
+            assert!(
+                !cu.contains(&word),
+                "`{slope}` in a uniform section's coefficients"
+            );
         }
         assert!(impl_fns(&varying).iter().any(|f| f == "::with_sections"));
         assert!(!impl_fns(&uniform).iter().any(|f| f == "::with_sections"));

@@ -78,8 +78,7 @@ pub mod var {
     pub const DEJ4: usize = 43;
     /// The symbols a coefficient may contain, in the order of the generated symbol array.
     pub const PARAMS: [usize; 18] = [
-        L, EA, EI, KGA, KGI, RHOA, RHOI, PHI, IP, XA, EJ4, DEA, DEI, DKGA, DKGI, DRHOA, DRHOI,
-        DEJ4,
+        L, EA, EI, KGA, KGI, RHOA, RHOI, PHI, IP, XA, EJ4, DEA, DEI, DKGA, DKGI, DRHOA, DRHOI, DEJ4,
     ];
     /// Names of the parameter symbols, aligned with [`PARAMS`].
     pub const PARAM_NAMES: [&str; 18] = [

@@ -395,7 +395,8 @@ mod tests {
         let root = Section::of(&p);
         let tip = root.scaled(0.25);
         let linear = Sections::Linear { root, tip };
-        let stations = Sections::Stations(vec![(0.0, root), (3.0, root.lerp(&tip, 0.3)), (10.0, tip)]);
+        let stations =
+            Sections::Stations(vec![(0.0, root), (3.0, root.lerp(&tip, 0.3)), (10.0, tip)]);
         let function = Sections::function(move |r| root.lerp(&tip, r / 10.0));
         let exact = linear.resolve(&p, 3).unwrap();
         for other in [stations, function] {
@@ -443,7 +444,12 @@ mod tests {
         let p = params();
         let sec = Section::of(&p);
         let err = |s: Sections| s.resolve(&p, 2).unwrap_err().to_string();
-        let e = err(Sections::Stations(vec![(0.0, sec), (6.0, sec), (5.0, sec), (10.0, sec)]));
+        let e = err(Sections::Stations(vec![
+            (0.0, sec),
+            (6.0, sec),
+            (5.0, sec),
+            (10.0, sec),
+        ]));
         assert!(e.contains("station 2 at r = 5"), "{e}");
         let e = err(Sections::Stations(vec![(0.0, sec), (9.0, sec)]));
         assert!(e.contains("to the tip (10 m)"), "{e}");
@@ -453,7 +459,10 @@ mod tests {
         assert!(e.contains("bending_stiffness = NaN at station 1"), "{e}");
         let e = err(Sections::function(move |r| if r > 7.0 { bad } else { sec }));
         assert!(e.contains("bending_stiffness = NaN at r = 7."), "{e}");
-        let e = err(Sections::Linear { root: sec, tip: sec.scaled(-1.0) });
+        let e = err(Sections::Linear {
+            root: sec,
+            tip: sec.scaled(-1.0),
+        });
         assert!(e.contains("at the tip"), "{e}");
     }
 }

@@ -21,11 +21,7 @@ pub fn rel(a: &[f64], b: &[f64]) -> f64 {
 
 /// Mass and right-hand side of `a` against `b` at random states and times 0, 3 and 16 s: the
 /// worst differences relative to the largest entry of `b`'s, `(mass, rhs)`.
-pub fn agree<A: OdeSystem, B: OdeSystem>(
-    a: &mut A,
-    b: &mut B,
-    layout: StateLayout,
-) -> (f64, f64) {
+pub fn agree<A: OdeSystem, B: OdeSystem>(a: &mut A, b: &mut B, layout: StateLayout) -> (f64, f64) {
     let m = b.size();
     assert_eq!(a.size(), m);
     let mut rng = Lcg(0x10ad ^ m as u64);

@@ -573,7 +573,9 @@ impl Element {
             let gy0 = w2 * uy - alpha * (xi_pos + ux0) - 2.0 * w * vx0;
             let k = wg * l;
             for j in 0..6 {
-                out[j] += k * (pt.rho_a * (s.nx0[j] * gx0 + s.ny[j] * gy0) + pt.rho_i * il2 * s.nx1[j] * gx1);
+                out[j] += k
+                    * (pt.rho_a * (s.nx0[j] * gx0 + s.ny[j] * gy0)
+                        + pt.rho_i * il2 * s.nx1[j] * gx1);
             }
         }
     }

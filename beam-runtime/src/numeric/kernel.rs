@@ -59,9 +59,7 @@ impl QuadratureKernel {
             let (ux1, uy) = (d(&s.nx1), d(&s.ny));
             total += w
                 * el.l
-                * (rho_a * (x * x + uy * uy)
-                    + section * rho_i / (el.l * el.l) * ux1 * ux1
-                    + rho_i);
+                * (rho_a * (x * x + uy * uy) + section * rho_i / (el.l * el.l) * ux1 * ux1 + rho_i);
         }
         total
     }

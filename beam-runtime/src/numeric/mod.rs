@@ -18,8 +18,8 @@ mod kernel;
 pub mod modal;
 mod shape;
 
-pub use element::{Element, Membrane, Terms, GEOMETRIC_ORDER_FULL};
 pub(crate) use element::GAUSS5;
+pub use element::{Element, Membrane, Terms, GEOMETRIC_ORDER_FULL};
 pub use kernel::QuadratureKernel;
 pub use shape::{shape_at, ShapeAt};
 
