@@ -206,7 +206,8 @@ impl Sections {
                     ));
                 }
                 for (i, (r, sec)) in s.iter().enumerate() {
-                    if i > 0 && !(*r > s[i - 1].0) {
+                    // Written so that a NaN position fails too.
+                    if i > 0 && r.partial_cmp(&s[i - 1].0) != Some(std::cmp::Ordering::Greater) {
                         return bad(format!(
                             "station {i} at r = {r} m does not lie beyond station {} at {} m",
                             i - 1,
