@@ -13,6 +13,8 @@
 //!   (third) for the width taper, 1.7e-6 / 1.2e-7 / 7.9e-9 and 5.3e-4 / 3.9e-5 / 2.5e-6 for the
 //!   depth taper: the fit costs nothing. Timoshenko, a stubby 1 m beam: `O(h^2)`, uniform or
 //!   tapered (the element's constant shear strain), 1.1e-4 to 2.7e-4 on 32 elements.
+//! - The energy account of a tapered model-4 spin-up with a tip mass, gravity and a tip load
+//!   closes: drive and load work equal the change of kinetic, strain and gravity energy.
 //! - A tapered cantilever's sag under its own weight against the double integral of its
 //!   bending moment (4.1e-7 on 16 elements), and its root loads against the weight and its
 //!   moment about the root exactly.
@@ -430,4 +432,46 @@ fn a_tapered_cantilever_sags_under_its_weight_as_its_moment_integral_says() {
             "{root:?} {weight_moment}"
         );
     }
+}
+
+#[test]
+fn the_energy_account_of_a_loaded_tapered_spin_up_closes() {
+    // The taper with every property changing, model 4, a tip mass, gravity and a varying tip
+    // load, along the paper's spin-up: drive work plus load work equals the change of kinetic,
+    // strain and gravity energy.
+    let p = BeamParams::default();
+    let mut beam = NumericBeam::new(NumericConfig {
+        membrane: Membrane::Averaged,
+        ..numeric(4, true, GEOMETRIC_ORDER_FULL, taper(&p))
+    })
+    .unwrap();
+    let a = beam.assembly_mut();
+    a.set_tip_body(TipBody::point_mass(0.5)).unwrap();
+    a.set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
+        .unwrap();
+    a.set_tip_load(Some(
+        TipLoad::constant(0.0, 5.0, 0.0).with_law(|t| (0.7 * t).sin()),
+    ))
+    .unwrap();
+    let run = beam
+        .simulator()
+        .rtol(1e-9)
+        .atol(1e-11)
+        .output_step(0.002)
+        .run(0.0..=6.0)
+        .unwrap();
+    let balance = beam.assembly().energy_balance(&run).unwrap();
+    let last = balance.last().unwrap();
+    let swing = balance
+        .iter()
+        .fold(0.0f64, |m, b| m.max(b.gravity.abs()).max(b.load_work.abs()));
+    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
+    eprintln!("{last:?}, worst residual {worst:e}");
+    assert!(swing > 10.0, "{last:?}");
+    // The trapezoidal rule over 2 ms outputs bounds the account's closure, as for the uniform
+    // beam (tests/outputs.rs): 1e-6 of the largest energy exchanged.
+    assert!(
+        worst <= 1e-6 * swing.max(last.drive_work),
+        "{worst} {last:?}"
+    );
 }
