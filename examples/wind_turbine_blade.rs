@@ -245,8 +245,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         100.0 * (amplitude / amplified - 1.0)
     );
 
-    std::fs::create_dir_all("report")?;
-    let mut out = std::io::BufWriter::new(std::fs::File::create("report/wind_turbine_blade.csv")?);
+    let dir = Path::new("report");
+    std::fs::create_dir_all(dir)?;
+    let mut out =
+        std::io::BufWriter::new(std::fs::File::create(dir.join("wind_turbine_blade.csv"))?);
     writeln!(out, "t,axial_n,shear_n,moment_nm,quasi_static_moment_nm")?;
     for r in &roots {
         writeln!(
@@ -275,7 +277,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ];
     if plot::register_font() {
         plot::line_plot(
-            Path::new("report/wind_turbine_blade"),
+            &dir.join("wind_turbine_blade"),
             "NREL 5-MW blade at 12.1 rpm under gravity: root edgewise moment",
             "t [s]",
             "moment [kN m]",

@@ -60,10 +60,16 @@ const GENERATED: [(&str, &str); 2] = [
 /// program's output, not a repository file.
 const WRITTEN_BY_PROGRAMS: [&str; 1] = ["tip.csv"];
 
-/// Sources of the programs that write `report/` (directories relative to the root): a
+/// Sources of the programs that write `report/` (directories or files relative to the root): a
 /// `report/` reference is accepted when one of them has its file name, or for a figure its
 /// stem, as a string literal.
-const REPORT_WRITERS: [&str; 4] = ["examples/paper", "benches", "bench-peer/src", "testkit/src"];
+const REPORT_WRITERS: [&str; 5] = [
+    "examples/paper",
+    "examples/wind_turbine_blade.rs",
+    "benches",
+    "bench-peer/src",
+    "testkit/src",
+];
 
 /// Markdown links in these sources are text of `report/index.md`, which the paper example
 /// writes; their relative targets resolve inside `report/`.
@@ -470,7 +476,7 @@ fn repository() -> (PathBuf, Repo) {
         if f.ends_with(".rs")
             && REPORT_WRITERS
                 .iter()
-                .any(|w| f.starts_with(&format!("{w}/")))
+                .any(|w| f == w || f.starts_with(&format!("{w}/")))
         {
             if let Ok(text) = fs::read_to_string(root.join(f)) {
                 report_names.extend(string_literals(&text));
