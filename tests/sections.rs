@@ -457,7 +457,7 @@ fn the_energy_account_of_a_loaded_tapered_spin_up_closes() {
         .simulator()
         .rtol(1e-9)
         .atol(1e-11)
-        .output_step(0.002)
+        .output_step(0.001)
         .run(0.0..=6.0)
         .unwrap();
     let balance = beam.assembly().energy_balance(&run).unwrap();
@@ -468,10 +468,12 @@ fn the_energy_account_of_a_loaded_tapered_spin_up_closes() {
     let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
     eprintln!("{last:?}, worst residual {worst:e}");
     assert!(swing > 10.0, "{last:?}");
-    // The trapezoidal rule over 2 ms outputs bounds the account's closure, as for the uniform
-    // beam (tests/outputs.rs): 1e-6 of the largest energy exchanged.
+    // The account is integrated by the trapezoidal rule over the outputs, O(dt^2): measured
+    // 4.3e-3 J over 2 ms outputs and 1.1e-3 J over 1 ms (the rule's factor 4; the integration
+    // error is far below), of 513 J of drive work and a 31 J load work, so 4e-6 of the work
+    // bounds it at 1 ms with a margin of 2 and an error in any term of the account would not.
     assert!(
-        worst <= 1e-6 * swing.max(last.drive_work),
+        worst <= 4e-6 * swing.max(last.drive_work),
         "{worst} {last:?}"
     );
 }
