@@ -20,8 +20,15 @@
 //!   hangs straight down, stretched by `(rho A g L^2 / 2 + m g L) / (E A)`; on a torsion spring
 //!   `-k theta` it settles where `k theta + g cos(theta) (rho A L^2 / 2 + m L) = 0` (the rigid
 //!   arm, found by bisection here; the stiff arm's sag is a few 1e-8 of the moment).
-//! - Energy: a free-hub arm with a tip body falling under gravity conserves kinetic plus strain
-//!   plus gravity's potential energy; along a spin-up with a tip body under gravity the drive's
+//! - Point masses: one at `L` is the tip body `TipBody::point_mass` to rounding (mass,
+//!   right-hand side, Jacobian, prescribed and free hub; 1.5e-16 measured); a mass equal to the
+//!   beam's at mid-span and at 0.3 L (inside an element) gives the first frequency of the exact
+//!   frequency equation (Krylov functions across the mass's shear jump, bisection here) to
+//!   1.5e-8 and 1.6e-7 on 16 elements; under gravity the sag is `w L^4 / 8 EI +
+//!   P a^2 (3 L - a) / 6 EI` (nodally exact) and the sections inboard of the mass carry it.
+//! - Energy: a free-hub arm with a tip body and point masses falling under gravity conserves kinetic plus strain
+//!   plus gravity's potential energy; along a spin-up with a tip body and point masses under
+//!   gravity the drive's
 //!   work equals the energy gained; at a constant rate with a tip body the Jacobi integral
 //!   `1/2 q'^T M q' + U - 1/2 w^2 m_tt` stays constant (1.5e-8 of the strain energy measured).
 //!
@@ -69,11 +76,18 @@ fn tip_load() -> TipLoad {
     TipLoad::constant(5.0, -3.0, 2.0).with_law(|t| (0.7 * t).cos())
 }
 
-/// Sets the tip body, gravity and the tip load on an assembly (prescribed or free).
+/// Two point masses: one inside the clamped element 0, one inside element 1 (of 3 on 10 m).
+fn point_masses() -> Vec<PointMass> {
+    vec![PointMass::new(0.4, 2.0), PointMass::new(0.25, 6.0)]
+}
+
+/// Sets the tip body, the point masses, gravity and the tip load on an assembly (prescribed
+/// or free).
 macro_rules! attach {
     ($assembly:expr) => {{
         let a = $assembly;
         a.set_tip_body(BODY).unwrap();
+        a.set_point_masses(point_masses()).unwrap();
         a.set_gravity(gravity()).unwrap();
         a.set_tip_load(Some(tip_load())).unwrap();
     }};
@@ -505,6 +519,9 @@ fn a_free_arm_falling_under_gravity_conserves_its_energy() {
     let mut arm = Arm::new(params).unwrap();
     arm.assembly_mut().set_tip_body(BODY).unwrap();
     arm.assembly_mut()
+        .set_point_masses(vec![PointMass::new(0.3, 0.7), PointMass::new(0.2, 1.5)])
+        .unwrap();
+    arm.assembly_mut()
         .set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
         .unwrap();
     let run = arm
@@ -539,6 +556,9 @@ fn a_free_arm_falling_under_gravity_conserves_its_energy() {
 fn the_drive_does_the_work_the_energy_gains_under_gravity() {
     let mut spin = Spin::default();
     spin.assembly_mut().set_tip_body(BODY).unwrap();
+    spin.assembly_mut()
+        .set_point_masses(point_masses())
+        .unwrap();
     spin.assembly_mut().set_gravity(gravity()).unwrap();
     // Started at rest in the static equilibrium under gravity: gravity switched on at an
     // undeformed state would excite the axial modes (759 rad/s), which the output grid cannot
@@ -793,5 +813,192 @@ fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
                 assert!(ey.abs() < 5e-3 && ex.abs() < 5e-3, "{label}: {ey} {ex}");
             }
         }
+    }
+}
+
+/// A point mass at `L` against the tip body `TipBody::point_mass` of the same mass, on the
+/// generated prescribed and free-hub systems with gravity and a tip load: mass, right-hand side
+/// and Jacobian agree to rounding.
+#[test]
+fn a_point_mass_at_the_tip_is_a_tip_point_mass() {
+    fn compare<S: OdeSystem>(a: &mut S, b: &mut S, layout: StateLayout) -> (f64, f64) {
+        let (wm, wf) = agree(a, b, layout);
+        let m = a.size();
+        let y = random_state(layout, m, &mut Lcg(0x7e));
+        let (mut ja, mut jb) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+        a.jacobian(2.0, &y, &mut ja);
+        b.jacobian(2.0, &y, &mut jb);
+        (wm.max(wf), (&ja - &jb).amax() / jb.amax())
+    }
+    let m = 0.9;
+    let point = PointMass::new(m, Spin::default_params().length);
+    let (mut a, mut b) = (Spin::default(), Spin::default());
+    for s in [&mut a, &mut b] {
+        s.assembly_mut().set_gravity(gravity()).unwrap();
+        s.assembly_mut().set_tip_load(Some(tip_load())).unwrap();
+    }
+    a.assembly_mut().set_point_masses(vec![point]).unwrap();
+    b.assembly_mut()
+        .set_tip_body(TipBody::point_mass(m))
+        .unwrap();
+    let (wp, jp) = compare(&mut a, &mut b, StateLayout::Prescribed);
+    let (mut c, mut d) = (Arm::default(), Arm::default());
+    for s in [&mut c, &mut d] {
+        s.assembly_mut().set_gravity(gravity()).unwrap();
+        s.assembly_mut().set_tip_load(Some(tip_load())).unwrap();
+    }
+    c.assembly_mut().set_point_masses(vec![point]).unwrap();
+    d.assembly_mut()
+        .set_tip_body(TipBody::point_mass(m))
+        .unwrap();
+    let (wf, jf) = compare(&mut c, &mut d, StateLayout::FreeHub);
+    println!(
+        "point mass at the tip against a tip body: prescribed {wp:.1e} (Jacobian {jp:.1e}), \
+         free hub {wf:.1e} ({jf:.1e})"
+    );
+    assert!(wp < 1e-14 && jp < 1e-14 && wf < 1e-14 && jf < 1e-14);
+    // Bad input is a typed error naming the field.
+    for (bad, field) in [
+        (PointMass::new(-1.0, 5.0), "point_mass.mass"),
+        (PointMass::new(f64::NAN, 5.0), "point_mass.mass"),
+        (PointMass::new(1.0, 0.0), "point_mass.position"),
+        (PointMass::new(1.0, 10.5), "point_mass.position"),
+        (PointMass::new(1.0, f64::NAN), "point_mass.position"),
+    ] {
+        let err = a.assembly_mut().set_point_masses(vec![bad]).unwrap_err();
+        assert!(
+            matches!(err, Error::InvalidParameter { field: f, .. } if f == field),
+            "{err}"
+        );
+    }
+}
+
+/// The exact frequency equation of an Euler-Bernoulli cantilever of length 1 carrying a point
+/// mass `r rho A` (`r` a length) at `a`: the root's two solutions of `w'''' = b^4 w` carried
+/// to `a` with Krylov's functions, the shear jump `[w'''] = r b^4 w(a)` applied, carried to
+/// the free end; the determinant of the end's `(w'', w''')`, scaled by `1 / cosh^2 b`.
+fn span_mass_determinant(b: f64, r: f64, a: f64) -> f64 {
+    let carry = |y: [f64; 4], len: f64| -> [f64; 4] {
+        let z = b * len;
+        let (ch, c, sh, s) = (z.cosh(), z.cos(), z.sinh(), z.sin());
+        let k = [
+            (ch + c) / 2.0,
+            (sh + s) / 2.0,
+            (ch - c) / 2.0,
+            (sh - s) / 2.0,
+        ];
+        // y(x) = sum_i y_i S_(i+1)(b x) / b^i; d/dx takes S1 to b S4, S2 to b S1, S3 to b S2
+        // and S4 to b S3.
+        let at = |d: usize| -> f64 {
+            (0..4)
+                .map(|i| y[i] * k[(i + 4 - d) % 4] * b.powi(d as i32 - i as i32))
+                .sum()
+        };
+        [at(0), at(1), at(2), at(3)]
+    };
+    let end = |y0: [f64; 4]| {
+        let mut y = carry(y0, a);
+        y[3] += r * b.powi(4) * y[0];
+        carry(y, 1.0 - a)
+    };
+    let (p, q) = (end([0.0, 0.0, 1.0, 0.0]), end([0.0, 0.0, 0.0, 1.0]));
+    (p[2] * q[3] - p[3] * q[2]) / (b.cosh() * b.cosh())
+}
+
+#[test]
+fn a_point_mass_on_the_span_lowers_the_first_frequency_as_the_exact_solution() {
+    // A slender section, as for the tip mass: the elements' rotary inertia is negligible.
+    let params = BeamParams {
+        second_moment: 2e-9,
+        ..BeamParams::default()
+    };
+    let p = params;
+    let unit = (p.youngs_modulus * p.second_moment / (p.mass_per_length * p.length.powi(4))).sqrt();
+    let mass = p.mass_per_length * p.length;
+    // Without the mass the classical b = 1.8751 returns.
+    let b0 = bisect(|b| span_mass_determinant(b, 0.0, 0.5), 1.0, 3.0);
+    assert!((b0 - 1.87510).abs() < 1e-5, "{b0}");
+    // At mid-span (a node of the 16 elements) and at 0.3 L (inside element 4, xi = 0.8).
+    // The cubic elements' discretisation error: measured 1.5e-8 at the node (2.6e-8 for the
+    // tip mass above) and 1.6e-7 inside an element, where the mode's shear jump falls between
+    // the nodes.
+    for (station, tolerance) in [(0.5, 1e-7), (0.3, 1e-6)] {
+        let mut beam = NumericBeam::new(NumericConfig {
+            elements: 16,
+            shear: false,
+            geometric_order: 0,
+            rotation: constant(0.0),
+            params,
+            ..NumericConfig::default()
+        })
+        .unwrap();
+        beam.assembly_mut()
+            .set_point_masses(vec![PointMass::new(mass, station * p.length)])
+            .unwrap();
+        let k = beam.tangent_stiffness(&[0.0; 48]);
+        let modes = generalized_modes(&k, &beam.mass_matrix()).unwrap();
+        let (bending, _) = bending_and_axial(&modes, 2);
+        let r = mass / p.mass_per_length / p.length;
+        let root = bisect(|b| span_mass_determinant(b, r, station), 0.5, b0);
+        let exact = root * root * unit;
+        let e = (bending[0] - exact).abs() / exact;
+        // The linearisation carries the point mass too.
+        let southwell = flexbeam::modal::ModalOptions {
+            coriolis: false,
+            damping: true,
+        };
+        let linear = beam.assembly().modes(0.0, southwell).unwrap();
+        let first = linear.iter().find(|m| m.axial_fraction < 0.5).unwrap();
+        println!(
+            "point mass {mass} kg at {station} L: b = {root:.6}, {:.8} rad/s against {exact:.8} \
+             ({e:.1e}); linearisation {:.8}",
+            bending[0], first.frequency
+        );
+        assert!(e < tolerance, "{} {exact}", bending[0]);
+        assert!((first.frequency - bending[0]).abs() < 1e-9 * exact);
+    }
+}
+
+#[test]
+fn a_point_mass_weighs_on_the_beam_and_on_the_sections_inboard_of_it() {
+    // Euler-Bernoulli cubic elements with consistent loads are nodally exact: the tip sag under
+    // the beam's weight and a point load at a is w L^4 / 8 EI + P a^2 (3 L - a) / 6 EI.
+    let g = 1e-5;
+    let mut beam = cantilever(false, 0);
+    let p = *beam.params();
+    let (m, a) = (3.0, 0.3 * p.length);
+    beam.assembly_mut()
+        .set_point_masses(vec![PointMass::new(m, a)])
+        .unwrap();
+    beam.assembly_mut()
+        .set_gravity(Gravity { x: 0.0, y: -g })
+        .unwrap();
+    let eq = beam
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    let (w, load, l) = (p.mass_per_length * g, m * g, p.length);
+    let ei = p.youngs_modulus * p.second_moment;
+    let exact = w * l.powi(4) / (8.0 * ei) + load * a * a * (3.0 * l - a) / (6.0 * ei);
+    let e = (-eq.q[22] - exact).abs() / exact;
+    println!(
+        "sag with a point mass {:.10e} m against {exact:.10e}, {e:.1e}",
+        -eq.q[22]
+    );
+    assert!(e < 1e-8, "{} {exact}", eq.q[22]);
+    // Through node j: the outboard beam's weight, and the point mass's if it lies outboard.
+    let mut y = eq.q.clone();
+    y.extend([0.0; 24]);
+    let scale = w * l + load;
+    for s in beam.assembly().section_loads_with(0.0, &y, &[0.0; 24]) {
+        let arm = l - s.x;
+        let outboard = if s.x < a { 1.0 } else { 0.0 };
+        let shear = w * arm + outboard * load;
+        let moment = w * arm * arm / 2.0 + outboard * load * (a - s.x);
+        assert!((s.shear - shear).abs() < 1e-9 * scale, "{s:?} {shear}");
+        assert!(
+            (s.moment - moment).abs() < 1e-9 * scale * l,
+            "{s:?} {moment}"
+        );
     }
 }

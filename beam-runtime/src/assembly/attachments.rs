@@ -1,8 +1,8 @@
 //! What an assembly adds to the element kernel's equations without any symbolic derivation: a
-//! rigid body at the tip, gravity fixed in the inertial frame and an applied tip load
-//! (FORMULATION.md §4, "Tip body, gravity and tip loads"). They are ordinary run-time code, shared
-//! by every kernel, so that the generated and the numeric formalisms carry them alike; a beam
-//! without them is assembled exactly as before.
+//! rigid body at the tip, point masses along the span, gravity fixed in the inertial frame and
+//! an applied tip load (FORMULATION.md §4, "Tip body, gravity and tip loads"). They are ordinary
+//! run-time code, shared by every kernel, so that the generated and the numeric formalisms carry
+//! them alike; a beam without them is assembled exactly as before.
 //!
 //! **Tip body.** A rigid body of mass `m` and rotary inertia `J_b` about its centre, clamped to
 //! the last node; its centre lies `d` beyond the tip along the beam axis. With the tip node's
@@ -20,6 +20,13 @@
 //! of an element: `f_b = w^2 S_b - alpha R_b - 2 w G_b z'` with `S_b = m B^T s_c` and the skew
 //! `G_b = m B^T J B`.
 //!
+//! **Point masses.** A mass `m` on the neutral axis at element coordinate `xi` of its element
+//! moves as `s = (x + Nx0(xi) e, Ny(xi) e)` with the element's shape functions. Its kinetic
+//! energy `1/2 m |s' + w J s|^2` is an element's with `m N^T N` for `int rho N^T N dV`: mass
+//! `m N^T N`, force `m N^T (w^2 s - alpha J s - 2 w J N e')`, hub terms `m |s|^2` and
+//! `m N^T J s`. The tip body's centre is the same kind of point on the tip node (`N` = `B`),
+//! with `J_b` on top; both are handled as one list of lumped points.
+//!
 //! **Gravity.** A constant acceleration `g` in the inertial plane has the floating-frame
 //! components `g_f(theta) = R(theta)^T g`. Its potential is `V = -int rho g_f . s dV`, linear in
 //! `q`: `V = -g_f . c - g_fx P_x . q - g_fy P_y . q`, with `c` the first moment of the undeformed
@@ -32,7 +39,11 @@ use std::sync::Arc;
 
 use crate::band::BandMatrix;
 use crate::error::Error;
+use crate::numeric::shape_at;
 use crate::params::BeamParams;
+
+use super::mesh::{dot6, for_each_entry, gather, global, scatter, FULL_BLOCK};
+use super::Block6;
 
 /// A rigid body clamped to the beam's tip node (FORMULATION.md §4).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -73,32 +84,131 @@ impl TipBody {
 
     /// The body's mass matrix `M_b = m B^T B + J_b e3 e3^T` on the tip node's `[u, v, psi]`.
     pub fn mass_matrix(&self) -> [[f64; 3]; 3] {
-        let mut m = self.lumped();
-        m[2][2] += self.rotary_inertia;
-        m
-    }
-
-    /// `m B^T B`: the point mass's part of the mass matrix, also `dS_b/dz`.
-    fn lumped(&self) -> [[f64; 3]; 3] {
         let (m, d) = (self.mass, self.offset);
-        [[m, 0.0, 0.0], [0.0, m, m * d], [0.0, m * d, m * d * d]]
+        [
+            [m, 0.0, 0.0],
+            [0.0, m, m * d],
+            [0.0, m * d, m * d * d + self.rotary_inertia],
+        ]
     }
 
-    /// `G_b = m B^T J B`, skew.
-    fn gyroscopic(&self) -> [[f64; 3]; 3] {
-        let (m, d) = (self.mass, self.offset);
-        [[0.0, -m, -m * d], [m, 0.0, 0.0], [m * d, 0.0, 0.0]]
+    /// The body's centre as a lumped point on the last of `elements` elements (tip at `x_tip`):
+    /// `B` is the tip node's part of the element's `N` at `xi = 1` with the lever `d`.
+    fn point(&self, elements: usize, x_tip: f64) -> Point {
+        let d = self.offset;
+        Point {
+            element: elements - 1,
+            mass: self.mass,
+            x0: x_tip + d,
+            nx: [0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+            ny: [0.0, 0.0, 0.0, 0.0, 1.0, d],
+            in_element: false,
+        }
+    }
+}
+
+/// A point mass on the beam's neutral axis, `position` along the undeformed axis from the root
+/// (FORMULATION.md §4): it moves with the element's shape functions at its station.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PointMass {
+    /// Mass `m` (kg), finite and non-negative.
+    pub mass: f64,
+    /// Distance from the beam's root (the clamp at `r_hub`) along the undeformed axis (m), in
+    /// `(0, L]`; at `L` it is the tip.
+    pub position: f64,
+}
+
+impl PointMass {
+    /// A point mass `mass` at `position` from the root.
+    pub fn new(mass: f64, position: f64) -> Self {
+        PointMass { mass, position }
     }
 
-    /// The centre `s_c = c0 + B z` in the floating frame, the tip at `x_tip`.
-    fn centre(&self, x_tip: f64, z: &[f64; 3]) -> [f64; 2] {
-        [x_tip + self.offset + z[0], z[1] + self.offset * z[2]]
+    /// Checks that the mass is finite and non-negative and the position in `(0, length]`.
+    pub fn validate(&self, length: f64) -> Result<(), Error> {
+        non_negative("point_mass.mass", self.mass)?;
+        if !(self.position > 0.0 && self.position <= length) {
+            return Err(Error::InvalidParameter {
+                field: "point_mass.position",
+                value: self.position,
+                reason: "must lie on the beam, in (0, L]",
+            });
+        }
+        Ok(())
     }
 
-    /// `m B^T v` for a floating-frame vector `v`.
-    fn bt(&self, v: [f64; 2]) -> [f64; 3] {
-        let m = self.mass;
-        [m * v[0], m * v[1], m * self.offset * v[1]]
+    /// The lumped point on `elements` equal elements of a beam of `length` from `r_hub`, with
+    /// the shape functions of element shear parameters `shear`.
+    fn point(&self, r_hub: f64, length: f64, shear: &[f64]) -> Point {
+        let elements = shear.len();
+        let l = length / elements as f64;
+        // The element whose span (x_k, x_k+1] holds the station: a mass on a node belongs to
+        // the element inboard of it.
+        let k = ((self.position / l).ceil() as usize).clamp(1, elements) - 1;
+        let xi = ((self.position - k as f64 * l) / l).clamp(0.0, 1.0);
+        let s = shape_at(xi, l, shear[k]);
+        Point {
+            element: k,
+            mass: self.mass,
+            x0: r_hub + self.position,
+            nx: s.nx0,
+            ny: s.ny,
+            in_element: true,
+        }
+    }
+}
+
+/// A mass lumped at a point that moves with one element's coordinates, `s = (x0 + nx . e,
+/// ny . e)`: a point mass on the axis or the tip body's centre. Its kinetic energy
+/// `1/2 m |s' + w J s|^2` has an element's structure with `m N^T N` for `rho N^T N`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Point {
+    element: usize,
+    mass: f64,
+    /// Undeformed `x` of the point in the floating frame.
+    x0: f64,
+    nx: [f64; 6],
+    ny: [f64; 6],
+    /// Whether it is part of its element for the section loads (a point mass) or an outboard
+    /// body on the tip node (the tip body).
+    in_element: bool,
+}
+
+impl Point {
+    /// `s = (x0 + nx . e, ny . e)`.
+    fn position(&self, e: &[f64; 6]) -> [f64; 2] {
+        [self.x0 + dot6(&self.nx, e), dot6(&self.ny, e)]
+    }
+
+    /// `N e'`.
+    fn velocity(&self, d: &[f64; 6]) -> [f64; 2] {
+        [dot6(&self.nx, d), dot6(&self.ny, d)]
+    }
+
+    /// `m N^T v` for a floating-frame vector `v`.
+    fn nt(&self, v: [f64; 2]) -> [f64; 6] {
+        std::array::from_fn(|a| self.mass * (self.nx[a] * v[0] + self.ny[a] * v[1]))
+    }
+
+    /// `m N^T N`: the mass block, also `dS/de`.
+    fn mass_block(&self) -> Block6 {
+        std::array::from_fn(|a| self.nt([self.nx[a], self.ny[a]]))
+    }
+
+    /// `G = m N^T J N`, skew.
+    fn gyroscopic(&self) -> Block6 {
+        std::array::from_fn(|a| {
+            std::array::from_fn(|b| self.mass * (self.ny[a] * self.nx[b] - self.nx[a] * self.ny[b]))
+        })
+    }
+
+    /// The inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')` at `(e, e')`.
+    fn inertial(&self, (w, alpha): (f64, f64), e: &[f64; 6], d: &[f64; 6]) -> [f64; 6] {
+        let (s, v) = (self.position(e), self.velocity(d));
+        self.nt([
+            w * w * s[0] + alpha * s[1] + 2.0 * w * v[1],
+            w * w * s[1] - alpha * s[0] - 2.0 * w * v[0],
+        ])
     }
 }
 
@@ -228,7 +338,8 @@ pub fn element_weight(mass_per_length: f64, l: f64) -> ([f64; 6], [f64; 6]) {
 }
 
 /// The getters and builders of the attachments, the same for both assemblies; each assembly
-/// writes its own `set_tip_body` and `set_gravity`, which lay out its matrices again.
+/// writes its own `set_tip_body`, `set_point_masses` and `set_gravity`, which lay out its
+/// matrices again.
 macro_rules! attachment_api {
     () => {
         /// The tip body, if any.
@@ -240,6 +351,24 @@ macro_rules! attachment_api {
         pub fn with_tip_body(mut self, tip: TipBody) -> Result<Self, Error> {
             self.set_tip_body(tip)?;
             Ok(self)
+        }
+
+        /// The point masses along the span (none by default).
+        pub fn point_masses(&self) -> &[PointMass] {
+            self.attachments.point_masses()
+        }
+
+        /// [`set_point_masses`](Self::set_point_masses) as a builder.
+        pub fn with_point_masses(mut self, masses: Vec<PointMass>) -> Result<Self, Error> {
+            self.set_point_masses(masses)?;
+            Ok(self)
+        }
+
+        /// Adds one point mass to those already set, as a builder.
+        pub fn with_point_mass(self, mass: PointMass) -> Result<Self, Error> {
+            let mut masses = self.point_masses().to_vec();
+            masses.push(mass);
+            self.with_point_masses(masses)
         }
 
         /// Gravity, if any.
@@ -273,19 +402,27 @@ macro_rules! attachment_api {
 }
 pub(super) use attachment_api;
 
-/// A beam's tip body, gravity and tip load, with what they need precomputed.
+/// A beam's tip body, point masses, gravity and tip load, with what they need precomputed.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Attachments {
     tip: Option<TipBody>,
+    point_masses: Vec<PointMass>,
     gravity: Option<Gravity>,
     tip_load: Option<TipLoad>,
-    /// `x_tip = r_hub + L`.
+    /// `r_hub`, `L` and `x_tip = r_hub + L`.
+    r_hub: f64,
+    length: f64,
     x_tip: f64,
+    /// The shear parameter of every element's shape functions.
+    shear: Vec<f64>,
+    /// The lumped points: the tip body's centre first (if any), then the point masses.
+    points: Vec<Point>,
     /// Consistent loads of a unit acceleration along the frame's `x` and `y` (length `n`),
-    /// tip body included.
+    /// tip body and point masses included.
     weight_x: Vec<f64>,
     weight_y: Vec<f64>,
-    /// First moment `int rho x dV` of the undeformed beam and tip body (the `y` moment is 0).
+    /// First moment `int rho x dV` of the undeformed beam, tip body and point masses (the `y`
+    /// moment is 0).
     first_moment: f64,
     /// An element's consistent loads of a unit acceleration along `x` and `y` (the elements are
     /// uniform), for the section loads.
@@ -293,42 +430,62 @@ pub(super) struct Attachments {
 }
 
 impl Attachments {
-    /// None of them, for a beam of `elements` elements with `params`.
-    pub(super) fn new(params: &BeamParams, elements: usize) -> Self {
+    /// None of them, for a beam with `params` whose elements have the shear parameters `shear`.
+    pub(super) fn new(params: &BeamParams, shear: Vec<f64>) -> Self {
         let mut a = Attachments {
+            r_hub: params.hub_radius,
+            length: params.length,
             x_tip: params.hub_radius + params.length,
+            shear,
             ..Attachments::default()
         };
-        a.weigh(params, elements);
+        a.weigh(params);
         a
     }
 
-    /// The consistent loads of a unit acceleration and the first moment of the mass.
-    fn weigh(&mut self, params: &BeamParams, elements: usize) {
+    fn elements(&self) -> usize {
+        self.shear.len()
+    }
+
+    /// The lumped points, the consistent loads of a unit acceleration and the first moment of
+    /// the mass.
+    fn weigh(&mut self, params: &BeamParams) {
+        let elements = self.elements();
         let n = 3 * elements;
         let l = params.length / elements as f64;
+        self.points = self
+            .tip
+            .iter()
+            .map(|tip| tip.point(elements, self.x_tip))
+            .chain(
+                self.point_masses
+                    .iter()
+                    .map(|p| p.point(self.r_hub, self.length, &self.shear)),
+            )
+            .collect();
         let (ex, ey) = element_weight(params.mass_per_length, l);
         self.weight_x = vec![0.0; n];
         self.weight_y = vec![0.0; n];
         for k in 0..elements {
-            super::mesh::scatter(&mut self.weight_x, k, &ex);
-            super::mesh::scatter(&mut self.weight_y, k, &ey);
+            scatter(&mut self.weight_x, k, &ex);
+            scatter(&mut self.weight_y, k, &ey);
         }
         self.element_weight = (ex, ey);
         let r = params.hub_radius;
         self.first_moment = params.mass_per_length * params.length * (r + 0.5 * params.length);
-        if let Some(tip) = self.tip {
-            let (bx, by) = (tip.bt([1.0, 0.0]), tip.bt([0.0, 1.0]));
-            for a in 0..3 {
-                self.weight_x[n - 3 + a] += bx[a];
-                self.weight_y[n - 3 + a] += by[a];
-            }
-            self.first_moment += tip.mass * (self.x_tip + tip.offset);
+        for p in &self.points {
+            scatter(&mut self.weight_x, p.element, &p.nt([1.0, 0.0]));
+            scatter(&mut self.weight_y, p.element, &p.nt([0.0, 1.0]));
+            self.first_moment += p.mass * p.x0;
         }
     }
 
     pub(super) fn tip_body(&self) -> Option<&TipBody> {
         self.tip.as_ref()
+    }
+
+    pub(super) fn point_masses(&self) -> &[PointMass] {
+        &self.point_masses
     }
 
     pub(super) fn gravity(&self) -> Option<&Gravity> {
@@ -340,15 +497,24 @@ impl Attachments {
     }
 
     /// Replaces the tip body (validated; an empty body removes it).
-    pub(super) fn set_tip_body(
-        &mut self,
-        tip: TipBody,
-        params: &BeamParams,
-        elements: usize,
-    ) -> Result<(), Error> {
+    pub(super) fn set_tip_body(&mut self, tip: TipBody, params: &BeamParams) -> Result<(), Error> {
         tip.validate()?;
         self.tip = (!tip.is_empty()).then_some(tip);
-        self.weigh(params, elements);
+        self.weigh(params);
+        Ok(())
+    }
+
+    /// Replaces the point masses (each validated; massless ones are dropped).
+    pub(super) fn set_point_masses(
+        &mut self,
+        masses: Vec<PointMass>,
+        params: &BeamParams,
+    ) -> Result<(), Error> {
+        for p in &masses {
+            p.validate(params.length)?;
+        }
+        self.point_masses = masses.into_iter().filter(|p| p.mass != 0.0).collect();
+        self.weigh(params);
         Ok(())
     }
 
@@ -368,40 +534,36 @@ impl Attachments {
         Ok(())
     }
 
-    /// Adds the tip body's mass to the elastic block `mass` (rows from `offset` on).
+    /// The elements that carry a lumped point (their full blocks join the Jacobian pattern).
+    pub(super) fn lumped_elements(&self) -> impl Iterator<Item = usize> + '_ {
+        self.points.iter().map(|p| p.element)
+    }
+
+    /// Adds the lumped points' mass `m N^T N` and the tip body's rotary inertia to the elastic
+    /// block `mass` (rows from `offset` on).
     pub(super) fn add_mass(&self, mass: &mut BandMatrix, offset: usize) {
-        if let Some(tip) = &self.tip {
-            let base = offset + self.weight_x.len() - 3;
-            add3(&tip.mass_matrix(), 1.0, |i, j, v| {
-                mass.add(base + i, base + j, v)
+        for p in &self.points {
+            let mb = p.mass_block();
+            for_each_entry(p.element, FULL_BLOCK, |i, j, a, b| {
+                mass.add(offset + i, offset + j, mb[a][b])
             });
+        }
+        if let Some(tip) = &self.tip {
+            let psi = offset + 3 * self.elements() - 1;
+            mass.add(psi, psi, tip.rotary_inertia);
         }
     }
 
-    /// The tip node's `[u, v, psi]` in `q`.
-    fn tip_of(q: &[f64]) -> [f64; 3] {
-        let n = q.len();
-        [q[n - 3], q[n - 2], q[n - 1]]
-    }
-
-    /// Adds the tip body's inertial force `w^2 S_b - alpha R_b - 2 w G_b z'` at rate `w` and
-    /// acceleration `alpha` (0 for a free hub, whose acceleration is on the left-hand side) to
-    /// the tip node's rows of `out`.
-    pub(super) fn add_inertial(
-        &self,
-        (w, alpha): (f64, f64),
-        q: &[f64],
-        qd: &[f64],
-        out: &mut [f64],
-    ) {
-        let Some(tip) = &self.tip else { return };
-        let n = q.len();
-        let (z, zd) = (Self::tip_of(q), Self::tip_of(qd));
-        let s = tip.bt(tip.centre(self.x_tip, &z));
-        let r = self.tip_coupling(tip, &z);
-        let g = tip.gyroscopic();
-        for a in 0..3 {
-            out[n - 3 + a] += w * w * s[a] - alpha * r[a] - 2.0 * w * dot3(&g[a], &zd);
+    /// Adds the lumped points' inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')` and the
+    /// tip body's `-alpha J_b` on the tip rotation at rate `w` and acceleration `alpha` (0 for a
+    /// free hub, whose acceleration is on the left-hand side) to `out`.
+    pub(super) fn add_inertial(&self, rates: (f64, f64), q: &[f64], qd: &[f64], out: &mut [f64]) {
+        for p in &self.points {
+            let k = p.element;
+            scatter(out, k, &p.inertial(rates, &gather(q, k), &gather(qd, k)));
+        }
+        if let Some(tip) = &self.tip {
+            out[q.len() - 1] -= rates.1 * tip.rotary_inertia;
         }
     }
 
@@ -422,60 +584,63 @@ impl Attachments {
         }
     }
 
-    /// `R_b(z) = m B^T J s_c + J_b e3`.
-    fn tip_coupling(&self, tip: &TipBody, z: &[f64; 3]) -> [f64; 3] {
-        let c = tip.centre(self.x_tip, z);
-        let mut r = tip.bt([-c[1], c[0]]);
-        r[2] += tip.rotary_inertia;
-        r
-    }
-
-    /// Calls `add(i, j, value)` with the tip body's `df/dz` (or `df/dz'` when `rates`) at rate
-    /// `w` and acceleration `alpha`, `i`, `j` in 0..3 on the tip node.
-    pub(super) fn tip_jacobian(
+    /// Calls `add(i, j, value)` with the lumped points' `df/dq` (or `df/dq'` when `rates`) at
+    /// rate `w` and acceleration `alpha`, `i`, `j` global elastic coordinates:
+    /// `w^2 m N^T N - alpha G` and `-2 w G`.
+    pub(super) fn inertial_jacobian(
         &self,
         (w, alpha): (f64, f64),
         rates: bool,
-        add: impl FnMut(usize, usize, f64),
+        mut add: impl FnMut(usize, usize, f64),
     ) {
-        let Some(tip) = &self.tip else { return };
-        let g = tip.gyroscopic();
-        if !rates {
-            // w^2 dS_b/dz - alpha dR_b/dz = w^2 m B^T B - alpha G_b.
-            let mut a = [[0.0; 3]; 3];
-            add3_into(&mut a, &tip.lumped(), w * w);
-            add3_into(&mut a, &g, -alpha);
-            add3(&a, 1.0, add);
-        } else {
-            add3(&g, -2.0 * w, add);
+        for p in &self.points {
+            let (g, mb) = (p.gyroscopic(), p.mass_block());
+            for_each_entry(p.element, FULL_BLOCK, |i, j, a, b| {
+                let v = if rates {
+                    -2.0 * w * g[a][b]
+                } else {
+                    w * w * mb[a][b] - alpha * g[a][b]
+                };
+                add(i, j, v)
+            });
         }
     }
 
-    /// The attachments' part of the hub row of the mass: `m_tt,b` (returned) and the entries of
-    /// `R_b` handed to `add(g, value)` (`g` the elastic coordinate).
+    /// The attachments' part of the hub row of the mass: `m_tt` of the points and the tip
+    /// body's `J_b` (returned) and the entries of `R = m N^T J s (+ J_b e3)` handed to
+    /// `add(g, value)` (`g` the elastic coordinate).
     pub(super) fn add_hub_row(&self, q: &[f64], mut add: impl FnMut(usize, f64)) -> f64 {
-        let Some(tip) = &self.tip else { return 0.0 };
-        let z = Self::tip_of(q);
-        let r = self.tip_coupling(tip, &z);
-        for (a, v) in r.iter().enumerate() {
-            add(q.len() - 3 + a, *v);
+        let mut m_tt = 0.0;
+        for p in &self.points {
+            let k = p.element;
+            let s = p.position(&gather(q, k));
+            for (a, v) in p.nt([-s[1], s[0]]).iter().enumerate() {
+                if let Some(g) = global(k, a) {
+                    add(g, *v);
+                }
+            }
+            m_tt += p.mass * (s[0] * s[0] + s[1] * s[1]);
         }
-        let c = tip.centre(self.x_tip, &z);
-        tip.mass * (c[0] * c[0] + c[1] * c[1]) + tip.rotary_inertia
+        if let Some(tip) = &self.tip {
+            add(q.len() - 1, tip.rotary_inertia);
+            m_tt += tip.rotary_inertia;
+        }
+        m_tt
     }
 
-    /// The attachments' share of the hub equation's right-hand side at time `t`: the tip body's
-    /// `-2 w S_b^T z'`, gravity's `-dV/dtheta` and the moment of the tip load about the hub.
+    /// The attachments' share of the hub equation's right-hand side at time `t`: the points'
+    /// `-2 w m s . N e'`, gravity's `-dV/dtheta` and the moment of the tip load about the hub.
     pub(super) fn hub_force(&self, t: f64, theta: f64, q: &[f64], qd: &[f64], w: f64) -> f64 {
-        let z = Self::tip_of(q);
         let mut h = 0.0;
-        if let Some(tip) = &self.tip {
-            let s = tip.bt(tip.centre(self.x_tip, &z));
-            h -= 2.0 * w * dot3(&s, &Self::tip_of(qd));
+        for p in &self.points {
+            let k = p.element;
+            let (s, v) = (p.position(&gather(q, k)), p.velocity(&gather(qd, k)));
+            h -= 2.0 * w * p.mass * (s[0] * v[0] + s[1] * v[1]);
         }
         if let Some(load) = &self.tip_load {
+            let n = q.len();
             let [fx, fy, m] = load.at(t);
-            h += (self.x_tip + z[0]) * fy - z[1] * fx + m;
+            h += (self.x_tip + q[n - 3]) * fy - q[n - 2] * fx + m;
         }
         if let Some(gravity) = &self.gravity {
             let [gx, gy] = gravity.in_frame(theta);
@@ -494,8 +659,8 @@ impl Attachments {
     /// The derivatives of [`hub_force`](Self::hub_force) and of the elastic rows' force for a
     /// free hub at time `t`, handed out as `add(row, column, value)` over the coordinates
     /// `x = [theta, q]` and their rates, `Slot::Hub` the hub row and `Slot::Elastic(g)` the
-    /// elastic row or column `g`: the tip body's hub terms (`df_b/dw`, `dg_b/dz`, `dg_b/dz'`,
-    /// `dg_b/dw`), gravity's `theta` derivatives and the tip load's moment derivatives.
+    /// elastic row or column `g`: the points' hub terms (`df/dw`, `dg/de`, `dg/de'`, `dg/dw`),
+    /// gravity's `theta` derivatives and the tip load's moment derivatives.
     pub(super) fn add_hub_jacobian(
         &self,
         t: f64,
@@ -503,19 +668,26 @@ impl Attachments {
         (q, qd): (&[f64], &[f64]),
         mut add: impl FnMut(Slot, Slot, f64),
     ) {
-        let base = q.len() - 3;
-        let (z, zd) = (Self::tip_of(q), Self::tip_of(qd));
-        if let Some(tip) = &self.tip {
-            let s = tip.bt(tip.centre(self.x_tip, &z));
-            let (g, mm) = (tip.gyroscopic(), tip.lumped());
-            add(Slot::Hub, Slot::HubRate, -2.0 * dot3(&s, &zd));
-            for a in 0..3 {
-                let e = Slot::Elastic(base + a);
-                add(e, Slot::HubRate, 2.0 * w * s[a] - 2.0 * dot3(&g[a], &zd));
-                add(Slot::Hub, e, -2.0 * w * dot3(&mm[a], &zd));
-                add(Slot::Hub, Slot::ElasticRate(base + a), -2.0 * w * s[a]);
+        for p in &self.points {
+            let k = p.element;
+            let (e, d) = (gather(q, k), gather(qd, k));
+            let (s, v) = (p.position(&e), p.velocity(&d));
+            let ns = p.nt(s);
+            let (g, mb) = (p.gyroscopic(), p.mass_block());
+            add(
+                Slot::Hub,
+                Slot::HubRate,
+                -2.0 * p.mass * (s[0] * v[0] + s[1] * v[1]),
+            );
+            for a in 0..6 {
+                let Some(ga) = global(k, a) else { continue };
+                let el = Slot::Elastic(ga);
+                add(el, Slot::HubRate, 2.0 * w * ns[a] - 2.0 * dot6(&g[a], &d));
+                add(Slot::Hub, el, -2.0 * w * dot6(&mb[a], &d));
+                add(Slot::Hub, Slot::ElasticRate(ga), -2.0 * w * ns[a]);
             }
         }
+        let base = q.len() - 3;
         if let Some(load) = &self.tip_load {
             let [fx, fy, _] = load.at(t);
             add(Slot::Hub, Slot::Elastic(base), fy);
@@ -547,20 +719,37 @@ impl Attachments {
         -(gx * (self.first_moment + mx) + gy * my)
     }
 
-    /// Gravity's consistent load on one element at hub angle `theta` (zero without gravity).
-    pub(super) fn element_gravity(&self, theta: f64) -> [f64; 6] {
-        let Some(gravity) = &self.gravity else {
-            return [0.0; 6];
-        };
-        let [gx, gy] = gravity.in_frame(theta);
-        let (x, y) = self.element_weight;
-        std::array::from_fn(|a| gx * x[a] + gy * y[a])
-    }
-
-    /// Whether a tip body couples every coordinate of the tip node in the Jacobian (its full
-    /// 3 x 3 block, which the kernel's patterns need not contain).
-    pub(super) fn has_tip_block(&self) -> bool {
-        self.tip.is_some()
+    /// What the attachments inside element `k` add to its residual `M_e e'' - f_e`, with the
+    /// frame at angle `theta`, rate and acceleration `rates`, the element's coordinates, rates
+    /// and accelerations `(e, e', e'')`: gravity's consistent load on the element's own mass,
+    /// and the inertia and weight of the point masses it carries (the tip body is outboard of
+    /// the tip node, not part of the element).
+    pub(super) fn element_residual(
+        &self,
+        k: usize,
+        theta: f64,
+        rates: (f64, f64),
+        (e, d, acc): (&[f64; 6], &[f64; 6], &[f64; 6]),
+    ) -> [f64; 6] {
+        let g = self.gravity.map(|g| g.in_frame(theta));
+        let mut r = [0.0; 6];
+        if let Some([gx, gy]) = g {
+            let (x, y) = self.element_weight;
+            r = std::array::from_fn(|a| -(gx * x[a] + gy * y[a]));
+        }
+        for p in self
+            .points
+            .iter()
+            .filter(|p| p.in_element && p.element == k)
+        {
+            let mb = p.mass_block();
+            let f = p.inertial(rates, e, d);
+            let w = g.map_or([0.0; 6], |g| p.nt(g));
+            for a in 0..6 {
+                r[a] += dot6(&mb[a], acc) - f[a] - w[a];
+            }
+        }
+        r
     }
 }
 
@@ -577,32 +766,9 @@ pub(super) enum Slot {
     ElasticRate(usize),
 }
 
-fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// `a += s b`.
-fn add3_into(a: &mut [[f64; 3]; 3], b: &[[f64; 3]; 3], s: f64) {
-    for (ra, rb) in a.iter_mut().zip(b) {
-        for (x, y) in ra.iter_mut().zip(rb) {
-            *x += s * y;
-        }
-    }
-}
-
-/// Hands `s a[i][j]` to `add(i, j, ..)` for every entry.
-fn add3(a: &[[f64; 3]; 3], s: f64, mut add: impl FnMut(usize, usize, f64)) {
-    for (i, row) in a.iter().enumerate() {
-        for (j, v) in row.iter().enumerate() {
-            add(i, j, s * v);
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::numeric::shape_at;
 
     /// The closed-form consistent loads against five-point quadrature of the shape functions.
     #[test]
@@ -645,9 +811,10 @@ mod tests {
             rotary_inertia: 0.3,
             offset: 0.25,
         };
-        let g = tip.gyroscopic();
-        let transposed: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| -g[j][i]));
+        let g = tip.point(3, 1.0).gyroscopic();
+        let transposed: Block6 = std::array::from_fn(|i| std::array::from_fn(|j| -g[j][i]));
         assert_eq!(g, transposed);
+        assert!(g[3][4] != 0.0 && g[5][3] != 0.0);
         assert!(Gravity {
             x: f64::INFINITY,
             y: 0.0

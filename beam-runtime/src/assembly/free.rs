@@ -18,9 +18,11 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
-use super::attachments::{Attachments, Gravity, Slot, TipBody, TipLoad};
+use super::attachments::{Attachments, Gravity, PointMass, Slot, TipBody, TipLoad};
 use super::mesh::{self, gather};
-use super::prescribed::{add_force_bands, assemble_mass, damping_blocks, dense, HALF_BANDWIDTH};
+use super::prescribed::{
+    add_force_bands, assemble_mass, damping_blocks, dense, shear_parameters, HALF_BANDWIDTH,
+};
 use super::{Assembly, Block6, Damping, HubKernel};
 use crate::band::BandMatrix;
 use crate::beam::BeamModel;
@@ -121,7 +123,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         hub.validate()?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;
-        let attachments = Attachments::new(&params, kernel.elements());
+        let attachments = Attachments::new(&params, shear_parameters(&kernel));
         let mut assembly = FreeAssembly {
             mass: assemble_mass(&kernel, &attachments),
             mass_pattern: mesh::free_mass_pattern(kernel.elements()),
@@ -138,15 +140,15 @@ impl<K: HubKernel> FreeAssembly<K> {
         Ok(assembly)
     }
 
-    /// The Jacobian pattern of the kernel's blocks, damping, the tip body's block and
-    /// gravity's hub-angle column.
+    /// The Jacobian pattern of the kernel's blocks, damping, the lumped masses' element blocks
+    /// and gravity's hub-angle column.
     fn lay_out_jacobian(&mut self) {
         let (lq, lqd) = self.kernel.local_patterns();
         let damped = !self.damping_blocks.is_empty();
         let (n, o) = (self.dof(), self.coordinates());
         let mut pattern = mesh::free_jacobian_pattern(self.kernel.elements(), lq, lqd, damped);
-        if self.attachments.has_tip_block() {
-            pattern = mesh::with_node_block(pattern, n - 3, (o + 1, 1, o + 1));
+        for k in self.attachments.lumped_elements() {
+            pattern = mesh::with_element_block(pattern, k, (o + 1, 1, o + 1));
         }
         if self.attachments.gravity().is_some() {
             pattern = mesh::with_column(pattern, o + 1..o + 1 + n, 0);
@@ -164,8 +166,17 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// Clamps `tip` to the tip node (validated; [`TipBody::default`] removes it). Reassembles
     /// the mass and the Jacobian pattern: set it before an integration, not during one.
     pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
-        let elements = self.kernel.elements();
-        self.attachments.set_tip_body(tip, &self.params, elements)?;
+        self.attachments.set_tip_body(tip, &self.params)?;
+        self.mass = assemble_mass(&self.kernel, &self.attachments);
+        self.lay_out_jacobian();
+        Ok(())
+    }
+
+    /// Places `masses` on the beam's axis, replacing those set before (see
+    /// [`Assembly::set_point_masses`]): they join the hub row of the mass too. Set them before
+    /// an integration, not during one.
+    pub fn set_point_masses(&mut self, masses: Vec<PointMass>) -> Result<(), Error> {
+        self.attachments.set_point_masses(masses, &self.params)?;
         self.mass = assemble_mass(&self.kernel, &self.attachments);
         self.lay_out_jacobian();
         Ok(())
@@ -274,7 +285,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         let o = self.coordinates();
         let (alpha, qdd) = self.accelerations(t, y)?;
         Ok(super::loads::sections(
-            (&self.kernel, self.attachments.element_gravity(y[0])),
+            (&self.kernel, &self.attachments, y[0]),
             |k| self.damping_block(k),
             &self.params,
             ((y[o], alpha), (&y[1..o], &y[o + 1..], &qdd)),

@@ -141,11 +141,10 @@ impl<K: ElementKernel> Spinning<'_, K> {
                 jd[(i, j)] += bd[a][b];
             });
         }
-        let base = n - 3;
         self.attachments
-            .tip_jacobian((w, 0.0), false, |i, j, v| jq[(base + i, base + j)] += v);
+            .inertial_jacobian((w, 0.0), false, |i, j, v| jq[(i, j)] += v);
         self.attachments
-            .tip_jacobian((w, 0.0), true, |i, j, v| jd[(base + i, base + j)] += v);
+            .inertial_jacobian((w, 0.0), true, |i, j, v| jd[(i, j)] += v);
         (jq, jd)
     }
 

@@ -22,6 +22,7 @@
 //! equilibrium with the outboard part's inertia and applied loads, so under the static tip
 //! load `R_v = -P` and `R_psi = -P (L - x_k)` at every node.
 
+use super::attachments::Attachments;
 use super::mesh::gather;
 use super::{Assembly, Block6, ElementKernel, HubKernel};
 use crate::beam::{BeamModel, Run};
@@ -119,9 +120,8 @@ impl<K: ElementKernel> Assembly<K> {
     ) -> Vec<SectionLoads> {
         let (q, qd) = y.split_at(self.dof());
         let kin = self.rotation().at(t);
-        let gravity = self.attachments().element_gravity(kin.theta);
         sections(
-            (self.kernel(), gravity),
+            (self.kernel(), self.attachments(), kin.theta),
             |k| self.damping_block(k),
             self.params(),
             ((kin.omega, kin.alpha), (q, qd, qdd)),
@@ -327,7 +327,7 @@ impl<K: HubKernel> Assembly<K> {
 /// The residual `M_e e'' - f_e(e, e', w, alpha) + C_e e'` of element `k`'s six equations: the
 /// generalized forces its nodes receive from the rest of the beam.
 fn element_residual<K: ElementKernel>(
-    (kernel, damping, gravity): (&K, Option<&Block6>, &[f64; 6]),
+    (kernel, damping, attachments, theta): (&K, Option<&Block6>, &Attachments, f64),
     k: usize,
     (w, alpha): (f64, f64),
     (q, qd, qdd): (&[f64], &[f64], &[f64]),
@@ -337,8 +337,9 @@ fn element_residual<K: ElementKernel>(
     kernel.mass(k, &mut me);
     let mut fe = [0.0; 6];
     kernel.force(k, &e, &d, w, alpha, &mut fe);
+    let attached = attachments.element_residual(k, theta, (w, alpha), (&e, &d, &a));
     std::array::from_fn(|i| {
-        let mut v = -fe[i] - gravity[i];
+        let mut v = attached[i] - fe[i];
         for j in 0..6 {
             v += me[i][j] * a[j] + damping.map_or(0.0, |c| c[i][j] * d[j]);
         }
@@ -353,10 +354,11 @@ type Rates = (f64, f64);
 type States<'a> = (&'a [f64], &'a [f64], &'a [f64]);
 
 /// The loads through the nodes `nodes` (within `0 ..= n_e`) of a beam whose frame turns at `w`
-/// with acceleration `alpha`, each element loaded by `gravity` (its consistent load): element
-/// `k`'s node-a equations for node `k`, minus the last element's node-b equations at the tip.
+/// with acceleration `alpha`, at angle `theta`, each element with what its attachments add
+/// (gravity's consistent load, its point masses): element `k`'s node-a equations for node `k`,
+/// minus the last element's node-b equations at the tip.
 pub(super) fn sections<'a, K: ElementKernel>(
-    (kernel, gravity): (&K, [f64; 6]),
+    (kernel, attachments, theta): (&K, &Attachments, f64),
     damping: impl Fn(usize) -> Option<&'a Block6>,
     params: &BeamParams,
     (rates, states): (Rates, States<'_>),
@@ -372,7 +374,7 @@ pub(super) fn sections<'a, K: ElementKernel>(
             } else {
                 (ne - 1, 3, -1.0)
             };
-            let r = element_residual((kernel, damping(k), &gravity), k, rates, states);
+            let r = element_residual((kernel, damping(k), attachments, theta), k, rates, states);
             SectionLoads {
                 x: params.hub_radius + j as f64 * l,
                 axial: sign * r[first],

@@ -119,20 +119,18 @@ pub fn prescribed_jacobian_pattern(
     finish(v)
 }
 
-/// `pattern` with the 3 x 3 block of the node whose first coordinate is `node` (in `q`) added
-/// to `df/dq` and to `df/dq'`: rows from `row0`, columns from `col_q` and `col_qd` (the tip
-/// body's terms, which couple every coordinate of the tip node).
-pub fn with_node_block(
+/// `pattern` with element `k`'s full block added to `df/dq` and to `df/dq'`: rows from `row0`,
+/// columns from `col_q` and `col_qd` (a lumped mass's terms, which couple every coordinate of
+/// its element).
+pub fn with_element_block(
     mut pattern: Vec<(usize, usize)>,
-    node: usize,
+    k: usize,
     (row0, col_q, col_qd): (usize, usize, usize),
 ) -> Vec<(usize, usize)> {
-    for i in 0..3 {
-        for j in 0..3 {
-            pattern.push((row0 + node + i, col_q + node + j));
-            pattern.push((row0 + node + i, col_qd + node + j));
-        }
-    }
+    for_each_entry(k, FULL_BLOCK, |i, j, _, _| {
+        pattern.push((row0 + i, col_q + j));
+        pattern.push((row0 + i, col_qd + j));
+    });
     finish(pattern)
 }
 

@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use nalgebra::DMatrix;
 
-use super::attachments::{Attachments, Gravity, TipBody, TipLoad};
+use super::attachments::{Attachments, Gravity, PointMass, TipBody, TipLoad};
 use super::mesh::{self, for_each_entry, gather, scatter};
 use super::{Block6, Damping, ElementKernel};
 use crate::band::BandMatrix;
@@ -16,6 +16,13 @@ use crate::params::BeamParams;
 use crate::rotation::Rotation;
 use crate::solvers::BandLu;
 use crate::system::{MassKind, OdeSystem, SecondOrder};
+
+/// The shear parameter of every element of `kernel`.
+pub(super) fn shear_parameters<K: ElementKernel>(kernel: &K) -> Vec<f64> {
+    (0..kernel.elements())
+        .map(|k| kernel.shear_parameter(k))
+        .collect()
+}
 
 /// The element damping matrices `C_e = a M_e + b K0_e`, one per element (none undamped).
 pub(super) fn damping_blocks<K: ElementKernel>(
@@ -142,7 +149,7 @@ impl<K: ElementKernel> Assembly<K> {
         rotation.validate()?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;
-        let attachments = Attachments::new(&params, kernel.elements());
+        let attachments = Attachments::new(&params, shear_parameters(&kernel));
         let mut assembly = Assembly {
             mass: assemble_mass(&kernel, &attachments),
             mass_lu: OnceLock::new(),
@@ -159,15 +166,14 @@ impl<K: ElementKernel> Assembly<K> {
         Ok(assembly)
     }
 
-    /// The Jacobian pattern of the kernel's blocks, damping and the tip body.
+    /// The Jacobian pattern of the kernel's blocks, damping and the lumped masses.
     fn lay_out_jacobian(&mut self) {
         let (lq, lqd) = self.kernel.local_patterns();
         let damped = !self.damping_blocks.is_empty();
-        let elements = self.kernel.elements();
+        let (elements, n) = (self.kernel.elements(), self.dof());
         let mut pattern = mesh::prescribed_jacobian_pattern(elements, lq, lqd, damped);
-        if self.attachments.has_tip_block() {
-            let n = self.dof();
-            pattern = mesh::with_node_block(pattern, n - 3, (n, 0, n));
+        for k in self.attachments.lumped_elements() {
+            pattern = mesh::with_element_block(pattern, k, (n, 0, n));
         }
         self.jacobian_pattern = pattern;
     }
@@ -178,12 +184,25 @@ impl<K: ElementKernel> Assembly<K> {
     /// removes it). Reassembles the constant mass and the Jacobian pattern: set it before an
     /// integration, not during one.
     pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
-        let elements = self.kernel.elements();
-        self.attachments.set_tip_body(tip, &self.params, elements)?;
+        self.attachments.set_tip_body(tip, &self.params)?;
+        self.relayout();
+        Ok(())
+    }
+
+    /// Places `masses` on the beam's axis, replacing those set before (each validated: a
+    /// non-negative mass at a position in `(0, L]`; an empty list removes them). Reassembles the
+    /// constant mass and the Jacobian pattern: set them before an integration, not during one.
+    pub fn set_point_masses(&mut self, masses: Vec<PointMass>) -> Result<(), Error> {
+        self.attachments.set_point_masses(masses, &self.params)?;
+        self.relayout();
+        Ok(())
+    }
+
+    /// The mass and the Jacobian pattern assembled again after a change of the lumped masses.
+    fn relayout(&mut self) {
         self.mass = assemble_mass(&self.kernel, &self.attachments);
         self.mass_lu = OnceLock::new();
         self.lay_out_jacobian();
-        Ok(())
     }
 
     /// Sets gravity, fixed in the inertial frame (validated; zero removes it). In the floating
@@ -363,11 +382,9 @@ impl<K: ElementKernel> Assembly<K> {
                 }
             }
         }
-        let base = q.len() - 3;
         for (rates, col) in [(false, col_q), (true, col_qd)] {
-            attachments.tip_jacobian((w, alpha), rates, |i, j, v| {
-                jac[(row0 + base + i, col + base + j)] += v
-            });
+            attachments
+                .inertial_jacobian((w, alpha), rates, |i, j, v| jac[(row0 + i, col + j)] += v);
         }
     }
 }
@@ -503,9 +520,9 @@ pub(super) fn add_force_bands<K: ElementKernel>(
         jq.add_block(r0, skip, &bq);
         jv.add_block(r0, skip, &bd);
     }
-    let base = offset + q.len() - 3;
-    attachments.tip_jacobian((w, alpha), false, |i, j, v| jq.add(base + i, base + j, v));
-    attachments.tip_jacobian((w, alpha), true, |i, j, v| jv.add(base + i, base + j, v));
+    let o = offset;
+    attachments.inertial_jacobian((w, alpha), false, |i, j, v| jq.add(o + i, o + j, v));
+    attachments.inertial_jacobian((w, alpha), true, |i, j, v| jv.add(o + i, o + j, v));
 }
 
 impl<K: ElementKernel> BeamModel for Assembly<K> {
