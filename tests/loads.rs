@@ -26,6 +26,14 @@
 //!   frequency equation (Krylov functions across the mass's shear jump, bisection here) to
 //!   1.5e-8 and 1.6e-7 on 16 elements; under gravity the sag is `w L^4 / 8 EI +
 //!   P a^2 (3 L - a) / 6 EI` (nodally exact) and the sections inboard of the mass carry it.
+//! - Tip loads in three frames: a follower end load normal to the tip section against its
+//!   elastica (`theta'' = -alpha cos(theta - theta_tip)`, shot here with RK4; its small-load
+//!   limit the linear `alpha / 2`, `alpha / 3`): model 4 in the chord frame, 16 elements, is
+//!   within 1.2e-3 up to `P L^2 / E I = 2` (8e-5 at 0.5), model 3 in the floating frame is
+//!   off by 2 % at 0.5 and 33 % at 2, model 4 in the floating frame finds no equilibrium from
+//!   1 on; a load fixed in the inertial frame turns with `-theta` in the floating frame, and a
+//!   free arm hangs along it stretched by `P L / E A`; every frame's analytic Jacobian against
+//!   differences, prescribed and free hub.
 //! - Energy: a free-hub arm with a tip body and point masses falling under gravity conserves kinetic plus strain
 //!   plus gravity's potential energy; along a spin-up with a tip body and point masses under
 //!   gravity the drive's
@@ -1001,4 +1009,218 @@ fn a_point_mass_weighs_on_the_beam_and_on_the_sections_inboard_of_it() {
             "{s:?} {moment}"
         );
     }
+}
+
+/// The elastica of a cantilever under a follower end load `alpha = P L^2 / E I` normal to the
+/// tip section: at equilibrium the load has the fixed direction normal to the tip tangent
+/// `theta_t`, so `theta'' = -alpha cos(theta - theta_t)` on `s` in `[0, 1]`, `theta(0) = 0`,
+/// `theta'(1) = 0`, with `theta(1) = theta_t`. Shooting on the root curvature (in `(0, alpha]`)
+/// for `theta'(1) = 0` inside a bisection on `theta_t` (in `(0, alpha]`) for
+/// `theta(1) = theta_t`, classical Runge-Kutta with 1000 steps. Returns the tip's
+/// `(x / L, y / L, theta_t)`.
+fn follower_elastica_tip(alpha: f64) -> (f64, f64, f64) {
+    let steps = 1000;
+    let h = 1.0 / steps as f64;
+    let shoot = |k0: f64, tip: f64| {
+        // State (theta, theta', x, y).
+        let rhs = |s: [f64; 4]| [s[1], -alpha * (s[0] - tip).cos(), s[0].cos(), s[0].sin()];
+        let mut s = [0.0, k0, 0.0, 0.0];
+        for _ in 0..steps {
+            let add = |a: [f64; 4], b: [f64; 4], c: f64| std::array::from_fn(|i| a[i] + c * b[i]);
+            let k1 = rhs(s);
+            let k2 = rhs(add(s, k1, h / 2.0));
+            let k3 = rhs(add(s, k2, h / 2.0));
+            let k4 = rhs(add(s, k3, h));
+            s = std::array::from_fn(|i| {
+                s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+        }
+        s
+    };
+    // Bisection to 1e-15 of the bracket, evaluating each end once.
+    let root = |f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64| {
+        let mut f_lo = f(lo);
+        for _ in 0..52 {
+            let mid = 0.5 * (lo + hi);
+            let f_mid = f(mid);
+            if f_lo * f_mid <= 0.0 {
+                hi = mid;
+            } else {
+                (lo, f_lo) = (mid, f_mid);
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let solve = |tip: f64| shoot(root(&|k0| shoot(k0, tip)[1], 0.0, alpha), tip);
+    let tip = root(&|tip| solve(tip)[0] - tip, 0.0, alpha);
+    let s = solve(tip);
+    (s[2], s[3], tip)
+}
+
+#[test]
+fn a_follower_end_load_bends_the_cantilever_as_its_elastica() {
+    // The small-load limit of the reference: the linear cantilever's tip rotation alpha / 2 and
+    // deflection alpha / 3.
+    let (_, y, tip) = follower_elastica_tip(1e-4);
+    assert!((tip / 5e-5 - 1.0).abs() < 1e-4 && (y / (1e-4 / 3.0) - 1.0).abs() < 1e-4);
+    let variants = [
+        ("model 4, chord frame, averaged", GEOMETRIC_ORDER_FULL, true),
+        (
+            "model 4, floating frame, averaged",
+            GEOMETRIC_ORDER_FULL,
+            false,
+        ),
+        ("model 3, floating frame, averaged", 2, false),
+    ];
+    for (label, order, corotational) in variants {
+        let mut beam = NumericBeam::new(NumericConfig {
+            elements: 16,
+            shear: false,
+            geometric_order: order,
+            membrane: flexbeam::numeric::Membrane::Averaged,
+            corotational,
+            rotation: constant(0.0),
+            ..NumericConfig::default()
+        })
+        .unwrap();
+        let p = *beam.params();
+        let (l, ei) = (p.length, p.youngs_modulus * p.second_moment);
+        for alpha in [0.5, 1.0, 2.0] {
+            let load = alpha * ei / (l * l);
+            let follower = TipLoad::constant(0.0, load, 0.0).in_frame(LoadFrame::Follower);
+            beam.assembly_mut().set_tip_load(Some(follower)).unwrap();
+            let options = StaticOptions {
+                load_steps: 10,
+                max_iterations: 50,
+                ..StaticOptions::default()
+            };
+            let (x, y, tip) = follower_elastica_tip(alpha);
+            let Ok(eq) = beam.assembly().static_equilibrium(&options) else {
+                println!("{label}, PL^2/EI = {alpha}: no equilibrium");
+                assert!(!corotational, "{label} must converge");
+                continue;
+            };
+            let (u, v, psi) = (eq.q[45], eq.q[46], eq.q[47]);
+            let (ey, ex, et) = ((v / l - y) / y, ((l + u) / l - x) / x, (psi - tip) / tip);
+            println!(
+                "{label}, follower PL^2/EI = {alpha}: tip rotation {psi:.5} against {tip:.5} \
+                 ({et:+.2e}), deflection {:.5} L against {y:.5} L ({ey:+.2e}), reach {:.5} L \
+                 against {x:.5} L ({ex:+.2e}); {} iterations",
+                v / l,
+                (l + u) / l,
+                eq.iterations
+            );
+            if corotational {
+                assert!(
+                    et.abs() < 5e-3 && ey.abs() < 5e-3 && ex.abs() < 5e-3,
+                    "{label}: {et} {ey} {ex}"
+                );
+            }
+        }
+    }
+}
+
+/// The tip load in each of its frames on the generated and the numeric formalism, prescribed
+/// and free hub, with every other attachment: the formalisms agree, and the analytic Jacobians
+/// (a follower's `psi` column, an inertial load's hub-angle column) match differences.
+#[test]
+fn tip_loads_in_every_frame_agree_and_have_exact_jacobians() {
+    for frame in [
+        LoadFrame::Floating,
+        LoadFrame::Inertial,
+        LoadFrame::Follower,
+    ] {
+        let load = tip_load().in_frame(frame);
+        let (mut spin, mut num) = prescribed_pair();
+        spin.assembly_mut()
+            .set_tip_load(Some(load.clone()))
+            .unwrap();
+        num.assembly_mut().set_tip_load(Some(load.clone())).unwrap();
+        let (wm, wf) = agree(&mut spin, &mut num, StateLayout::Prescribed);
+        let wj = jacobian_error(&mut spin, StateLayout::Prescribed);
+        let wb = band_error(&mut spin, StateLayout::Prescribed);
+        let mut arm = Arm::default();
+        attach!(arm.assembly_mut());
+        arm.assembly_mut().set_tip_load(Some(load.clone())).unwrap();
+        let config = NumericConfig {
+            elements: 3,
+            ..NumericConfig::default()
+        };
+        let mut free = NumericFreeBeam::new(config, FreeHub::new(0.5, no_torque)).unwrap();
+        attach!(free.assembly_mut());
+        free.assembly_mut().set_tip_load(Some(load)).unwrap();
+        let (fm, ff) = agree(&mut arm, &mut free, StateLayout::FreeHub);
+        let fj = jacobian_error(&mut arm, StateLayout::FreeHub);
+        let fb = band_error(&mut arm, StateLayout::FreeHub);
+        // The static solve with the analytic tangent (the generated kernel's blocks and the
+        // load's) against the numeric formalism's difference tangent.
+        let options = StaticOptions {
+            omega: 3.0,
+            theta: 0.4,
+            time: 1.0,
+            load_steps: 4,
+            ..StaticOptions::default()
+        };
+        let a = spin.assembly().static_equilibrium(&options).unwrap();
+        let b = num.assembly().static_equilibrium(&options).unwrap();
+        let e = rel(&a.q, &b.q);
+        println!(
+            "{frame:?}: prescribed rhs {wf:.1e}, Jacobian {wj:.1e}, band {wb:.1e}; free hub rhs \
+             {ff:.1e}, Jacobian {fj:.1e}, band {fb:.1e}; static shapes differ by {e:.1e} \
+             ({} analytic, {} difference iterations)",
+            a.iterations, b.iterations
+        );
+        assert!(e < 1e-9, "{frame:?}: {e:e}");
+        assert!(wm < 1e-12 && wf < 1e-10 && fm < 1e-12 && ff < 1e-10);
+        assert!(
+            wj < 1e-7 && fj < 1e-7 && wb < 1e-15 && fb < 1e-15,
+            "{frame:?}"
+        );
+    }
+}
+
+#[test]
+fn a_load_fixed_in_the_inertial_frame_turns_in_the_floating_frame() {
+    // On the constant rotation theta = 0.8 t a constant inertial force (0, P) is seen as
+    // (sin theta P, cos theta P) on the tip node.
+    let (omega, pload) = (0.8, 3.0);
+    let mut with = Spin::default().with_rotation(constant(omega)).unwrap();
+    let without = Spin::default().with_rotation(constant(omega)).unwrap();
+    let inertial = TipLoad::constant(0.0, pload, 0.0).in_frame(LoadFrame::Inertial);
+    with.assembly_mut().set_tip_load(Some(inertial)).unwrap();
+    let y = random_state(StateLayout::Prescribed, 18, &mut Lcg(3));
+    for t in [0.0, 1.3, 4.0] {
+        let (mut a, mut b) = ([0.0; 9], [0.0; 9]);
+        with.assembly().force(t, &y[..9], &y[9..], &mut a);
+        without.assembly().force(t, &y[..9], &y[9..], &mut b);
+        let theta = omega * t;
+        let expected = [theta.sin() * pload, theta.cos() * pload];
+        for (i, e) in expected.iter().enumerate() {
+            // Rounding of the elastic forces, 1e5 N here.
+            assert!(
+                (a[6 + i] - b[6 + i] - e).abs() < 1e-12 * inf(&b),
+                "t {t}: {a:?} {b:?}"
+            );
+        }
+    }
+    // A free arm without torque under an inertial tip force (0, -P) hangs along it, stretched
+    // by P L / E A: the hub angle's tangent column in the static solve.
+    let mut arm = Arm::default();
+    let down = TipLoad::constant(0.0, -pload, 0.0).in_frame(LoadFrame::Inertial);
+    arm.assembly_mut().set_tip_load(Some(down)).unwrap();
+    let options = StaticOptions {
+        theta: -1.0,
+        ..StaticOptions::default()
+    };
+    let eq = arm.assembly().static_equilibrium(&options).unwrap();
+    let p = arm.params();
+    let stretch = pload * p.length / (p.youngs_modulus * p.area);
+    let angle = (eq.q[0] + std::f64::consts::FRAC_PI_2).abs();
+    let e = (eq.q[7] - stretch).abs() / stretch;
+    println!(
+        "hanging on an inertial tip force: angle off by {angle:.1e} rad, stretch {:.9e} m \
+         against {stretch:.9e} ({e:.1e}), {} iterations",
+        eq.q[7], eq.iterations
+    );
+    assert!(angle < 1e-12 && e < 1e-9, "{:?}", eq.q);
 }

@@ -26,7 +26,7 @@ pub mod system;
 
 pub use assembly::{
     Assembly, Corotational, Damping, ElementKernel, Equilibrium, FreeAssembly, FreeHub, Gravity,
-    HubKernel, PointMass, StaticOptions, TipBody, TipLoad,
+    HubKernel, LoadFrame, PointMass, StaticOptions, TipBody, TipLoad,
 };
 pub use band::BandMatrix;
 pub use beam::{BeamModel, Run, Simulate, Simulator, TipHistory};

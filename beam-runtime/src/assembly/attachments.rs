@@ -27,6 +27,11 @@
 //! `m N^T J s`. The tip body's centre is the same kind of point on the tip node (`N` = `B`),
 //! with `J_b` on top; both are handled as one list of lumped points.
 //!
+//! **Tip load.** A force and a moment on the tip node whose force components are given in the
+//! floating frame, the inertial frame (`R(theta)^T F` in the floating frame) or the tip
+//! section's frame (a follower, `R(psi) F` with the exact rotation by the tip's `psi`); the
+//! last two depend on the state, and their derivatives are part of the analytic Jacobian.
+//!
 //! **Gravity.** A constant acceleration `g` in the inertial plane has the floating-frame
 //! components `g_f(theta) = R(theta)^T g`. Its potential is `V = -int rho g_f . s dV`, linear in
 //! `q`: `V = -g_f . c - g_fx P_x . q - g_fy P_y . q`, with `c` the first moment of the undeformed
@@ -245,18 +250,36 @@ impl Gravity {
 /// A time law `t -> factor` of an applied load.
 pub type LoadLaw = Arc<dyn Fn(f64) -> f64 + Send + Sync>;
 
-/// A force and a moment applied at the tip node, fixed in the floating frame, with an optional
-/// time law scaling both.
+/// The frame a [`TipLoad`]'s force components are given in (FORMULATION.md §4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LoadFrame {
+    /// Fixed in the floating frame: `(F_x, F_y)` along its axes.
+    #[default]
+    Floating,
+    /// Fixed in the inertial plane: `(F_X, F_Y)`, seen in the floating frame turned by
+    /// `-theta`, `R(theta)^T F`.
+    Inertial,
+    /// A follower force, along the deformed tip section's axis and normal to it: turned by the
+    /// tip rotation `psi`, `R(psi) F`.
+    Follower,
+}
+
+/// A force and a moment applied at the tip node, with an optional time law scaling both; the
+/// force's components are given in the [`LoadFrame`] `frame` (the floating frame by default).
 #[derive(Clone, Default)]
 pub struct TipLoad {
-    /// Force along the floating frame's `x` axis (N).
+    /// Force along the first axis of `frame` (N): the floating frame's `x`, the inertial `X` or
+    /// the tip section's axis.
     pub axial: f64,
-    /// Force along the floating frame's `y` axis (N).
+    /// Force along the second axis of `frame` (N): the floating frame's `y`, the inertial `Y`
+    /// or the tip section's normal.
     pub transverse: f64,
     /// Moment on the tip section (N m), counter-clockwise positive.
     pub moment: f64,
     /// The factor the amplitudes are multiplied by at time `t` (constant 1 without a law).
     pub law: Option<LoadLaw>,
+    /// The frame the force components are given in.
+    pub frame: LoadFrame,
 }
 
 impl fmt::Debug for TipLoad {
@@ -266,24 +289,33 @@ impl fmt::Debug for TipLoad {
             .field("transverse", &self.transverse)
             .field("moment", &self.moment)
             .field("law", &self.law.as_ref().map(|_| ".."))
+            .field("frame", &self.frame)
             .finish()
     }
 }
 
 impl TipLoad {
-    /// A constant force `(axial, transverse)` and moment at the tip.
+    /// A constant force `(axial, transverse)` and moment at the tip, fixed in the floating
+    /// frame.
     pub fn constant(axial: f64, transverse: f64, moment: f64) -> Self {
         TipLoad {
             axial,
             transverse,
             moment,
             law: None,
+            frame: LoadFrame::Floating,
         }
     }
 
     /// The same amplitudes scaled by `law(t)`.
     pub fn with_law(mut self, law: impl Fn(f64) -> f64 + Send + Sync + 'static) -> Self {
         self.law = Some(Arc::new(law));
+        self
+    }
+
+    /// The same amplitudes with the force's components given in `frame`.
+    pub fn in_frame(mut self, frame: LoadFrame) -> Self {
+        self.frame = frame;
         self
     }
 
@@ -294,11 +326,29 @@ impl TipLoad {
         finite("tip_load.moment", self.moment)
     }
 
-    /// The generalized force `[F_x, F_y, M]` on the tip node at time `t`.
+    /// The amplitudes `[F_1, F_2, M]` at time `t`, in the load's own frame.
     pub fn at(&self, t: f64) -> [f64; 3] {
         let s = self.law.as_ref().map_or(1.0, |law| law(t));
         [s * self.axial, s * self.transverse, s * self.moment]
     }
+
+    /// The generalized force `[F_x, F_y, M]` on the tip node in floating-frame components at
+    /// time `t`, hub angle `theta` and tip rotation `psi`.
+    pub fn floating(&self, t: f64, theta: f64, psi: f64) -> [f64; 3] {
+        let [f1, f2, m] = self.at(t);
+        let [fx, fy] = match self.frame {
+            LoadFrame::Floating => [f1, f2],
+            LoadFrame::Inertial => turn(-theta, [f1, f2]),
+            LoadFrame::Follower => turn(psi, [f1, f2]),
+        };
+        [fx, fy, m]
+    }
+}
+
+/// `R(angle) v`, the exact rotation.
+fn turn(angle: f64, v: [f64; 2]) -> [f64; 2] {
+    let (s, c) = angle.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
 
 fn finite(field: &'static str, value: f64) -> Result<(), Error> {
@@ -387,10 +437,15 @@ macro_rules! attachment_api {
             self.attachments.tip_load()
         }
 
-        /// Sets the load applied at the tip node, fixed in the floating frame (validated;
-        /// `None` removes it). On a free hub its moment about the hub drives the hub too.
+        /// Sets the load applied at the tip node, in the frame its
+        /// [`LoadFrame`](crate::assembly::LoadFrame) names
+        /// (validated; `None` removes it). On a free hub its moment about the hub drives the hub
+        /// too. Lays out the Jacobian pattern again (a follower's or an inertial load's terms):
+        /// change its frame before an integration, not during one.
         pub fn set_tip_load(&mut self, load: Option<TipLoad>) -> Result<(), Error> {
-            self.attachments.set_tip_load(load)
+            self.attachments.set_tip_load(load)?;
+            self.lay_out_jacobian();
+            Ok(())
         }
 
         /// [`set_tip_load`](Self::set_tip_load) as a builder.
@@ -567,12 +622,19 @@ impl Attachments {
         }
     }
 
+    /// The tip load's generalized force `[F_x, F_y, M]` in floating-frame components at time
+    /// `t`, hub angle `theta` and coordinates `q` (whose last entry is the tip rotation).
+    pub(super) fn tip_force(&self, t: f64, theta: f64, q: &[f64]) -> Option<[f64; 3]> {
+        let load = self.tip_load.as_ref()?;
+        Some(load.floating(t, theta, q[q.len() - 1]))
+    }
+
     /// Adds the applied loads at time `t` and hub angle `theta` to `out`: the tip load on the
     /// tip node and gravity's consistent load `g_fx P_x + g_fy P_y`.
     pub(super) fn add_applied(&self, t: f64, theta: f64, q: &[f64], out: &mut [f64]) {
         let n = q.len();
-        if let Some(load) = &self.tip_load {
-            for (o, f) in out[n - 3..].iter_mut().zip(load.at(t)) {
+        if let Some(f) = self.tip_force(t, theta, q) {
+            for (o, f) in out[n - 3..].iter_mut().zip(f) {
                 *o += f;
             }
         }
@@ -637,9 +699,8 @@ impl Attachments {
             let (s, v) = (p.position(&gather(q, k)), p.velocity(&gather(qd, k)));
             h -= 2.0 * w * p.mass * (s[0] * v[0] + s[1] * v[1]);
         }
-        if let Some(load) = &self.tip_load {
+        if let Some([fx, fy, m]) = self.tip_force(t, theta, q) {
             let n = q.len();
-            let [fx, fy, m] = load.at(t);
             h += (self.x_tip + q[n - 3]) * fy - q[n - 2] * fx + m;
         }
         if let Some(gravity) = &self.gravity {
@@ -688,11 +749,32 @@ impl Attachments {
             }
         }
         let base = q.len() - 3;
-        if let Some(load) = &self.tip_load {
-            let [fx, fy, _] = load.at(t);
+        if let Some([fx, fy, _]) = self.tip_force(t, theta, q) {
+            // The moment (x_tip + u) F_y - v F_x + M about the hub.
+            let (u, v) = (q[base], q[base + 1]);
             add(Slot::Hub, Slot::Elastic(base), fy);
             add(Slot::Hub, Slot::Elastic(base + 1), -fx);
+            match self.tip_load.as_ref().map(|l| l.frame) {
+                Some(LoadFrame::Inertial) => {
+                    // dF/dtheta = (F_y, -F_x) on the tip's rows and in the moment.
+                    add(Slot::Elastic(base), Slot::Hub, fy);
+                    add(Slot::Elastic(base + 1), Slot::Hub, -fx);
+                    add(Slot::Hub, Slot::Hub, -(self.x_tip + u) * fx - v * fy);
+                }
+                Some(LoadFrame::Follower) => {
+                    // dF/dpsi = (-F_y, F_x).
+                    add(
+                        Slot::Hub,
+                        Slot::Elastic(base + 2),
+                        (self.x_tip + u) * fx + v * fy,
+                    );
+                }
+                _ => {}
+            }
         }
+        self.applied_jacobian(t, theta, q, |i, j, v| {
+            add(Slot::Elastic(i), Slot::Elastic(j), v)
+        });
         if let Some(gravity) = &self.gravity {
             let [gx, gy] = gravity.in_frame(theta);
             let (mx, my) = self.moments(q);
@@ -707,6 +789,37 @@ impl Attachments {
                 add(Slot::Hub, Slot::Elastic(g), d);
             }
         }
+    }
+
+    /// Calls `add(i, j, value)` with the derivatives `d/dq_j` of the applied loads on the
+    /// elastic rows `i` at time `t` and hub angle `theta`: a follower tip load's
+    /// `dF/dpsi = J F = (-F_y, F_x)` on the tip's `u` and `v` rows (gravity's and the other
+    /// frames' loads do not depend on `q`).
+    pub(super) fn applied_jacobian(
+        &self,
+        t: f64,
+        theta: f64,
+        q: &[f64],
+        mut add: impl FnMut(usize, usize, f64),
+    ) {
+        let Some(load) = &self.tip_load else { return };
+        if load.frame == LoadFrame::Follower {
+            let n = q.len();
+            let [fx, fy, _] = load.floating(t, theta, q[n - 1]);
+            add(n - 3, n - 1, -fy);
+            add(n - 2, n - 1, fx);
+        }
+    }
+
+    /// The elements whose blocks the applied loads need in the Jacobian pattern beyond the
+    /// kernel's (a follower load couples the tip's forces to its rotation), and whether the
+    /// tip's rows need a hub-angle column on a free hub (a load fixed in the inertial frame).
+    pub(super) fn applied_pattern(&self) -> (Option<usize>, bool) {
+        let frame = self.tip_load.as_ref().map(|l| l.frame);
+        (
+            (frame == Some(LoadFrame::Follower)).then(|| self.elements() - 1),
+            frame == Some(LoadFrame::Inertial),
+        )
     }
 
     /// Gravity's potential `V(theta, q) = -g_f . (c + [P_x . q, P_y . q])` (0 without gravity).

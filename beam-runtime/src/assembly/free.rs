@@ -140,18 +140,22 @@ impl<K: HubKernel> FreeAssembly<K> {
         Ok(assembly)
     }
 
-    /// The Jacobian pattern of the kernel's blocks, damping, the lumped masses' element blocks
-    /// and gravity's hub-angle column.
+    /// The Jacobian pattern of the kernel's blocks, damping, the lumped masses' element blocks,
+    /// a follower tip load's block, gravity's and an inertial tip load's hub-angle column.
     fn lay_out_jacobian(&mut self) {
         let (lq, lqd) = self.kernel.local_patterns();
         let damped = !self.damping_blocks.is_empty();
         let (n, o) = (self.dof(), self.coordinates());
         let mut pattern = mesh::free_jacobian_pattern(self.kernel.elements(), lq, lqd, damped);
-        for k in self.attachments.lumped_elements() {
+        let (follower, inertial) = self.attachments.applied_pattern();
+        for k in self.attachments.lumped_elements().chain(follower) {
             pattern = mesh::with_element_block(pattern, k, (o + 1, 1, o + 1));
         }
         if self.attachments.gravity().is_some() {
             pattern = mesh::with_column(pattern, o + 1..o + 1 + n, 0);
+        }
+        if inertial {
+            pattern = mesh::with_column(pattern, o + 1 + n - 3..o + 1 + n, 0);
         }
         self.jacobian_pattern = pattern;
     }

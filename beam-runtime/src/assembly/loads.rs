@@ -268,9 +268,11 @@ impl<K: HubKernel> Assembly<K> {
             let kinetic = self.kinetic_energy(t, y);
             let gravity = self.gravity_potential(t, &y[..n]);
             let drive_power = self.drive_torque(t, y)? * self.rotation().at(t).omega;
+            let theta = self.rotation().at(t).theta;
             let load_power = self
-                .tip_load()
-                .map_or(0.0, |load| self.tip_load_power(t, load.at(t), y));
+                .attachments()
+                .tip_force(t, theta, &y[..n])
+                .map_or(0.0, |f| self.tip_load_power(t, f, y));
             let damping_power = self.damping_power(&y[n..]);
             let mut now = EnergyBalance {
                 t,
@@ -296,7 +298,8 @@ impl<K: HubKernel> Assembly<K> {
         Ok(out)
     }
 
-    /// The power of the tip load `[F_u, F_v, M]` (floating frame) in the state `y`: on the
+    /// The power of the tip load `[F_u, F_v, M]` (floating-frame components, whatever the
+    /// load's frame) in the state `y`: on the
     /// tip node's velocity in the inertial frame, its elastic rates plus the frame's rotation
     /// `w` about the hub, `F . q'_tip + w ((x_tip + u) F_v - v F_u + M)`.
     fn tip_load_power(&self, t: f64, [fu, fv, m]: [f64; 3], y: &[f64]) -> f64 {

@@ -34,7 +34,7 @@ mod prescribed;
 mod shape;
 mod statics;
 
-pub use attachments::{element_weight, Gravity, LoadLaw, PointMass, TipBody, TipLoad};
+pub use attachments::{element_weight, Gravity, LoadFrame, LoadLaw, PointMass, TipBody, TipLoad};
 pub use corotational::Corotational;
 pub use free::{FreeAssembly, FreeHub, TorqueLaw};
 pub use loads::{EnergyBalance, RootLoads, SectionLoads};

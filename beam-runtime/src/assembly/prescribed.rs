@@ -172,7 +172,8 @@ impl<K: ElementKernel> Assembly<K> {
         let damped = !self.damping_blocks.is_empty();
         let (elements, n) = (self.kernel.elements(), self.dof());
         let mut pattern = mesh::prescribed_jacobian_pattern(elements, lq, lqd, damped);
-        for k in self.attachments.lumped_elements() {
+        let (follower, _) = self.attachments.applied_pattern();
+        for k in self.attachments.lumped_elements().chain(follower) {
             pattern = mesh::with_element_block(pattern, k, (n, 0, n));
         }
         self.jacobian_pattern = pattern;
@@ -438,6 +439,8 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
             (n, 0, n),
             jac,
         );
+        self.attachments
+            .applied_jacobian(t, kin.theta, &y[..n], |i, j, v| jac[(n + i, j)] += v);
     }
 
     fn second_order(&self) -> Option<SecondOrder> {
@@ -484,6 +487,8 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
             jq,
             jv,
         );
+        self.attachments
+            .applied_jacobian(t, kin.theta, q, |i, j, v| jq.add(i, j, v));
     }
 
     fn mass_band(&mut self, _t: f64, _y: &[f64], m: &mut BandMatrix) {

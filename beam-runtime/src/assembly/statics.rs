@@ -270,6 +270,10 @@ impl<K: ElementKernel> Assembly<K> {
                 &mut jq,
                 &mut jv,
             );
+            self.attachments()
+                .applied_jacobian(options.time, options.theta, q, |i, j, v| {
+                    jq.add(i, j, lambda * v)
+                });
             for i in 0..n {
                 for j in jq.row_columns(i) {
                     lu.set(i, j, jq.get(i, j));
