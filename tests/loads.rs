@@ -34,6 +34,11 @@
 //!   1 on; a load fixed in the inertial frame turns with `-theta` in the floating frame, and a
 //!   free arm hangs along it stretched by `P L / E A`; every frame's analytic Jacobian against
 //!   differences, prescribed and free hub.
+//! - Distributed loads: a uniform, a rising and a falling load per unit length with an axial
+//!   part, against the closed-form tip sags `q L^4 / 8 EI`, `11 q L^4 / 120 EI`, `q L^4 / 30 EI`,
+//!   the stretch `n L^2 / 2 EA` and the outboard load through every section (nodally exact:
+//!   1e-15 measured); the energy balance of a spin-up under a load varying in time and along
+//!   the span closes with the load's work (5.3e-7 of the work, the trapezoidal rule's error).
 //! - Energy: a free-hub arm with a tip body and point masses falling under gravity conserves kinetic plus strain
 //!   plus gravity's potential energy; along a spin-up with a tip body and point masses under
 //!   gravity the drive's
@@ -89,13 +94,19 @@ fn point_masses() -> Vec<PointMass> {
     vec![PointMass::new(0.4, 2.0), PointMass::new(0.25, 6.0)]
 }
 
-/// Sets the tip body, the point masses, gravity and the tip load on an assembly (prescribed
-/// or free).
+/// A distributed load varying along the span and in time.
+fn distributed() -> DistributedLoad {
+    DistributedLoad::new(|t, x| [0.3 * (0.5 * t).cos(), 1.5 - 0.2 * x + 0.1 * (t * x).sin()])
+}
+
+/// Sets the tip body, the point masses, the distributed load, gravity and the tip load on an
+/// assembly (prescribed or free).
 macro_rules! attach {
     ($assembly:expr) => {{
         let a = $assembly;
         a.set_tip_body(BODY).unwrap();
         a.set_point_masses(point_masses()).unwrap();
+        a.set_distributed_load(Some(distributed()));
         a.set_gravity(gravity()).unwrap();
         a.set_tip_load(Some(tip_load())).unwrap();
     }};
@@ -1223,4 +1234,122 @@ fn a_load_fixed_in_the_inertial_frame_turns_in_the_floating_frame() {
         eq.q[7], eq.iterations
     );
     assert!(angle < 1e-12 && e < 1e-9, "{:?}", eq.q);
+}
+
+#[test]
+fn distributed_loads_bend_and_stretch_the_cantilever_as_the_closed_forms_say() {
+    // Euler-Bernoulli cubic elements with consistent loads are nodally exact, and four Gauss
+    // points integrate the shape functions times a linear load exactly: the closed forms hold
+    // to rounding and the small loads' nonlinearity (below 1e-11).
+    let mut beam = cantilever(false, 0);
+    let p = *beam.params();
+    let (l, ei, ea) = (
+        p.length,
+        p.youngs_modulus * p.second_moment,
+        p.youngs_modulus * p.area,
+    );
+    let (q0, n0) = (1e-5, 2e-3);
+    // Uniform: tip sag q L^4 / 8 EI, stretch n L^2 / 2 EA, root shear -q L and moment -q L^2 / 2.
+    // Rising from the root, q0 x / L: tip sag 11 q0 L^4 / 120 EI; falling, q0 (1 - x / L):
+    // q0 L^4 / 30 EI.
+    type Closed = fn(f64, f64) -> f64;
+    let cases: [(&str, DistributedLoad, f64, Closed, Closed); 3] = [
+        (
+            "uniform",
+            DistributedLoad::uniform(n0, q0),
+            q0 * l.powi(4) / 8.0,
+            |x, l| l - x,
+            |x, l| (l - x) * (l - x) / 2.0,
+        ),
+        (
+            "rising",
+            DistributedLoad::new(move |_, x| [n0, q0 * x / p.length]),
+            11.0 * q0 * l.powi(4) / 120.0,
+            |x, l| (l * l - x * x) / (2.0 * l),
+            |x, l| ((l.powi(3) - x.powi(3)) / 3.0 - x * (l * l - x * x) / 2.0) / l,
+        ),
+        (
+            "falling",
+            DistributedLoad::new(move |_, x| [n0, q0 * (1.0 - x / p.length)]),
+            q0 * l.powi(4) / 30.0,
+            |x, l| (l - x) * (l - x) / (2.0 * l),
+            |x, l| (l - x).powi(3) / (6.0 * l),
+        ),
+    ];
+    for (label, load, sag, shear, moment) in cases {
+        beam.assembly_mut().set_distributed_load(Some(load));
+        let eq = beam
+            .assembly()
+            .static_equilibrium(&StaticOptions::default())
+            .unwrap();
+        let exact = sag / ei;
+        let stretch = n0 * l * l / (2.0 * ea);
+        let (e, es) = (
+            (eq.q[22] - exact).abs() / exact,
+            (eq.q[21] - stretch).abs() / stretch,
+        );
+        println!(
+            "{label}: tip sag {:.10e} m against {exact:.10e} ({e:.1e}), stretch {:.10e} m \
+             against {stretch:.10e} ({es:.1e})",
+            eq.q[22], eq.q[21]
+        );
+        assert!(e < 1e-9 && es < 1e-9, "{label}");
+        // Through node x the outboard load: the shear and moment of the closed forms, and the
+        // axial force n0 (L - x), with the signs of what the inboard part applies.
+        let mut y = eq.q.clone();
+        y.extend([0.0; 24]);
+        for s in beam.assembly().section_loads_with(0.0, &y, &[0.0; 24]) {
+            let x = s.x - p.hub_radius;
+            let (fv, fm, fa) = (q0 * shear(x, l), q0 * moment(x, l), n0 * (l - x));
+            assert!((s.shear + fv).abs() < 1e-9 * q0 * l, "{label} {s:?} {fv}");
+            assert!(
+                (s.moment + fm).abs() < 1e-9 * q0 * l * l,
+                "{label} {s:?} {fm}"
+            );
+            assert!((s.axial + fa).abs() < 1e-9 * n0 * l, "{label} {s:?} {fa}");
+        }
+    }
+}
+
+#[test]
+fn the_energy_balance_counts_the_distributed_loads_work() {
+    let mut spin = Spin::default();
+    spin.assembly_mut()
+        .set_distributed_load(Some(distributed()));
+    // Started at rest in the static equilibrium under the load at t = 0, as under gravity: the
+    // load switched on at the undeformed state would excite the axial modes.
+    let rest = spin
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    let mut y0 = rest.q.clone();
+    y0.extend([0.0; 9]);
+    let (t_end, dt) = (4.0, 0.002);
+    let run = spin
+        .simulator()
+        .initial_state(y0)
+        .solver(Method::Radau5)
+        .rtol(1e-10)
+        .atol(1e-12)
+        .output_step(dt)
+        .run(0.0..=t_end)
+        .unwrap();
+    let balance = spin.assembly().energy_balance(&run).unwrap();
+    let last = balance.last().unwrap();
+    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
+    let scale = balance.iter().fold(0.0f64, |m, b| {
+        m.max(b.load_work.abs()).max(b.drive_work.abs())
+    });
+    println!(
+        "distributed load's work {:.6e} J, drive's {:.6e} J; worst residual {worst:.1e} J \
+         ({:.1e})",
+        last.load_work,
+        last.drive_work,
+        worst / scale
+    );
+    assert!(last.load_work.abs() > 1.0, "{last:?}");
+    // The trapezoidal rule over 2 ms outputs and the integration error (5.3e-7 measured); the
+    // load's power without its part through the frame's rotation, `w h`, would leave about
+    // 1e-1.
+    assert!(worst < 2e-6 * scale, "{worst} {last:?}");
 }

@@ -25,8 +25,8 @@ pub mod stats;
 pub mod system;
 
 pub use assembly::{
-    Assembly, Corotational, Damping, ElementKernel, Equilibrium, FreeAssembly, FreeHub, Gravity,
-    HubKernel, LoadFrame, PointMass, StaticOptions, TipBody, TipLoad,
+    Assembly, Corotational, Damping, DistributedLoad, ElementKernel, Equilibrium, FreeAssembly,
+    FreeHub, Gravity, HubKernel, LoadFrame, PointMass, StaticOptions, TipBody, TipLoad,
 };
 pub use band::BandMatrix;
 pub use beam::{BeamModel, Run, Simulate, Simulator, TipHistory};

@@ -1,6 +1,7 @@
 //! What an assembly adds to the element kernel's equations without any symbolic derivation: a
-//! rigid body at the tip, point masses along the span, gravity fixed in the inertial frame and
-//! an applied tip load (FORMULATION.md §4, "Tip body, gravity and tip loads"). They are ordinary
+//! rigid body at the tip, point masses along the span, gravity fixed in the inertial frame, an
+//! applied tip load and a distributed load (FORMULATION.md §4, "Tip body, gravity and tip
+//! loads"). They are ordinary
 //! run-time code, shared by every kernel, so that the generated and the numeric formalisms carry
 //! them alike; a beam without them is assembled exactly as before.
 //!
@@ -32,6 +33,10 @@
 //! section's frame (a follower, `R(psi) F` with the exact rotation by the tip's `psi`); the
 //! last two depend on the state, and their derivatives are part of the analytic Jacobian.
 //!
+//! **Distributed load.** A load per unit length `q(t, x)` in the floating frame enters through
+//! the consistent nodal loads `int N^T q dx` (four-point Gauss quadrature per element) and, on
+//! a free hub, its moment about the hub.
+//!
 //! **Gravity.** A constant acceleration `g` in the inertial plane has the floating-frame
 //! components `g_f(theta) = R(theta)^T g`. Its potential is `V = -int rho g_f . s dV`, linear in
 //! `q`: `V = -g_f . c - g_fx P_x . q - g_fy P_y . q`, with `c` the first moment of the undeformed
@@ -44,7 +49,7 @@ use std::sync::Arc;
 
 use crate::band::BandMatrix;
 use crate::error::Error;
-use crate::numeric::shape_at;
+use crate::numeric::{shape_at, ShapeAt};
 use crate::params::BeamParams;
 
 use super::mesh::{dot6, for_each_entry, gather, global, scatter, FULL_BLOCK};
@@ -351,6 +356,58 @@ fn turn(angle: f64, v: [f64; 2]) -> [f64; 2] {
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
 
+/// A distributed load law `(t, x) -> [q_x, q_y]` (N/m), `x` the distance from the root along
+/// the undeformed axis.
+pub type DistributedLaw = Arc<dyn Fn(f64, f64) -> [f64; 2] + Send + Sync>;
+
+/// A load per unit length along the beam, its components `[q_x, q_y]` fixed in the floating
+/// frame, given by a law of time and station; applied through the elements' consistent nodal
+/// loads `int N^T q dx` by four-point Gauss quadrature per element (FORMULATION.md §4).
+#[derive(Clone)]
+pub struct DistributedLoad {
+    /// The load per unit length at time `t` and distance `x` from the root (N/m).
+    pub law: DistributedLaw,
+}
+
+impl fmt::Debug for DistributedLoad {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("DistributedLoad").finish_non_exhaustive()
+    }
+}
+
+impl DistributedLoad {
+    /// The load `law(t, x)`.
+    pub fn new(law: impl Fn(f64, f64) -> [f64; 2] + Send + Sync + 'static) -> Self {
+        DistributedLoad { law: Arc::new(law) }
+    }
+
+    /// A constant uniform load `(axial, transverse)` per unit length.
+    pub fn uniform(axial: f64, transverse: f64) -> Self {
+        Self::new(move |_, _| [axial, transverse])
+    }
+
+    /// `[q_x, q_y]` at time `t` and distance `x` from the root.
+    pub fn at(&self, t: f64, x: f64) -> [f64; 2] {
+        (self.law)(t, x)
+    }
+}
+
+/// Four-point Gauss-Legendre quadrature on `[0, 1]`, `(xi, weight)`: exact for polynomials of
+/// degree 7, so for the cubic shape functions times a load of degree up to 4.
+const GAUSS4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+/// `out += c N^T v`, `N = [Nx0; Ny]` at one point.
+fn add_nt(out: &mut [f64; 6], c: f64, s: &ShapeAt, v: [f64; 2]) {
+    for ((o, x), y) in out.iter_mut().zip(&s.nx0).zip(&s.ny) {
+        *o += c * (x * v[0] + y * v[1]);
+    }
+}
+
 fn finite(field: &'static str, value: f64) -> Result<(), Error> {
     if value.is_finite() {
         Ok(())
@@ -448,6 +505,23 @@ macro_rules! attachment_api {
             Ok(())
         }
 
+        /// The distributed load, if any.
+        pub fn distributed_load(&self) -> Option<&DistributedLoad> {
+            self.attachments.distributed_load()
+        }
+
+        /// Sets the load per unit length along the beam, fixed in the floating frame (`None`
+        /// removes it). On a free hub its moment about the hub drives the hub too.
+        pub fn set_distributed_load(&mut self, load: Option<DistributedLoad>) {
+            self.attachments.set_distributed_load(load);
+        }
+
+        /// [`set_distributed_load`](Self::set_distributed_load) as a builder.
+        pub fn with_distributed_load(mut self, load: DistributedLoad) -> Self {
+            self.set_distributed_load(Some(load));
+            self
+        }
+
         /// [`set_tip_load`](Self::set_tip_load) as a builder.
         pub fn with_tip_load(mut self, load: TipLoad) -> Result<Self, Error> {
             self.set_tip_load(Some(load))?;
@@ -464,6 +538,7 @@ pub(super) struct Attachments {
     point_masses: Vec<PointMass>,
     gravity: Option<Gravity>,
     tip_load: Option<TipLoad>,
+    distributed: Option<DistributedLoad>,
     /// `r_hub`, `L` and `x_tip = r_hub + L`.
     r_hub: f64,
     length: f64,
@@ -549,6 +624,73 @@ impl Attachments {
 
     pub(super) fn tip_load(&self) -> Option<&TipLoad> {
         self.tip_load.as_ref()
+    }
+
+    pub(super) fn distributed_load(&self) -> Option<&DistributedLoad> {
+        self.distributed.as_ref()
+    }
+
+    /// Replaces the distributed load; `None` removes it.
+    pub(super) fn set_distributed_load(&mut self, load: Option<DistributedLoad>) {
+        self.distributed = load;
+    }
+
+    /// Calls `each(xi, weight l, N, q)` at the Gauss points of element `k` at time `t` with
+    /// the distributed load `q` there (nothing without one).
+    fn quadrature(&self, t: f64, k: usize, mut each: impl FnMut(f64, f64, &ShapeAt, [f64; 2])) {
+        let Some(load) = &self.distributed else {
+            return;
+        };
+        let l = self.length / self.elements() as f64;
+        for (xi, w) in GAUSS4 {
+            let s = shape_at(xi, l, self.shear[k]);
+            each(xi, w * l, &s, load.at(t, (k as f64 + xi) * l));
+        }
+    }
+
+    /// The consistent nodal loads `int N^T q dx` of element `k` at time `t`.
+    fn distributed_element(&self, t: f64, k: usize) -> [f64; 6] {
+        let mut f = [0.0; 6];
+        self.quadrature(t, k, |_, wl, s, q| add_nt(&mut f, wl, s, q));
+        f
+    }
+
+    /// The distributed load's moment about the hub `int (s_x q_y - s_y q_x) dx` at time `t`
+    /// and coordinates `q` (returned), its derivatives `int (Nx0 q_y - Ny q_x) dx` handed to
+    /// `add(g, value)` per elastic coordinate `g`.
+    fn distributed_moment(&self, t: f64, q: &[f64], mut add: impl FnMut(usize, f64)) -> f64 {
+        let mut h = 0.0;
+        if self.distributed.is_none() {
+            return h;
+        }
+        let l = self.length / self.elements() as f64;
+        for k in 0..self.elements() {
+            let e = gather(q, k);
+            let mut de = [0.0; 6];
+            self.quadrature(t, k, |xi, wl, s, [qx, qy]| {
+                let x = self.r_hub + (k as f64 + xi) * l + dot6(&s.nx0, &e);
+                h += wl * (x * qy - dot6(&s.ny, &e) * qx);
+                add_nt(&mut de, wl, s, [qy, -qx]);
+            });
+            for (a, v) in de.iter().enumerate() {
+                if let Some(g) = global(k, a) {
+                    add(g, *v);
+                }
+            }
+        }
+        h
+    }
+
+    /// The power of the distributed load at time `t` in the state `(q, q')` of a frame turning
+    /// at `w`: on the material points' velocity `N e' + w J s`, `sum_e f_e . e' + w h`.
+    pub(super) fn distributed_power(&self, t: f64, (q, qd): (&[f64], &[f64]), w: f64) -> f64 {
+        if self.distributed.is_none() {
+            return 0.0;
+        }
+        let own: f64 = (0..self.elements())
+            .map(|k| dot6(&self.distributed_element(t, k), &gather(qd, k)))
+            .sum();
+        own + w * self.distributed_moment(t, q, |_, _| {})
     }
 
     /// Replaces the tip body (validated; an empty body removes it).
@@ -644,6 +786,11 @@ impl Attachments {
                 *o += gx * x + gy * y;
             }
         }
+        if self.distributed.is_some() {
+            for k in 0..self.elements() {
+                scatter(out, k, &self.distributed_element(t, k));
+            }
+        }
     }
 
     /// Calls `add(i, j, value)` with the lumped points' `df/dq` (or `df/dq'` when `rates`) at
@@ -708,7 +855,7 @@ impl Attachments {
             let (mx, my) = self.moments(q);
             h += gy * (self.first_moment + mx) - gx * my;
         }
-        h
+        h + self.distributed_moment(t, q, |_, _| {})
     }
 
     /// `P_x . q` and `P_y . q`: the mass-weighted displacement.
@@ -775,6 +922,7 @@ impl Attachments {
         self.applied_jacobian(t, theta, q, |i, j, v| {
             add(Slot::Elastic(i), Slot::Elastic(j), v)
         });
+        self.distributed_moment(t, q, |g, v| add(Slot::Hub, Slot::Elastic(g), v));
         if let Some(gravity) = &self.gravity {
             let [gx, gy] = gravity.in_frame(theta);
             let (mx, my) = self.moments(q);
@@ -832,15 +980,14 @@ impl Attachments {
         -(gx * (self.first_moment + mx) + gy * my)
     }
 
-    /// What the attachments inside element `k` add to its residual `M_e e'' - f_e`, with the
-    /// frame at angle `theta`, rate and acceleration `rates`, the element's coordinates, rates
-    /// and accelerations `(e, e', e'')`: gravity's consistent load on the element's own mass,
-    /// and the inertia and weight of the point masses it carries (the tip body is outboard of
-    /// the tip node, not part of the element).
+    /// What the attachments inside element `k` add to its residual `M_e e'' - f_e` at time `t`,
+    /// with the frame at angle `theta`, rate and acceleration `rates`, the element's
+    /// coordinates, rates and accelerations `(e, e', e'')`: gravity's consistent load on the
+    /// element's own mass, the inertia and weight of the point masses it carries (the tip body
+    /// is outboard of the tip node, not part of the element) and the distributed load on it.
     pub(super) fn element_residual(
         &self,
-        k: usize,
-        theta: f64,
+        (k, t, theta): (usize, f64, f64),
         rates: (f64, f64),
         (e, d, acc): (&[f64; 6], &[f64; 6], &[f64; 6]),
     ) -> [f64; 6] {
@@ -860,6 +1007,11 @@ impl Attachments {
             let w = g.map_or([0.0; 6], |g| p.nt(g));
             for a in 0..6 {
                 r[a] += dot6(&mb[a], acc) - f[a] - w[a];
+            }
+        }
+        if self.distributed.is_some() {
+            for (r, f) in r.iter_mut().zip(self.distributed_element(t, k)) {
+                *r -= f;
             }
         }
         r

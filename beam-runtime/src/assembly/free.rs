@@ -18,7 +18,9 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
-use super::attachments::{Attachments, Gravity, PointMass, Slot, TipBody, TipLoad};
+use super::attachments::{
+    Attachments, DistributedLoad, Gravity, PointMass, Slot, TipBody, TipLoad,
+};
 use super::mesh::{self, gather};
 use super::prescribed::{
     add_force_bands, assemble_mass, damping_blocks, dense, shear_parameters, HALF_BANDWIDTH,
@@ -289,7 +291,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         let o = self.coordinates();
         let (alpha, qdd) = self.accelerations(t, y)?;
         Ok(super::loads::sections(
-            (&self.kernel, &self.attachments, y[0]),
+            (&self.kernel, &self.attachments, t, y[0]),
             |k| self.damping_block(k),
             &self.params,
             ((y[o], alpha), (&y[1..o], &y[o + 1..], &qdd)),

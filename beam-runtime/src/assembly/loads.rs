@@ -121,7 +121,7 @@ impl<K: ElementKernel> Assembly<K> {
         let (q, qd) = y.split_at(self.dof());
         let kin = self.rotation().at(t);
         sections(
-            (self.kernel(), self.attachments(), kin.theta),
+            (self.kernel(), self.attachments(), t, kin.theta),
             |k| self.damping_block(k),
             self.params(),
             ((kin.omega, kin.alpha), (q, qd, qdd)),
@@ -238,14 +238,15 @@ pub struct EnergyBalance {
     pub gravity: f64,
     /// Drive power `tau w` (W).
     pub drive_power: f64,
-    /// Power of the tip load on the tip node's inertial velocity (W; zero without one).
+    /// Power of the tip load on the tip node's inertial velocity and of the distributed load on
+    /// the beam's (W; zero without them).
     pub load_power: f64,
     /// Damping power `q'^T C q'` (W).
     pub damping_power: f64,
     /// The drive's work since the run's first output, `int tau w dt` (J, trapezoidal rule
     /// over the outputs).
     pub drive_work: f64,
-    /// The tip load's work since the first output (J, trapezoidal).
+    /// The tip and distributed loads' work since the first output (J, trapezoidal).
     pub load_work: f64,
     /// The energy dissipated since the first output, `int q'^T C q' dt` (J, trapezoidal).
     pub dissipated: f64,
@@ -272,7 +273,12 @@ impl<K: HubKernel> Assembly<K> {
             let load_power = self
                 .attachments()
                 .tip_force(t, theta, &y[..n])
-                .map_or(0.0, |f| self.tip_load_power(t, f, y));
+                .map_or(0.0, |f| self.tip_load_power(t, f, y))
+                + self.attachments().distributed_power(
+                    t,
+                    y.split_at(n),
+                    self.rotation().at(t).omega,
+                );
             let damping_power = self.damping_power(&y[n..]);
             let mut now = EnergyBalance {
                 t,
@@ -330,7 +336,8 @@ impl<K: HubKernel> Assembly<K> {
 /// The residual `M_e e'' - f_e(e, e', w, alpha) + C_e e'` of element `k`'s six equations: the
 /// generalized forces its nodes receive from the rest of the beam.
 fn element_residual<K: ElementKernel>(
-    (kernel, damping, attachments, theta): (&K, Option<&Block6>, &Attachments, f64),
+    (kernel, damping, attachments): (&K, Option<&Block6>, &Attachments),
+    (t, theta): (f64, f64),
     k: usize,
     (w, alpha): (f64, f64),
     (q, qd, qdd): (&[f64], &[f64], &[f64]),
@@ -340,7 +347,7 @@ fn element_residual<K: ElementKernel>(
     kernel.mass(k, &mut me);
     let mut fe = [0.0; 6];
     kernel.force(k, &e, &d, w, alpha, &mut fe);
-    let attached = attachments.element_residual(k, theta, (w, alpha), (&e, &d, &a));
+    let attached = attachments.element_residual((k, t, theta), (w, alpha), (&e, &d, &a));
     std::array::from_fn(|i| {
         let mut v = attached[i] - fe[i];
         for j in 0..6 {
@@ -361,7 +368,7 @@ type States<'a> = (&'a [f64], &'a [f64], &'a [f64]);
 /// (gravity's consistent load, its point masses): element `k`'s node-a equations for node `k`,
 /// minus the last element's node-b equations at the tip.
 pub(super) fn sections<'a, K: ElementKernel>(
-    (kernel, attachments, theta): (&K, &Attachments, f64),
+    (kernel, attachments, t, theta): (&K, &Attachments, f64, f64),
     damping: impl Fn(usize) -> Option<&'a Block6>,
     params: &BeamParams,
     (rates, states): (Rates, States<'_>),
@@ -377,7 +384,13 @@ pub(super) fn sections<'a, K: ElementKernel>(
             } else {
                 (ne - 1, 3, -1.0)
             };
-            let r = element_residual((kernel, damping(k), attachments, theta), k, rates, states);
+            let r = element_residual(
+                (kernel, damping(k), attachments),
+                (t, theta),
+                k,
+                rates,
+                states,
+            );
             SectionLoads {
                 x: params.hub_radius + j as f64 * l,
                 axial: sign * r[first],

@@ -15,8 +15,10 @@
 //! - `shape`: the deformed axis along the span in both frames ([`Assembly::deformed_shape`]).
 //! - `linearize`: the centrifugal equilibrium at a constant rate, the linearisation about it,
 //!   its modes and Campbell diagram ([`Assembly::modes`], [`Assembly::campbell`]).
-//! - [`TipBody`], [`Gravity`], [`TipLoad`]: a rigid body at the tip, gravity and an applied tip
-//!   load, added by both assemblies to any kernel's equations (FORMULATION.md §4).
+//! - [`TipBody`], [`PointMass`], [`Gravity`], [`TipLoad`], [`DistributedLoad`]: a rigid body at
+//!   the tip, point masses along the span, gravity, a tip load in the floating, inertial or
+//!   follower frame ([`LoadFrame`]) and a load per unit length, added by both assemblies to any
+//!   kernel's equations (FORMULATION.md §4).
 //! - [`Assembly::static_equilibrium`], [`FreeAssembly::static_equilibrium`]: the deformed shape
 //!   at rest in the rotating frame (and a free hub's angle).
 //!
@@ -34,7 +36,10 @@ mod prescribed;
 mod shape;
 mod statics;
 
-pub use attachments::{element_weight, Gravity, LoadFrame, LoadLaw, PointMass, TipBody, TipLoad};
+pub use attachments::{
+    element_weight, DistributedLaw, DistributedLoad, Gravity, LoadFrame, LoadLaw, PointMass,
+    TipBody, TipLoad,
+};
 pub use corotational::Corotational;
 pub use free::{FreeAssembly, FreeHub, TorqueLaw};
 pub use loads::{EnergyBalance, RootLoads, SectionLoads};

@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use nalgebra::DMatrix;
 
-use super::attachments::{Attachments, Gravity, PointMass, TipBody, TipLoad};
+use super::attachments::{Attachments, DistributedLoad, Gravity, PointMass, TipBody, TipLoad};
 use super::mesh::{self, for_each_entry, gather, scatter};
 use super::{Block6, Damping, ElementKernel};
 use crate::band::BandMatrix;
