@@ -49,6 +49,7 @@
 //! right-hand side, root loads, drive torque, energies, static equilibrium), and the analytic
 //! Jacobians against finite differences.
 
+use flexbeam::assembly::Equilibrium;
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::{bending_and_axial, generalized_modes};
 use flexbeam::numeric::{NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
@@ -239,8 +240,8 @@ fn generated_and_numeric_prescribed_beams_agree_with_every_attachment() {
     assert!((vg - vn).abs() < 1e-12 * vn.abs(), "{vg} {vn}");
 }
 
-#[test]
-fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
+/// The generated free-hub scene and its numeric counterpart, with every attachment.
+fn free_pair() -> (Arm, NumericFreeBeam) {
     let mut arm = Arm::default();
     attach!(arm.assembly_mut());
     let config = NumericConfig {
@@ -249,6 +250,33 @@ fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
     };
     let mut num = NumericFreeBeam::new(config, FreeHub::new(0.5, no_torque)).unwrap();
     attach!(num.assembly_mut());
+    (arm, num)
+}
+
+/// Static options spinning at 3 rad/s, the frame at 0.4 rad, the loads at t = 1, four steps.
+fn spinning_static() -> StaticOptions {
+    StaticOptions {
+        omega: 3.0,
+        theta: 0.4,
+        time: 1.0,
+        load_steps: 4,
+        ..StaticOptions::default()
+    }
+}
+
+/// The static equilibria of the generated beam (analytic tangent) and of the numeric one
+/// (difference tangent) with [`spinning_static`], and their largest relative difference.
+fn static_pair(spin: &Spin, num: &NumericBeam) -> (Equilibrium, Equilibrium, f64) {
+    let options = spinning_static();
+    let a = spin.assembly().static_equilibrium(&options).unwrap();
+    let b = num.assembly().static_equilibrium(&options).unwrap();
+    let e = rel(&a.q, &b.q);
+    (a, b, e)
+}
+
+#[test]
+fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
+    let (mut arm, mut num) = free_pair();
     let (wm, wf) = agree(&mut arm, &mut num, StateLayout::FreeHub);
     println!("free hub: mass {wm:.1e}, rhs {wf:.1e}");
     assert!(wm < 1e-12 && wf < 1e-10, "{wm:e} {wf:e}");
@@ -275,15 +303,15 @@ fn frequency_roots(r: f64, count: usize) -> Vec<f64> {
     roots
 }
 
-#[test]
-fn a_tip_mass_lowers_the_bending_frequencies_as_the_closed_form_says() {
-    // A slender section: the element's rotary inertia rho I, which the closed form leaves out,
-    // then shifts the second frequency by about 1e-7.
+/// A non-rotating linear Euler-Bernoulli cantilever of 16 elements with a slender section (the
+/// element's rotary inertia rho I, which the closed forms leave out, then shifts the second
+/// frequency by about 1e-7), and its frequency unit `sqrt(E I / (rho A L^4))`.
+fn slender_cantilever() -> (NumericBeam, f64) {
     let params = BeamParams {
         second_moment: 2e-9,
         ..BeamParams::default()
     };
-    let mut beam = NumericBeam::new(NumericConfig {
+    let beam = NumericBeam::new(NumericConfig {
         elements: 16,
         shear: false,
         geometric_order: 0,
@@ -294,6 +322,13 @@ fn a_tip_mass_lowers_the_bending_frequencies_as_the_closed_form_says() {
     .unwrap();
     let p = params;
     let unit = (p.youngs_modulus * p.second_moment / (p.mass_per_length * p.length.powi(4))).sqrt();
+    (beam, unit)
+}
+
+#[test]
+fn a_tip_mass_lowers_the_bending_frequencies_as_the_closed_form_says() {
+    let (mut beam, unit) = slender_cantilever();
+    let p = *beam.params();
     let k = beam.tangent_stiffness(&[0.0; 48]);
     for ratio in [0.5, 2.0] {
         let tip = TipBody::point_mass(ratio * p.mass_per_length * p.length);
@@ -487,16 +522,8 @@ fn a_static_tip_load_is_met_at_the_root_and_bends_the_beam() {
 #[test]
 fn analytic_and_difference_tangents_find_the_same_equilibrium() {
     let (mut spin, num) = prescribed_pair();
-    let options = StaticOptions {
-        omega: 3.0,
-        theta: 0.4,
-        time: 1.0,
-        load_steps: 4,
-        ..StaticOptions::default()
-    };
-    let a = spin.assembly().static_equilibrium(&options).unwrap();
-    let b = num.assembly().static_equilibrium(&options).unwrap();
-    let e = rel(&a.q, &b.q);
+    let (a, b, e) = static_pair(&spin, &num);
+    let options = spinning_static();
     println!(
         "analytic tangent: {} iterations, {} steps, residual {:.1e}; differences: {} \
          iterations, residual {:.1e}; shapes differ by {e:.1e}",
@@ -571,6 +598,26 @@ fn a_free_arm_falling_under_gravity_conserves_its_energy() {
     assert!(drift < 1e-6 * potential, "{drift}");
 }
 
+/// A run of `spin` to `t_end` with outputs every `dt`, started at rest in its static
+/// equilibrium under the loads at `t = 0`: loads switched on at the undeformed state would
+/// excite the axial modes (759 rad/s), which the output grid cannot integrate.
+fn run_from_rest(spin: &mut Spin, t_end: f64, dt: f64) -> Run {
+    let rest = spin
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    let mut y0 = rest.q.clone();
+    y0.extend([0.0; 9]);
+    spin.simulator()
+        .initial_state(y0)
+        .solver(Method::Radau5)
+        .rtol(1e-10)
+        .atol(1e-12)
+        .output_step(dt)
+        .run(0.0..=t_end)
+        .unwrap()
+}
+
 #[test]
 fn the_drive_does_the_work_the_energy_gains_under_gravity() {
     let mut spin = Spin::default();
@@ -579,25 +626,8 @@ fn the_drive_does_the_work_the_energy_gains_under_gravity() {
         .set_point_masses(point_masses())
         .unwrap();
     spin.assembly_mut().set_gravity(gravity()).unwrap();
-    // Started at rest in the static equilibrium under gravity: gravity switched on at an
-    // undeformed state would excite the axial modes (759 rad/s), which the output grid cannot
-    // integrate.
-    let rest = spin
-        .assembly()
-        .static_equilibrium(&StaticOptions::default())
-        .unwrap();
-    let mut y0 = rest.q.clone();
-    y0.extend([0.0; 9]);
     let (t_end, dt) = (4.0, 0.005);
-    let run = spin
-        .simulator()
-        .initial_state(y0)
-        .solver(Method::Radau5)
-        .rtol(1e-10)
-        .atol(1e-12)
-        .output_step(dt)
-        .run(0.0..=t_end)
-        .unwrap();
+    let run = run_from_rest(&mut spin, t_end, dt);
     let a = spin.assembly();
     let torque = a.drive_torque_history(&run).unwrap();
     let power: Vec<f64> = torque
@@ -731,29 +761,55 @@ fn a_spinning_beam_with_a_tip_body_keeps_its_jacobi_integral() {
     assert!(drift < 1e-6 * swing, "{drift}");
 }
 
+/// The elastica `theta'' = curvature_rate(theta)` from the clamped root with curvature `k0`,
+/// by classical Runge-Kutta in `steps` steps over `s` in `[0, 1]`: the state
+/// `(theta, theta', x, y)` at the tip.
+fn elastica_shoot(curvature_rate: impl Fn(f64) -> f64, k0: f64, steps: usize) -> [f64; 4] {
+    let h = 1.0 / steps as f64;
+    let rhs = |s: [f64; 4]| [s[1], curvature_rate(s[0]), s[0].cos(), s[0].sin()];
+    let mut s = [0.0, k0, 0.0, 0.0];
+    for _ in 0..steps {
+        let add = |a: [f64; 4], b: [f64; 4], c: f64| std::array::from_fn(|i| a[i] + c * b[i]);
+        let k1 = rhs(s);
+        let k2 = rhs(add(s, k1, h / 2.0));
+        let k3 = rhs(add(s, k2, h / 2.0));
+        let k4 = rhs(add(s, k3, h));
+        s = std::array::from_fn(|i| s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+    }
+    s
+}
+
+/// The three models the elastica tests compare, `(label, geometric order, corotational)`, and
+/// the cantilever of 16 Euler-Bernoulli elements of one of them, averaged membrane strain.
+const ELASTICA_MODELS: [(&str, u8, bool); 3] = [
+    ("model 4, chord frame, averaged", GEOMETRIC_ORDER_FULL, true),
+    (
+        "model 4, floating frame, averaged",
+        GEOMETRIC_ORDER_FULL,
+        false,
+    ),
+    ("model 3, floating frame, averaged", 2, false),
+];
+
+fn elastica_beam(order: u8, corotational: bool) -> NumericBeam {
+    NumericBeam::new(NumericConfig {
+        elements: 16,
+        shear: false,
+        geometric_order: order,
+        membrane: flexbeam::numeric::Membrane::Averaged,
+        corotational,
+        rotation: constant(0.0),
+        ..NumericConfig::default()
+    })
+    .unwrap()
+}
+
 /// The elastica of a cantilever under a fixed transverse end load, `alpha = P L^2 / E I`:
 /// `theta'' = -alpha cos(theta)` on `s` in `[0, 1]`, `theta(0) = 0`, `theta'(1) = 0`, by
 /// shooting on the root curvature with classical Runge-Kutta (4000 steps; bisection to
 /// rounding). Returns the tip's `(x / L, y / L)` below the root's tangent.
 fn elastica_tip(alpha: f64) -> (f64, f64) {
-    let steps = 4000;
-    let h = 1.0 / steps as f64;
-    // State (theta, theta', x, y).
-    let rhs = |s: [f64; 4]| [s[1], -alpha * s[0].cos(), s[0].cos(), s[0].sin()];
-    let shoot = |k0: f64| {
-        let mut s = [0.0, k0, 0.0, 0.0];
-        for _ in 0..steps {
-            let add = |a: [f64; 4], b: [f64; 4], c: f64| std::array::from_fn(|i| a[i] + c * b[i]);
-            let k1 = rhs(s);
-            let k2 = rhs(add(s, k1, h / 2.0));
-            let k3 = rhs(add(s, k2, h / 2.0));
-            let k4 = rhs(add(s, k3, h));
-            s = std::array::from_fn(|i| {
-                s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
-        }
-        s
-    };
+    let shoot = |k0: f64| elastica_shoot(|theta| -alpha * theta.cos(), k0, 4000);
     // The root curvature is alpha times the tip's horizontal reach: in (0, alpha].
     let s = shoot(bisect(|k0| shoot(k0)[1], 0.0, alpha));
     (s[2], s[3])
@@ -775,26 +831,8 @@ fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
             "alpha {alpha}: {y} against {table}"
         );
     }
-    let variants = [
-        ("model 4, chord frame, averaged", GEOMETRIC_ORDER_FULL, true),
-        (
-            "model 4, floating frame, averaged",
-            GEOMETRIC_ORDER_FULL,
-            false,
-        ),
-        ("model 3, floating frame, averaged", 2, false),
-    ];
-    for (label, order, corotational) in variants {
-        let mut beam = NumericBeam::new(NumericConfig {
-            elements: 16,
-            shear: false,
-            geometric_order: order,
-            membrane: flexbeam::numeric::Membrane::Averaged,
-            corotational,
-            rotation: constant(0.0),
-            ..NumericConfig::default()
-        })
-        .unwrap();
+    for (label, order, corotational) in ELASTICA_MODELS {
+        let mut beam = elastica_beam(order, corotational);
         let p = *beam.params();
         let (l, ei) = (p.length, p.youngs_modulus * p.second_moment);
         for alpha in [1.0, 2.0, 5.0, 10.0] {
@@ -851,25 +889,25 @@ fn a_point_mass_at_the_tip_is_a_tip_point_mass() {
     }
     let m = 0.9;
     let point = PointMass::new(m, Spin::default_params().length);
-    let (mut a, mut b) = (Spin::default(), Spin::default());
-    for s in [&mut a, &mut b] {
-        s.assembly_mut().set_gravity(gravity()).unwrap();
-        s.assembly_mut().set_tip_load(Some(tip_load())).unwrap();
+    // Two systems of one type under gravity and the tip load, the first with the point mass,
+    // the second with the tip body.
+    macro_rules! pair {
+        ($ty:ty) => {{
+            let (mut a, mut b) = (<$ty>::default(), <$ty>::default());
+            for s in [&mut a, &mut b] {
+                s.assembly_mut().set_gravity(gravity()).unwrap();
+                s.assembly_mut().set_tip_load(Some(tip_load())).unwrap();
+            }
+            a.assembly_mut().set_point_masses(vec![point]).unwrap();
+            b.assembly_mut()
+                .set_tip_body(TipBody::point_mass(m))
+                .unwrap();
+            (a, b)
+        }};
     }
-    a.assembly_mut().set_point_masses(vec![point]).unwrap();
-    b.assembly_mut()
-        .set_tip_body(TipBody::point_mass(m))
-        .unwrap();
+    let (mut a, mut b) = pair!(Spin);
     let (wp, jp) = compare(&mut a, &mut b, StateLayout::Prescribed);
-    let (mut c, mut d) = (Arm::default(), Arm::default());
-    for s in [&mut c, &mut d] {
-        s.assembly_mut().set_gravity(gravity()).unwrap();
-        s.assembly_mut().set_tip_load(Some(tip_load())).unwrap();
-    }
-    c.assembly_mut().set_point_masses(vec![point]).unwrap();
-    d.assembly_mut()
-        .set_tip_body(TipBody::point_mass(m))
-        .unwrap();
+    let (mut c, mut d) = pair!(Arm);
     let (wf, jf) = compare(&mut c, &mut d, StateLayout::FreeHub);
     println!(
         "point mass at the tip against a tip body: prescribed {wp:.1e} (Jacobian {jp:.1e}), \
@@ -926,13 +964,8 @@ fn span_mass_determinant(b: f64, r: f64, a: f64) -> f64 {
 
 #[test]
 fn a_point_mass_on_the_span_lowers_the_first_frequency_as_the_exact_solution() {
-    // A slender section, as for the tip mass: the elements' rotary inertia is negligible.
-    let params = BeamParams {
-        second_moment: 2e-9,
-        ..BeamParams::default()
-    };
-    let p = params;
-    let unit = (p.youngs_modulus * p.second_moment / (p.mass_per_length * p.length.powi(4))).sqrt();
+    let (mut beam, unit) = slender_cantilever();
+    let p = *beam.params();
     let mass = p.mass_per_length * p.length;
     // Without the mass the classical b = 1.8751 returns.
     let b0 = bisect(|b| span_mass_determinant(b, 0.0, 0.5), 1.0, 3.0);
@@ -942,15 +975,6 @@ fn a_point_mass_on_the_span_lowers_the_first_frequency_as_the_exact_solution() {
     // tip mass above) and 1.6e-7 inside an element, where the mode's shear jump falls between
     // the nodes.
     for (station, tolerance) in [(0.5, 1e-7), (0.3, 1e-6)] {
-        let mut beam = NumericBeam::new(NumericConfig {
-            elements: 16,
-            shear: false,
-            geometric_order: 0,
-            rotation: constant(0.0),
-            params,
-            ..NumericConfig::default()
-        })
-        .unwrap();
         beam.assembly_mut()
             .set_point_masses(vec![PointMass::new(mass, station * p.length)])
             .unwrap();
@@ -1030,24 +1054,7 @@ fn a_point_mass_weighs_on_the_beam_and_on_the_sections_inboard_of_it() {
 /// `theta(1) = theta_t`, classical Runge-Kutta with 1000 steps. Returns the tip's
 /// `(x / L, y / L, theta_t)`.
 fn follower_elastica_tip(alpha: f64) -> (f64, f64, f64) {
-    let steps = 1000;
-    let h = 1.0 / steps as f64;
-    let shoot = |k0: f64, tip: f64| {
-        // State (theta, theta', x, y).
-        let rhs = |s: [f64; 4]| [s[1], -alpha * (s[0] - tip).cos(), s[0].cos(), s[0].sin()];
-        let mut s = [0.0, k0, 0.0, 0.0];
-        for _ in 0..steps {
-            let add = |a: [f64; 4], b: [f64; 4], c: f64| std::array::from_fn(|i| a[i] + c * b[i]);
-            let k1 = rhs(s);
-            let k2 = rhs(add(s, k1, h / 2.0));
-            let k3 = rhs(add(s, k2, h / 2.0));
-            let k4 = rhs(add(s, k3, h));
-            s = std::array::from_fn(|i| {
-                s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
-        }
-        s
-    };
+    let shoot = |k0: f64, tip: f64| elastica_shoot(|theta| -alpha * (theta - tip).cos(), k0, 1000);
     // Bisection to 1e-15 of the bracket, evaluating each end once.
     let root = |f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64| {
         let mut f_lo = f(lo);
@@ -1074,26 +1081,8 @@ fn a_follower_end_load_bends_the_cantilever_as_its_elastica() {
     // deflection alpha / 3.
     let (_, y, tip) = follower_elastica_tip(1e-4);
     assert!((tip / 5e-5 - 1.0).abs() < 1e-4 && (y / (1e-4 / 3.0) - 1.0).abs() < 1e-4);
-    let variants = [
-        ("model 4, chord frame, averaged", GEOMETRIC_ORDER_FULL, true),
-        (
-            "model 4, floating frame, averaged",
-            GEOMETRIC_ORDER_FULL,
-            false,
-        ),
-        ("model 3, floating frame, averaged", 2, false),
-    ];
-    for (label, order, corotational) in variants {
-        let mut beam = NumericBeam::new(NumericConfig {
-            elements: 16,
-            shear: false,
-            geometric_order: order,
-            membrane: flexbeam::numeric::Membrane::Averaged,
-            corotational,
-            rotation: constant(0.0),
-            ..NumericConfig::default()
-        })
-        .unwrap();
+    for (label, order, corotational) in ELASTICA_MODELS {
+        let mut beam = elastica_beam(order, corotational);
         let p = *beam.params();
         let (l, ei) = (p.length, p.youngs_modulus * p.second_moment);
         for alpha in [0.5, 1.0, 2.0] {
@@ -1150,31 +1139,15 @@ fn tip_loads_in_every_frame_agree_and_have_exact_jacobians() {
         let (wm, wf) = agree(&mut spin, &mut num, StateLayout::Prescribed);
         let wj = jacobian_error(&mut spin, StateLayout::Prescribed);
         let wb = band_error(&mut spin, StateLayout::Prescribed);
-        let mut arm = Arm::default();
-        attach!(arm.assembly_mut());
+        let (mut arm, mut free) = free_pair();
         arm.assembly_mut().set_tip_load(Some(load.clone())).unwrap();
-        let config = NumericConfig {
-            elements: 3,
-            ..NumericConfig::default()
-        };
-        let mut free = NumericFreeBeam::new(config, FreeHub::new(0.5, no_torque)).unwrap();
-        attach!(free.assembly_mut());
         free.assembly_mut().set_tip_load(Some(load)).unwrap();
         let (fm, ff) = agree(&mut arm, &mut free, StateLayout::FreeHub);
         let fj = jacobian_error(&mut arm, StateLayout::FreeHub);
         let fb = band_error(&mut arm, StateLayout::FreeHub);
         // The static solve with the analytic tangent (the generated kernel's blocks and the
         // load's) against the numeric formalism's difference tangent.
-        let options = StaticOptions {
-            omega: 3.0,
-            theta: 0.4,
-            time: 1.0,
-            load_steps: 4,
-            ..StaticOptions::default()
-        };
-        let a = spin.assembly().static_equilibrium(&options).unwrap();
-        let b = num.assembly().static_equilibrium(&options).unwrap();
-        let e = rel(&a.q, &b.q);
+        let (a, b, e) = static_pair(&spin, &num);
         println!(
             "{frame:?}: prescribed rhs {wf:.1e}, Jacobian {wj:.1e}, band {wb:.1e}; free hub rhs \
              {ff:.1e}, Jacobian {fj:.1e}, band {fb:.1e}; static shapes differ by {e:.1e} \
@@ -1316,24 +1289,7 @@ fn the_energy_balance_counts_the_distributed_loads_work() {
     let mut spin = Spin::default();
     spin.assembly_mut()
         .set_distributed_load(Some(distributed()));
-    // Started at rest in the static equilibrium under the load at t = 0, as under gravity: the
-    // load switched on at the undeformed state would excite the axial modes.
-    let rest = spin
-        .assembly()
-        .static_equilibrium(&StaticOptions::default())
-        .unwrap();
-    let mut y0 = rest.q.clone();
-    y0.extend([0.0; 9]);
-    let (t_end, dt) = (4.0, 0.002);
-    let run = spin
-        .simulator()
-        .initial_state(y0)
-        .solver(Method::Radau5)
-        .rtol(1e-10)
-        .atol(1e-12)
-        .output_step(dt)
-        .run(0.0..=t_end)
-        .unwrap();
+    let run = run_from_rest(&mut spin, 4.0, 0.002);
     let balance = spin.assembly().energy_balance(&run).unwrap();
     let last = balance.last().unwrap();
     let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
