@@ -342,7 +342,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     }
 
     /// Angular momentum about the hub axis, `(J_hub + m_tt(q)) w + R(q)^T q'`, of a state
-    /// `[theta, q, w, q']` (conserved without torque, damping, gravity or tip load).
+    /// `[theta, q, w, q']` (conserved without torque, damping, gravity, tip or distributed load).
     pub fn angular_momentum(&self, y: &[f64]) -> f64 {
         let o = self.coordinates();
         let (q, w, qd) = (&y[1..o], y[o], &y[o + 1..]);
@@ -380,7 +380,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     }
 
     /// Kinetic plus strain energy plus gravity's potential of the state `y`, conserved without
-    /// torque, damping or tip load (`None` when the kernel has no strain energy).
+    /// torque, damping, tip or distributed load (`None` when the kernel has no strain energy).
     pub fn energy(&self, y: &[f64]) -> Option<f64> {
         let q = &y[1..self.coordinates()];
         Some(self.kinetic_energy(y) + self.strain_energy(q)? + self.gravity_potential(y))

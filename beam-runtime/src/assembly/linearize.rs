@@ -27,9 +27,9 @@ const NEWTON_ITERATIONS: usize = 40;
 const CONTINUATION_DEPTH: u32 = 8;
 
 /// What the linearisation needs of an assembled beam, prescribed or free hub: its kernel,
-/// parameters, damping, tip body and mass. Gravity and a tip load are not part of it: the
-/// equilibrium is the steady one of the spinning beam, which gravity, turning in the frame,
-/// does not have.
+/// parameters, damping, lumped masses (tip body, point masses) and mass. Gravity and the tip
+/// and distributed loads are not part of it: the equilibrium is the steady one of the spinning
+/// beam, which gravity, turning in the frame, does not have.
 pub(super) struct Spinning<'a, K> {
     pub(super) kernel: &'a K,
     pub(super) params: &'a BeamParams,
