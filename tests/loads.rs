@@ -38,7 +38,7 @@
 //!   part, against the closed-form tip sags `q L^4 / 8 EI`, `11 q L^4 / 120 EI`, `q L^4 / 30 EI`,
 //!   the stretch `n L^2 / 2 EA` and the outboard load through every section (nodally exact:
 //!   1e-15 measured); the energy balance of a spin-up under a load varying in time and along
-//!   the span closes with the load's work (5.3e-7 of the work, the trapezoidal rule's error).
+//!   the span and a follower tip load closes with their work (the trapezoidal rule's error).
 //! - Energy: a free-hub arm with a tip body and point masses falling under gravity conserves kinetic plus strain
 //!   plus gravity's potential energy; along a spin-up with a tip body and point masses under
 //!   gravity the drive's
@@ -1285,10 +1285,14 @@ fn distributed_loads_bend_and_stretch_the_cantilever_as_the_closed_forms_say() {
 }
 
 #[test]
-fn the_energy_balance_counts_the_distributed_loads_work() {
+fn the_energy_balance_counts_the_distributed_and_follower_loads_work() {
     let mut spin = Spin::default();
     spin.assembly_mut()
         .set_distributed_load(Some(distributed()));
+    let follower = TipLoad::constant(1.0, 2.0, 0.5)
+        .with_law(|t| (0.9 * t).sin())
+        .in_frame(LoadFrame::Follower);
+    spin.assembly_mut().set_tip_load(Some(follower)).unwrap();
     let run = run_from_rest(&mut spin, 4.0, 0.002);
     let balance = spin.assembly().energy_balance(&run).unwrap();
     let last = balance.last().unwrap();
@@ -1297,15 +1301,16 @@ fn the_energy_balance_counts_the_distributed_loads_work() {
         m.max(b.load_work.abs()).max(b.drive_work.abs())
     });
     println!(
-        "distributed load's work {:.6e} J, drive's {:.6e} J; worst residual {worst:.1e} J \
+        "distributed and follower loads' work {:.6e} J, drive's {:.6e} J; worst residual \
+         {worst:.1e} J \
          ({:.1e})",
         last.load_work,
         last.drive_work,
         worst / scale
     );
     assert!(last.load_work.abs() > 1.0, "{last:?}");
-    // The trapezoidal rule over 2 ms outputs and the integration error (5.3e-7 measured); the
-    // load's power without its part through the frame's rotation, `w h`, would leave about
-    // 1e-1.
+    // The trapezoidal rule over 2 ms outputs and the integration error (6.8e-7 measured); an
+    // error in the loads' power would leave a residual of the order of their work, 1e-1 of
+    // the scale.
     assert!(worst < 2e-6 * scale, "{worst} {last:?}");
 }
