@@ -20,8 +20,28 @@
 //!   hangs straight down, stretched by `(rho A g L^2 / 2 + m g L) / (E A)`; on a torsion spring
 //!   `-k theta` it settles where `k theta + g cos(theta) (rho A L^2 / 2 + m L) = 0` (the rigid
 //!   arm, found by bisection here; the stiff arm's sag is a few 1e-8 of the moment).
-//! - Energy: a free-hub arm with a tip body falling under gravity conserves kinetic plus strain
-//!   plus gravity's potential energy; along a spin-up with a tip body under gravity the drive's
+//! - Point masses: one at `L` is the tip body `TipBody::point_mass` to rounding (mass,
+//!   right-hand side, Jacobian, prescribed and free hub; 1.5e-16 measured); a mass equal to the
+//!   beam's at mid-span and at 0.3 L (inside an element) gives the first frequency of the exact
+//!   frequency equation (Krylov functions across the mass's shear jump, bisection here) to
+//!   1.5e-8 and 1.6e-7 on 16 elements; under gravity the sag is `w L^4 / 8 EI +
+//!   P a^2 (3 L - a) / 6 EI` (nodally exact) and the sections inboard of the mass carry it.
+//! - Tip loads in three frames: a follower end load normal to the tip section against its
+//!   elastica (`theta'' = -alpha cos(theta - theta_tip)`, shot here with RK4; its small-load
+//!   limit the linear `alpha / 2`, `alpha / 3`): model 4 in the chord frame, 16 elements, is
+//!   within 1.2e-3 up to `P L^2 / E I = 2` (8e-5 at 0.5), model 3 in the floating frame is
+//!   off by 2 % at 0.5 and 33 % at 2, model 4 in the floating frame finds no equilibrium from
+//!   1 on; a load fixed in the inertial frame turns with `-theta` in the floating frame, and a
+//!   free arm hangs along it stretched by `P L / E A`; every frame's analytic Jacobian against
+//!   differences, prescribed and free hub.
+//! - Distributed loads: a uniform, a rising and a falling load per unit length with an axial
+//!   part, against the closed-form tip sags `q L^4 / 8 EI`, `11 q L^4 / 120 EI`, `q L^4 / 30 EI`,
+//!   the stretch `n L^2 / 2 EA` and the outboard load through every section (nodally exact:
+//!   1e-15 measured); the energy balance of a spin-up under a load varying in time and along
+//!   the span and a follower tip load closes with their work (the trapezoidal rule's error).
+//! - Energy: a free-hub arm with a tip body and point masses falling under gravity conserves kinetic plus strain
+//!   plus gravity's potential energy; along a spin-up with a tip body and point masses under
+//!   gravity the drive's
 //!   work equals the energy gained; at a constant rate with a tip body the Jacobi integral
 //!   `1/2 q'^T M q' + U - 1/2 w^2 m_tt` stays constant (1.5e-8 of the strain energy measured).
 //!
@@ -29,12 +49,14 @@
 //! right-hand side, root loads, drive torque, energies, static equilibrium), and the analytic
 //! Jacobians against finite differences.
 
+use flexbeam::assembly::Equilibrium;
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::{bending_and_axial, generalized_modes};
 use flexbeam::numeric::{NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
 use flexbeam::prelude::*;
 use flexbeam::BandMatrix;
-use flexbeam_testkit::jacobian::{check_jacobian, StateLayout};
+use flexbeam_testkit::agreement::{agree, inf, jacobian_error, rel};
+use flexbeam_testkit::jacobian::StateLayout;
 use flexbeam_testkit::numbers::{bisect, random_state, simpson, Lcg};
 use nalgebra::DMatrix;
 
@@ -69,60 +91,27 @@ fn tip_load() -> TipLoad {
     TipLoad::constant(5.0, -3.0, 2.0).with_law(|t| (0.7 * t).cos())
 }
 
-/// Sets the tip body, gravity and the tip load on an assembly (prescribed or free).
+/// Two point masses: one inside the clamped element 0, one inside element 1 (of 3 on 10 m).
+fn point_masses() -> Vec<PointMass> {
+    vec![PointMass::new(0.4, 2.0), PointMass::new(0.25, 6.0)]
+}
+
+/// A distributed load varying along the span and in time.
+fn distributed() -> DistributedLoad {
+    DistributedLoad::new(|t, x| [0.3 * (0.5 * t).cos(), 1.5 - 0.2 * x + 0.1 * (t * x).sin()])
+}
+
+/// Sets the tip body, the point masses, the distributed load, gravity and the tip load on an
+/// assembly (prescribed or free).
 macro_rules! attach {
     ($assembly:expr) => {{
         let a = $assembly;
         a.set_tip_body(BODY).unwrap();
+        a.set_point_masses(point_masses()).unwrap();
+        a.set_distributed_load(Some(distributed()));
         a.set_gravity(gravity()).unwrap();
         a.set_tip_load(Some(tip_load())).unwrap();
     }};
-}
-
-fn inf(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |a, x| a.max(x.abs()))
-}
-
-/// The largest difference of `a` and `b` relative to the largest entry of `b`.
-fn rel(a: &[f64], b: &[f64]) -> f64 {
-    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
-    inf(&d) / inf(b)
-}
-
-/// Mass and right-hand side of `a` against `b` at random states; the worst relative differences.
-fn agree<A: OdeSystem, B: OdeSystem>(a: &mut A, b: &mut B, layout: StateLayout) -> (f64, f64) {
-    let m = b.size();
-    assert_eq!(a.size(), m);
-    let mut rng = Lcg(0x10ad ^ m as u64);
-    let (mut wm, mut wf) = (0.0f64, 0.0f64);
-    for &t in &[0.0, 3.0, 16.0] {
-        for _ in 0..3 {
-            let y = random_state(layout, m, &mut rng);
-            let (mut ma, mut mb) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
-            a.mass(t, &y, &mut ma);
-            b.mass(t, &y, &mut mb);
-            wm = wm.max((&ma - &mb).amax() / mb.amax());
-            let (mut fa, mut fb) = (vec![0.0; m], vec![0.0; m]);
-            a.rhs(t, &y, &mut fa);
-            b.rhs(t, &y, &mut fb);
-            wf = wf.max(rel(&fa, &fb));
-        }
-    }
-    (wm, wf)
-}
-
-/// The analytic Jacobian of `sys` against differences of its right-hand side at random
-/// states, over the system's own pattern (which the attachments extend).
-fn jacobian_error<S: OdeSystem>(sys: &mut S, layout: StateLayout) -> f64 {
-    let pattern = sys.jacobian_pattern().unwrap().to_vec();
-    let m = sys.size();
-    let mut rng = Lcg(0x1ac ^ m as u64);
-    let mut worst = 0.0f64;
-    for &t in &[0.5, 7.0, 16.0] {
-        let y = random_state(layout, m, &mut rng);
-        worst = worst.max(check_jacobian(sys, layout, t, &y, &pattern));
-    }
-    worst
 }
 
 /// The band form of the Jacobian and the mass (`jacobian_bands`, `mass_band`, which the
@@ -206,8 +195,8 @@ fn generated_and_numeric_prescribed_beams_agree_with_every_attachment() {
     assert!((vg - vn).abs() < 1e-12 * vn.abs(), "{vg} {vn}");
 }
 
-#[test]
-fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
+/// The generated free-hub scene and its numeric counterpart, with every attachment.
+fn free_pair() -> (Arm, NumericFreeBeam) {
     let mut arm = Arm::default();
     attach!(arm.assembly_mut());
     let config = NumericConfig {
@@ -216,6 +205,33 @@ fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
     };
     let mut num = NumericFreeBeam::new(config, FreeHub::new(0.5, no_torque)).unwrap();
     attach!(num.assembly_mut());
+    (arm, num)
+}
+
+/// Static options spinning at 3 rad/s, the frame at 0.4 rad, the loads at t = 1, four steps.
+fn spinning_static() -> StaticOptions {
+    StaticOptions {
+        omega: 3.0,
+        theta: 0.4,
+        time: 1.0,
+        load_steps: 4,
+        ..StaticOptions::default()
+    }
+}
+
+/// The static equilibria of the generated beam (analytic tangent) and of the numeric one
+/// (difference tangent) with [`spinning_static`], and their largest relative difference.
+fn static_pair(spin: &Spin, num: &NumericBeam) -> (Equilibrium, Equilibrium, f64) {
+    let options = spinning_static();
+    let a = spin.assembly().static_equilibrium(&options).unwrap();
+    let b = num.assembly().static_equilibrium(&options).unwrap();
+    let e = rel(&a.q, &b.q);
+    (a, b, e)
+}
+
+#[test]
+fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
+    let (mut arm, mut num) = free_pair();
     let (wm, wf) = agree(&mut arm, &mut num, StateLayout::FreeHub);
     println!("free hub: mass {wm:.1e}, rhs {wf:.1e}");
     assert!(wm < 1e-12 && wf < 1e-10, "{wm:e} {wf:e}");
@@ -242,15 +258,15 @@ fn frequency_roots(r: f64, count: usize) -> Vec<f64> {
     roots
 }
 
-#[test]
-fn a_tip_mass_lowers_the_bending_frequencies_as_the_closed_form_says() {
-    // A slender section: the element's rotary inertia rho I, which the closed form leaves out,
-    // then shifts the second frequency by about 1e-7.
+/// A non-rotating linear Euler-Bernoulli cantilever of 16 elements with a slender section (the
+/// element's rotary inertia rho I, which the closed forms leave out, then shifts the second
+/// frequency by about 1e-7), and its frequency unit `sqrt(E I / (rho A L^4))`.
+fn slender_cantilever() -> (NumericBeam, f64) {
     let params = BeamParams {
         second_moment: 2e-9,
         ..BeamParams::default()
     };
-    let mut beam = NumericBeam::new(NumericConfig {
+    let beam = NumericBeam::new(NumericConfig {
         elements: 16,
         shear: false,
         geometric_order: 0,
@@ -261,6 +277,13 @@ fn a_tip_mass_lowers_the_bending_frequencies_as_the_closed_form_says() {
     .unwrap();
     let p = params;
     let unit = (p.youngs_modulus * p.second_moment / (p.mass_per_length * p.length.powi(4))).sqrt();
+    (beam, unit)
+}
+
+#[test]
+fn a_tip_mass_lowers_the_bending_frequencies_as_the_closed_form_says() {
+    let (mut beam, unit) = slender_cantilever();
+    let p = *beam.params();
     let k = beam.tangent_stiffness(&[0.0; 48]);
     for ratio in [0.5, 2.0] {
         let tip = TipBody::point_mass(ratio * p.mass_per_length * p.length);
@@ -454,16 +477,8 @@ fn a_static_tip_load_is_met_at_the_root_and_bends_the_beam() {
 #[test]
 fn analytic_and_difference_tangents_find_the_same_equilibrium() {
     let (mut spin, num) = prescribed_pair();
-    let options = StaticOptions {
-        omega: 3.0,
-        theta: 0.4,
-        time: 1.0,
-        load_steps: 4,
-        ..StaticOptions::default()
-    };
-    let a = spin.assembly().static_equilibrium(&options).unwrap();
-    let b = num.assembly().static_equilibrium(&options).unwrap();
-    let e = rel(&a.q, &b.q);
+    let (a, b, e) = static_pair(&spin, &num);
+    let options = spinning_static();
     println!(
         "analytic tangent: {} iterations, {} steps, residual {:.1e}; differences: {} \
          iterations, residual {:.1e}; shapes differ by {e:.1e}",
@@ -505,6 +520,9 @@ fn a_free_arm_falling_under_gravity_conserves_its_energy() {
     let mut arm = Arm::new(params).unwrap();
     arm.assembly_mut().set_tip_body(BODY).unwrap();
     arm.assembly_mut()
+        .set_point_masses(vec![PointMass::new(0.3, 0.7), PointMass::new(0.2, 1.5)])
+        .unwrap();
+    arm.assembly_mut()
         .set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
         .unwrap();
     let run = arm
@@ -535,30 +553,36 @@ fn a_free_arm_falling_under_gravity_conserves_its_energy() {
     assert!(drift < 1e-6 * potential, "{drift}");
 }
 
-#[test]
-fn the_drive_does_the_work_the_energy_gains_under_gravity() {
-    let mut spin = Spin::default();
-    spin.assembly_mut().set_tip_body(BODY).unwrap();
-    spin.assembly_mut().set_gravity(gravity()).unwrap();
-    // Started at rest in the static equilibrium under gravity: gravity switched on at an
-    // undeformed state would excite the axial modes (759 rad/s), which the output grid cannot
-    // integrate.
+/// A run of `spin` to `t_end` with outputs every `dt`, started at rest in its static
+/// equilibrium under the loads at `t = 0`: loads switched on at the undeformed state would
+/// excite the axial modes (759 rad/s), which the output grid cannot integrate.
+fn run_from_rest(spin: &mut Spin, t_end: f64, dt: f64) -> Run {
     let rest = spin
         .assembly()
         .static_equilibrium(&StaticOptions::default())
         .unwrap();
     let mut y0 = rest.q.clone();
     y0.extend([0.0; 9]);
-    let (t_end, dt) = (4.0, 0.005);
-    let run = spin
-        .simulator()
+    spin.simulator()
         .initial_state(y0)
         .solver(Method::Radau5)
         .rtol(1e-10)
         .atol(1e-12)
         .output_step(dt)
         .run(0.0..=t_end)
+        .unwrap()
+}
+
+#[test]
+fn the_drive_does_the_work_the_energy_gains_under_gravity() {
+    let mut spin = Spin::default();
+    spin.assembly_mut().set_tip_body(BODY).unwrap();
+    spin.assembly_mut()
+        .set_point_masses(point_masses())
         .unwrap();
+    spin.assembly_mut().set_gravity(gravity()).unwrap();
+    let (t_end, dt) = (4.0, 0.005);
+    let run = run_from_rest(&mut spin, t_end, dt);
     let a = spin.assembly();
     let torque = a.drive_torque_history(&run).unwrap();
     let power: Vec<f64> = torque
@@ -692,29 +716,55 @@ fn a_spinning_beam_with_a_tip_body_keeps_its_jacobi_integral() {
     assert!(drift < 1e-6 * swing, "{drift}");
 }
 
+/// The elastica `theta'' = curvature_rate(theta)` from the clamped root with curvature `k0`,
+/// by classical Runge-Kutta in `steps` steps over `s` in `[0, 1]`: the state
+/// `(theta, theta', x, y)` at the tip.
+fn elastica_shoot(curvature_rate: impl Fn(f64) -> f64, k0: f64, steps: usize) -> [f64; 4] {
+    let h = 1.0 / steps as f64;
+    let rhs = |s: [f64; 4]| [s[1], curvature_rate(s[0]), s[0].cos(), s[0].sin()];
+    let mut s = [0.0, k0, 0.0, 0.0];
+    for _ in 0..steps {
+        let add = |a: [f64; 4], b: [f64; 4], c: f64| std::array::from_fn(|i| a[i] + c * b[i]);
+        let k1 = rhs(s);
+        let k2 = rhs(add(s, k1, h / 2.0));
+        let k3 = rhs(add(s, k2, h / 2.0));
+        let k4 = rhs(add(s, k3, h));
+        s = std::array::from_fn(|i| s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+    }
+    s
+}
+
+/// The three models the elastica tests compare, `(label, geometric order, corotational)`, and
+/// the cantilever of 16 Euler-Bernoulli elements of one of them, averaged membrane strain.
+const ELASTICA_MODELS: [(&str, u8, bool); 3] = [
+    ("model 4, chord frame, averaged", GEOMETRIC_ORDER_FULL, true),
+    (
+        "model 4, floating frame, averaged",
+        GEOMETRIC_ORDER_FULL,
+        false,
+    ),
+    ("model 3, floating frame, averaged", 2, false),
+];
+
+fn elastica_beam(order: u8, corotational: bool) -> NumericBeam {
+    NumericBeam::new(NumericConfig {
+        elements: 16,
+        shear: false,
+        geometric_order: order,
+        membrane: flexbeam::numeric::Membrane::Averaged,
+        corotational,
+        rotation: constant(0.0),
+        ..NumericConfig::default()
+    })
+    .unwrap()
+}
+
 /// The elastica of a cantilever under a fixed transverse end load, `alpha = P L^2 / E I`:
 /// `theta'' = -alpha cos(theta)` on `s` in `[0, 1]`, `theta(0) = 0`, `theta'(1) = 0`, by
 /// shooting on the root curvature with classical Runge-Kutta (4000 steps; bisection to
 /// rounding). Returns the tip's `(x / L, y / L)` below the root's tangent.
 fn elastica_tip(alpha: f64) -> (f64, f64) {
-    let steps = 4000;
-    let h = 1.0 / steps as f64;
-    // State (theta, theta', x, y).
-    let rhs = |s: [f64; 4]| [s[1], -alpha * s[0].cos(), s[0].cos(), s[0].sin()];
-    let shoot = |k0: f64| {
-        let mut s = [0.0, k0, 0.0, 0.0];
-        for _ in 0..steps {
-            let add = |a: [f64; 4], b: [f64; 4], c: f64| std::array::from_fn(|i| a[i] + c * b[i]);
-            let k1 = rhs(s);
-            let k2 = rhs(add(s, k1, h / 2.0));
-            let k3 = rhs(add(s, k2, h / 2.0));
-            let k4 = rhs(add(s, k3, h));
-            s = std::array::from_fn(|i| {
-                s[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
-        }
-        s
-    };
+    let shoot = |k0: f64| elastica_shoot(|theta| -alpha * theta.cos(), k0, 4000);
     // The root curvature is alpha times the tip's horizontal reach: in (0, alpha].
     let s = shoot(bisect(|k0| shoot(k0)[1], 0.0, alpha));
     (s[2], s[3])
@@ -736,26 +786,8 @@ fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
             "alpha {alpha}: {y} against {table}"
         );
     }
-    let variants = [
-        ("model 4, chord frame, averaged", GEOMETRIC_ORDER_FULL, true),
-        (
-            "model 4, floating frame, averaged",
-            GEOMETRIC_ORDER_FULL,
-            false,
-        ),
-        ("model 3, floating frame, averaged", 2, false),
-    ];
-    for (label, order, corotational) in variants {
-        let mut beam = NumericBeam::new(NumericConfig {
-            elements: 16,
-            shear: false,
-            geometric_order: order,
-            membrane: flexbeam::numeric::Membrane::Averaged,
-            corotational,
-            rotation: constant(0.0),
-            ..NumericConfig::default()
-        })
-        .unwrap();
+    for (label, order, corotational) in ELASTICA_MODELS {
+        let mut beam = elastica_beam(order, corotational);
         let p = *beam.params();
         let (l, ei) = (p.length, p.youngs_modulus * p.second_moment);
         for alpha in [1.0, 2.0, 5.0, 10.0] {
@@ -794,4 +826,446 @@ fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
             }
         }
     }
+}
+
+/// A point mass at `L` against the tip body `TipBody::point_mass` of the same mass, on the
+/// generated prescribed and free-hub systems with gravity and a tip load: mass, right-hand side
+/// and Jacobian agree to rounding.
+#[test]
+fn a_point_mass_at_the_tip_is_a_tip_point_mass() {
+    fn compare<S: OdeSystem>(a: &mut S, b: &mut S, layout: StateLayout) -> (f64, f64) {
+        let (wm, wf) = agree(a, b, layout);
+        let m = a.size();
+        let y = random_state(layout, m, &mut Lcg(0x7e));
+        let (mut ja, mut jb) = (DMatrix::zeros(m, m), DMatrix::zeros(m, m));
+        a.jacobian(2.0, &y, &mut ja);
+        b.jacobian(2.0, &y, &mut jb);
+        (wm.max(wf), (&ja - &jb).amax() / jb.amax())
+    }
+    let m = 0.9;
+    let point = PointMass::new(m, Spin::default_params().length);
+    // Two systems of one type under gravity and the tip load, the first with the point mass,
+    // the second with the tip body.
+    macro_rules! pair {
+        ($ty:ty) => {{
+            let (mut a, mut b) = (<$ty>::default(), <$ty>::default());
+            for s in [&mut a, &mut b] {
+                s.assembly_mut().set_gravity(gravity()).unwrap();
+                s.assembly_mut().set_tip_load(Some(tip_load())).unwrap();
+            }
+            a.assembly_mut().set_point_masses(vec![point]).unwrap();
+            b.assembly_mut()
+                .set_tip_body(TipBody::point_mass(m))
+                .unwrap();
+            (a, b)
+        }};
+    }
+    let (mut a, mut b) = pair!(Spin);
+    let (wp, jp) = compare(&mut a, &mut b, StateLayout::Prescribed);
+    let (mut c, mut d) = pair!(Arm);
+    let (wf, jf) = compare(&mut c, &mut d, StateLayout::FreeHub);
+    println!(
+        "point mass at the tip against a tip body: prescribed {wp:.1e} (Jacobian {jp:.1e}), \
+         free hub {wf:.1e} ({jf:.1e})"
+    );
+    assert!(wp < 1e-14 && jp < 1e-14 && wf < 1e-14 && jf < 1e-14);
+    // Bad input is a typed error naming the field.
+    for (bad, field) in [
+        (PointMass::new(-1.0, 5.0), "point_mass.mass"),
+        (PointMass::new(f64::NAN, 5.0), "point_mass.mass"),
+        (PointMass::new(1.0, 0.0), "point_mass.position"),
+        (PointMass::new(1.0, 10.5), "point_mass.position"),
+        (PointMass::new(1.0, f64::NAN), "point_mass.position"),
+    ] {
+        let err = a.assembly_mut().set_point_masses(vec![bad]).unwrap_err();
+        assert!(
+            matches!(err, Error::InvalidParameter { field: f, .. } if f == field),
+            "{err}"
+        );
+    }
+}
+
+/// The exact frequency equation of an Euler-Bernoulli cantilever of length 1 carrying a point
+/// mass `r rho A` (`r` a length) at `a`: the root's two solutions of `w'''' = b^4 w` carried
+/// to `a` with Krylov's functions, the shear jump `[w'''] = r b^4 w(a)` applied, carried to
+/// the free end; the determinant of the end's `(w'', w''')`, scaled by `1 / cosh^2 b`.
+fn span_mass_determinant(b: f64, r: f64, a: f64) -> f64 {
+    let carry = |y: [f64; 4], len: f64| -> [f64; 4] {
+        let z = b * len;
+        let (ch, c, sh, s) = (z.cosh(), z.cos(), z.sinh(), z.sin());
+        let k = [
+            (ch + c) / 2.0,
+            (sh + s) / 2.0,
+            (ch - c) / 2.0,
+            (sh - s) / 2.0,
+        ];
+        // y(x) = sum_i y_i S_(i+1)(b x) / b^i; d/dx takes S1 to b S4, S2 to b S1, S3 to b S2
+        // and S4 to b S3.
+        let at = |d: usize| -> f64 {
+            (0..4)
+                .map(|i| y[i] * k[(i + 4 - d) % 4] * b.powi(d as i32 - i as i32))
+                .sum()
+        };
+        [at(0), at(1), at(2), at(3)]
+    };
+    let end = |y0: [f64; 4]| {
+        let mut y = carry(y0, a);
+        y[3] += r * b.powi(4) * y[0];
+        carry(y, 1.0 - a)
+    };
+    let (p, q) = (end([0.0, 0.0, 1.0, 0.0]), end([0.0, 0.0, 0.0, 1.0]));
+    (p[2] * q[3] - p[3] * q[2]) / (b.cosh() * b.cosh())
+}
+
+#[test]
+fn a_point_mass_on_the_span_lowers_the_first_frequency_as_the_exact_solution() {
+    let (mut beam, unit) = slender_cantilever();
+    let p = *beam.params();
+    let mass = p.mass_per_length * p.length;
+    // Without the mass the classical b = 1.8751 returns.
+    let b0 = bisect(|b| span_mass_determinant(b, 0.0, 0.5), 1.0, 3.0);
+    assert!((b0 - 1.87510).abs() < 1e-5, "{b0}");
+    // At mid-span (a node of the 16 elements) and at 0.3 L (inside element 4, xi = 0.8).
+    // The cubic elements' discretisation error: measured 1.5e-8 at the node (2.6e-8 for the
+    // tip mass above) and 1.6e-7 inside an element, where the mode's shear jump falls between
+    // the nodes.
+    for (station, tolerance) in [(0.5, 1e-7), (0.3, 1e-6)] {
+        beam.assembly_mut()
+            .set_point_masses(vec![PointMass::new(mass, station * p.length)])
+            .unwrap();
+        let k = beam.tangent_stiffness(&[0.0; 48]);
+        let modes = generalized_modes(&k, &beam.mass_matrix()).unwrap();
+        let (bending, _) = bending_and_axial(&modes, 2);
+        let r = mass / p.mass_per_length / p.length;
+        let root = bisect(|b| span_mass_determinant(b, r, station), 0.5, b0);
+        let exact = root * root * unit;
+        let e = (bending[0] - exact).abs() / exact;
+        // The linearisation carries the point mass too.
+        let southwell = flexbeam::modal::ModalOptions {
+            coriolis: false,
+            damping: true,
+        };
+        let linear = beam.assembly().modes(0.0, southwell).unwrap();
+        let first = linear.iter().find(|m| m.axial_fraction < 0.5).unwrap();
+        println!(
+            "point mass {mass} kg at {station} L: b = {root:.6}, {:.8} rad/s against {exact:.8} \
+             ({e:.1e}); linearisation {:.8}",
+            bending[0], first.frequency
+        );
+        assert!(e < tolerance, "{} {exact}", bending[0]);
+        assert!((first.frequency - bending[0]).abs() < 1e-9 * exact);
+    }
+}
+
+#[test]
+fn a_point_mass_weighs_on_the_beam_and_on_the_sections_inboard_of_it() {
+    // Euler-Bernoulli cubic elements with consistent loads are nodally exact: the tip sag under
+    // the beam's weight and a point load at a is w L^4 / 8 EI + P a^2 (3 L - a) / 6 EI.
+    let g = 1e-5;
+    let mut beam = cantilever(false, 0);
+    let p = *beam.params();
+    let (m, a) = (3.0, 0.3 * p.length);
+    beam.assembly_mut()
+        .set_point_masses(vec![PointMass::new(m, a)])
+        .unwrap();
+    beam.assembly_mut()
+        .set_gravity(Gravity { x: 0.0, y: -g })
+        .unwrap();
+    let eq = beam
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    let (w, load, l) = (p.mass_per_length * g, m * g, p.length);
+    let ei = p.youngs_modulus * p.second_moment;
+    let exact = w * l.powi(4) / (8.0 * ei) + load * a * a * (3.0 * l - a) / (6.0 * ei);
+    let e = (-eq.q[22] - exact).abs() / exact;
+    println!(
+        "sag with a point mass {:.10e} m against {exact:.10e}, {e:.1e}",
+        -eq.q[22]
+    );
+    assert!(e < 1e-8, "{} {exact}", eq.q[22]);
+    // Through node j: the outboard beam's weight, and the point mass's if it lies outboard.
+    let mut y = eq.q.clone();
+    y.extend([0.0; 24]);
+    let scale = w * l + load;
+    for s in beam.assembly().section_loads_with(0.0, &y, &[0.0; 24]) {
+        let arm = l - s.x;
+        let outboard = if s.x < a { 1.0 } else { 0.0 };
+        let shear = w * arm + outboard * load;
+        let moment = w * arm * arm / 2.0 + outboard * load * (a - s.x);
+        assert!((s.shear - shear).abs() < 1e-9 * scale, "{s:?} {shear}");
+        assert!(
+            (s.moment - moment).abs() < 1e-9 * scale * l,
+            "{s:?} {moment}"
+        );
+    }
+}
+
+/// The elastica of a cantilever under a follower end load `alpha = P L^2 / E I` normal to the
+/// tip section: at equilibrium the load has the fixed direction normal to the tip tangent
+/// `theta_t`, so `theta'' = -alpha cos(theta - theta_t)` on `s` in `[0, 1]`, `theta(0) = 0`,
+/// `theta'(1) = 0`, with `theta(1) = theta_t`. Shooting on the root curvature (in `(0, alpha]`)
+/// for `theta'(1) = 0` inside a bisection on `theta_t` (in `(0, alpha]`) for
+/// `theta(1) = theta_t`, classical Runge-Kutta with 1000 steps. Returns the tip's
+/// `(x / L, y / L, theta_t)`.
+fn follower_elastica_tip(alpha: f64) -> (f64, f64, f64) {
+    let shoot = |k0: f64, tip: f64| elastica_shoot(|theta| -alpha * (theta - tip).cos(), k0, 1000);
+    // Bisection to 1e-15 of the bracket, evaluating each end once.
+    let root = |f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64| {
+        let mut f_lo = f(lo);
+        for _ in 0..52 {
+            let mid = 0.5 * (lo + hi);
+            let f_mid = f(mid);
+            if f_lo * f_mid <= 0.0 {
+                hi = mid;
+            } else {
+                (lo, f_lo) = (mid, f_mid);
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let solve = |tip: f64| shoot(root(&|k0| shoot(k0, tip)[1], 0.0, alpha), tip);
+    let tip = root(&|tip| solve(tip)[0] - tip, 0.0, alpha);
+    let s = solve(tip);
+    (s[2], s[3], tip)
+}
+
+#[test]
+fn a_follower_end_load_bends_the_cantilever_as_its_elastica() {
+    // The small-load limit of the reference: the linear cantilever's tip rotation alpha / 2 and
+    // deflection alpha / 3.
+    let (_, y, tip) = follower_elastica_tip(1e-4);
+    assert!((tip / 5e-5 - 1.0).abs() < 1e-4 && (y / (1e-4 / 3.0) - 1.0).abs() < 1e-4);
+    for (label, order, corotational) in ELASTICA_MODELS {
+        let mut beam = elastica_beam(order, corotational);
+        let p = *beam.params();
+        let (l, ei) = (p.length, p.youngs_modulus * p.second_moment);
+        for alpha in [0.5, 1.0, 2.0] {
+            let load = alpha * ei / (l * l);
+            let follower = TipLoad::constant(0.0, load, 0.0).in_frame(LoadFrame::Follower);
+            beam.assembly_mut().set_tip_load(Some(follower)).unwrap();
+            let options = StaticOptions {
+                load_steps: 10,
+                max_iterations: 50,
+                ..StaticOptions::default()
+            };
+            let (x, y, tip) = follower_elastica_tip(alpha);
+            let Ok(eq) = beam.assembly().static_equilibrium(&options) else {
+                println!("{label}, PL^2/EI = {alpha}: no equilibrium");
+                assert!(!corotational, "{label} must converge");
+                continue;
+            };
+            let (u, v, psi) = (eq.q[45], eq.q[46], eq.q[47]);
+            let (ey, ex, et) = ((v / l - y) / y, ((l + u) / l - x) / x, (psi - tip) / tip);
+            println!(
+                "{label}, follower PL^2/EI = {alpha}: tip rotation {psi:.5} against {tip:.5} \
+                 ({et:+.2e}), deflection {:.5} L against {y:.5} L ({ey:+.2e}), reach {:.5} L \
+                 against {x:.5} L ({ex:+.2e}); {} iterations",
+                v / l,
+                (l + u) / l,
+                eq.iterations
+            );
+            if corotational {
+                assert!(
+                    et.abs() < 5e-3 && ey.abs() < 5e-3 && ex.abs() < 5e-3,
+                    "{label}: {et} {ey} {ex}"
+                );
+            }
+        }
+    }
+}
+
+/// The tip load in each of its frames on the generated and the numeric formalism, prescribed
+/// and free hub, with every other attachment: the formalisms agree, and the analytic Jacobians
+/// (a follower's `psi` column, an inertial load's hub-angle column) match differences.
+#[test]
+fn tip_loads_in_every_frame_agree_and_have_exact_jacobians() {
+    for frame in [
+        LoadFrame::Floating,
+        LoadFrame::Inertial,
+        LoadFrame::Follower,
+    ] {
+        let load = tip_load().in_frame(frame);
+        let (mut spin, mut num) = prescribed_pair();
+        spin.assembly_mut()
+            .set_tip_load(Some(load.clone()))
+            .unwrap();
+        num.assembly_mut().set_tip_load(Some(load.clone())).unwrap();
+        let (wm, wf) = agree(&mut spin, &mut num, StateLayout::Prescribed);
+        let wj = jacobian_error(&mut spin, StateLayout::Prescribed);
+        let wb = band_error(&mut spin, StateLayout::Prescribed);
+        let (mut arm, mut free) = free_pair();
+        arm.assembly_mut().set_tip_load(Some(load.clone())).unwrap();
+        free.assembly_mut().set_tip_load(Some(load)).unwrap();
+        let (fm, ff) = agree(&mut arm, &mut free, StateLayout::FreeHub);
+        let fj = jacobian_error(&mut arm, StateLayout::FreeHub);
+        let fb = band_error(&mut arm, StateLayout::FreeHub);
+        // The static solve with the analytic tangent (the generated kernel's blocks and the
+        // load's) against the numeric formalism's difference tangent.
+        let (a, b, e) = static_pair(&spin, &num);
+        println!(
+            "{frame:?}: prescribed rhs {wf:.1e}, Jacobian {wj:.1e}, band {wb:.1e}; free hub rhs \
+             {ff:.1e}, Jacobian {fj:.1e}, band {fb:.1e}; static shapes differ by {e:.1e} \
+             ({} analytic, {} difference iterations)",
+            a.iterations, b.iterations
+        );
+        assert!(e < 1e-9, "{frame:?}: {e:e}");
+        assert!(wm < 1e-12 && wf < 1e-10 && fm < 1e-12 && ff < 1e-10);
+        assert!(
+            wj < 1e-7 && fj < 1e-7 && wb < 1e-15 && fb < 1e-15,
+            "{frame:?}"
+        );
+    }
+}
+
+#[test]
+fn a_load_fixed_in_the_inertial_frame_turns_in_the_floating_frame() {
+    // On the constant rotation theta = 0.8 t a constant inertial force (0, P) is seen as
+    // (sin theta P, cos theta P) on the tip node.
+    let (omega, pload) = (0.8, 3.0);
+    let mut with = Spin::default().with_rotation(constant(omega)).unwrap();
+    let without = Spin::default().with_rotation(constant(omega)).unwrap();
+    let inertial = TipLoad::constant(0.0, pload, 0.0).in_frame(LoadFrame::Inertial);
+    with.assembly_mut().set_tip_load(Some(inertial)).unwrap();
+    let y = random_state(StateLayout::Prescribed, 18, &mut Lcg(3));
+    for t in [0.0, 1.3, 4.0] {
+        let (mut a, mut b) = ([0.0; 9], [0.0; 9]);
+        with.assembly().force(t, &y[..9], &y[9..], &mut a);
+        without.assembly().force(t, &y[..9], &y[9..], &mut b);
+        let theta = omega * t;
+        let expected = [theta.sin() * pload, theta.cos() * pload];
+        for (i, e) in expected.iter().enumerate() {
+            // Rounding of the elastic forces, 1e5 N here.
+            assert!(
+                (a[6 + i] - b[6 + i] - e).abs() < 1e-12 * inf(&b),
+                "t {t}: {a:?} {b:?}"
+            );
+        }
+    }
+    // A free arm without torque under an inertial tip force (0, -P) hangs along it, stretched
+    // by P L / E A: the hub angle's tangent column in the static solve.
+    let mut arm = Arm::default();
+    let down = TipLoad::constant(0.0, -pload, 0.0).in_frame(LoadFrame::Inertial);
+    arm.assembly_mut().set_tip_load(Some(down)).unwrap();
+    let options = StaticOptions {
+        theta: -1.0,
+        ..StaticOptions::default()
+    };
+    let eq = arm.assembly().static_equilibrium(&options).unwrap();
+    let p = arm.params();
+    let stretch = pload * p.length / (p.youngs_modulus * p.area);
+    let angle = (eq.q[0] + std::f64::consts::FRAC_PI_2).abs();
+    let e = (eq.q[7] - stretch).abs() / stretch;
+    println!(
+        "hanging on an inertial tip force: angle off by {angle:.1e} rad, stretch {:.9e} m \
+         against {stretch:.9e} ({e:.1e}), {} iterations",
+        eq.q[7], eq.iterations
+    );
+    assert!(angle < 1e-12 && e < 1e-9, "{:?}", eq.q);
+}
+
+#[test]
+fn distributed_loads_bend_and_stretch_the_cantilever_as_the_closed_forms_say() {
+    // Euler-Bernoulli cubic elements with consistent loads are nodally exact, and four Gauss
+    // points integrate the shape functions times a linear load exactly: the closed forms hold
+    // to rounding and the small loads' nonlinearity (below 1e-11).
+    let mut beam = cantilever(false, 0);
+    let p = *beam.params();
+    let (l, ei, ea) = (
+        p.length,
+        p.youngs_modulus * p.second_moment,
+        p.youngs_modulus * p.area,
+    );
+    let (q0, n0) = (1e-5, 2e-3);
+    // Uniform: tip sag q L^4 / 8 EI, stretch n L^2 / 2 EA, root shear -q L and moment -q L^2 / 2.
+    // Rising from the root, q0 x / L: tip sag 11 q0 L^4 / 120 EI; falling, q0 (1 - x / L):
+    // q0 L^4 / 30 EI.
+    type Closed = fn(f64, f64) -> f64;
+    let cases: [(&str, DistributedLoad, f64, Closed, Closed); 3] = [
+        (
+            "uniform",
+            DistributedLoad::uniform(n0, q0),
+            q0 * l.powi(4) / 8.0,
+            |x, l| l - x,
+            |x, l| (l - x) * (l - x) / 2.0,
+        ),
+        (
+            "rising",
+            DistributedLoad::new(move |_, x| [n0, q0 * x / p.length]),
+            11.0 * q0 * l.powi(4) / 120.0,
+            |x, l| (l * l - x * x) / (2.0 * l),
+            |x, l| ((l.powi(3) - x.powi(3)) / 3.0 - x * (l * l - x * x) / 2.0) / l,
+        ),
+        (
+            "falling",
+            DistributedLoad::new(move |_, x| [n0, q0 * (1.0 - x / p.length)]),
+            q0 * l.powi(4) / 30.0,
+            |x, l| (l - x) * (l - x) / (2.0 * l),
+            |x, l| (l - x).powi(3) / (6.0 * l),
+        ),
+    ];
+    for (label, load, sag, shear, moment) in cases {
+        beam.assembly_mut().set_distributed_load(Some(load));
+        let eq = beam
+            .assembly()
+            .static_equilibrium(&StaticOptions::default())
+            .unwrap();
+        let exact = sag / ei;
+        let stretch = n0 * l * l / (2.0 * ea);
+        let (e, es) = (
+            (eq.q[22] - exact).abs() / exact,
+            (eq.q[21] - stretch).abs() / stretch,
+        );
+        println!(
+            "{label}: tip sag {:.10e} m against {exact:.10e} ({e:.1e}), stretch {:.10e} m \
+             against {stretch:.10e} ({es:.1e})",
+            eq.q[22], eq.q[21]
+        );
+        assert!(e < 1e-9 && es < 1e-9, "{label}");
+        // Through node x the outboard load: the shear and moment of the closed forms, and the
+        // axial force n0 (L - x), with the signs of what the inboard part applies.
+        let mut y = eq.q.clone();
+        y.extend([0.0; 24]);
+        for s in beam.assembly().section_loads_with(0.0, &y, &[0.0; 24]) {
+            let x = s.x - p.hub_radius;
+            let (fv, fm, fa) = (q0 * shear(x, l), q0 * moment(x, l), n0 * (l - x));
+            assert!((s.shear + fv).abs() < 1e-9 * q0 * l, "{label} {s:?} {fv}");
+            assert!(
+                (s.moment + fm).abs() < 1e-9 * q0 * l * l,
+                "{label} {s:?} {fm}"
+            );
+            assert!((s.axial + fa).abs() < 1e-9 * n0 * l, "{label} {s:?} {fa}");
+        }
+    }
+}
+
+#[test]
+fn the_energy_balance_counts_the_distributed_and_follower_loads_work() {
+    let mut spin = Spin::default();
+    spin.assembly_mut()
+        .set_distributed_load(Some(distributed()));
+    let follower = TipLoad::constant(1.0, 2.0, 0.5)
+        .with_law(|t| (0.9 * t).sin())
+        .in_frame(LoadFrame::Follower);
+    spin.assembly_mut().set_tip_load(Some(follower)).unwrap();
+    let run = run_from_rest(&mut spin, 4.0, 0.002);
+    let balance = spin.assembly().energy_balance(&run).unwrap();
+    let last = balance.last().unwrap();
+    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
+    let scale = balance.iter().fold(0.0f64, |m, b| {
+        m.max(b.load_work.abs()).max(b.drive_work.abs())
+    });
+    println!(
+        "distributed and follower loads' work {:.6e} J, drive's {:.6e} J; worst residual \
+         {worst:.1e} J \
+         ({:.1e})",
+        last.load_work,
+        last.drive_work,
+        worst / scale
+    );
+    assert!(last.load_work.abs() > 1.0, "{last:?}");
+    // The trapezoidal rule over 2 ms outputs and the integration error (6.8e-7 measured); an
+    // error in the loads' power would leave a residual of the order of their work, 1e-1 of
+    // the scale.
+    assert!(worst < 2e-6 * scale, "{worst} {last:?}");
 }

@@ -18,7 +18,9 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
-use super::attachments::{Attachments, Gravity, Slot, TipBody, TipLoad};
+use super::attachments::{
+    Attachments, DistributedLoad, Gravity, PointMass, Slot, TipBody, TipLoad,
+};
 use super::mesh::{self, gather};
 use super::prescribed::{add_force_bands, assemble_mass, damping_blocks, dense, HALF_BANDWIDTH};
 use super::{Assembly, Block6, Damping, HubKernel};
@@ -138,18 +140,22 @@ impl<K: HubKernel> FreeAssembly<K> {
         Ok(assembly)
     }
 
-    /// The Jacobian pattern of the kernel's blocks, damping, the tip body's block and
-    /// gravity's hub-angle column.
+    /// The Jacobian pattern of the kernel's blocks, damping, the lumped masses' element blocks,
+    /// a follower tip load's block, gravity's and an inertial tip load's hub-angle column.
     fn lay_out_jacobian(&mut self) {
         let (lq, lqd) = self.kernel.local_patterns();
         let damped = !self.damping_blocks.is_empty();
         let (n, o) = (self.dof(), self.coordinates());
         let mut pattern = mesh::free_jacobian_pattern(self.kernel.elements(), lq, lqd, damped);
-        if self.attachments.has_tip_block() {
-            pattern = mesh::with_node_block(pattern, n - 3, (o + 1, 1, o + 1));
+        let (follower, inertial) = self.attachments.applied_pattern();
+        for k in self.attachments.lumped_elements().chain(follower) {
+            pattern = mesh::with_element_block(pattern, k, (o + 1, 1, o + 1));
         }
         if self.attachments.gravity().is_some() {
             pattern = mesh::with_column(pattern, o + 1..o + 1 + n, 0);
+        }
+        if inertial {
+            pattern = mesh::with_column(pattern, o + 1 + n - 3..o + 1 + n, 0);
         }
         self.jacobian_pattern = pattern;
     }
@@ -165,6 +171,16 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// the mass and the Jacobian pattern: set it before an integration, not during one.
     pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
         self.attachments.set_tip_body(tip)?;
+        self.mass = assemble_mass(&self.kernel, &self.attachments);
+        self.lay_out_jacobian();
+        Ok(())
+    }
+
+    /// Places `masses` on the beam's axis, replacing those set before (see
+    /// [`Assembly::set_point_masses`]): they join the hub row of the mass too. Set them before
+    /// an integration, not during one.
+    pub fn set_point_masses(&mut self, masses: Vec<PointMass>) -> Result<(), Error> {
+        self.attachments.set_point_masses(masses, &self.params)?;
         self.mass = assemble_mass(&self.kernel, &self.attachments);
         self.lay_out_jacobian();
         Ok(())
@@ -273,7 +289,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         let o = self.coordinates();
         let (alpha, qdd) = self.accelerations(t, y)?;
         Ok(super::loads::sections(
-            (&self.kernel, self.attachments.element_gravity(y[0])),
+            (&self.kernel, &self.attachments, t, y[0]),
             |k| self.damping_block(k),
             &self.params,
             ((y[o], alpha), (&y[1..o], &y[o + 1..], &qdd)),
@@ -324,7 +340,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     }
 
     /// Angular momentum about the hub axis, `(J_hub + m_tt(q)) w + R(q)^T q'`, of a state
-    /// `[theta, q, w, q']` (conserved without torque, damping, gravity or tip load).
+    /// `[theta, q, w, q']` (conserved without torque, damping, gravity, tip or distributed load).
     pub fn angular_momentum(&self, y: &[f64]) -> f64 {
         let o = self.coordinates();
         let (q, w, qd) = (&y[1..o], y[o], &y[o + 1..]);
@@ -362,7 +378,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     }
 
     /// Kinetic plus strain energy plus gravity's potential of the state `y`, conserved without
-    /// torque, damping or tip load (`None` when the kernel has no strain energy).
+    /// torque, damping, tip or distributed load (`None` when the kernel has no strain energy).
     pub fn energy(&self, y: &[f64]) -> Option<f64> {
         let q = &y[1..self.coordinates()];
         Some(self.kinetic_energy(y) + self.strain_energy(q)? + self.gravity_potential(y))

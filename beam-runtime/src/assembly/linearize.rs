@@ -27,9 +27,9 @@ const NEWTON_ITERATIONS: usize = 40;
 const CONTINUATION_DEPTH: u32 = 8;
 
 /// What the linearisation needs of an assembled beam, prescribed or free hub: its kernel,
-/// parameters, damping, tip body and mass. Gravity and a tip load are not part of it: the
-/// equilibrium is the steady one of the spinning beam, which gravity, turning in the frame,
-/// does not have.
+/// parameters, damping, lumped masses (tip body, point masses) and mass. Gravity and the tip
+/// and distributed loads are not part of it: the equilibrium is the steady one of the spinning
+/// beam, which gravity, turning in the frame, does not have.
 pub(super) struct Spinning<'a, K> {
     pub(super) kernel: &'a K,
     pub(super) params: &'a BeamParams,
@@ -141,11 +141,10 @@ impl<K: ElementKernel> Spinning<'_, K> {
                 jd[(i, j)] += bd[a][b];
             });
         }
-        let base = n - 3;
         self.attachments
-            .tip_jacobian((w, 0.0), false, |i, j, v| jq[(base + i, base + j)] += v);
+            .inertial_jacobian((w, 0.0), false, |i, j, v| jq[(i, j)] += v);
         self.attachments
-            .tip_jacobian((w, 0.0), true, |i, j, v| jd[(base + i, base + j)] += v);
+            .inertial_jacobian((w, 0.0), true, |i, j, v| jd[(i, j)] += v);
         (jq, jd)
     }
 

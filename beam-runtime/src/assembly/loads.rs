@@ -22,6 +22,7 @@
 //! equilibrium with the outboard part's inertia and applied loads, so under the static tip
 //! load `R_v = -P` and `R_psi = -P (L - x_k)` at every node.
 
+use super::attachments::Attachments;
 use super::mesh::gather;
 use super::{Assembly, Block6, ElementKernel, HubKernel};
 use crate::beam::{BeamModel, Run};
@@ -119,9 +120,8 @@ impl<K: ElementKernel> Assembly<K> {
     ) -> Vec<SectionLoads> {
         let (q, qd) = y.split_at(self.dof());
         let kin = self.rotation().at(t);
-        let gravity = self.attachments().element_gravity(kin.theta);
         sections(
-            (self.kernel(), gravity),
+            (self.kernel(), self.attachments(), t, kin.theta),
             |k| self.damping_block(k),
             self.params(),
             ((kin.omega, kin.alpha), (q, qd, qdd)),
@@ -238,14 +238,15 @@ pub struct EnergyBalance {
     pub gravity: f64,
     /// Drive power `tau w` (W).
     pub drive_power: f64,
-    /// Power of the tip load on the tip node's inertial velocity (W; zero without one).
+    /// Power of the tip load on the tip node's inertial velocity and of the distributed load on
+    /// the beam's (W; zero without them).
     pub load_power: f64,
     /// Damping power `q'^T C q'` (W).
     pub damping_power: f64,
     /// The drive's work since the run's first output, `int tau w dt` (J, trapezoidal rule
     /// over the outputs).
     pub drive_work: f64,
-    /// The tip load's work since the first output (J, trapezoidal).
+    /// The tip and distributed loads' work since the first output (J, trapezoidal).
     pub load_work: f64,
     /// The energy dissipated since the first output, `int q'^T C q' dt` (J, trapezoidal).
     pub dissipated: f64,
@@ -268,9 +269,16 @@ impl<K: HubKernel> Assembly<K> {
             let kinetic = self.kinetic_energy(t, y);
             let gravity = self.gravity_potential(t, &y[..n]);
             let drive_power = self.drive_torque(t, y)? * self.rotation().at(t).omega;
+            let theta = self.rotation().at(t).theta;
             let load_power = self
-                .tip_load()
-                .map_or(0.0, |load| self.tip_load_power(t, load.at(t), y));
+                .attachments()
+                .tip_force(t, theta, &y[..n])
+                .map_or(0.0, |f| self.tip_load_power(t, f, y))
+                + self.attachments().distributed_power(
+                    t,
+                    y.split_at(n),
+                    self.rotation().at(t).omega,
+                );
             let damping_power = self.damping_power(&y[n..]);
             let mut now = EnergyBalance {
                 t,
@@ -296,7 +304,8 @@ impl<K: HubKernel> Assembly<K> {
         Ok(out)
     }
 
-    /// The power of the tip load `[F_u, F_v, M]` (floating frame) in the state `y`: on the
+    /// The power of the tip load `[F_u, F_v, M]` (floating-frame components, whatever the
+    /// load's frame) in the state `y`: on the
     /// tip node's velocity in the inertial frame, its elastic rates plus the frame's rotation
     /// `w` about the hub, `F . q'_tip + w ((x_tip + u) F_v - v F_u + M)`.
     fn tip_load_power(&self, t: f64, [fu, fv, m]: [f64; 3], y: &[f64]) -> f64 {
@@ -327,7 +336,8 @@ impl<K: HubKernel> Assembly<K> {
 /// The residual `M_e e'' - f_e(e, e', w, alpha) + C_e e'` of element `k`'s six equations: the
 /// generalized forces its nodes receive from the rest of the beam.
 fn element_residual<K: ElementKernel>(
-    (kernel, damping, gravity): (&K, Option<&Block6>, &[f64; 6]),
+    (kernel, damping, attachments): (&K, Option<&Block6>, &Attachments),
+    (t, theta): (f64, f64),
     k: usize,
     (w, alpha): (f64, f64),
     (q, qd, qdd): (&[f64], &[f64], &[f64]),
@@ -337,8 +347,9 @@ fn element_residual<K: ElementKernel>(
     kernel.mass(k, &mut me);
     let mut fe = [0.0; 6];
     kernel.force(k, &e, &d, w, alpha, &mut fe);
+    let attached = attachments.element_residual((k, t, theta), (w, alpha), (&e, &d, &a));
     std::array::from_fn(|i| {
-        let mut v = -fe[i] - gravity[i];
+        let mut v = attached[i] - fe[i];
         for j in 0..6 {
             v += me[i][j] * a[j] + damping.map_or(0.0, |c| c[i][j] * d[j]);
         }
@@ -353,10 +364,11 @@ type Rates = (f64, f64);
 type States<'a> = (&'a [f64], &'a [f64], &'a [f64]);
 
 /// The loads through the nodes `nodes` (within `0 ..= n_e`) of a beam whose frame turns at `w`
-/// with acceleration `alpha`, element `k` loaded by `gravity(k)` (its consistent load): element
-/// `k`'s node-a equations for node `k`, minus the last element's node-b equations at the tip.
+/// with acceleration `alpha`, at angle `theta`, each element with what its attachments add
+/// (gravity's consistent load, its point masses): element `k`'s node-a equations for node `k`,
+/// minus the last element's node-b equations at the tip.
 pub(super) fn sections<'a, K: ElementKernel>(
-    (kernel, gravity): (&K, impl Fn(usize) -> [f64; 6]),
+    (kernel, attachments, t, theta): (&K, &Attachments, f64, f64),
     damping: impl Fn(usize) -> Option<&'a Block6>,
     params: &BeamParams,
     (rates, states): (Rates, States<'_>),
@@ -372,7 +384,13 @@ pub(super) fn sections<'a, K: ElementKernel>(
             } else {
                 (ne - 1, 3, -1.0)
             };
-            let r = element_residual((kernel, damping(k), &gravity(k)), k, rates, states);
+            let r = element_residual(
+                (kernel, damping(k), attachments),
+                (t, theta),
+                k,
+                rates,
+                states,
+            );
             SectionLoads {
                 x: params.hub_radius + j as f64 * l,
                 axial: sign * r[first],

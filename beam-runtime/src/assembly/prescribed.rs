@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use nalgebra::DMatrix;
 
-use super::attachments::{Attachments, Gravity, TipBody, TipLoad};
+use super::attachments::{Attachments, DistributedLoad, Gravity, PointMass, TipBody, TipLoad};
 use super::mesh::{self, for_each_entry, gather, scatter};
 use super::{Block6, Damping, ElementKernel};
 use crate::band::BandMatrix;
@@ -159,15 +159,15 @@ impl<K: ElementKernel> Assembly<K> {
         Ok(assembly)
     }
 
-    /// The Jacobian pattern of the kernel's blocks, damping and the tip body.
+    /// The Jacobian pattern of the kernel's blocks, damping and the lumped masses.
     fn lay_out_jacobian(&mut self) {
         let (lq, lqd) = self.kernel.local_patterns();
         let damped = !self.damping_blocks.is_empty();
-        let elements = self.kernel.elements();
+        let (elements, n) = (self.kernel.elements(), self.dof());
         let mut pattern = mesh::prescribed_jacobian_pattern(elements, lq, lqd, damped);
-        if self.attachments.has_tip_block() {
-            let n = self.dof();
-            pattern = mesh::with_node_block(pattern, n - 3, (n, 0, n));
+        let (follower, _) = self.attachments.applied_pattern();
+        for k in self.attachments.lumped_elements().chain(follower) {
+            pattern = mesh::with_element_block(pattern, k, (n, 0, n));
         }
         self.jacobian_pattern = pattern;
     }
@@ -179,10 +179,24 @@ impl<K: ElementKernel> Assembly<K> {
     /// integration, not during one.
     pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
         self.attachments.set_tip_body(tip)?;
+        self.relayout();
+        Ok(())
+    }
+
+    /// Places `masses` on the beam's axis, replacing those set before (each validated: a
+    /// non-negative mass at a position in `(0, L]`; an empty list removes them). Reassembles the
+    /// constant mass and the Jacobian pattern: set them before an integration, not during one.
+    pub fn set_point_masses(&mut self, masses: Vec<PointMass>) -> Result<(), Error> {
+        self.attachments.set_point_masses(masses, &self.params)?;
+        self.relayout();
+        Ok(())
+    }
+
+    /// The mass and the Jacobian pattern assembled again after a change of the lumped masses.
+    fn relayout(&mut self) {
         self.mass = assemble_mass(&self.kernel, &self.attachments);
         self.mass_lu = OnceLock::new();
         self.lay_out_jacobian();
-        Ok(())
     }
 
     /// Sets gravity, fixed in the inertial frame (validated; zero removes it). In the floating
@@ -362,11 +376,9 @@ impl<K: ElementKernel> Assembly<K> {
                 }
             }
         }
-        let base = q.len() - 3;
         for (rates, col) in [(false, col_q), (true, col_qd)] {
-            attachments.tip_jacobian((w, alpha), rates, |i, j, v| {
-                jac[(row0 + base + i, col + base + j)] += v
-            });
+            attachments
+                .inertial_jacobian((w, alpha), rates, |i, j, v| jac[(row0 + i, col + j)] += v);
         }
     }
 }
@@ -420,6 +432,8 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
             (n, 0, n),
             jac,
         );
+        self.attachments
+            .applied_jacobian(t, kin.theta, &y[..n], |i, j, v| jac[(n + i, j)] += v);
     }
 
     fn second_order(&self) -> Option<SecondOrder> {
@@ -466,6 +480,8 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
             jq,
             jv,
         );
+        self.attachments
+            .applied_jacobian(t, kin.theta, q, |i, j, v| jq.add(i, j, v));
     }
 
     fn mass_band(&mut self, _t: f64, _y: &[f64], m: &mut BandMatrix) {
@@ -502,9 +518,9 @@ pub(super) fn add_force_bands<K: ElementKernel>(
         jq.add_block(r0, skip, &bq);
         jv.add_block(r0, skip, &bd);
     }
-    let base = offset + q.len() - 3;
-    attachments.tip_jacobian((w, alpha), false, |i, j, v| jq.add(base + i, base + j, v));
-    attachments.tip_jacobian((w, alpha), true, |i, j, v| jv.add(base + i, base + j, v));
+    let o = offset;
+    attachments.inertial_jacobian((w, alpha), false, |i, j, v| jq.add(o + i, o + j, v));
+    attachments.inertial_jacobian((w, alpha), true, |i, j, v| jv.add(o + i, o + j, v));
 }
 
 impl<K: ElementKernel> BeamModel for Assembly<K> {

@@ -270,6 +270,10 @@ impl<K: ElementKernel> Assembly<K> {
                 &mut jq,
                 &mut jv,
             );
+            self.attachments()
+                .applied_jacobian(options.time, options.theta, q, |i, j, v| {
+                    jq.add(i, j, lambda * v)
+                });
             for i in 0..n {
                 for j in jq.row_columns(i) {
                     lu.set(i, j, jq.get(i, j));
@@ -427,8 +431,7 @@ impl<K: HubKernel> FreeAssembly<K> {
             });
         }
         let attachments = self.attachments();
-        let base = 1 + q.len() - 3;
-        attachments.tip_jacobian((w, 0.0), false, |a, b, v| j[(base + a, base + b)] += v);
+        attachments.inertial_jacobian((w, 0.0), false, |a, b, v| j[(1 + a, 1 + b)] += v);
         let index = |s: Slot| match s {
             Slot::Hub => Some(0),
             Slot::Elastic(g) => Some(1 + g),
