@@ -740,6 +740,21 @@ impl Mass {
         }
     }
 
+    /// Re-evaluates a state-dependent `M(t, y)` unless `current` says it is that of the point
+    /// already, and marks it current; a constant mass is left as it is.
+    pub(crate) fn make_current<S: OdeSystem>(
+        &mut self,
+        p: &mut Problem<'_, S>,
+        (t, y, h): (f64, &[f64], f64),
+        current: &mut bool,
+    ) -> Result<(), Error> {
+        if self.kind == MassKind::StateDependent && !*current {
+            self.evaluate(p, t, y, h)?;
+            *current = true;
+        }
+        Ok(())
+    }
+
     /// Re-evaluates a state-dependent `M(t, y)` (dense or in the band form).
     pub(crate) fn evaluate<S: OdeSystem>(
         &mut self,

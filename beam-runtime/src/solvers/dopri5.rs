@@ -13,9 +13,16 @@
 //! problems its step size is bounded by stability and the step cap ends the run.
 
 use super::common::{Config, Mass, Problem};
-use super::stepper::Scheme;
+use super::stepper::{current_point, Scheme};
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
+
+/// The step-size control of `DOPRI5`: safety factor, bounds of the step-size ratio (as
+/// `1/FAC1` and `1/FAC2` of the error factor) and the PI exponent.
+const SAFE: f64 = 0.9;
+const FAC1: f64 = 0.2;
+const FAC2: f64 = 10.0;
+const BETA: f64 = 0.04;
 
 const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
 const A: [[f64; 6]; 7] = [
@@ -107,11 +114,6 @@ pub(crate) struct Dopri5 {
     restart: bool,
 }
 
-const SAFE: f64 = 0.9;
-const FAC1: f64 = 0.2;
-const FAC2: f64 = 10.0;
-const BETA: f64 = 0.04;
-
 impl Dopri5 {
     /// The set-up at `(t0, y0)`: the first stage and the initial step size.
     pub(crate) fn new<S: OdeSystem>(
@@ -119,8 +121,8 @@ impl Dopri5 {
         cfg: &Config,
         y0: &[f64],
     ) -> Result<Self, Error> {
-        let n = p.n;
         let (t0, hmax) = (cfg.t0, cfg.hmax);
+        let n = p.n;
         let rtol = cfg.rtol;
         let atol = &cfg.atol;
         let fixed = cfg.fixed_step;
@@ -307,17 +309,7 @@ impl Scheme for Dopri5 {
         Ok(())
     }
 
-    fn time(&self) -> f64 {
-        self.x
-    }
-
-    fn state(&self) -> &[f64] {
-        &self.y
-    }
-
-    fn t_start(&self) -> f64 {
-        self.xold
-    }
+    current_point!(x, y, xold);
 
     fn interpolate(&self, ti: f64, yi: &mut [f64]) {
         // The 4th-order dense output of Dormand and Prince.
@@ -327,10 +319,6 @@ impl Scheme for Dopri5 {
         for i in 0..yi.len() {
             yi[i] = r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
         }
-    }
-
-    fn system_changed(&mut self) {
-        self.restart = true;
     }
 
     fn set_end(&mut self, tf: f64) {

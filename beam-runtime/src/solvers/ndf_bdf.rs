@@ -443,10 +443,7 @@ impl Scheme for Ndf {
 
         macro_rules! form_lu {
             () => {{
-                if state_mass && !mcurrent {
-                    mass.evaluate(p, t, &y, h)?;
-                    mcurrent = true;
-                }
+                mass.make_current(p, (t, &y, h), &mut mcurrent)?;
                 p.stats.lus += 1;
                 lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
                 havrate = false;
@@ -687,10 +684,7 @@ impl Scheme for Ndf {
                         p.refresh_jacobian(t, y, f0, jac, h)?;
                         noise.update(p, jac, y, mass);
                         jcurrent = true;
-                        if state_mass && !mcurrent {
-                            mass.evaluate(p, t, y, h)?;
-                            mcurrent = true;
-                        }
+                        mass.make_current(p, (t, y, h), &mut mcurrent)?;
                         if use_stability {
                             update_spectrum(spec, jac, p.analytic_pattern(), mass);
                             let kold = k;

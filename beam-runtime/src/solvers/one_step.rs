@@ -1,26 +1,90 @@
 //! What the trapezoidal rule and TR-BDF2 share (`ode23t`, `ode23tb`): the set-up at the initial
-//! point, the refresh policy of the Jacobian and the iteration matrix before each attempt, and
-//! the restart after a change of the system.
+//! point, the point and step carried between steps ([`Track`]), the refresh policy of the
+//! Jacobian and the iteration matrix before each attempt, the step-size changes after a Newton
+//! failure, an error-test failure and a success, and the restart after a change of the system.
 //!
 //! The Jacobian is re-evaluated only when flagged (a Newton failure with a stale one, or a slow
 //! contraction in TR-BDF2); the iteration matrix `M - c h J` is factorized when flagged (a new
 //! step size or Jacobian), with a state-dependent mass evaluated at the step's start first.
 
 use super::common::{Config, Mass, Problem};
-use super::control::{attempt, rescale};
+use super::control::{after_rejection, after_success, attempt, rescale};
 use super::jacobian::Jacobian;
 use super::newton::NewtonMatrix;
 use super::noise::AccelNoise;
 use super::trbdf2::{initial_step, IterBufs};
 use crate::error::Error;
-use crate::system::{MassKind, OdeSystem};
+use crate::system::OdeSystem;
+
+/// What a one-step method carries between steps besides its iteration state: the current
+/// point, the end of the last step, the step size and the outcome of the last step.
+pub(crate) struct Track {
+    /// The configuration of the local error control (tolerance proportionality).
+    pub cfg: Config,
+    pub t: f64,
+    pub y: Vec<f64>,
+    /// The scaled derivative `h y'` at `t` for the step size `absh`.
+    pub z: Vec<f64>,
+    pub tnew: f64,
+    pub ynew: Vec<f64>,
+    pub znew: Vec<f64>,
+    pub absh: f64,
+    pub h: f64,
+    pub done: bool,
+    pub err: f64,
+    pub nofailed: bool,
+    /// Whether the update after the last accepted step is still to be made (at the start of
+    /// the next step).
+    pub pending: bool,
+    /// Whether the system changed since the last step.
+    pub restart: bool,
+}
+
+impl Track {
+    /// The outcome of an accepted step: its size, end and error, and whether it was accepted
+    /// at its first attempt.
+    pub(crate) fn accepted(
+        &mut self,
+        absh: f64,
+        h: f64,
+        done: bool,
+        tnew: f64,
+        err: f64,
+        nofailed: bool,
+    ) {
+        self.absh = absh;
+        self.h = h;
+        self.done = done;
+        self.err = err;
+        self.nofailed = nofailed;
+        self.tnew = tnew;
+        self.pending = true;
+    }
+
+    /// The configuration, the state and scaled derivative at `t`, and those of the new point,
+    /// borrowed apart.
+    pub(crate) fn parts(&mut self) -> (&Config, &[f64], &mut [f64], &mut [f64], &mut [f64]) {
+        (
+            &self.cfg,
+            &self.y,
+            &mut self.z,
+            &mut self.ynew,
+            &mut self.znew,
+        )
+    }
+
+    /// Moves the end the steps stop at to `tf`.
+    pub(crate) fn set_end(&mut self, tf: f64) {
+        self.cfg.tf = tf;
+        self.done = false;
+    }
+}
 
 /// The iteration state of a one-step method.
 pub(crate) struct OneStep {
     /// `F` at the step's start (refreshed with the Jacobian).
     pub f0: Vec<f64>,
     pub mass: Mass,
-    pub state_mass: bool,
     pub jac: Jacobian,
     pub noise: AccelNoise,
     /// Error weights and the thresholds `atol / rtol` under them.
@@ -55,7 +119,6 @@ impl OneStep {
         let mut f0 = vec![0.0; n];
         p.rhs(t0, y0, &mut f0, 0.0)?;
         let mass = Mass::setup(p, t0, y0)?;
-        let state_mass = mass.kind == MassKind::StateDependent;
         let mut yp = f0.clone();
         mass.solve(p, &mut yp);
         let mut jac = Jacobian::for_system(&*p.sys);
@@ -71,7 +134,6 @@ impl OneStep {
         let state = OneStep {
             f0,
             mass,
-            state_mass,
             jac,
             noise,
             wt,
@@ -88,42 +150,150 @@ impl OneStep {
         Ok((state, yp, absh))
     }
 
-    /// The next attempt from `t` with the step size `absh` proposed (`control::attempt`): sets
-    /// `absh` and `h` and, when it ends on `tf`, `done`; rescales the scaled derivatives `z`
-    /// and flags the iteration matrix when the step size changed. Returns `hmin`.
+    /// The set-up at `(t0, y0)` of a second-order one-step method whose initial step size is
+    /// chosen for order `1/pow - 1` (see [`new`](Self::new)), with the local configuration of
+    /// [`Config::second_order_local`] and `z = h y0'`.
+    pub(crate) fn start<S: OdeSystem>(
+        p: &mut Problem<'_, S>,
+        cfg: &Config,
+        y0: &[f64],
+        pow: f64,
+    ) -> Result<(Self, Track), Error> {
+        let n = p.n;
+        let cfg = cfg.second_order_local();
+        let (s, yp, absh) = OneStep::new(p, &cfg, y0, pow, pow)?;
+        let h = absh;
+        let track = Track {
+            t: cfg.t0,
+            y: y0.to_vec(),
+            z: yp.iter().map(|v| h * v).collect(),
+            tnew: cfg.t0,
+            ynew: y0.to_vec(),
+            znew: vec![0.0; n],
+            absh,
+            h,
+            done: false,
+            err: 0.0,
+            nofailed: true,
+            pending: false,
+            restart: false,
+            cfg,
+        };
+        Ok((s, track))
+    }
+
+    /// After a Newton iteration that failed (counted as a failed step): with a Jacobian of
+    /// the step's start, the step size `absh` becomes `shrink(absh, wt)` (`wt` the error weights; with `h` and the scaled
+    /// derivatives `z` following it, the iteration matrix flagged and `done` cleared), the
+    /// iteration failure at `hmin` or with a fixed step; with a stale one, a fresh Jacobian
+    /// is flagged and the size kept.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn next_attempt(
+    pub(crate) fn newton_failed<S: OdeSystem>(
         &mut self,
+        p: &mut Problem<'_, S>,
         t: f64,
-        tf: f64,
-        hmax: f64,
-        fixed: Option<f64>,
+        hmin: f64,
+        fixed: bool,
         absh: &mut f64,
         h: &mut f64,
         done: &mut bool,
         z: &mut [f64],
-    ) -> f64 {
-        let abshlast = *absh;
-        let next = attempt(t, tf, *absh, hmax, fixed);
-        (*absh, *h) = (next.absh, next.h);
-        *done |= next.last;
-        if *absh != abshlast {
-            rescale(z, *absh / abshlast);
+        shrink: impl FnOnce(f64, &[f64]) -> f64,
+    ) -> Result<(), Error> {
+        p.stats.failed += 1;
+        p.stats.newton_failures += 1;
+        if self.jcurrent {
+            if fixed || *absh <= hmin {
+                return Err(p.iteration_failure(self.lu_ok, t, *h));
+            }
+            let last = *absh;
+            *absh = shrink(last, &self.wt);
+            rescale(z, *absh / last);
+            *h = *absh;
+            self.need_new_lu = true;
+            *done = false;
+        } else {
+            self.need_new_j = true;
+        }
+        Ok(())
+    }
+
+    /// After a failed error test with error `err` (counted by the caller): the reduced step
+    /// size of `control::after_rejection` for a method whose error goes as `h^(1/pow)`, with
+    /// `h` and `z` following it, the iteration matrix flagged and `done` cleared.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn error_failed<S: OdeSystem>(
+        &mut self,
+        p: &Problem<'_, S>,
+        t: f64,
+        hmin: f64,
+        (err, rtol, pow): (f64, f64, f64),
+        absh: &mut f64,
+        h: &mut f64,
+        done: &mut bool,
+        z: &mut [f64],
+    ) -> Result<(), Error> {
+        *absh = after_rejection(p, t, *absh, hmin, err, rtol, pow, z)?;
+        *h = *absh;
+        self.need_new_lu = true;
+        *done = false;
+        Ok(())
+    }
+
+    /// The next attempt from `tr.t` with the step size `tr.absh` proposed
+    /// (`control::attempt`): sets `tr.absh` and `tr.h` and, when it ends on `tf`, `tr.done`;
+    /// rescales the scaled derivatives `tr.z` and flags the iteration matrix when the step
+    /// size changed. Returns `hmin`.
+    pub(crate) fn next_attempt(&mut self, tr: &mut Track) -> f64 {
+        let abshlast = tr.absh;
+        let c = &tr.cfg;
+        let next = attempt(tr.t, c.tf, tr.absh, c.hmax, c.fixed_step);
+        (tr.absh, tr.h) = (next.absh, next.h);
+        tr.done |= next.last;
+        if tr.absh != abshlast {
+            rescale(&mut tr.z, tr.absh / abshlast);
             self.need_new_lu = true;
         }
         next.hmin
     }
 
-    /// After a change of the system: its mass, `F` and Jacobian at `(t, y)`, and the scaled
-    /// derivative `z = absh y'` of the changed system; the iteration matrix is flagged.
+    /// After an accepted step: unless it failed an attempt or the step is fixed, the next step
+    /// size of `control::after_success` for a method whose error goes as `h^(1/pow)`, with
+    /// `tr.z` rescaled and the iteration matrix flagged when it changed.
+    pub(crate) fn resize(&mut self, tr: &mut Track, pow: f64) {
+        let c = &tr.cfg;
+        if tr.nofailed
+            && c.fixed_step.is_none()
+            && after_success(tr.err, c.rtol, pow, c.hmax, &mut tr.absh, &mut tr.z)
+        {
+            self.need_new_lu = true;
+        }
+    }
+
+    /// When the system changed since the last step (`tr.restart`, cleared here): its mass,
+    /// `F` and Jacobian at the current point, and `tr.z` of the changed system, as
+    /// [`restart`](Self::restart). Whether it changed.
+    pub(crate) fn restart_if_changed<S: OdeSystem>(
+        &mut self,
+        p: &mut Problem<'_, S>,
+        tr: &mut Track,
+    ) -> Result<bool, Error> {
+        if std::mem::take(&mut tr.restart) {
+            self.restart(p, tr)?;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// After a change of the system: its mass, `F` and Jacobian at the current point of `tr`,
+    /// and the scaled derivative `tr.z = tr.absh y'` of the changed system; the iteration
+    /// matrix is flagged.
     pub(crate) fn restart<S: OdeSystem>(
         &mut self,
         p: &mut Problem<'_, S>,
-        t: f64,
-        y: &[f64],
-        absh: f64,
-        z: &mut [f64],
+        tr: &mut Track,
     ) -> Result<(), Error> {
+        let (t, y, absh, z) = (tr.t, &tr.y, tr.absh, &mut tr.z);
         self.mass.refresh(p, t, y)?;
         self.mcurrent = true;
         p.rhs(t, y, &mut self.f0, 0.0)?;
@@ -161,10 +331,7 @@ impl OneStep {
             self.need_new_lu = true;
         }
         if self.need_new_lu {
-            if self.state_mass && !self.mcurrent {
-                self.mass.evaluate(p, t, y, h)?;
-                self.mcurrent = true;
-            }
+            self.mass.make_current(p, (t, y, h), &mut self.mcurrent)?;
             p.stats.lus += 1;
             self.lu_ok =
                 self.lu

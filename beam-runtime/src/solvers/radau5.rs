@@ -23,7 +23,7 @@ use super::common::{Config, Mass, MassStore, Problem};
 use super::jacobian::Jacobian;
 use super::newton::{ComplexNewton, NewtonMatrix};
 use super::noise::AccelNoise;
-use super::stepper::Scheme;
+use super::stepper::{current_point, Scheme};
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -388,18 +388,12 @@ impl Scheme for Radau5 {
                     p.jacobian(x, y, fx, jac, h)?;
                     noise.update(p, jac, y, mass);
                     caljac = true;
-                    if state_mass && !mcurrent {
-                        mass.evaluate(p, x, y, h)?;
-                        mcurrent = true;
-                    }
+                    mass.make_current(p, (x, y, h), &mut mcurrent)?;
                     next = Next::Decompose;
                     continue;
                 }
                 Next::Decompose => {
-                    if state_mass && !mcurrent {
-                        mass.evaluate(p, x, y, h)?;
-                        mcurrent = true;
-                    }
+                    mass.make_current(p, (x, y, h), &mut mcurrent)?;
                     fac1 = k.u1 / h;
                     let alphn = k.alph / h;
                     let betan = k.beta / h;
@@ -701,17 +695,7 @@ impl Scheme for Radau5 {
         Ok(())
     }
 
-    fn time(&self) -> f64 {
-        self.x
-    }
-
-    fn state(&self) -> &[f64] {
-        &self.y
-    }
-
-    fn t_start(&self) -> f64 {
-        self.x_old
-    }
+    current_point!(x, y, x_old);
 
     fn interpolate(&self, ti: f64, yi: &mut [f64]) {
         // The collocation polynomial of the last step.
@@ -720,10 +704,6 @@ impl Scheme for Radau5 {
         for i in 0..yi.len() {
             yi[i] = c[0][i] + s * (c[1][i] + (s - k.c2m1) * (c[2][i] + (s - k.c1m1) * c[3][i]));
         }
-    }
-
-    fn system_changed(&mut self) {
-        self.restart = true;
     }
 
     fn set_end(&mut self, tf: f64) {

@@ -17,6 +17,7 @@
 use super::common::{validate, Config, Output, Problem};
 use super::dopri5::Dopri5;
 use super::ndf_bdf::Ndf;
+use super::one_step::OneStep;
 use super::options::{Method, Options};
 use super::radau5::Radau5;
 use super::trapezoidal::Trapezoidal;
@@ -48,22 +49,47 @@ pub(crate) trait Scheme {
 /// [`Scheme`]'s accessors for a method that keeps the last step's start in `t` and its end in
 /// `tnew` and `ynew` (the move to the new point made at the start of the next step, while
 /// `pending`), and notes a change of the system in `restart`.
+/// `deferred_point!(f)`: the same fields in the method's field `f`.
 macro_rules! deferred_point {
-    () => {
+    ($($f:ident)?) => {
         fn time(&self) -> f64 {
-            self.tnew
+            self$(.$f)?.tnew
         }
 
         fn state(&self) -> &[f64] {
-            &self.ynew
+            &self$(.$f)?.ynew
         }
 
         fn t_start(&self) -> f64 {
-            if self.pending {
-                self.t
+            if self$(.$f)?.pending {
+                self$(.$f)?.t
             } else {
-                self.tnew
+                self$(.$f)?.tnew
             }
+        }
+
+        fn system_changed(&mut self) {
+            self$(.$f)?.restart = true;
+        }
+    };
+}
+pub(crate) use deferred_point;
+
+/// [`Scheme`]'s accessors for a method that moves to the new point at the end of each step:
+/// the current time in the field `$t`, the state in `$y`, the last step's start in `$start`,
+/// and a change of the system noted in `restart`.
+macro_rules! current_point {
+    ($t:ident, $y:ident, $start:ident) => {
+        fn time(&self) -> f64 {
+            self.$t
+        }
+
+        fn state(&self) -> &[f64] {
+            &self.$y
+        }
+
+        fn t_start(&self) -> f64 {
+            self.$start
         }
 
         fn system_changed(&mut self) {
@@ -71,7 +97,7 @@ macro_rules! deferred_point {
         }
     };
 }
-pub(crate) use deferred_point;
+pub(crate) use current_point;
 
 /// The state of one of the methods.
 enum State {
@@ -187,9 +213,13 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             Method::Ndf => State::Ndf(Box::new(Ndf::new(&mut p, &cfg, y0, false)?)),
             Method::Bdf => State::Ndf(Box::new(Ndf::new(&mut p, &cfg, y0, true)?)),
             Method::Trapezoidal => {
-                State::Trapezoidal(Box::new(Trapezoidal::new(&mut p, &cfg, y0)?))
+                let (s, tr) = OneStep::start(&mut p, &cfg, y0, Trapezoidal::START_POW)?;
+                State::Trapezoidal(Box::new(Trapezoidal::new(s, tr)))
             }
-            Method::TrBdf2 => State::TrBdf2(Box::new(TrBdf2::new(&mut p, &cfg, y0)?)),
+            Method::TrBdf2 => {
+                let (s, tr) = OneStep::start(&mut p, &cfg, y0, TrBdf2::START_POW)?;
+                State::TrBdf2(Box::new(TrBdf2::new(s, tr)))
+            }
             Method::Radau5 => State::Radau5(Box::new(Radau5::new(&mut p, &cfg, y0)?)),
             Method::Dopri5 => State::Dopri5(Box::new(Dopri5::new(&mut p, &cfg, y0)?)),
         };

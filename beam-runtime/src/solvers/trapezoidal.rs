@@ -14,9 +14,8 @@
 //! step. The trapezoidal rule is A-stable but not L-stable: stiff components are not damped
 //! (their amplification factor tends to -1).
 
-use super::common::{Config, Problem};
-use super::control::{after_rejection, after_success, rescale};
-use super::one_step::OneStep;
+use super::common::Problem;
+use super::one_step::{OneStep, Track};
 use super::stepper::{deferred_point, Scheme};
 use super::trbdf2::itsolve;
 use crate::error::Error;
@@ -25,88 +24,52 @@ use crate::system::OdeSystem;
 /// The state of a trapezoidal-rule integration between steps.
 pub(crate) struct Trapezoidal {
     n: usize,
-    /// The configuration of the local error control (tolerance proportionality).
-    cfg: Config,
     pow: f64,
     gamma: f64,
     start: bool,
-    t: f64,
-    y: Vec<f64>,
     s: OneStep,
-    absh: f64,
-    h: f64,
-    z: Vec<f64>,
-    ynew: Vec<f64>,
-    znew: Vec<f64>,
+    tr: Track,
+    /// The solution at the two points before `t`, for the predictor and the error estimate.
     y1: Vec<f64>,
     y2: Vec<f64>,
     t1: f64,
     t2: f64,
-    tnew: f64,
-    done: bool,
-    err: f64,
-    nofailed: bool,
-    /// Whether the update after the last accepted step is still to be made (at the start of
-    /// the next step).
-    pending: bool,
-    /// Whether the system changed since the last step.
-    restart: bool,
 }
 
 impl Trapezoidal {
-    /// The set-up at `(t0, y0)`.
-    pub(crate) fn new<S: OdeSystem>(
-        p: &mut Problem<'_, S>,
-        cfg: &Config,
-        y0: &[f64],
-    ) -> Result<Self, Error> {
-        let n = p.n;
-        let cfg = cfg.second_order_local();
-        let (s, yp, absh) = OneStep::new(p, &cfg, y0, 0.5, 0.5)?;
-        let h = absh;
-        let z: Vec<f64> = yp.iter().map(|v| h * v).collect();
-        Ok(Trapezoidal {
+    /// The exponent of the initial step size (`OneStep::start`): backward Euler first, order 1.
+    pub(crate) const START_POW: f64 = 0.5;
+
+    /// The integration from the set-up of [`OneStep::start`].
+    pub(crate) fn new(s: OneStep, tr: Track) -> Self {
+        let n = tr.y.len();
+        Trapezoidal {
             n,
-            pow: 0.5,
+            pow: Self::START_POW,
             gamma: 1.0,
             start: true,
-            t: cfg.t0,
-            y: y0.to_vec(),
-            s,
-            absh,
-            h,
-            z,
-            ynew: y0.to_vec(),
-            znew: vec![0.0; n],
             y1: vec![0.0; n],
             y2: vec![0.0; n],
-            t1: cfg.t0,
-            t2: cfg.t0,
-            tnew: cfg.t0,
-            done: false,
-            err: 0.0,
-            nofailed: true,
-            pending: false,
-            restart: false,
-            cfg,
-        })
+            t1: tr.t,
+            t2: tr.t,
+            s,
+            tr,
+        }
     }
 
     /// The update after an accepted step: the history of the predictor, then the next step
     /// size.
     fn advance(&mut self) {
-        let Trapezoidal {
-            s,
-            y,
-            ynew,
-            z,
-            znew,
-            y1,
-            y2,
+        let Trapezoidal { s, tr, y1, y2, .. } = self;
+        let Track {
+            ref mut y,
+            ref mut ynew,
+            ref mut z,
+            ref znew,
             ..
-        } = self;
-        let (t, h, tnew) = (self.t, self.h, self.tnew);
-        let fixed = self.cfg.fixed_step;
+        } = *tr;
+        let (t, h, tnew) = (tr.t, tr.h, tr.tnew);
+        let fixed = tr.cfg.fixed_step;
         if self.start {
             // Generate a "previous" solution by interpolation.
             self.t1 = t + 0.5 * h;
@@ -119,7 +82,7 @@ impl Trapezoidal {
             self.t1 = t;
             y1.copy_from_slice(y);
         }
-        self.t = tnew;
+        tr.t = tnew;
         y.copy_from_slice(ynew);
         z.copy_from_slice(znew);
         s.jcurrent = false;
@@ -130,62 +93,40 @@ impl Trapezoidal {
             self.pow = 1.0 / 3.0;
             self.gamma = 0.5;
             if fixed.is_none() {
-                self.absh *= 2.0;
+                tr.absh *= 2.0;
                 z.iter_mut().for_each(|v| *v *= 2.0);
             } else {
                 s.need_new_lu = true;
             }
         } else {
-            let (rtol, hmax) = (self.cfg.rtol, self.cfg.hmax);
-            if self.nofailed
-                && fixed.is_none()
-                && after_success(self.err, rtol, self.pow, hmax, &mut self.absh, z)
-            {
-                s.need_new_lu = true;
-            }
+            s.resize(tr, self.pow);
         }
     }
 }
 
 impl Scheme for Trapezoidal {
     fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error> {
-        if self.pending {
+        if std::mem::take(&mut self.tr.pending) {
             self.advance();
-            self.pending = false;
         }
-        if self.restart {
-            // The system changed: a restart with backward Euler from the current point (the
-            // predictor's history is the former system's solution).
-            self.restart = false;
-            self.s.restart(p, self.t, &self.y, self.absh, &mut self.z)?;
+        if self.s.restart_if_changed(p, &mut self.tr)? {
+            // A restart with backward Euler from the current point (the predictor's history
+            // is the former system's solution).
             self.start = true;
             self.pow = 0.5;
             self.gamma = 1.0;
         }
         let n = self.n;
-        let cfg = &self.cfg;
-        let rtol = cfg.rtol;
-        let (tf, hmax) = (cfg.tf, cfg.hmax);
-        let fixed = cfg.fixed_step;
-        let (t, t1, t2) = (self.t, self.t1, self.t2);
+        let (t1, t2) = (self.t1, self.t2);
         let mut pow = self.pow;
         let mut gamma = self.gamma;
         let mut start = self.start;
-        let mut absh = self.absh;
-        let mut h = self.h;
-        let mut done = self.done;
+        let Trapezoidal { s, tr, y1, y2, .. } = self;
+        let hmin = s.next_attempt(tr);
+        let (t, mut absh, mut h, mut done) = (tr.t, tr.absh, tr.h, tr.done);
+        let (cfg, y, z, ynew, znew) = tr.parts();
+        let (rtol, tf, hmax, fixed) = (cfg.rtol, cfg.tf, cfg.hmax, cfg.fixed_step);
         let mut err;
-        let Trapezoidal {
-            s,
-            y,
-            z,
-            ynew,
-            znew,
-            y1,
-            y2,
-            ..
-        } = self;
-        let hmin = s.next_attempt(t, tf, hmax, fixed, &mut absh, &mut h, &mut done, z);
         let mut nofailed = true;
         let mut itfailed = 0;
         let mut tnew;
@@ -223,14 +164,8 @@ impl Scheme for Trapezoidal {
                 )?;
             if !ok {
                 nofailed = false;
-                p.stats.failed += 1;
-                p.stats.newton_failures += 1;
                 itfailed += 1;
-                if s.jcurrent {
-                    if fixed.is_some() || absh <= hmin {
-                        return Err(p.iteration_failure(s.lu_ok, t, h));
-                    }
-                    let last = absh;
+                let shrink = |absh: f64, wt: &[f64]| {
                     if itfailed == 3 && !start {
                         // Restart with backward Euler; its error 0.5 h^2 y'' from the quadratic.
                         start = true;
@@ -241,7 +176,7 @@ impl Scheme for Trapezoidal {
                             let d1 = y[i] / ((t - t1) * (t - t2));
                             let d2 = y1[i] / ((t1 - t) * (t1 - t2));
                             let d3 = y2[i] / ((t2 - t) * (t2 - t1));
-                            e = e.max(((d1 + d2 + d3) / s.wt[i]).abs());
+                            e = e.max(((d1 + d2 + d3) / wt[i]).abs());
                         }
                         let e = e * absh * absh;
                         let q = (e / rtol).sqrt();
@@ -249,17 +184,13 @@ impl Scheme for Trapezoidal {
                         if 0.7 < q * ratio {
                             ratio = 0.7 / q;
                         }
-                        absh = (ratio * absh).max(hmin);
+                        (ratio * absh).max(hmin)
                     } else {
-                        absh = (0.3 * absh).max(hmin);
+                        (0.3 * absh).max(hmin)
                     }
-                    rescale(z, absh / last);
-                    h = absh;
-                    s.need_new_lu = true;
-                    done = false;
-                } else {
-                    s.need_new_j = true;
-                }
+                };
+                let fixed = fixed.is_some();
+                s.newton_failed(p, t, hmin, fixed, &mut absh, &mut h, &mut done, z, shrink)?;
                 continue;
             }
             for i in 0..n {
@@ -286,37 +217,27 @@ impl Scheme for Trapezoidal {
                 break;
             }
             p.stats.failed += 1;
-            absh = after_rejection(p, t, absh, hmin, err, rtol, pow, z)?;
-            h = absh;
             nofailed = false;
-            s.need_new_lu = true;
-            done = false;
+            let e = (err, rtol, pow);
+            s.error_failed(p, t, hmin, e, &mut absh, &mut h, &mut done, z)?;
         }
         p.stats.steps += 1;
+        tr.accepted(absh, h, done, tnew, err, nofailed);
         self.pow = pow;
         self.gamma = gamma;
         self.start = start;
-        self.absh = absh;
-        self.h = h;
-        self.done = done;
-        self.err = err;
-        self.nofailed = nofailed;
-        self.tnew = tnew;
-        self.pending = true;
         Ok(())
     }
 
-    deferred_point!();
+    deferred_point!(tr);
 
     fn interpolate(&self, ti: f64, yi: &mut [f64]) {
-        hermite(
-            ti, self.t, self.h, &self.y, &self.ynew, &self.z, &self.znew, yi,
-        )
+        let tr = &self.tr;
+        hermite(ti, tr.t, tr.h, &tr.y, &tr.ynew, &tr.z, &tr.znew, yi)
     }
 
     fn set_end(&mut self, tf: f64) {
-        self.cfg.tf = tf;
-        self.done = false;
+        self.tr.set_end(tf);
     }
 }
 

@@ -65,9 +65,8 @@
 use nalgebra::DMatrix;
 
 use super::common::{norm_inf_div, norm_inf_div_max, Config, Mass, MassStore, Problem};
-use super::control::{after_rejection, after_success, rescale};
 use super::jacobian::Jacobian;
-use super::one_step::OneStep;
+use super::one_step::{OneStep, Track};
 use super::stepper::{deferred_point, Scheme};
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
@@ -271,74 +270,39 @@ pub(crate) fn initial_step<S: OdeSystem>(
 /// The state of a TR-BDF2 integration between steps.
 pub(crate) struct TrBdf2 {
     n: usize,
-    /// The configuration of the local error control (tolerance proportionality).
-    cfg: Config,
-    t: f64,
-    y: Vec<f64>,
     s: OneStep,
-    absh: f64,
-    h: f64,
-    z: Vec<f64>,
+    tr: Track,
+    /// The trapezoidal stage's point.
     y2: Vec<f64>,
     z2: Vec<f64>,
-    ynew: Vec<f64>,
-    znew: Vec<f64>,
     est: Vec<f64>,
     est2: Vec<f64>,
     t2: f64,
-    tnew: f64,
-    done: bool,
-    err: f64,
-    nofailed: bool,
     /// The previous step's scaled derivatives at its three points (t, t + alpha h, t + h) and
     /// its size, for the predictor of the trapezoidal stage (no previous step: 0).
     zprev: Vec<f64>,
     hprev: f64,
-    /// Whether the update after the last accepted step is still to be made (at the start of
-    /// the next step).
-    pending: bool,
-    /// Whether the system changed since the last step.
-    restart: bool,
 }
 
 impl TrBdf2 {
-    /// The set-up at `(t0, y0)`.
-    pub(crate) fn new<S: OdeSystem>(
-        p: &mut Problem<'_, S>,
-        cfg: &Config,
-        y0: &[f64],
-    ) -> Result<Self, Error> {
-        let n = p.n;
-        let cfg = cfg.second_order_local();
-        let pow = 1.0 / 3.0;
-        let (s, yp, absh) = OneStep::new(p, &cfg, y0, pow, pow)?;
-        let h = absh;
-        let z: Vec<f64> = yp.iter().map(|v| h * v).collect();
-        Ok(TrBdf2 {
+    /// The exponent of the initial step size (`OneStep::start`): order 2 from the first step.
+    pub(crate) const START_POW: f64 = 1.0 / 3.0;
+
+    /// The integration from the set-up of [`OneStep::start`].
+    pub(crate) fn new(s: OneStep, tr: Track) -> Self {
+        let n = tr.y.len();
+        TrBdf2 {
             n,
-            t: cfg.t0,
-            y: y0.to_vec(),
-            s,
-            absh,
-            h,
-            z,
             y2: vec![0.0; n],
             z2: vec![0.0; n],
-            ynew: y0.to_vec(),
-            znew: vec![0.0; n],
             est: vec![0.0; n],
             est2: vec![0.0; n],
-            t2: cfg.t0,
-            tnew: cfg.t0,
-            done: false,
-            err: 0.0,
-            nofailed: true,
+            t2: tr.t,
             zprev: vec![0.0; 3 * n],
             hprev: 0.0,
-            pending: false,
-            restart: false,
-            cfg,
-        })
+            s,
+            tr,
+        }
     }
 
     /// The update after an accepted step: the predictor's history, the Jacobian policy and the
@@ -346,20 +310,20 @@ impl TrBdf2 {
     fn advance(&mut self) {
         let n = self.n;
         let TrBdf2 {
-            s,
-            y,
-            z,
-            z2,
-            ynew,
-            znew,
-            zprev,
-            ..
+            s, tr, z2, zprev, ..
         } = self;
+        let Track {
+            ref mut y,
+            ref mut z,
+            ref ynew,
+            ref znew,
+            ..
+        } = *tr;
         zprev[..n].copy_from_slice(z);
         zprev[n..2 * n].copy_from_slice(z2);
         zprev[2 * n..].copy_from_slice(znew);
-        self.hprev = self.h;
-        self.t = self.tnew;
+        self.hprev = tr.h;
+        tr.t = tr.tnew;
         y.copy_from_slice(ynew);
         z.copy_from_slice(znew);
         if s.rate.is_some_and(|r| r > JACOBIAN_RATE) {
@@ -367,33 +331,35 @@ impl TrBdf2 {
         }
         s.jcurrent = false;
         s.mcurrent = false;
-        let (rtol, hmax) = (self.cfg.rtol, self.cfg.hmax);
-        if self.nofailed
-            && self.cfg.fixed_step.is_none()
-            && after_success(self.err, rtol, 1.0 / 3.0, hmax, &mut self.absh, z)
-        {
-            s.need_new_lu = true;
-        }
+        s.resize(tr, 1.0 / 3.0);
     }
 }
 
 impl Scheme for TrBdf2 {
     fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error> {
-        if self.pending {
+        if std::mem::take(&mut self.tr.pending) {
             self.advance();
-            self.pending = false;
         }
-        if self.restart {
-            // The system changed: no predictor from the former system's derivatives.
-            self.restart = false;
-            self.s.restart(p, self.t, &self.y, self.absh, &mut self.z)?;
+        if self.s.restart_if_changed(p, &mut self.tr)? {
+            // No predictor from the former system's derivatives.
             self.hprev = 0.0;
         }
         let n = self.n;
-        let cfg = &self.cfg;
-        let rtol = cfg.rtol;
-        let (tf, hmax) = (cfg.tf, cfg.hmax);
-        let fixed = cfg.fixed_step;
+        let hprev = self.hprev;
+        let TrBdf2 {
+            s,
+            tr,
+            y2,
+            z2,
+            est,
+            est2,
+            zprev,
+            ..
+        } = self;
+        let hmin = s.next_attempt(tr);
+        let (t, mut absh, mut h, mut done) = (tr.t, tr.absh, tr.h, tr.done);
+        let (cfg, y, z, ynew, znew) = tr.parts();
+        let (rtol, tf, fixed) = (cfg.rtol, cfg.tf, cfg.fixed_step);
         let pow = 1.0 / 3.0;
         let alpha = 2.0 - 2.0_f64.sqrt();
         let d = alpha / 2.0;
@@ -404,27 +370,8 @@ impl Scheme for TrBdf2 {
         let p31 = 1.5 + 2.0_f64.sqrt();
         let p32 = 2.5 + 2.0 * 2.0_f64.sqrt();
         let p33 = -(6.0 + 4.5 * 2.0_f64.sqrt());
-        let t = self.t;
-        let hprev = self.hprev;
-        let mut absh = self.absh;
-        let mut h = self.h;
-        let mut done = self.done;
         let mut err;
-        let TrBdf2 {
-            s,
-            y,
-            z,
-            y2,
-            z2,
-            ynew,
-            znew,
-            est,
-            est2,
-            zprev,
-            ..
-        } = self;
 
-        let hmin = s.next_attempt(t, tf, hmax, fixed, &mut absh, &mut h, &mut done, z);
         let mut nofailed = true;
         let mut redone = false;
         let mut t2;
@@ -498,21 +445,9 @@ impl Scheme for TrBdf2 {
             }
             if !ok {
                 nofailed = false;
-                p.stats.failed += 1;
-                p.stats.newton_failures += 1;
-                if s.jcurrent {
-                    if fixed.is_some() || absh <= hmin {
-                        return Err(p.iteration_failure(s.lu_ok, t, h));
-                    }
-                    let last = absh;
-                    absh = (0.3 * absh).max(hmin);
-                    rescale(z, absh / last);
-                    h = absh;
-                    s.need_new_lu = true;
-                    done = false;
-                } else {
-                    s.need_new_j = true;
-                }
+                let shrink = |absh: f64, _: &[f64]| (0.3 * absh).max(hmin);
+                let fixed = fixed.is_some();
+                s.newton_failed(p, t, hmin, fixed, &mut absh, &mut h, &mut done, z, shrink)?;
                 continue;
             }
             for i in 0..n {
@@ -542,39 +477,31 @@ impl Scheme for TrBdf2 {
                 nofailed = false;
                 continue;
             }
-            absh = after_rejection(p, t, absh, hmin, err, rtol, pow, z)?;
-            h = absh;
             nofailed = false;
-            s.need_new_lu = true;
-            done = false;
+            let e = (err, rtol, pow);
+            s.error_failed(p, t, hmin, e, &mut absh, &mut h, &mut done, z)?;
         }
         p.stats.steps += 1;
-        self.absh = absh;
-        self.h = h;
-        self.done = done;
-        self.err = err;
-        self.nofailed = nofailed;
         self.t2 = t2;
-        self.tnew = tnew;
-        self.pending = true;
+        tr.accepted(absh, h, done, tnew, err, nofailed);
         Ok(())
     }
 
-    deferred_point!();
+    deferred_point!(tr);
 
     fn interpolate(&self, ti: f64, yi: &mut [f64]) {
         // The quadratic through the step's ends and its trapezoidal point.
-        let (t, t2, tnew) = (self.t, self.t2, self.tnew);
+        let tr = &self.tr;
+        let (t, t2, tnew) = (tr.t, self.t2, tr.tnew);
         let a1 = (ti - tnew) * (ti - t2) / ((t - tnew) * (t - t2));
         let a2 = (ti - t) * (ti - tnew) / ((t2 - t) * (t2 - tnew));
         let a3 = (ti - t) * (ti - t2) / ((tnew - t) * (tnew - t2));
         for i in 0..yi.len() {
-            yi[i] = a1 * self.y[i] + a2 * self.y2[i] + a3 * self.ynew[i];
+            yi[i] = a1 * tr.y[i] + a2 * self.y2[i] + a3 * tr.ynew[i];
         }
     }
 
     fn set_end(&mut self, tf: f64) {
-        self.cfg.tf = tf;
-        self.done = false;
+        self.tr.set_end(tf);
     }
 }
