@@ -115,6 +115,25 @@ fn four_and_a_half_digits_at_rtol_1e_6() {
 /// it because `RADAU5`'s tolerance transformation controls its local error well below rtol.
 /// Neither error estimate is at fault (TR-BDF2's filtered and unfiltered estimates give the
 /// same digits, see the `trbdf2` module); nothing is changed.
+///
+/// Nor is the Newton tolerance. Measured at rtol 1e-6 (digits / steps), the convergence
+/// tolerance as a fraction of rtol (`ode15s` and `ode23tb`: 0.5, a tenth of it after one
+/// iteration on an old rate):
+///
+/// | fraction | NDF | BDF | TR-BDF2 |
+/// |---|---|---|---|
+/// | 0.5 | 4.32 / 1,563 | 4.31 / 1,654 | 4.29 / 14,374 |
+/// | 0.1 | 4.16 / 1,471 | 4.81 / 1,415 | 4.25 / 14,512 |
+/// | 0.02 | 4.38 / 1,455 | 4.33 / 1,434 | 4.21 / 14,312 |
+///
+/// no trend, the scatter of a chaotic digit count. The step-size safety factors do move the
+/// digits (NDF/BDF's 1.2 for the current order raised to 1.5: 4.58 and 4.84 digits at 4 % more
+/// steps; TR-BDF2's 0.7 lowered to 0.5: 4.59 at 41 % more steps), but only as a tighter
+/// tolerance would, and not steadily: NDF with 1.5 over rtol 2e-6 to 6e-7 gives 4.41, 4.18,
+/// 4.40, 4.58, 4.58, 4.74. Against a Radau IIA run at rtol 1e-12 (at output times, through the
+/// interpolants), TR-BDF2's time shift grows with the same sign over the whole span (1.7e-5 s
+/// at t = 30, 1.5e-4 at 210, 3.2e-4 at 360): the lag of the formula on the oscillation,
+/// accumulated; NDF's and BDF's grow in jumps of either sign.
 #[test]
 fn orego_error_is_a_phase_shift() {
     use beam_runtime::solvers::test_problems::Orego;
