@@ -57,6 +57,7 @@ use flexbeam::prelude::*;
 use flexbeam::BandMatrix;
 use flexbeam_testkit::agreement::{agree, inf, jacobian_error, rel};
 use flexbeam_testkit::jacobian::StateLayout;
+use flexbeam_testkit::loaded::sag_under_gravity;
 use flexbeam_testkit::numbers::{bisect, random_state, simpson, Lcg};
 use nalgebra::DMatrix;
 
@@ -968,13 +969,7 @@ fn a_point_mass_weighs_on_the_beam_and_on_the_sections_inboard_of_it() {
     beam.assembly_mut()
         .set_point_masses(vec![PointMass::new(m, a)])
         .unwrap();
-    beam.assembly_mut()
-        .set_gravity(Gravity { x: 0.0, y: -g })
-        .unwrap();
-    let eq = beam
-        .assembly()
-        .static_equilibrium(&StaticOptions::default())
-        .unwrap();
+    let eq = sag_under_gravity(&mut beam, g);
     let (w, load, l) = (p.mass_per_length * g, m * g, p.length);
     let ei = p.youngs_modulus * p.second_moment;
     let exact = w * l.powi(4) / (8.0 * ei) + load * a * a * (3.0 * l - a) / (6.0 * ei);

@@ -32,6 +32,7 @@ use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::centrifugal_equilibrium;
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
+use flexbeam_testkit::loaded::spin_up_energy_account;
 use nalgebra::{DMatrix, DVector};
 
 beam_system! {
@@ -368,20 +369,8 @@ fn the_energy_balance_counts_gravity_and_the_tip_load() {
         TipLoad::constant(0.0, 20.0, 0.0).with_law(|t| (0.7 * t).sin()),
     ))
     .unwrap();
-    let run = beam
-        .simulator()
-        .rtol(1e-9)
-        .atol(1e-11)
-        .output_step(0.002)
-        .run(0.0..=6.0)
-        .unwrap();
-    let balance = beam.assembly().energy_balance(&run).unwrap();
-    let last = balance.last().unwrap();
-    let swing = balance
-        .iter()
-        .fold(0.0f64, |m, b| m.max(b.gravity.abs()).max(b.load_work.abs()));
+    let (last, worst, swing) = spin_up_energy_account(&mut beam, 0.002);
     assert!(swing > 10.0, "{last:?}");
-    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
     println!("{last:?}, worst residual {worst:e}");
     // Gravity's potential (10 J at the end) and the load's work (-115 J, most of it through the
     // frame's rotation under the load) enter the account, which closes to 2.1e-4 J, the

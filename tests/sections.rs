@@ -29,6 +29,7 @@ use flexbeam::prelude::*;
 use flexbeam::Damping;
 use flexbeam_testkit::agreement::{agree, jacobian_error};
 use flexbeam_testkit::jacobian::StateLayout;
+use flexbeam_testkit::loaded::{sag_under_gravity, spin_up_energy_account};
 use flexbeam_testkit::numbers::bisect;
 
 fn no_torque(_t: f64, _y: &[f64]) -> f64 {
@@ -408,13 +409,7 @@ fn a_tapered_cantilever_sags_under_its_weight_as_its_moment_integral_says() {
             ..numeric(elements, false, 0, Sections::function(section))
         })
         .unwrap();
-        beam.assembly_mut()
-            .set_gravity(Gravity { x: 0.0, y: -g })
-            .unwrap();
-        let eq = beam
-            .assembly()
-            .static_equilibrium(&StaticOptions::default())
-            .unwrap();
+        let eq = sag_under_gravity(&mut beam, g);
         let tip_v = eq.q[eq.q.len() - 2];
         let err = (tip_v - sag).abs() / sag.abs();
         eprintln!("{elements} elements: sag {tip_v:e}, exact {sag:e}, error {err:e}");
@@ -453,19 +448,7 @@ fn the_energy_account_of_a_loaded_tapered_spin_up_closes() {
         TipLoad::constant(0.0, 5.0, 0.0).with_law(|t| (0.7 * t).sin()),
     ))
     .unwrap();
-    let run = beam
-        .simulator()
-        .rtol(1e-9)
-        .atol(1e-11)
-        .output_step(0.001)
-        .run(0.0..=6.0)
-        .unwrap();
-    let balance = beam.assembly().energy_balance(&run).unwrap();
-    let last = balance.last().unwrap();
-    let swing = balance
-        .iter()
-        .fold(0.0f64, |m, b| m.max(b.gravity.abs()).max(b.load_work.abs()));
-    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
+    let (last, worst, swing) = spin_up_energy_account(&mut beam, 0.001);
     eprintln!("{last:?}, worst residual {worst:e}");
     assert!(swing > 10.0, "{last:?}");
     // The account is integrated by the trapezoidal rule over the outputs, O(dt^2): measured

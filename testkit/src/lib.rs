@@ -19,6 +19,7 @@
 //!   an analytic Jacobian against differences over its pattern;
 //! - [`jacobian`]: the check of an analytic Jacobian against Richardson-extrapolated central
 //!   differences of the right-hand side, for the prescribed and the free-hub state layouts;
+//! - [`loaded`]: the energy account of a loaded spin-up and the sag under gravity;
 //! - [`numbers`]: deterministic pseudo-random states and Simpson's rule;
 //! - [`scene`]: the paper's benchmark scene and its Table III solver settings;
 //! - [`timing`]: the median of a sample and the median time per call;
@@ -26,6 +27,7 @@
 
 pub mod agreement;
 pub mod jacobian;
+pub mod loaded;
 pub mod numbers;
 pub mod reissner;
 pub mod report;
