@@ -14,7 +14,8 @@
 //!
 //! Run with `cargo run --release --example wind_turbine_blade`; it writes
 //! `report/wind_turbine_blade.csv` (t, root axial force, shear force, edgewise moment, and the
-//! quasi-static moment) and `report/wind_turbine_blade.svg` (and `.png`).
+//! quasi-static moment), `report/wind_turbine_campbell.csv` (the first three edgewise modes from
+//! rest to 20 % above the rated speed) and `report/wind_turbine_blade.svg` (and `.png`).
 
 use std::f64::consts::PI;
 use std::io::Write;
@@ -164,6 +165,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         RATED * 60.0 / (2.0 * PI),
         RATED / (2.0 * PI),
     );
+
+    // The Campbell diagram of the first three bending modes from rest to 20 % above the rated
+    // speed, modes followed by shape, and where they meet the per-revolution excitations.
+    let rates: Vec<f64> = (0..=12).map(|i| 1.2 * RATED * i as f64 / 12.0).collect();
+    let campbell = blade.assembly().campbell(&rates, 3, southwell)?;
+    println!("Campbell diagram (Hz) against rotor speed:");
+    println!(
+        "{:>8} {:>9} {:>9} {:>9}",
+        "rpm", "mode 1", "mode 2", "mode 3"
+    );
+    for (i, rate) in campbell.rates.iter().enumerate() {
+        let f: Vec<String> = campbell
+            .tracks
+            .iter()
+            .map(|t| format!("{:>9.4}", t.frequencies[i] / (2.0 * PI)))
+            .collect();
+        println!("{:>8.2} {}", rate * 60.0 / (2.0 * PI), f.join(" "));
+    }
+    let crossings = campbell.crossings(&[1, 2, 3, 4, 5, 6]);
+    if crossings.is_empty() {
+        println!(
+            "no crossing with 1P ... 6P below {:.1} rpm",
+            1.2 * RATED * 60.0 / (2.0 * PI)
+        );
+    }
+    for c in &crossings {
+        println!(
+            "mode {} meets {}P at {:.2} rpm ({:.4} Hz)",
+            c.mode + 1,
+            c.order,
+            c.rate * 60.0 / (2.0 * PI),
+            c.frequency / (2.0 * PI)
+        );
+    }
+    std::fs::create_dir_all("report")?;
+    campbell.write_csv(Path::new("report").join("wind_turbine_campbell.csv"))?;
 
     // Start on the quasi-static path: the equilibrium at theta = 0 and its rate of change,
     // Omega dq*/dtheta (central differences of two more equilibria).
