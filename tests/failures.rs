@@ -29,14 +29,6 @@ beam_system! {
     }
 }
 
-const IMPLICIT: [Method; 5] = [
-    Method::Ndf,
-    Method::Bdf,
-    Method::Trapezoidal,
-    Method::TrBdf2,
-    Method::Radau5,
-];
-
 /// Singular at t = 0.1.
 fn singular(t: f64) -> Kinematics {
     let d = 0.1 - t;
@@ -143,7 +135,7 @@ fn step_size_underflow_before_a_singular_law() {
 
 #[test]
 fn newton_failure_at_a_jump_of_the_rate() {
-    for m in IMPLICIT {
+    for m in Method::IMPLICIT {
         for e in [run(&mut generated(jump), m), run(&mut numeric(jump), m)] {
             match (&e, m) {
                 (Error::NewtonFailure { h, stats, .. }, _) => {

@@ -12,7 +12,8 @@
 //!   on 8 / 16 / 32 elements 1.5e-6 / 9.4e-8 / 6.8e-9 (first mode) and 5.6e-4 / 3.7e-5 / 2.4e-6
 //!   (third) for the width taper, 1.7e-6 / 1.2e-7 / 7.9e-9 and 5.3e-4 / 3.9e-5 / 2.5e-6 for the
 //!   depth taper: the fit costs nothing. Timoshenko, a stubby 1 m beam: `O(h^2)`, uniform or
-//!   tapered (the element's constant shear strain), 1.1e-4 to 2.7e-4 on 32 elements.
+//!   tapered (the element's constant shear strain); on 32 elements 7.8e-7 to 2.1e-4 uniform,
+//!   1.1e-4 to 2.7e-4 tapered.
 //! - The energy account of a tapered model-4 spin-up with a tip mass, gravity and a tip load
 //!   closes: drive and load work equal the change of kinetic, strain and gravity energy.
 //! - A tapered cantilever's sag under its own weight against the double integral of its
@@ -262,26 +263,23 @@ fn tapered_errors(
             x.rotary_inertia,
         ]
     };
-    let coarse = fe_frequencies(
-        NumericConfig {
-            params: p,
-            ..numeric(8, shear, 2, Sections::function(section.clone()))
-        },
-        3,
-    );
-    let exact = shooting_frequencies(&d, p.length, 1.3 * coarse[2], 3);
-    [4, 8, 16, 32]
+    let fe: Vec<Vec<f64>> = [4, 8, 16, 32]
         .iter()
         .map(|&n| {
-            let fe = fe_frequencies(
+            fe_frequencies(
                 NumericConfig {
                     params: p,
                     ..numeric(n, shear, 2, Sections::function(section.clone()))
                 },
                 3,
-            );
-            std::array::from_fn(|i| (fe[i] - exact[i]).abs() / exact[i])
+            )
         })
+        .collect();
+    // The coarsest mesh's frequencies lie above the exact ones (a conforming discretisation):
+    // the scan for three roots may stop a little beyond its third.
+    let exact = shooting_frequencies(&d, p.length, 1.3 * fe[0][2], 3);
+    fe.iter()
+        .map(|f| std::array::from_fn(|i| (f[i] - exact[i]).abs() / exact[i]))
         .collect()
 }
 
@@ -353,7 +351,7 @@ fn a_stubby_tapered_timoshenko_cantilever_converges_to_the_exact_frequencies() {
     // shear force varies along the span: an O(h) strain error and an O(h^2) frequency error,
     // with the shear flexibility as its constant (invisible on a slender beam, where the cubic
     // bending interpolation's O(h^4) dominates). Measured between 16 and 32 elements: orders 1.7
-    // to 2.0, errors below 3e-4 on 32 elements.
+    // to 2.04, errors below 2.7e-4 on 32 elements.
     let p = BeamParams {
         length: 1.0,
         ..BeamParams::default()

@@ -119,15 +119,6 @@ const STIFF: &[(&str, Method, Counts)] = &[
     ("orego", Method::Radau5,      [  525,  34,  6178, 428,  966,  3368,  1418,  27,   0]),
 ];
 
-/// The implicit methods, pinned on every problem of the set.
-const IMPLICIT: [Method; 5] = [
-    Method::Ndf,
-    Method::Bdf,
-    Method::Trapezoidal,
-    Method::TrBdf2,
-    Method::Radau5,
-];
-
 #[test]
 fn stiff_test_set_statistics() {
     let rtol = 1e-6;
@@ -142,7 +133,7 @@ fn stiff_test_set_statistics() {
             .map(|(_, m, _)| *m)
             .collect();
         // A problem or method without a pin is measured and reported as a missing row.
-        methods.extend(IMPLICIT.iter().filter(|&&m| pinned(m).is_none()));
+        methods.extend(Method::IMPLICIT.iter().filter(|&&m| pinned(m).is_none()));
         for m in methods {
             let o = Options {
                 rtol,

@@ -66,13 +66,7 @@ fn advancing_to_times_equals_a_run_with_those_output_times() {
         max_order: 5,
         ..Options::default()
     };
-    for method in [
-        Method::Ndf,
-        Method::Bdf,
-        Method::Trapezoidal,
-        Method::TrBdf2,
-        Method::Radau5,
-    ] {
+    for method in Method::IMPLICIT {
         let make = || Vdpol {
             analytic_jacobian: false,
         };
@@ -131,13 +125,7 @@ fn stepping_reproduces_every_step_of_a_run() {
         rtol: 1e-4,
         ..Options::default()
     };
-    for method in [
-        Method::Ndf,
-        Method::Bdf,
-        Method::Trapezoidal,
-        Method::TrBdf2,
-        Method::Radau5,
-    ] {
+    for method in Method::IMPLICIT {
         let mut sys = Vdpol {
             analytic_jacobian: true,
         };

@@ -162,11 +162,6 @@ impl fmt::Debug for Sections {
     }
 }
 
-/// Five-point Gauss-Legendre nodes and weights on `[0, 1]`.
-fn gauss5() -> [(f64, f64); 5] {
-    crate::numeric::GAUSS5
-}
-
 impl Sections {
     /// A function `r -> section`.
     pub fn function(law: impl Fn(f64) -> Section + Send + Sync + 'static) -> Self {
@@ -266,7 +261,7 @@ impl Sections {
                     Ok(())
                 };
                 for (lo, hi) in self.pieces(a, b) {
-                    for (x, w) in gauss5() {
+                    for (x, w) in crate::numeric::GAUSS5 {
                         add(lo + x * (hi - lo), w * (hi - lo) / l)?;
                     }
                 }

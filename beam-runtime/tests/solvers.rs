@@ -5,14 +5,6 @@ use beam_runtime::solvers::integrate_fixed_step;
 use beam_runtime::solvers::test_problems::*;
 use beam_runtime::{integrate, AbsTol, Error, MassKind, Method, OdeSystem, Options, Solution};
 
-const IMPLICIT: [Method; 5] = [
-    Method::Ndf,
-    Method::Bdf,
-    Method::Trapezoidal,
-    Method::TrBdf2,
-    Method::Radau5,
-];
-
 fn opts(rtol: f64, atol: f64) -> Options {
     Options {
         rtol,
@@ -198,7 +190,7 @@ fn adaptive_error_decreases_with_tolerance() {
 #[test]
 fn prothero_robinson_stays_bounded_with_every_implicit_method() {
     let pr = ProtheroRobinson { lambda: -1e6 };
-    for method in IMPLICIT {
+    for method in Method::IMPLICIT {
         for d in [0.0, 1.0] {
             let mut sys = pr.clone();
             let sol = integrate(method, &mut sys, 0.0, 10.0, &[d], &opts(1e-4, 1e-6))
@@ -686,13 +678,7 @@ impl<S: OdeSystem> OdeSystem for RowScaled<S> {
 #[test]
 fn steps_do_not_depend_on_the_scaling_of_the_equations() {
     let r = Hires::reference();
-    for method in [
-        Method::Ndf,
-        Method::Bdf,
-        Method::Trapezoidal,
-        Method::TrBdf2,
-        Method::Radau5,
-    ] {
+    for method in Method::IMPLICIT {
         let o = Options {
             rtol: 1e-6,
             atol: test_set_atol(r.name, 1e-6),

@@ -86,14 +86,6 @@ fn check<S: OdeSystem>(
     }
 }
 
-const IMPLICIT: [Method; 5] = [
-    Method::Ndf,
-    Method::Bdf,
-    Method::Trapezoidal,
-    Method::TrBdf2,
-    Method::Radau5,
-];
-
 #[test]
 fn stepping_allocates_nothing() {
     // The numeric beam: second-order, constant mass, finite-difference Jacobian; 4 elements use
@@ -117,7 +109,7 @@ fn stepping_allocates_nothing() {
             0.0,
             (0.5, 6.0),
             &opts,
-            &IMPLICIT,
+            &Method::IMPLICIT,
         );
     }
 
@@ -166,7 +158,7 @@ fn stepping_allocates_nothing() {
         r.t0,
         (0.5, 6.0),
         &opts,
-        &IMPLICIT,
+        &Method::IMPLICIT,
     );
     check(
         "spiral",

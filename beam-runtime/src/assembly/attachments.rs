@@ -553,6 +553,9 @@ pub(super) struct Attachments {
     gravity: Option<Gravity>,
     tip_load: Option<TipLoad>,
     distributed: Option<DistributedLoad>,
+    /// Each element's shape functions at the four Gauss points of the distributed load's
+    /// quadrature (constant: laid out when a load is set, empty without one).
+    distributed_shapes: Vec<[ShapeAt; 4]>,
     /// `r_hub`, `L` and `x_tip = r_hub + L`.
     r_hub: f64,
     length: f64,
@@ -656,6 +659,13 @@ impl Attachments {
 
     /// Replaces the distributed load; `None` removes it.
     pub(super) fn set_distributed_load(&mut self, load: Option<DistributedLoad>) {
+        let l = self.length / self.elements() as f64;
+        self.distributed_shapes = if load.is_some() {
+            let at = |phi: f64| GAUSS4.map(|(xi, _)| shape_at(xi, l, phi));
+            self.shear.iter().map(|&phi| at(phi)).collect()
+        } else {
+            Vec::new()
+        };
         self.distributed = load;
     }
 
@@ -666,9 +676,8 @@ impl Attachments {
             return;
         };
         let l = self.length / self.elements() as f64;
-        for (xi, w) in GAUSS4 {
-            let s = shape_at(xi, l, self.shear[k]);
-            each(xi, w * l, &s, load.at(t, (k as f64 + xi) * l));
+        for ((xi, w), s) in GAUSS4.iter().zip(&self.distributed_shapes[k]) {
+            each(*xi, w * l, s, load.at(t, (k as f64 + xi) * l));
         }
     }
 

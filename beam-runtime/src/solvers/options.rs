@@ -31,6 +31,15 @@ impl Method {
         Method::Dopri5,
     ];
 
+    /// The implicit methods, in the order of [`ALL`](Self::ALL).
+    pub const IMPLICIT: [Method; 5] = [
+        Method::Ndf,
+        Method::Bdf,
+        Method::Trapezoidal,
+        Method::TrBdf2,
+        Method::Radau5,
+    ];
+
     /// Short lowercase name (`ndf`, `bdf`, `trapezoidal`, `trbdf2`, `radau5`, `dopri5`).
     pub fn name(self) -> &'static str {
         match self {
