@@ -4,39 +4,63 @@
 //! order 2).
 //!
 //! Run with `cargo run --release --example reissner_benchmark` (Radau IIA 5 at rtol 1e-9,
-//! atol 1e-11; about 3.5 s in all). Measured so:
+//! atol 1e-11; about 5 s in all). Measured so:
 //!
 //! ```text
 //! benchmark: L = 10 m, spin-up to 6 rad/s over 15 s, t in [0, 15.2]
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       16    0.5751101    6.76581    0.5751092                    697     0.04
-//!       32    0.5741568    6.76296    0.5741563      0.5738390     695     0.08
-//!       64    0.5739184    6.76225    0.5739182      0.5738390     694     0.16
-//!      128    0.5738588    6.76208    0.5738586      0.5738390     694     0.31
+//!       16    0.5751101    6.76581    0.5751092                    697     0.07
+//!       32    0.5741568    6.76296    0.5741563      0.5738390     695     0.14
+//!       64    0.5739184    6.76225    0.5739182      0.5738390     694     0.28
+//!      128    0.5738588    6.76208    0.5738586      0.5738390     694     0.56
 //! observed order from the last three: 2.000
 //! 32 segments at rtol 1e-10: 0.57415679 (difference 5.8e-10)
 //!
 //! benchmark, shear-rigid (kappa G A x 1e4)
-//!       32    0.5741159    6.76282    0.5741155                    694     0.08
-//!       64    0.5738775    6.76211    0.5738773      0.5737981     692     0.18
-//!      128    0.5738179    6.76193    0.5738177      0.5737981     691     0.28
+//! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
+//!       32    0.5741159    6.76282    0.5741155                    694     0.10
+//!       64    0.5738775    6.76211    0.5738773      0.5737981     692     0.21
+//!      128    0.5738179    6.76193    0.5738177      0.5737981     691     0.48
+//! observed order from the last three: 2.000
 //!
 //! stubby: L = 1 m, 0.1 x 0.2 m section, spin-up to 1549.2 rad/s over 0.05809 s (the
 //! benchmark's, times scaled by 0.00387), t in [0, 0.05887]
-//!       16    0.0639504    0.02741    0.0639504                    903     0.03
-//!       32    0.0638418    0.02740    0.0638417      0.0638056     902     0.07
-//!       64    0.0638146    0.02740    0.0638145      0.0638056     901     0.13
-//!      128    0.0638078    0.02740    0.0638077      0.0638056     901     0.29
+//! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
+//!       16    0.0639504    0.02741    0.0639504                    903     0.06
+//!       32    0.0638418    0.02740    0.0638417      0.0638056     902     0.13
+//!       64    0.0638146    0.02740    0.0638145      0.0638056     901     0.27
+//!      128    0.0638078    0.02740    0.0638077      0.0638056     901     0.55
 //! observed order from the last three: 2.000
 //!
 //! stubby, shear-rigid (kappa G A x 1e4), same manoeuvre
-//!       16    0.0609089    0.02705    0.0609088                    956     0.07
-//!       32    0.0608045    0.02704    0.0608045      0.0607698     960     0.12
-//!       64    0.0607785    0.02704    0.0607784      0.0607698     958     0.17
-//!      128    0.0607719    0.02704    0.0607719      0.0607698     961     0.39
+//! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
+//!       16    0.0609089    0.02705    0.0609088                    956     0.08
+//!       32    0.0608045    0.02704    0.0608045      0.0607698     960     0.16
+//!       64    0.0607785    0.02704    0.0607784      0.0607698     958     0.32
+//!      128    0.0607719    0.02704    0.0607719      0.0607698     961     0.69
+//! observed order from the last three: 2.000
+//!
+//! benchmark, St Venant-Kirchhoff law
+//! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
+//!       32    0.5741384    6.76284    0.5741380                    695     0.08
+//!       64    0.5739001    6.76213    0.5738999      0.5738206     694     0.17
+//!      128    0.5738405    6.76195    0.5738403      0.5738206     693     0.34
+//! observed order from the last three: 2.000
+//!
+//! stubby, St Venant-Kirchhoff law, same manoeuvre
+//! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
+//!       16    0.0623375    0.02699    0.0623375                    906     0.04
+//!       32    0.0622354    0.02698    0.0622353      0.0622014     903     0.09
+//!       64    0.0622099    0.02698    0.0622098      0.0622014     908     0.20
+//!      128    0.0622035    0.02698    0.0622034      0.0622014     905     0.38
+//! observed order from the last three: 2.000
 //!
 //! benchmark peak |u_y|: 0.5738390 m with shear, 0.5737981 m shear-rigid: shear adds 4.1e-5 m
-//! stubby peak |u_y|: 0.0638056 m with shear, 0.0607698 m shear-rigid: shear adds 5.00 %
+//! (0.0071 %)
+//! stubby peak |u_y|: 0.0638056 m with shear, 0.0607698 m shear-rigid: shear adds 5.00 %;
+//! relative to L the benchmark's peak is 0.05738, the stubby's 0.06381
+//! St Venant-Kirchhoff peak |u_y|: benchmark 0.5738206 m (-3.2e-5 against the stretch law),
+//! stubby 0.0622014 m (-2.51 %)
 //! ```
 //!
 //! The benchmark's geometrically exact peak is 0.5738390 m at 6.7621 s: every pair of meshes
@@ -49,6 +73,10 @@
 //! by the ratio of bending time scales; its peak, 6.4 % of its length against the benchmark's
 //! 5.7 %, is 5.0 % larger than its shear-rigid counterpart's.
 //!
+//! The same rods of a St Venant-Kirchhoff material (`MaterialLaw::GreenLagrange`, the law of
+//! the project's model 4) differ by -3.2e-5 on the benchmark, whose strains are of order 1e-4,
+//! and by -2.5 % on the stubby beam, whose root the centrifugal load stretches by about 5 %.
+//!
 //! Peaks are refined between output samples (`flexbeam_testkit::reissner::peak_tip_uy`);
 //! "sampled" is the largest sample on the output grid (0.01 s for the benchmark, scaled with the
 //! manoeuvre for the stubby beam) that a fixed grid would report.
@@ -58,7 +86,8 @@ use std::time::Instant;
 use flexbeam::{BeamParams, Rotation};
 use flexbeam_testkit::reissner::{
     benchmark_rotation, bending_time_scale, observed_order, richardson, shear_stiffened,
-    similar_spin_up, spin_up_peak, stubby_params, PeakOptions, TipPeak, BENCHMARK_T_END,
+    similar_spin_up, spin_up_peak, stubby_params, MaterialLaw, PeakOptions, TipPeak,
+    BENCHMARK_T_END,
 };
 
 /// Runs the reference at each segment count and prints peak, time, extrapolation and cost;
@@ -66,6 +95,7 @@ use flexbeam_testkit::reissner::{
 fn study(
     title: &str,
     params: BeamParams,
+    law: MaterialLaw,
     rotation: &Rotation,
     t_end: f64,
     segments: &[usize],
@@ -79,7 +109,7 @@ fn study(
     let mut peaks: Vec<TipPeak> = Vec::new();
     for &n in segments {
         let start = Instant::now();
-        let p = spin_up_peak(params, rotation.clone(), n, t_end, options)?;
+        let p = spin_up_peak(params, law, rotation.clone(), n, t_end, options)?;
         let seconds = start.elapsed().as_secs_f64();
         let extrapolated = peaks
             .last()
@@ -111,6 +141,7 @@ fn main() -> Result<(), flexbeam::Error> {
     let peaks = study(
         "benchmark: L = 10 m, spin-up to 6 rad/s over 15 s, t in [0, 15.2]",
         benchmark,
+        MaterialLaw::Stretch,
         &benchmark_rotation(),
         BENCHMARK_T_END,
         &[16, 32, 64, 128],
@@ -122,7 +153,14 @@ fn main() -> Result<(), flexbeam::Error> {
         atol: options.atol / 10.0,
         ..options
     };
-    let p32 = spin_up_peak(benchmark, benchmark_rotation(), 32, BENCHMARK_T_END, &tight)?;
+    let p32 = spin_up_peak(
+        benchmark,
+        MaterialLaw::Stretch,
+        benchmark_rotation(),
+        32,
+        BENCHMARK_T_END,
+        &tight,
+    )?;
     println!(
         "32 segments at rtol {:e}: {:.8} (difference {:.1e})",
         tight.rtol,
@@ -133,6 +171,7 @@ fn main() -> Result<(), flexbeam::Error> {
     let rigid_benchmark = study(
         "benchmark, shear-rigid (kappa G A x 1e4)",
         shear_stiffened(benchmark, 1e4),
+        MaterialLaw::Stretch,
         &benchmark_rotation(),
         BENCHMARK_T_END,
         &[32, 64, 128],
@@ -157,6 +196,7 @@ fn main() -> Result<(), flexbeam::Error> {
     let shear = study(
         &title,
         stubby,
+        MaterialLaw::Stretch,
         &rotation,
         t_end,
         &[16, 32, 64, 128],
@@ -165,6 +205,26 @@ fn main() -> Result<(), flexbeam::Error> {
     let rigid = study(
         "stubby, shear-rigid (kappa G A x 1e4), same manoeuvre",
         shear_stiffened(stubby, 1e4),
+        MaterialLaw::Stretch,
+        &rotation,
+        t_end,
+        &[16, 32, 64, 128],
+        &stubby_options,
+    )?;
+    // The same two beams of a St Venant-Kirchhoff material: the law of model 4.
+    let svk_benchmark = study(
+        "benchmark, St Venant-Kirchhoff law",
+        benchmark,
+        MaterialLaw::GreenLagrange,
+        &benchmark_rotation(),
+        BENCHMARK_T_END,
+        &[32, 64, 128],
+        &options,
+    )?;
+    let svk = study(
+        "stubby, St Venant-Kirchhoff law, same manoeuvre",
+        stubby,
+        MaterialLaw::GreenLagrange,
         &rotation,
         t_end,
         &[16, 32, 64, 128],
@@ -191,6 +251,14 @@ fn main() -> Result<(), flexbeam::Error> {
         100.0 * (es / er - 1.0),
         eb / benchmark.length,
         es / stubby.length
+    );
+    let ebs = richardson(svk_benchmark[1].peak, svk_benchmark[2].peak, 2.0);
+    let ess = richardson(svk[2].peak, svk[3].peak, 2.0);
+    println!(
+        "St Venant-Kirchhoff peak |u_y|: benchmark {ebs:.7} m ({:+.1e} against the stretch \
+         law), stubby {ess:.7} m ({:+.2} %)",
+        ebs / eb - 1.0,
+        100.0 * (ess / es - 1.0)
     );
     Ok(())
 }

@@ -10,8 +10,8 @@ use std::time::Instant;
 use flexbeam::numeric::{Membrane, NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
 use flexbeam::prelude::*;
 use flexbeam_testkit::reissner::{
-    peak_tip_uy, richardson, similar_spin_up, spin_up_peak, stubby_params, PeakOptions,
-    BENCHMARK_T_END,
+    peak_tip_uy, richardson, similar_spin_up, spin_up_peak, stubby_params, MaterialLaw,
+    PeakOptions, BENCHMARK_T_END,
 };
 use flexbeam_testkit::timing::median;
 
@@ -121,11 +121,17 @@ fn config(v: &Variant, elements: usize, params: BeamParams, rotation: Rotation) 
     }
 }
 
-/// The converged reference peak: Reissner rods of 64 and 128 segments, extrapolated at their
-/// second order.
-fn reference(params: BeamParams, rotation: Rotation, t_end: f64, options: &PeakOptions) -> f64 {
+/// The converged reference peak: Reissner rods of 64 and 128 segments of the material law
+/// `law`, extrapolated at their second order.
+fn reference(
+    params: BeamParams,
+    law: MaterialLaw,
+    rotation: Rotation,
+    t_end: f64,
+    options: &PeakOptions,
+) -> f64 {
     let peak = |n| {
-        spin_up_peak(params, rotation.clone(), n, t_end, options)
+        spin_up_peak(params, law, rotation.clone(), n, t_end, options)
             .map(|p| p.peak)
             .unwrap_or(f64::NAN)
     };
@@ -139,13 +145,30 @@ struct Study {
     failures: Vec<String>,
 }
 
-/// A scene of the study: the beam, its manoeuvre, the peak search and the exact peak.
+/// A scene of the study: the beam, its manoeuvre, the peak search and the exact peaks.
 struct Scene {
     params: BeamParams,
     rotation: Rotation,
     t_end: f64,
     options: PeakOptions,
+    /// The exact peak of the law linear in Reissner's strains (the stretch).
     exact: f64,
+    /// The exact peak of a St Venant-Kirchhoff material, model 4's law.
+    exact_green_lagrange: f64,
+}
+
+impl Scene {
+    fn new(params: BeamParams, rotation: Rotation, t_end: f64, options: PeakOptions) -> Self {
+        let exact = |law| reference(params, law, rotation.clone(), t_end, &options);
+        Scene {
+            exact: exact(MaterialLaw::Stretch),
+            exact_green_lagrange: exact(MaterialLaw::GreenLagrange),
+            params,
+            rotation,
+            t_end,
+            options,
+        }
+    }
 }
 
 fn study(
@@ -160,6 +183,7 @@ fn study(
         t_end,
         options,
         exact,
+        exact_green_lagrange,
     } = scene;
     let (params, t_end, exact) = (*params, *t_end, *exact);
     let mut table = Table::new(&[
@@ -168,6 +192,7 @@ fn study(
         "peak_uy_m",
         "t_peak_s",
         "relative_error",
+        "relative_error_st_venant_kirchhoff",
         "seconds",
     ]);
     let mut errors = Vec::new();
@@ -188,6 +213,7 @@ fn study(
                         format!("{:.7}", p.peak),
                         format!("{:.4}", p.time),
                         format!("{err:.3e}"),
+                        format!("{:.3e}", p.peak / exact_green_lagrange - 1.0),
                         format!("{seconds:.2}"),
                     ]);
                     row.push((n, err));
@@ -200,6 +226,7 @@ fn study(
                         String::new(),
                         String::new(),
                         why.clone(),
+                        String::new(),
                         format!("{seconds:.2}"),
                     ]);
                     failures.push(format!("{} at {n} elements: {why}", v.label));
@@ -323,14 +350,8 @@ pub fn models(dir: &Path, png: bool, quick: bool) -> String {
 
     let params = BeamParams::default();
     let rotation = flexbeam_testkit::scene::rotation();
-    let exact = reference(params, rotation.clone(), BENCHMARK_T_END, &options);
-    let benchmark = Scene {
-        params,
-        rotation,
-        t_end: BENCHMARK_T_END,
-        options,
-        exact,
-    };
+    let benchmark = Scene::new(params, rotation, BENCHMARK_T_END, options);
+    let exact = benchmark.exact;
     let bench = study(&BENCHMARK, meshes, &benchmark, &bar);
     write(&dir.join("models.csv"), &bench.table.csv());
 
@@ -340,14 +361,8 @@ pub fn models(dir: &Path, png: bool, quick: bool) -> String {
         output_step: stubby_end / 1500.0,
         ..options
     };
-    let stubby_exact = reference(stubby, stubby_rotation.clone(), stubby_end, &stubby_options);
-    let stubby_scene = Scene {
-        params: stubby,
-        rotation: stubby_rotation,
-        t_end: stubby_end,
-        options: stubby_options,
-        exact: stubby_exact,
-    };
+    let stubby_scene = Scene::new(stubby, stubby_rotation, stubby_end, stubby_options);
+    let stubby_exact = stubby_scene.exact;
     let st = study(&STUBBY, stubby_meshes, &stubby_scene, &bar);
     write(&dir.join("models_stubby.csv"), &st.table.csv());
     bar.finish_and_clear();
@@ -375,8 +390,16 @@ pub fn models(dir: &Path, png: bool, quick: bool) -> String {
          (64 and 128 segments, Richardson-extrapolated): **{exact:.7} m** on the benchmark, \
          **{stubby_exact:.7} m** on the stubby scene (L = 1 m, 0.1 x 0.2 m section, the spin-up \
          scaled to its bending time). Relative error in percent; Timoshenko elements unless \
-         stated.\n",
-        options.rtol
+         stated. The rod's law is linear in its strains (axial force proportional to the \
+         stretch); the same rod of a St Venant-Kirchhoff material, the law of model 4 (energy \
+         quadratic in the Green-Lagrange strains), peaks at {:.7} m on the benchmark \
+         ({:+.1e}) and at {:.7} m on the stubby scene ({:+.2} %), whose centrifugal load \
+         stretches the root by several per cent.\n",
+        options.rtol,
+        benchmark.exact_green_lagrange,
+        benchmark.exact_green_lagrange / exact - 1.0,
+        stubby_scene.exact_green_lagrange,
+        100.0 * (stubby_scene.exact_green_lagrange / stubby_exact - 1.0),
     );
     let _ = writeln!(
         s,
@@ -385,8 +408,23 @@ pub fn models(dir: &Path, png: bool, quick: bool) -> String {
     );
     let _ = writeln!(
         s,
-        "Stubby scene:\n\n{}",
+        "Stubby scene, against the rod of the stretch law:\n\n{}",
         error_table(&STUBBY, stubby_meshes, &st.errors)
+    );
+    let to_green_lagrange = stubby_exact / stubby_scene.exact_green_lagrange;
+    let against_green_lagrange: Vec<Vec<(usize, f64)>> = st
+        .errors
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|&(n, e)| (n, (1.0 + e) * to_green_lagrange - 1.0))
+                .collect()
+        })
+        .collect();
+    let _ = writeln!(
+        s,
+        "Stubby scene, against the rod of the St Venant-Kirchhoff law (model 4's):\n\n{}",
+        error_table(&STUBBY, stubby_meshes, &against_green_lagrange)
     );
     if !bench.failures.is_empty() || !st.failures.is_empty() {
         let all: Vec<String> = bench.failures.iter().chain(&st.failures).cloned().collect();

@@ -16,10 +16,31 @@
 //! kappa = theta'                      (curvature)
 //! ```
 //!
-//! and the material law is linear in them: axial force `N = EA Gamma_1`, shear force
-//! `Q = kappa_s G A Gamma_2`, bending moment `M = EI kappa`. Nothing else is approximated: no
-//! small rotation, small strain or moderate-rotation truncation enters the kinematics, so
-//! rotations of any size (several turns) and finite stretch are described exactly.
+//! and, by default ([`MaterialLaw::Stretch`]), the material law is linear in them: axial force
+//! `N = EA Gamma_1`, shear force `Q = kappa_s G A Gamma_2`, bending moment `M = EI kappa`.
+//! Nothing else is approximated: no small rotation, small strain or moderate-rotation
+//! truncation enters the kinematics, so rotations of any size (several turns) and finite
+//! stretch are described exactly.
+//!
+//! # The St Venant-Kirchhoff law
+//!
+//! [`MaterialLaw::GreenLagrange`] gives the same rod the law of a St Venant-Kirchhoff
+//! material instead, the energy `∫(E/2 E_xx^2 + kappa_s G/2 gamma^2) dV` of the Green-Lagrange
+//! strains of its own kinematics (the law of the project's model 4, so that a model-4 beam
+//! can be checked against an exact solution of the same material at finite strain). A point
+//! at height `y` of the section through `s` sits at `p(s) + y d(theta)`,
+//! `d = (-sin theta, cos theta)`, so with `a = R(theta)^T p' = (a_1, a_2)`:
+//!
+//! ```text
+//! E_xx  = e - y kappa a_1 + y^2 kappa^2 / 2,   e = (a_1^2 + a_2^2 - 1) / 2,
+//! gamma = 2 E_xy = a_2,                        E_yy = 0 (the section is rigid),
+//! w = EA/2 e^2 + EI/2 kappa^2 (a_1^2 + e) + E J_4/8 kappa^4 + kappa_s G A/2 a_2^2
+//! ```
+//!
+//! per unit length (`J_4 = ∫y^4 dA`, the odd moments of a symmetric section vanish). It is a
+//! section integral of squares, so it is never negative, and it equals the default law to
+//! first order in the strains; the two differ at finite stretch (at an axial strain of 5 %,
+//! by about 7.5 % in the axial force).
 //!
 //! # Discretisation
 //!
@@ -111,6 +132,81 @@ impl TipLoad {
     }
 }
 
+/// How the section's energy follows from the rod's strains (see the module documentation).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MaterialLaw {
+    /// Linear in Reissner's strains: `N = EA Gamma_1`, `Q = kappa_s G A Gamma_2`,
+    /// `M = EI kappa` (Simo and Vu-Quoc's rod).
+    #[default]
+    Stretch,
+    /// St Venant-Kirchhoff: the energy of the Green-Lagrange strains of the rod's kinematics.
+    GreenLagrange,
+}
+
+/// The section stiffnesses and the law: the energy per unit length `w(a_1, a_2, kappa)` of a
+/// segment, with its gradient and Hessian in those three variables.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Section {
+    law: MaterialLaw,
+    ea: f64,
+    kga: f64,
+    ei: f64,
+    /// `E J_4`.
+    ej4: f64,
+}
+
+/// `w`, `dw/d(a_1, a_2, kappa)` and `d^2 w / d(a_1, a_2, kappa)^2` at one segment.
+struct Density {
+    w: f64,
+    g: [f64; 3],
+    h: [[f64; 3]; 3],
+}
+
+impl Section {
+    fn density(&self, a1: f64, a2: f64, kappa: f64) -> Density {
+        let Section {
+            law,
+            ea,
+            kga,
+            ei,
+            ej4,
+        } = *self;
+        match law {
+            MaterialLaw::Stretch => {
+                let g1 = a1 - 1.0;
+                Density {
+                    w: 0.5 * (ea * g1 * g1 + kga * a2 * a2 + ei * kappa * kappa),
+                    g: [ea * g1, kga * a2, ei * kappa],
+                    h: [[ea, 0.0, 0.0], [0.0, kga, 0.0], [0.0, 0.0, ei]],
+                }
+            }
+            MaterialLaw::GreenLagrange => {
+                let e = 0.5 * (a1 * a1 + a2 * a2 - 1.0);
+                let k2 = kappa * kappa;
+                let b = a1 * a1 + e;
+                let h13 = 3.0 * ei * kappa * a1;
+                let h23 = ei * kappa * a2;
+                Density {
+                    w: 0.5 * ea * e * e
+                        + 0.5 * ei * k2 * b
+                        + 0.125 * ej4 * k2 * k2
+                        + 0.5 * kga * a2 * a2,
+                    g: [
+                        ea * e * a1 + 1.5 * ei * k2 * a1,
+                        ea * e * a2 + 0.5 * ei * k2 * a2 + kga * a2,
+                        ei * kappa * b + 0.5 * ej4 * k2 * kappa,
+                    ],
+                    h: [
+                        [ea * (a1 * a1 + e) + 1.5 * ei * k2, ea * a1 * a2, h13],
+                        [ea * a1 * a2, ea * (a2 * a2 + e) + 0.5 * ei * k2 + kga, h23],
+                        [h13, h23, ei * b + 1.5 * ej4 * k2],
+                    ],
+                }
+            }
+        }
+    }
+}
+
 /// The strains of one segment, evaluated at its midpoint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SegmentStrain {
@@ -157,9 +253,7 @@ pub struct ReissnerBeam {
     rotation: Rotation,
     segments: usize,
     h: f64,
-    ea: f64,
-    kga: f64,
-    ei: f64,
+    section: Section,
     /// Lumped translational mass of nodes 1..=N.
     node_mass: Vec<f64>,
     /// Lumped rotary inertia of nodes 1..=N.
@@ -204,9 +298,13 @@ impl ReissnerBeam {
             rotation,
             segments,
             h,
-            ea: params.youngs_modulus * params.area,
-            kga: params.kappa_g() * params.area,
-            ei: params.youngs_modulus * params.second_moment,
+            section: Section {
+                law: MaterialLaw::Stretch,
+                ea: params.youngs_modulus * params.area,
+                kga: params.kappa_g() * params.area,
+                ei: params.youngs_modulus * params.second_moment,
+                ej4: params.youngs_modulus * params.fourth_moment_or_default(),
+            },
             node_mass,
             node_inertia,
             load: TipLoad::default(),
@@ -219,6 +317,17 @@ impl ReissnerBeam {
     pub fn with_tip_load(mut self, load: TipLoad) -> Self {
         self.load = load;
         self
+    }
+
+    /// The same beam with the material law `law` (the default is [`MaterialLaw::Stretch`]).
+    pub fn with_law(mut self, law: MaterialLaw) -> Self {
+        self.section.law = law;
+        self
+    }
+
+    /// The material law.
+    pub fn law(&self) -> MaterialLaw {
+        self.section.law
     }
 
     /// The tip loads of the dynamics.
@@ -248,7 +357,7 @@ impl ReissnerBeam {
 
     /// Section stiffnesses `(EA, kappa_s G A, EI)`.
     pub fn stiffnesses(&self) -> (f64, f64, f64) {
-        (self.ea, self.kga, self.ei)
+        (self.section.ea, self.section.kga, self.section.ei)
     }
 
     /// The coordinates of the undeformed, straight beam along the floating `x` axis.
@@ -316,13 +425,10 @@ impl ReissnerBeam {
 
     /// The strain energy `U(q)` (J).
     pub fn strain_energy(&self, q: &[f64]) -> f64 {
-        self.segment_strains(q)
-            .iter()
-            .map(|e| {
-                0.5 * self.h
-                    * (self.ea * e.axial * e.axial
-                        + self.kga * e.shear * e.shear
-                        + self.ei * e.curvature * e.curvature)
+        (1..=self.segments)
+            .map(|i| {
+                let e = self.segment(q, i);
+                self.h * self.section.density(e.a1, e.a2, e.kappa).w
             })
             .sum()
     }
@@ -334,12 +440,11 @@ impl ReissnerBeam {
         let h = self.h;
         for i in 1..=self.segments {
             let e = self.segment(q, i);
-            let n = self.ea * (e.a1 - 1.0);
-            let sq = self.kga * e.a2;
-            // dU/dd = R(theta_m) (N, Q), dU/dtheta_m = h (N a2 - Q a1), dU/dkappa = h M.
+            let [n, sq, moment] = self.section.density(e.a1, e.a2, e.kappa).g;
+            // With N, Q, M = dw/d(a1, a2, kappa): dU/dd = R(theta_m) (N, Q),
+            // dU/dtheta_m = h (N a2 - Q a1), dU/dkappa = h M.
             let gd = [n * e.c - sq * e.s, n * e.s + sq * e.c];
             let half_gphi = 0.5 * h * (n * e.a2 - sq * e.a1);
-            let moment = self.ei * e.kappa;
             if i > 1 {
                 let k = 3 * (i - 2);
                 g[k] -= gd[0];
@@ -364,22 +469,37 @@ impl ReissnerBeam {
         let b = element_map(1.0 / h);
         for i in 1..=self.segments {
             let e = self.segment(q, i);
-            let n = self.ea * (e.a1 - 1.0);
-            let sq = self.kga * e.a2;
+            let Density { g, h: w2, .. } = self.section.density(e.a1, e.a2, e.kappa);
+            let [n, sq, _] = g;
             let u1 = [e.c, e.s];
             let u2 = [-e.s, e.c];
-            // Hessian in (d_x, d_y, theta_m, kappa).
+            // Hessian in (d_x, d_y, theta_m, kappa), by the chain rule through
+            // a = R(theta_m)^T d / h: da/dd = (u1, u2) / h, da1/dtheta_m = a2,
+            // da2/dtheta_m = -a1, du1/dtheta_m = u2, du2/dtheta_m = -u1.
+            let da_dphi = [e.a2, -e.a1];
             let mut hz = [[0.0; 4]; 4];
             for r in 0..2 {
                 for c in 0..2 {
-                    hz[r][c] = (self.ea * u1[r] * u1[c] + self.kga * u2[r] * u2[c]) / h;
+                    hz[r][c] = (w2[0][0] * u1[r] * u1[c]
+                        + w2[0][1] * (u1[r] * u2[c] + u2[r] * u1[c])
+                        + w2[1][1] * u2[r] * u2[c])
+                        / h;
                 }
-                let dphi = (self.ea * e.a2 - sq) * u1[r] + (n - self.kga * e.a1) * u2[r];
+                let [dn, dq] = [0, 1].map(|a| w2[a][0] * da_dphi[0] + w2[a][1] * da_dphi[1]);
+                let dphi = (dn - sq) * u1[r] + (dq + n) * u2[r];
                 hz[r][2] = dphi;
                 hz[2][r] = dphi;
+                let dkappa = w2[0][2] * u1[r] + w2[1][2] * u2[r];
+                hz[r][3] = dkappa;
+                hz[3][r] = dkappa;
             }
-            hz[2][2] = h * (self.ea * e.a2 * e.a2 + self.kga * e.a1 * e.a1 - n * e.a1 - sq * e.a2);
-            hz[3][3] = h * self.ei;
+            hz[2][2] = h
+                * (w2[0][0] * e.a2 * e.a2 - 2.0 * w2[0][1] * e.a1 * e.a2 + w2[1][1] * e.a1 * e.a1
+                    - n * e.a1
+                    - sq * e.a2);
+            hz[2][3] = h * (w2[0][2] * e.a2 - w2[1][2] * e.a1);
+            hz[3][2] = hz[2][3];
+            hz[3][3] = h * w2[2][2];
             // K_e = B^T H B.
             let mut hb = [[0.0; 6]; 4];
             for r in 0..4 {
@@ -902,16 +1022,18 @@ pub fn peak_tip_uy<B: BeamModel>(
     })
 }
 
-/// The peak `|u_y|` of the tip of a `segments`-segment Reissner beam with `params` in the
-/// frame of `rotation` over `[0, t_end]` ([`peak_tip_uy`] with `options`).
+/// The peak `|u_y|` of the tip of a `segments`-segment Reissner beam with `params` and the
+/// material law `law` in the frame of `rotation` over `[0, t_end]` ([`peak_tip_uy`] with
+/// `options`).
 pub fn spin_up_peak(
     params: BeamParams,
+    law: MaterialLaw,
     rotation: Rotation,
     segments: usize,
     t_end: f64,
     options: &PeakOptions,
 ) -> Result<TipPeak, Error> {
-    let mut beam = ReissnerBeam::new(params, rotation, segments)?;
+    let mut beam = ReissnerBeam::new(params, rotation, segments)?.with_law(law);
     peak_tip_uy(&mut beam, t_end, options)
 }
 

@@ -11,20 +11,49 @@ fn beam(params: BeamParams, segments: usize) -> ReissnerBeam {
 
 /// Tip deflection of a cantilever under a small transverse tip force `p`, from the static
 /// solver (one increment: the response is linear to about `(u_y / L)^2`).
-fn small_tip_deflection(params: BeamParams, segments: usize, p: f64) -> f64 {
+fn small_tip_deflection(params: BeamParams, law: MaterialLaw, segments: usize, p: f64) -> f64 {
     let options = StaticOptions {
         load_steps: 1,
         ..StaticOptions::default()
     };
     beam(params, segments)
+        .with_law(law)
         .solve_static(0.0, TipLoad::force(0.0, p), &options)
         .unwrap()
         .tip
         .1
 }
 
+const LAWS: [MaterialLaw; 2] = [MaterialLaw::Stretch, MaterialLaw::GreenLagrange];
+
+/// A strongly deformed, moving state of `sys`: strains of a few per cent, rotations up to a
+/// radian.
+fn wobbled_state(sys: &ReissnerBeam) -> Vec<f64> {
+    let n = sys.coordinates();
+    let mut y = BeamModel::initial_state(sys);
+    for (k, yk) in y.iter_mut().enumerate() {
+        let wobble = ((k * 7 + 3) as f64).sin();
+        *yk += if k < n {
+            if k % 3 == 2 {
+                0.8 * wobble
+            } else {
+                0.02 * wobble
+            }
+        } else {
+            5.0 * wobble
+        };
+    }
+    y
+}
+
 #[test]
 fn jacobian_matches_central_differences() {
+    for law in LAWS {
+        jacobian_matches_central_differences_with(law);
+    }
+}
+
+fn jacobian_matches_central_differences_with(law: MaterialLaw) {
     let params = BeamParams {
         hub_radius: 0.5,
         ..stubby_params()
@@ -40,22 +69,9 @@ fn jacobian_matches_central_differences() {
             fx: 1e5,
             fy: -3e5,
             moment: 2e4,
-        });
-    let n = sys.coordinates();
-    // A strongly deformed, moving state: strains of a few per cent, rotations up to a radian.
-    let mut y = BeamModel::initial_state(&sys);
-    for (k, yk) in y.iter_mut().enumerate() {
-        let wobble = ((k * 7 + 3) as f64).sin();
-        *yk += if k < n {
-            if k % 3 == 2 {
-                0.8 * wobble
-            } else {
-                0.02 * wobble
-            }
-        } else {
-            5.0 * wobble
-        };
-    }
+        })
+        .with_law(law);
+    let y = wobbled_state(&sys);
     let size = sys.size();
     let mut jac = DMatrix::zeros(size, size);
     sys.jacobian(0.1, &y, &mut jac);
@@ -80,9 +96,128 @@ fn jacobian_matches_central_differences() {
             }
         }
     }
-    // Central differences of step 1e-6 agree to 4e-11 of each row's largest entry (measured);
-    // a wrong term would show at order one.
-    assert!(worst < 1e-9, "worst relative Jacobian error {worst:e}");
+    // Central differences of step 1e-6 agree to 4e-11 of each row's largest entry, for both
+    // laws (measured); a wrong term would show at order one.
+    assert!(
+        worst < 1e-9,
+        "{law:?}: worst relative Jacobian error {worst:e}"
+    );
+}
+
+#[test]
+fn strain_energy_gradient_is_the_derivative_of_the_energy() {
+    for law in LAWS {
+        let sys = ReissnerBeam::new(stubby_params(), constant(0.0), 5)
+            .unwrap()
+            .with_law(law);
+        let n = sys.coordinates();
+        let q = wobbled_state(&sys)[..n].to_vec();
+        let mut g = vec![0.0; n];
+        sys.strain_energy_gradient(&q, &mut g);
+        let scale = g.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let mut worst: f64 = 0.0;
+        for k in 0..n {
+            let d = 1e-6 * q[k].abs().max(0.1);
+            let (mut qp, mut qm) = (q.clone(), q.clone());
+            qp[k] += d;
+            qm[k] -= d;
+            let fd = (sys.strain_energy(&qp) - sys.strain_energy(&qm)) / (2.0 * d);
+            worst = worst.max((fd - g[k]).abs() / scale);
+        }
+        // Central differences of the energy, O(d^2) truncation and rounding of U / d:
+        // measured 7.5e-11 (stretch) and 1.0e-10 (Green-Lagrange) of the largest component.
+        assert!(worst < 1e-8, "{law:?}: {worst:e}");
+    }
+}
+
+#[test]
+fn green_lagrange_energy_is_never_negative() {
+    // The section integral of squares: the density at any strains is >= 0 (J_4 >= I^2 / A,
+    // the default J_4 = 9 I^2 / (5 A) of a rectangle). It vanishes at rest and, as for any
+    // St Venant-Kirchhoff material, at the reflected section a_1 = -1 (F^T F = 1); on this
+    // grid, which misses both, the lowest is 2.5e6 J/m against EA / 8 = 1.75e8 J/m.
+    let params = stubby_params();
+    let sys = ReissnerBeam::new(params, constant(0.0), 1)
+        .unwrap()
+        .with_law(MaterialLaw::GreenLagrange);
+    let mut lowest = f64::INFINITY;
+    for i in 0..40 {
+        for j in 0..40 {
+            for k in 0..40 {
+                let a1 = -1.5 + 3.0 * i as f64 / 39.0;
+                let a2 = -1.5 + 3.0 * j as f64 / 39.0;
+                // Curvatures up to 30 / L: the section depth times it reaches 6.
+                let kappa = (-30.0 + 60.0 * k as f64 / 39.0) / params.length;
+                lowest = lowest.min(sys.section.density(a1, a2, kappa).w);
+            }
+        }
+    }
+    assert!(lowest >= 0.0, "{lowest:e}");
+    assert_eq!(sys.section.density(1.0, 0.0, 0.0).w, 0.0);
+    assert_eq!(sys.section.density(-1.0, 0.0, 0.0).w, 0.0);
+}
+
+#[test]
+fn green_lagrange_bar_under_an_end_load() {
+    // A St Venant-Kirchhoff bar stretched to lambda carries N = EA lambda (lambda^2 - 1) / 2,
+    // the same in every segment, so the chain is exact at any N: stretched by 5 % (where the
+    // stretch law would give 5.4 %) and compressed by 10 %.
+    let params = stubby_params();
+    let ea = params.youngs_modulus * params.area;
+    for lambda in [1.05, 0.9] {
+        let load = ea * lambda * (lambda * lambda - 1.0) / 2.0;
+        for (law, stretch) in [
+            (MaterialLaw::GreenLagrange, lambda - 1.0),
+            (MaterialLaw::Stretch, load / ea),
+        ] {
+            let s = beam(params, 8)
+                .with_law(law)
+                .solve_static(0.0, TipLoad::force(load, 0.0), &StaticOptions::default())
+                .unwrap();
+            assert!(
+                (s.tip.0 - stretch * params.length).abs() < 1e-12,
+                "{law:?} lambda {lambda}: {:?}",
+                s.tip
+            );
+            assert!(s.tip.1 == 0.0 && s.tip_rotation == 0.0);
+        }
+    }
+}
+
+#[test]
+fn green_lagrange_tip_moment_bends_and_shortens() {
+    // Uniform curvature kappa with kappa L = pi under a tip moment. In a St Venant-Kirchhoff
+    // rod the axis then shortens: N = dw/da_1 = a_1 (EA e + 3/2 EI kappa^2) = 0 needs
+    // e = -3/2 I kappa^2 / A, lambda^2 = 1 - 3 I kappa^2 / A (5.1 % shorter for the stubby
+    // section), and the moment is M = EI kappa (lambda^2 + e) + E J_4 kappa^3 / 2. Every
+    // segment has the same strains, so the chain holds them exactly.
+    let params = stubby_params();
+    let (e, a, i) = (params.youngs_modulus, params.area, params.second_moment);
+    let kappa = std::f64::consts::PI / params.length;
+    let lambda2 = 1.0 - 3.0 * i * kappa * kappa / a;
+    let axial = -1.5 * i * kappa * kappa / a;
+    let moment = e * i * kappa * (lambda2 + axial)
+        + 0.5 * e * params.fourth_moment_or_default() * kappa.powi(3);
+    let b = beam(params, 16).with_law(MaterialLaw::GreenLagrange);
+    let s = b
+        .solve_static(
+            0.0,
+            TipLoad {
+                fx: 0.0,
+                fy: 0.0,
+                moment,
+            },
+            &StaticOptions::default(),
+        )
+        .unwrap();
+    assert!((s.tip_rotation - std::f64::consts::PI).abs() < 1e-10);
+    let lambda = lambda2.sqrt();
+    assert!(lambda < 0.95);
+    for strain in b.segment_strains(&s.q) {
+        assert!((strain.axial - (lambda - 1.0)).abs() < 1e-12, "{strain:?}");
+        assert!(strain.shear.abs() < 1e-12);
+        assert!((strain.curvature - kappa).abs() < 1e-10 * kappa);
+    }
 }
 
 #[test]
@@ -101,7 +236,15 @@ fn small_deflection_matches_timoshenko_with_its_shear_term() {
         let exact = bending + shear;
         let mut errors = Vec::new();
         for n in [8, 16, 32, 64] {
-            let err = small_tip_deflection(params, n, p) - exact;
+            let deflection = small_tip_deflection(params, MaterialLaw::Stretch, n, p);
+            // The St Venant-Kirchhoff law is the same to first order in the strains
+            // (measured: equal to 3.4e-15 relative).
+            let svk = small_tip_deflection(params, MaterialLaw::GreenLagrange, n, p);
+            assert!(
+                (svk / deflection - 1.0).abs() < 1e-11,
+                "{name} N = {n}: {svk:e} against {deflection:e}"
+            );
+            let err = deflection - exact;
             // The one-point segment is as stiff as a Timoshenko element whose shear
             // flexibility is short by h^2 / (12 EI), which gives the error
             // -P L^3 / (12 EI N^2) = -(1 / 4 N^2) of the bending part exactly: measured
@@ -474,6 +617,7 @@ fn benchmark_peak_from_coarse_meshes() {
         .map(|&n| {
             spin_up_peak(
                 BeamParams::default(),
+                MaterialLaw::Stretch,
                 benchmark_rotation(),
                 n,
                 7.0,
