@@ -10,49 +10,48 @@
 //! benchmark: L = 10 m, spin-up to 6 rad/s over 15 s, t in [0, 15.2]
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
 //!       16    0.5751101    6.76581    0.5751092                    697     0.07
-//!       32    0.5741568    6.76296    0.5741563      0.5738390     695     0.14
-//!       64    0.5739184    6.76225    0.5739182      0.5738390     694     0.28
-//!      128    0.5738588    6.76208    0.5738586      0.5738390     694     0.56
+//!       32    0.5741568    6.76296    0.5741563      0.5738390     695     0.17
+//!       64    0.5739184    6.76225    0.5739182      0.5738390     694     0.22
+//!      128    0.5738588    6.76208    0.5738586      0.5738390     694     0.47
 //! observed order from the last three: 2.000
 //! 32 segments at rtol 1e-10: 0.57415679 (difference 5.8e-10)
 //!
 //! benchmark, shear-rigid (kappa G A x 1e4)
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       32    0.5741159    6.76282    0.5741155                    694     0.10
-//!       64    0.5738775    6.76211    0.5738773      0.5737981     692     0.21
+//!       32    0.5741159    6.76282    0.5741155                    694     0.14
+//!       64    0.5738775    6.76211    0.5738773      0.5737981     692     0.30
 //!      128    0.5738179    6.76193    0.5738177      0.5737981     691     0.48
 //! observed order from the last three: 2.000
 //!
 //! stubby: L = 1 m, 0.1 x 0.2 m section, spin-up to 1549.2 rad/s over 0.05809 s (the
 //! benchmark's, times scaled by 0.00387), t in [0, 0.05887]
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       16    0.0639504    0.02741    0.0639504                    903     0.06
+//!       16    0.0639504    0.02741    0.0639504                    903     0.04
 //!       32    0.0638418    0.02740    0.0638417      0.0638056     902     0.13
-//!       64    0.0638146    0.02740    0.0638145      0.0638056     901     0.27
-//!      128    0.0638078    0.02740    0.0638077      0.0638056     901     0.55
+//!       64    0.0638146    0.02740    0.0638145      0.0638056     901     0.24
+//!      128    0.0638078    0.02740    0.0638077      0.0638056     901     0.38
 //! observed order from the last three: 2.000
 //!
 //! stubby, shear-rigid (kappa G A x 1e4), same manoeuvre
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       16    0.0609089    0.02705    0.0609088                    956     0.08
-//!       32    0.0608045    0.02704    0.0608045      0.0607698     960     0.16
-//!       64    0.0607785    0.02704    0.0607784      0.0607698     958     0.32
-//!      128    0.0607719    0.02704    0.0607719      0.0607698     961     0.69
+//!       16    0.0609089    0.02705    0.0609088                    956     0.06
+//!       32    0.0608045    0.02704    0.0608045      0.0607698     960     0.12
+//!       64    0.0607785    0.02704    0.0607784      0.0607698     958     0.30
+//!      128    0.0607719    0.02704    0.0607719      0.0607698     961     0.67
 //! observed order from the last three: 2.000
 //!
 //! benchmark, St Venant-Kirchhoff law
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       32    0.5741384    6.76284    0.5741380                    695     0.08
-//!       64    0.5739001    6.76213    0.5738999      0.5738206     694     0.17
-//!      128    0.5738405    6.76195    0.5738403      0.5738206     693     0.34
+//!       32    0.5741384    6.76284    0.5741380                    695     0.13
+//!       64    0.5739001    6.76213    0.5738999      0.5738206     694     0.25
+//!      128    0.5738405    6.76195    0.5738403      0.5738206     693     0.54
 //! observed order from the last three: 2.000
 //!
-//! stubby, St Venant-Kirchhoff law, same manoeuvre
+//! stubby, St Venant-Kirchhoff law
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       16    0.0623375    0.02699    0.0623375                    906     0.04
-//!       32    0.0622354    0.02698    0.0622353      0.0622014     903     0.09
-//!       64    0.0622099    0.02698    0.0622098      0.0622014     908     0.20
-//!      128    0.0622035    0.02698    0.0622034      0.0622014     905     0.38
+//!       32    0.0622354    0.02698    0.0622353                    903     0.13
+//!       64    0.0622099    0.02698    0.0622098      0.0622014     908     0.28
+//!      128    0.0622035    0.02698    0.0622034      0.0622014     905     0.53
 //! observed order from the last three: 2.000
 //!
 //! benchmark peak |u_y|: 0.5738390 m with shear, 0.5737981 m shear-rigid: shear adds 4.1e-5 m
@@ -212,24 +211,29 @@ fn main() -> Result<(), flexbeam::Error> {
         &stubby_options,
     )?;
     // The same two beams of a St Venant-Kirchhoff material: the law of model 4.
-    let svk_benchmark = study(
-        "benchmark, St Venant-Kirchhoff law",
-        benchmark,
-        MaterialLaw::GreenLagrange,
-        &benchmark_rotation(),
-        BENCHMARK_T_END,
-        &[32, 64, 128],
-        &options,
-    )?;
-    let svk = study(
-        "stubby, St Venant-Kirchhoff law, same manoeuvre",
-        stubby,
-        MaterialLaw::GreenLagrange,
-        &rotation,
-        t_end,
-        &[16, 32, 64, 128],
-        &stubby_options,
-    )?;
+    let mut svk = Vec::new();
+    for (title, params, rotation, t_end, options) in [
+        (
+            "benchmark",
+            benchmark,
+            benchmark_rotation(),
+            BENCHMARK_T_END,
+            &options,
+        ),
+        ("stubby", stubby, rotation, t_end, &stubby_options),
+    ] {
+        let title = format!("{title}, St Venant-Kirchhoff law");
+        let peaks = study(
+            &title,
+            params,
+            MaterialLaw::GreenLagrange,
+            &rotation,
+            t_end,
+            &[32, 64, 128],
+            options,
+        )?;
+        svk.push(richardson(peaks[1].peak, peaks[2].peak, 2.0));
+    }
     let (s, r) = (&shear[2..], &rigid[2..]);
     let (es, er) = (
         richardson(s[0].peak, s[1].peak, 2.0),
@@ -252,8 +256,7 @@ fn main() -> Result<(), flexbeam::Error> {
         eb / benchmark.length,
         es / stubby.length
     );
-    let ebs = richardson(svk_benchmark[1].peak, svk_benchmark[2].peak, 2.0);
-    let ess = richardson(svk[2].peak, svk[3].peak, 2.0);
+    let (ebs, ess) = (svk[0], svk[1]);
     println!(
         "St Venant-Kirchhoff peak |u_y|: benchmark {ebs:.7} m ({:+.1e} against the stretch \
          law), stubby {ess:.7} m ({:+.2} %)",

@@ -477,6 +477,18 @@ impl Scheme for Ndf {
                 }
             }};
         }
+        // A retry with the smaller step `absh` (from `abshlast`): the differences rescaled, the
+        // order checked against the stability limit, the iteration matrix's factor renewed
+        // (the caller factorizes it).
+        macro_rules! retry_with_absh {
+            () => {{
+                h = absh;
+                rescale(dif, n, k, absh / abshlast);
+                cap_order!();
+                hinvgak = h * invga[k - 1];
+                nconhk = 0;
+            }};
+        }
 
         if self.pending {
             // The order and step size after the last accepted step.
@@ -701,12 +713,8 @@ impl Scheme for Ndf {
                     } else {
                         abshlast = absh;
                         absh = (0.3 * absh).max(hmin);
-                        h = absh;
                         done = false;
-                        rescale(dif, n, k, absh / abshlast);
-                        cap_order!();
-                        hinvgak = h * invga[k - 1];
-                        nconhk = 0;
+                        retry_with_absh!();
                     }
                     form_lu!();
                 }
@@ -740,14 +748,10 @@ impl Scheme for Ndf {
             } else {
                 absh = hmin.max(0.5 * absh);
             }
-            h = absh;
             if absh < abshlast {
                 done = false;
             }
-            rescale(dif, n, k, absh / abshlast);
-            cap_order!();
-            hinvgak = h * invga[k - 1];
-            nconhk = 0;
+            retry_with_absh!();
             form_lu!();
         }
         p.stats.steps += 1;

@@ -199,17 +199,7 @@ fn green_lagrange_tip_moment_bends_and_shortens() {
     let moment = e * i * kappa * (lambda2 + axial)
         + 0.5 * e * params.fourth_moment_or_default() * kappa.powi(3);
     let b = beam(params, 16).with_law(MaterialLaw::GreenLagrange);
-    let s = b
-        .solve_static(
-            0.0,
-            TipLoad {
-                fx: 0.0,
-                fy: 0.0,
-                moment,
-            },
-            &StaticOptions::default(),
-        )
-        .unwrap();
+    let s = under_tip_moment(&b, moment);
     assert!((s.tip_rotation - std::f64::consts::PI).abs() < 1e-10);
     let lambda = lambda2.sqrt();
     assert!(lambda < 0.95);
@@ -422,6 +412,17 @@ fn centrifugal_stretch_matches_the_spinning_bar() {
     }
 }
 
+/// The static equilibrium of `beam` at rest under a tip moment alone.
+fn under_tip_moment(beam: &ReissnerBeam, moment: f64) -> StaticSolution {
+    let load = TipLoad {
+        fx: 0.0,
+        fy: 0.0,
+        moment,
+    };
+    beam.solve_static(0.0, load, &StaticOptions::default())
+        .unwrap()
+}
+
 #[test]
 fn tip_moment_bends_a_half_circle() {
     // M L / EI = pi: the exact rod closes into a half circle of radius L / pi, the tip above
@@ -431,17 +432,7 @@ fn tip_moment_bends_a_half_circle() {
     let n = 16;
     let moment = std::f64::consts::PI * ei / params.length;
     let b = beam(params, n);
-    let s = b
-        .solve_static(
-            0.0,
-            TipLoad {
-                fx: 0.0,
-                fy: 0.0,
-                moment,
-            },
-            &StaticOptions::default(),
-        )
-        .unwrap();
+    let s = under_tip_moment(&b, moment);
     let l = params.length;
     // The discrete chain is the regular polygon with sides h at the midpoint angles, its tip
     // at height h / sin(pi / (2 N)) above the clamp: 2 L / pi to O(1 / N^2).
