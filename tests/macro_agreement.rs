@@ -8,7 +8,8 @@
 //! every prescribed rotation kind; and each in the element chord frames (`corotational: true`
 //! against `NumericConfig::corotational`), where the Jacobian check's difference quotient has a
 //! truncation error again (the chord's length and angle are not polynomials), far below the
-//! tolerance at its step.
+//! tolerance at its step; and the centrifugal tension's linear variation (`tension: linear`
+//! against `NumericConfig::linear_tension`).
 //!
 //! - RHS: `F = [q', f]` equal to NumericBeam's to 1e-10 relative (inf-norm) at random states and
 //!   at times before, during and after the spin-up.
@@ -964,3 +965,50 @@ corotational_case!(
     2,
     finite_difference
 );
+
+beam_system! {
+    struct LinearTension2 {
+        elements: 2,
+        geometric_order: full,
+        membrane: averaged,
+        corotational: true,
+        tension: linear,
+        rotation: prescribed(wobble),
+    }
+}
+
+/// `tension: linear` against `NumericConfig::linear_tension`, in the chord frames on a varying
+/// rotation; the term changes the force (it is not silently dropped by either).
+#[test]
+fn linear_tension_model4_2_elements() {
+    let cfg = NumericConfig {
+        elements: 2,
+        geometric_order: GEOMETRIC_ORDER_FULL,
+        membrane: Membrane::Averaged,
+        corotational: true,
+        linear_tension: true,
+        rotation: custom(wobble),
+        ..NumericConfig::default()
+    };
+    let mut sys = LinearTension2::default();
+    assert!(sys.assembly().linear_tension());
+    let (f, j) = check(
+        &mut sys,
+        cfg.clone(),
+        true,
+        LinearTension2::jacobian_pattern(),
+    );
+    println!("LinearTension2: rhs {f:.1e}, jacobian {j:.1e}");
+    let mut mean = NumericBeam::new(NumericConfig {
+        linear_tension: false,
+        ..cfg
+    })
+    .unwrap();
+    let mut rng = Lcg(0x7e45);
+    let y = random_state(6, &mut rng);
+    let (mut a, mut b) = (vec![0.0; 12], vec![0.0; 12]);
+    sys.rhs(2.3, &y, &mut a);
+    mean.rhs(2.3, &y, &mut b);
+    let d = inf(&a.iter().zip(&b).map(|(x, y)| x - y).collect::<Vec<_>>()) / inf(&b);
+    assert!(d > 1e-6, "the tension term changes nothing: {d:e}");
+}

@@ -415,3 +415,32 @@ fn finite_difference_kind_has_the_same_equations() {
     b.rhs(0.7, &y, &mut fb);
     assert_eq!(fa, fb);
 }
+
+beam_system! {
+    struct FreeLinearTension {
+        elements: 3,
+        geometric_order: full,
+        membrane: averaged,
+        corotational: true,
+        tension: linear,
+        rotation: free(hub_inertia = 2.5, torque = feedback),
+    }
+}
+
+/// A free hub whose elements carry the tension's linear variation: its hub inertia, hub
+/// Coriolis term and their derivatives, against the numeric formalism's.
+#[test]
+fn free_linear_tension_model4_3_elements() {
+    let cfg = NumericConfig {
+        elements: 3,
+        geometric_order: GEOMETRIC_ORDER_FULL,
+        membrane: Membrane::Averaged,
+        corotational: true,
+        linear_tension: true,
+        ..NumericConfig::default()
+    };
+    let mut num = NumericFreeBeam::new(cfg, FreeHub::new(2.5, feedback)).unwrap();
+    let mut sys = FreeLinearTension::default();
+    let (m, f, j) = check(&mut sys, &mut num, FreeLinearTension::jacobian_pattern());
+    println!("FreeLinearTension: mass {m:.1e}, rhs {f:.1e}, jacobian {j:.1e}");
+}

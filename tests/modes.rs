@@ -6,7 +6,8 @@
 //!   those of `numeric::modal::modes` (what `examples/frequencies.rs` prints) to 1e-9, and the
 //!   first Southwell coefficient `K_1 = (w^2 - w_0^2) / Omega^2 + 1` is 1.193 at low speed and
 //!   1.165 at 6 rad/s. Model 1 beyond its first bending frequency is reported divergent with the
-//!   growth rate `sqrt(Omega^2 - w_0^2)`.
+//!   growth rate `sqrt(Omega^2 - w_0^2)`. With the centrifugal tension's linear variation along
+//!   each element the coefficient is converged on 4 elements (1.3 % high with the mean tension).
 //! - With Coriolis the first frequency is checked against the integrator: a run started in the
 //!   complex mode's real part vibrates at the mode's frequency, measured from the tip's zero
 //!   crossings over 16 periods, to 1e-7 (1.8e-8 measured, the amplitude's nonlinear shift; the
@@ -466,4 +467,39 @@ fn a_free_hubs_frequency_is_the_one_the_integrator_sees() {
     let measured = vibrate(&mut beam, y0, mode.frequency);
     // 1.4e-8 measured: the nonlinear shift of the 0.1 mm amplitude, as on the clamped beam.
     assert_relative_eq!(measured, mode.frequency, max_relative = 1e-7);
+}
+
+#[test]
+fn linear_tension_gives_the_southwell_coefficient_on_coarse_meshes() {
+    // The first Southwell coefficient at 0.5 rad/s of chord-frame model 4 (averaged membrane,
+    // Euler-Bernoulli elements): with each element's mean tension it is O(h^2) high (measured
+    // +1.29 % at 4 elements, +0.078 % at 16), with the tension's linear variation it is the
+    // converged value from 4 elements on (4 elements within 1.2e-7 of 64), 1.19312 against
+    // the classical 1.1933.
+    use flexbeam::numeric::{Membrane, GEOMETRIC_ORDER_FULL};
+    let omega = 0.5;
+    let k1 = |elements: usize, linear_tension: bool| {
+        let beam = NumericBeam::new(NumericConfig {
+            elements,
+            shear: false,
+            geometric_order: GEOMETRIC_ORDER_FULL,
+            membrane: Membrane::Averaged,
+            corotational: true,
+            linear_tension,
+            rotation: constant(0.0),
+            ..NumericConfig::default()
+        })
+        .unwrap();
+        let a = beam.assembly();
+        let w0 = first_bending(&a.modes(0.0, SOUTHWELL).unwrap());
+        let w = first_bending(&a.modes(omega, SOUTHWELL).unwrap());
+        (w * w - w0 * w0) / (omega * omega) + 1.0
+    };
+    let converged = k1(64, true);
+    let mean = k1(4, false) / converged - 1.0;
+    let linear = k1(4, true) / converged - 1.0;
+    println!("K1 {converged:.6}: 4 elements, mean tension {mean:+.2e}, linear {linear:+.2e}");
+    assert!(mean > 1e-2, "{mean:e}");
+    assert!(linear.abs() < 5e-5, "{linear:e}");
+    assert_relative_eq!(converged, 1.1933, max_relative = 2e-4);
 }

@@ -39,6 +39,9 @@ mod validate;
 ///                                       // span, set at run time (`with_sections`)
 ///         shear_geometric: true,        // keep the shear strain's geometric part (default true)
 ///         corotational: false,          // strains in each element's chord frame (default false)
+///         tension: mean,                // mean (default) | linear: each element carries the
+///                                       // centrifugal tension's linear variation along it
+///                                       // (models 3 and 4 with `membrane: averaged`)
 ///         rotation: spin_up(6.0, 15.0), // spin_up(ws, ts) | constant(omega) | prescribed(path)
 ///                                       // | free(hub_inertia = J, torque = path); default spin_up(6.0, 15.0)
 ///         jacobian: analytic,           // analytic (symb2, default) | finite_difference (symb1)

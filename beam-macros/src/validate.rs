@@ -15,7 +15,7 @@ pub const FULL: u8 = 3;
 pub const MAX_ELEMENTS: usize = 4096;
 
 /// The settings a system accepts, in the order the docs list them.
-pub const KEYS: [&str; 19] = [
+pub const KEYS: [&str; 20] = [
     "elements",
     "shear",
     "geometric_order",
@@ -23,6 +23,7 @@ pub const KEYS: [&str; 19] = [
     "sections",
     "shear_geometric",
     "corotational",
+    "tension",
     "rotation",
     "jacobian",
     "damping",
@@ -108,6 +109,9 @@ pub struct Config {
     /// Section properties varying along the span (`sections: varying`): every element's
     /// properties linear along it, set at run time (`runtime::Sections`).
     pub varying_sections: bool,
+    /// The centrifugal tension's linear variation along each element (`tension: linear`), a
+    /// run-time term of the assembly (`set_linear_tension`).
+    pub linear_tension: bool,
     /// The rotation law.
     pub rotation: RotationSpec,
     /// Analytic or finite-difference Jacobian.
@@ -454,12 +458,14 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
         shear_geometric: true,
         corotational: false,
         varying_sections: false,
+        linear_tension: false,
         rotation: RotationSpec::SpinUp { ws: 6.0, ts: 15.0 },
         jacobian: JacobianKind::Analytic,
         damping: None,
         overrides: Vec::new(),
     };
     let mut have_elements = false;
+    let mut tension_value = None;
     for s in &decl.settings {
         let key = s.key.to_string();
         if seen.iter().any(|f| f.key == s.key) {
@@ -533,6 +539,27 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                         format!(
                             "`membrane` must be `paper` (the paper's pointwise quartic term) or \
                              `averaged` (element-averaged membrane strain){s}"
+                        ),
+                    );
+                }
+            },
+            "tension" => match word(v).map(|w| w.to_string()).as_deref() {
+                Some("mean") => cfg.linear_tension = false,
+                Some("linear") => {
+                    cfg.linear_tension = true;
+                    tension_value = Some(v);
+                }
+                other => {
+                    let s = other
+                        .and_then(|o| suggest(o, &["mean", "linear"]))
+                        .map(|s| format!("; did you mean `{s}`?"))
+                        .unwrap_or_default();
+                    errs.at(
+                        v,
+                        format!(
+                            "`tension` must be `mean` (each element carries its mean axial \
+                             force) or `linear` (the centrifugal tension's linear variation \
+                             along each element){s}"
                         ),
                     );
                 }
@@ -625,6 +652,16 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                 default,
                 "`Default` is implemented by `beam_system!` (the declared parameters, validated); \
                  remove it from the derive",
+            );
+        }
+    }
+    if let Some(v) = tension_value {
+        if cfg.membrane != MembraneKind::Averaged || cfg.geometric_order < 2 {
+            errs.at(
+                v,
+                "`tension: linear` needs the averaged membrane of models 3 and 4 \
+                 (`membrane: averaged` with `geometric_order: 2` or `full`), whose elements \
+                 carry one axial force",
             );
         }
     }
@@ -842,6 +879,34 @@ mod tests {
             .unwrap();
         assert!(e.contains("did you mean `varying`?"), "{e}");
         assert!(e.contains("`sections` must be `uniform`"), "{e}");
+    }
+
+    #[test]
+    fn tension_words_and_the_models_that_take_them() {
+        let c = check(quote! { struct A { elements: 1 } });
+        assert!(!c.ok().unwrap().linear_tension);
+        let c = check(quote! {
+            struct A { elements: 1, geometric_order: full, membrane: averaged, tension: linear }
+        });
+        assert!(c.ok().unwrap().linear_tension);
+        let c = check(quote! { struct A { elements: 1, tension: mean } });
+        assert!(!c.ok().unwrap().linear_tension);
+        let e = check(quote! { struct A { elements: 1, tension: linaer } })
+            .err()
+            .unwrap();
+        assert!(e.contains("did you mean `linear`?"), "{e}");
+        // The paper's membrane, or a model without the quartic membrane term, has no single
+        // axial force per element to correct.
+        for decl in [
+            quote! { struct A { elements: 1, membrane: paper, tension: linear } },
+            quote! { struct A { elements: 1, geometric_order: 1, membrane: averaged, tension: linear } },
+        ] {
+            let e = check(decl).err().unwrap();
+            assert!(
+                e.contains("`tension: linear` needs the averaged membrane"),
+                "{e}"
+            );
+        }
     }
 
     #[test]

@@ -27,6 +27,8 @@ struct Variant {
     shear: bool,
     shear_geometric: bool,
     corotational: bool,
+    /// The centrifugal tension's linear variation along each element.
+    linear_tension: bool,
     /// Finest mesh of the full study.
     finest: usize,
 }
@@ -45,6 +47,7 @@ const fn variant(
         shear: true,
         shear_geometric: true,
         corotational,
+        linear_tension: false,
         finest,
     }
 }
@@ -53,8 +56,23 @@ const AVG: Membrane = Membrane::Averaged;
 const PAPER: Membrane = Membrane::Paper;
 const FULL: u8 = GEOMETRIC_ORDER_FULL;
 
+/// Chord-frame model 4 with the averaged membrane whose elements carry the centrifugal
+/// tension's linear variation.
+const fn linear_tension(finest: usize) -> Variant {
+    Variant {
+        linear_tension: true,
+        ..variant(
+            "chord frame, model 4, averaged, linear tension",
+            FULL,
+            AVG,
+            true,
+            finest,
+        )
+    }
+}
+
 /// The benchmark's variants, Timoshenko elements unless the label says otherwise.
-const BENCHMARK: [Variant; 11] = [
+const BENCHMARK: [Variant; 12] = [
     variant("model 3, paper membrane", 2, PAPER, false, 64),
     variant("model 3, averaged", 2, AVG, false, 64),
     Variant {
@@ -87,13 +105,15 @@ const BENCHMARK: [Variant; 11] = [
         true,
         64,
     ),
+    linear_tension(256),
 ];
 
 /// The stubby scene's variants.
-const STUBBY: [Variant; 5] = [
+const STUBBY: [Variant; 6] = [
     variant("chord frame, model 1", 0, AVG, true, 32),
     variant("chord frame, model 3, averaged", 2, AVG, true, 32),
     variant("chord frame, model 4, averaged", FULL, AVG, true, 32),
+    linear_tension(32),
     variant("model 4, averaged", FULL, AVG, false, 32),
     Variant {
         shear: false,
@@ -115,6 +135,7 @@ fn config(v: &Variant, elements: usize, params: BeamParams, rotation: Rotation) 
         membrane: v.membrane,
         shear_geometric: v.shear_geometric,
         corotational: v.corotational,
+        linear_tension: v.linear_tension,
         params,
         rotation,
         ..NumericConfig::default()
@@ -301,6 +322,14 @@ flexbeam::beam_system! {
         geometric_order: full,
         membrane: averaged,
     }
+    /// The chord-frame elements carrying the centrifugal tension's linear variation.
+    struct LinearTension8 {
+        elements: 8,
+        geometric_order: full,
+        membrane: averaged,
+        corotational: true,
+        tension: linear,
+    }
 }
 
 /// Median solve time over `repeats` and the peak error of `simulate()` with its defaults.
@@ -431,13 +460,20 @@ pub fn models(dir: &Path, png: bool, quick: bool) -> String {
         let _ = writeln!(s, "Runs that failed: {}.\n", all.join("; "));
     }
     let repeats = if quick { 3 } else { 9 };
+    let (tl, el, sl) = default_solve::<LinearTension8>(repeats, exact);
     let (tc, ec, sc) = default_solve::<ChordFrame8>(repeats, exact);
     let (tf, ef, sf) = default_solve::<Floating8>(repeats, exact);
     let _ = writeln!(
         s,
-        "`simulate()` with its defaults on 8 generated elements, model 4 with the averaged \
-         membrane (median of {repeats}, release build): in the chord frames {:.2} ms, peak error \
-         {:+.3} % ({} steps, {} failed); in the floating frame {:.2} ms, {:+.3} % ({} steps).\n",
+        "`simulate()` with its defaults (rtol 1e-3) on 8 generated elements, model 4 with the \
+         averaged membrane (median of {repeats}, release build): in the chord frames with the \
+         linear tension {:.2} ms, peak error {:+.3} % ({} steps, {} failed); with the mean \
+         tension {:.2} ms, {:+.3} % ({} steps, {} failed); in the floating frame {:.2} ms, \
+         {:+.3} % ({} steps).\n",
+        tl * 1e3,
+        100.0 * el,
+        sl.steps,
+        sl.failed,
         tc * 1e3,
         100.0 * ec,
         sc.steps,

@@ -463,6 +463,29 @@ pub fn element_weight(rho_a: [f64; 2], l: f64, phi: f64) -> ([f64; 6], [f64; 6])
 /// matrices again.
 macro_rules! attachment_api {
     () => {
+        /// Whether the elements carry the linear variation of the centrifugal tension along
+        /// them instead of its element mean (FORMULATION.md §3, "The centrifugal tension along
+        /// an element"; off by default).
+        pub fn linear_tension(&self) -> bool {
+            self.attachments.linear_tension()
+        }
+
+        /// Sets whether the elements carry the linear variation of the centrifugal tension
+        /// along them: the quadratic axial field of each element, condensed against the
+        /// centrifugal load, for kernels whose elements carry one axial force (the averaged
+        /// membrane of models 3 and 4). Lays out the Jacobian pattern again: set it before an
+        /// integration, not during one.
+        pub fn set_linear_tension(&mut self, on: bool) {
+            self.attachments.set_linear_tension(on);
+            self.lay_out_jacobian();
+        }
+
+        /// [`set_linear_tension`](Self::set_linear_tension) as a builder.
+        pub fn with_linear_tension(mut self, on: bool) -> Self {
+            self.set_linear_tension(on);
+            self
+        }
+
         /// The tip body, if any.
         pub fn tip_body(&self) -> Option<&TipBody> {
             self.attachments.tip_body()
@@ -576,6 +599,11 @@ pub(super) struct Attachments {
     /// Every element's consistent loads of a unit acceleration along `x` and `y` (its own mass,
     /// [`element_weight`]), for the section loads.
     element_weights: Vec<([f64; 6], [f64; 6])>,
+    /// Every element's mass per length, `[mean, slope]` over `xi`.
+    rho_a: Vec<[f64; 2]>,
+    /// The centrifugal tension's linear variation along each element, the blocks `C_e` of
+    /// `w^2/2 e^T C_e e` (`super::tension`); empty when the elements carry their mean tension.
+    tension: Vec<Block6>,
 }
 
 impl Attachments {
@@ -597,6 +625,7 @@ impl Attachments {
             beam_first_moment: (0..elements)
                 .map(|k| kernel.section(k).first_moment(x_a(k), l))
                 .sum(),
+            rho_a: (0..elements).map(|k| kernel.section(k).rho_a).collect(),
             shear,
             ..Attachments::default()
         };
@@ -764,9 +793,46 @@ impl Attachments {
         Ok(())
     }
 
-    /// The elements that carry a lumped point (their full blocks join the Jacobian pattern).
+    /// Whether the elements carry the linear variation of the centrifugal tension along them
+    /// (`super::tension`) instead of its mean.
+    pub(super) fn linear_tension(&self) -> bool {
+        !self.tension.is_empty()
+    }
+
+    /// Lays out (`on`) or removes the elements' tension blocks.
+    pub(super) fn set_linear_tension(&mut self, on: bool) {
+        let l = self.length / self.elements() as f64;
+        self.tension = if on {
+            (0..self.elements())
+                .map(|k| {
+                    let x_a = self.r_hub + k as f64 * l;
+                    super::tension::tension_block(self.rho_a[k], x_a, l, self.shear[k])
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+    }
+
+    /// `(k, C_e e, C_e e')` of every element carrying a tension block.
+    fn tension_terms<'a>(
+        &'a self,
+        q: &'a [f64],
+        qd: &'a [f64],
+    ) -> impl Iterator<Item = (usize, [f64; 6], [f64; 6])> + 'a {
+        self.tension.iter().enumerate().map(move |(k, c)| {
+            let (e, d) = (gather(q, k), gather(qd, k));
+            (k, c.map(|row| dot6(&row, &e)), c.map(|row| dot6(&row, &d)))
+        })
+    }
+
+    /// The elements whose full blocks join the Jacobian pattern: those carrying a lumped point,
+    /// and every element with a tension block.
     pub(super) fn lumped_elements(&self) -> impl Iterator<Item = usize> + '_ {
-        self.points.iter().map(|p| p.element)
+        self.points
+            .iter()
+            .map(|p| p.element)
+            .chain(0..self.tension.len())
     }
 
     /// Adds the lumped points' mass `m N^T N` and the tip body's rotary inertia to the elastic
@@ -784,9 +850,10 @@ impl Attachments {
         }
     }
 
-    /// Adds the lumped points' inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')` and the
-    /// tip body's `-alpha J_b` on the tip rotation at rate `w` and acceleration `alpha` (0 for a
-    /// free hub, whose acceleration is on the left-hand side) to `out`.
+    /// Adds the lumped points' inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')`, the
+    /// tip body's `-alpha J_b` on the tip rotation and the tension blocks' `w^2 C_e e` at rate
+    /// `w` and acceleration `alpha` (0 for a free hub, whose acceleration is on the left-hand
+    /// side) to `out`.
     pub(super) fn add_inertial(&self, rates: (f64, f64), q: &[f64], qd: &[f64], out: &mut [f64]) {
         for p in &self.points {
             let k = p.element;
@@ -794,6 +861,11 @@ impl Attachments {
         }
         if let Some(tip) = &self.tip {
             out[q.len() - 1] -= rates.1 * tip.rotary_inertia;
+        }
+        let w2 = rates.0 * rates.0;
+        for (k, c) in self.tension.iter().enumerate() {
+            let e = gather(q, k);
+            scatter(out, k, &c.map(|row| w2 * dot6(&row, &e)));
         }
     }
 
@@ -828,7 +900,7 @@ impl Attachments {
 
     /// Calls `add(i, j, value)` with the lumped points' `df/dq` (or `df/dq'` when `rates`) at
     /// rate `w` and acceleration `alpha`, `i`, `j` global elastic coordinates:
-    /// `w^2 m N^T N - alpha G` and `-2 w G`.
+    /// `w^2 m N^T N - alpha G` and `-2 w G`, and the tension blocks' `w^2 C_e`.
     pub(super) fn inertial_jacobian(
         &self,
         (w, alpha): (f64, f64),
@@ -846,10 +918,15 @@ impl Attachments {
                 add(i, j, v)
             });
         }
+        if !rates {
+            for (k, c) in self.tension.iter().enumerate() {
+                for_each_entry(k, FULL_BLOCK, |i, j, a, b| add(i, j, w * w * c[a][b]));
+            }
+        }
     }
 
-    /// The attachments' part of the hub row of the mass: `m_tt` of the points and the tip
-    /// body's `J_b` (returned) and the entries of `R = m N^T J s (+ J_b e3)` handed to
+    /// The attachments' part of the hub row of the mass: `m_tt` of the points, the tip
+    /// body's `J_b` and the tension blocks' `e^T C_e e` (returned) and the entries of `R = m N^T J s (+ J_b e3)` handed to
     /// `add(g, value)` (`g` the elastic coordinate).
     pub(super) fn add_hub_row(&self, q: &[f64], mut add: impl FnMut(usize, f64)) -> f64 {
         let mut m_tt = 0.0;
@@ -867,17 +944,24 @@ impl Attachments {
             add(q.len() - 1, tip.rotary_inertia);
             m_tt += tip.rotary_inertia;
         }
+        for (k, c) in self.tension.iter().enumerate() {
+            let e = gather(q, k);
+            m_tt += dot6(&e, &c.map(|row| dot6(&row, &e)));
+        }
         m_tt
     }
 
     /// The attachments' share of the hub equation's right-hand side at time `t`: the points'
-    /// `-2 w m s . N e'`, gravity's `-dV/dtheta` and the moment of the tip load about the hub.
+    /// `-2 w m s . N e'`, the tension blocks' `-2 w e^T C_e e'`, gravity's `-dV/dtheta` and the moment of the tip load about the hub.
     pub(super) fn hub_force(&self, t: f64, theta: f64, q: &[f64], qd: &[f64], w: f64) -> f64 {
         let mut h = 0.0;
         for p in &self.points {
             let k = p.element;
             let (s, v) = (p.position(&gather(q, k)), p.velocity(&gather(qd, k)));
             h -= 2.0 * w * p.mass * (s[0] * v[0] + s[1] * v[1]);
+        }
+        for (k, ce, _) in self.tension_terms(q, qd) {
+            h -= 2.0 * w * dot6(&ce, &gather(qd, k));
         }
         if let Some([fx, fy, m]) = self.tip_force(t, theta, q) {
             let n = q.len();
@@ -926,6 +1010,16 @@ impl Attachments {
                 add(el, Slot::HubRate, 2.0 * w * ns[a] - 2.0 * dot6(&g[a], &d));
                 add(Slot::Hub, el, -2.0 * w * dot6(&mb[a], &d));
                 add(Slot::Hub, Slot::ElasticRate(ga), -2.0 * w * ns[a]);
+            }
+        }
+        for (k, ce, cd) in self.tension_terms(q, qd) {
+            add(Slot::Hub, Slot::HubRate, -2.0 * dot6(&ce, &gather(qd, k)));
+            for a in 0..6 {
+                let Some(ga) = global(k, a) else { continue };
+                let el = Slot::Elastic(ga);
+                add(el, Slot::HubRate, 2.0 * w * ce[a]);
+                add(Slot::Hub, el, -2.0 * w * cd[a]);
+                add(Slot::Hub, Slot::ElasticRate(ga), -2.0 * w * ce[a]);
             }
         }
         let base = q.len() - 3;
@@ -1017,7 +1111,8 @@ impl Attachments {
     /// with the frame at angle `theta`, rate and acceleration `rates`, the element's
     /// coordinates, rates and accelerations `(e, e', e'')`: gravity's consistent load on the
     /// element's own mass, the inertia and weight of the point masses it carries (the tip body
-    /// is outboard of the tip node, not part of the element) and the distributed load on it.
+    /// is outboard of the tip node, not part of the element), the distributed load on it and
+    /// its tension block's `w^2 C_e e`.
     pub(super) fn element_residual(
         &self,
         (k, t, theta): (usize, f64, f64),
@@ -1045,6 +1140,12 @@ impl Attachments {
         if self.distributed.is_some() {
             for (r, f) in r.iter_mut().zip(self.distributed_element(t, k)) {
                 *r -= f;
+            }
+        }
+        if let Some(c) = self.tension.get(k) {
+            let w2 = rates.0 * rates.0;
+            for (r, row) in r.iter_mut().zip(c) {
+                *r -= w2 * dot6(row, e);
             }
         }
         r

@@ -35,6 +35,7 @@ pub mod mesh;
 mod prescribed;
 mod shape;
 mod statics;
+mod tension;
 
 pub use attachments::{
     element_weight, DistributedLaw, DistributedLoad, Gravity, LoadFrame, LoadLaw, PointMass,

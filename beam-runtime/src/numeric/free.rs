@@ -32,7 +32,8 @@ impl NumericFreeBeam {
     /// Builds the free beam. `config.rotation` is not used: the hub angle is a coordinate.
     pub fn new(config: NumericConfig, hub: FreeHub) -> Result<Self, Error> {
         let kernel = NumericBeam::kernel_of(&config)?;
-        let assembly = FreeAssembly::new(kernel, config.params, hub, config.damping)?;
+        let assembly = FreeAssembly::new(kernel, config.params, hub, config.damping)?
+            .with_linear_tension(config.linear_tension);
         Ok(NumericFreeBeam {
             beam: NumericBeam::new(config)?,
             assembly,

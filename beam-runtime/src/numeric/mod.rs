@@ -67,6 +67,11 @@ pub struct NumericConfig {
     /// The cross-section along the span: [`Sections::Uniform`] (the default) takes the
     /// section of `params`.
     pub sections: Sections,
+    /// Let every element carry the linear variation of the centrifugal tension along it
+    /// instead of its mean: a quadratic axial field condensed against the centrifugal load
+    /// (FORMULATION.md §3, "The centrifugal tension along an element"). Requires the averaged
+    /// membrane of models 3 and 4, whose elements carry one axial force. Default `false`.
+    pub linear_tension: bool,
 }
 
 impl Default for NumericConfig {
@@ -83,6 +88,7 @@ impl Default for NumericConfig {
             shear_geometric: true,
             corotational: false,
             sections: Sections::Uniform,
+            linear_tension: false,
         }
     }
 }
@@ -110,7 +116,8 @@ impl NumericBeam {
             config.params,
             config.rotation.clone(),
             config.damping,
-        )?;
+        )?
+        .with_linear_tension(config.linear_tension);
         Ok(NumericBeam { config, assembly })
     }
 
@@ -124,6 +131,16 @@ impl NumericBeam {
                 value: config.geometric_order as f64,
                 reason: "must be 0, 1, 2 (the paper's models 1, 2, 3) or 3 (model 4, \
                          GEOMETRIC_ORDER_FULL)",
+            });
+        }
+        if config.linear_tension
+            && (config.membrane != Membrane::Averaged || config.geometric_order < 2)
+        {
+            return Err(Error::InvalidParameter {
+                field: "linear_tension",
+                value: 1.0,
+                reason: "needs the averaged membrane of models 3 and 4 (membrane: Averaged, \
+                         geometric_order 2 or 3), whose elements carry one axial force",
             });
         }
         config.rotation.validate()?;
