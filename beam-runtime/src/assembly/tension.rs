@@ -96,11 +96,12 @@ mod tests {
     #[test]
     fn load_is_the_bubble_weighted_centrifugal_load() {
         // For a linear mass per length the bubble weight 6 xi (1 - xi) integrates
-        // rho A X to rho_m X_mid + rho_s l / 12 (the slope meets the rising radius).
+        // rho A X to rho_m X_mid + rho_s l / 20 (the slope meets the rising radius:
+        // 6 int (xi - 1/2) xi^2 (1 - xi) dxi = 1/20).
         let (rho, slope, x_a, l) = (1.0, 0.6, 3.0, 2.0);
         let with = tension_block([rho, slope], x_a, l, 0.0);
         let uniform = tension_block([1.0, 0.0], 0.0, 1.0, 0.0);
-        let load = rho * (x_a + 0.5 * l) + slope * l / 12.0;
+        let load = rho * (x_a + 0.5 * l) + slope * l / 20.0;
         // The rotation entries scale with l^2 (the shape functions of psi carry l); the unit
         // element's load is 6 int xi^2 (1 - xi) dxi = 1/2.
         let ratio = with[2][2] / uniform[2][2];
