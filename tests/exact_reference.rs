@@ -11,9 +11,10 @@
 //!   tip force, model 4's error equals that of a Hermite beam that carries each element's mean
 //!   centrifugal tension, while the tension's linear fit per element leaves almost none.
 //! - With the tension's linear variation along each element (`NumericConfig::linear_tension`,
-//!   `tension: linear`), model 4 is within 0.02 % of the exact peak from 2 elements on, on both
-//!   scenes; its energy account closes on a prescribed spin-up and a free hub conserves its
-//!   angular momentum and energy.
+//!   `tension: linear`), model 4 is within 0.02 % of the exact peak from 2 elements on on the
+//!   benchmark and within 0.04 % from 4 on the stubby scene; its energy account closes on a
+//!   prescribed spin-up, a free hub conserves its angular momentum and energy, and elements
+//!   that do not carry one axial force refuse it.
 //!
 //! The peak tip deflections are located by `peak_tip_uy` (Radau IIA, rtol 1e-7, a second pass
 //! around the largest sample), which keeps the integration error below 1e-7 of the peak; the
@@ -140,8 +141,8 @@ fn stubby_model4_converges_to_the_rod_of_its_own_law() {
     // With the tension's linear variation along each element (Timoshenko shape functions,
     // phi up to 32 here): measured -0.033 %, -0.010 %, -0.005 % at 4, 8, 16 elements.
     let linear = linear_tension_errors(params, &rotation, &[4, 8, 16], t_end, &options, svk);
-    assert!(linear[0].abs() < 5e-4, "{linear:?}");
-    assert!(linear[1..].iter().all(|e| e.abs() < 2e-4), "{linear:?}");
+    assert!(linear[0].abs() < 4e-4, "{linear:?}");
+    assert!(linear[1..].iter().all(|e| e.abs() < 1.5e-4), "{linear:?}");
 }
 
 #[test]
@@ -166,7 +167,7 @@ fn benchmark_model4_converges_from_below() {
     // measured -0.019 %, +0.0068 %, +0.0003 %, -0.0023 % at 2, 4, 8, 16 elements, on the
     // way to the St Venant-Kirchhoff rod's -0.0032 % (the law of model 4, 0.5738206 m).
     let linear = linear_tension_errors(params, &rotation, &[2, 4, 8, 16], t_end, &options, exact);
-    assert!(linear[0].abs() < 5e-4, "{linear:?}");
+    assert!(linear[0].abs() < 2e-4, "{linear:?}");
     assert!(linear[1..].iter().all(|e| e.abs() < 1e-4), "{linear:?}");
 }
 
@@ -335,10 +336,11 @@ fn linear_tension_keeps_the_energy_account() {
     assert!(worst <= 1e-7 * last.drive_work, "{worst} {last:?}");
 }
 
-/// A torque pulse over the first second, then none.
+/// A torque pulse over the first second that spins the benchmark beam (about 400 kg m^2 about
+/// the hub) up to about 3 rad/s, then none.
 fn pulse(t: f64, _y: &[f64]) -> f64 {
     if t < 1.0 {
-        30.0 * (std::f64::consts::PI * t).sin().powi(2)
+        2400.0 * (std::f64::consts::PI * t).sin().powi(2)
     } else {
         0.0
     }
@@ -348,14 +350,19 @@ fn pulse(t: f64, _y: &[f64]) -> f64 {
 fn free_hub_with_linear_tension_conserves_momentum_and_energy() {
     use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
     use flexbeam::{Method, Simulate};
-    let mut num = NumericFreeBeam::new(
+    let config = NumericConfig {
+        elements: 4,
+        geometric_order: GEOMETRIC_ORDER_FULL,
+        membrane: Membrane::Averaged,
+        corotational: true,
+        linear_tension: true,
+        ..NumericConfig::default()
+    };
+    let mut num = NumericFreeBeam::new(config.clone(), FreeHub::new(2.0, pulse)).unwrap();
+    let mean = NumericFreeBeam::new(
         NumericConfig {
-            elements: 4,
-            geometric_order: GEOMETRIC_ORDER_FULL,
-            membrane: Membrane::Averaged,
-            corotational: true,
-            linear_tension: true,
-            ..NumericConfig::default()
+            linear_tension: false,
+            ..config
         },
         FreeHub::new(2.0, pulse),
     )
@@ -370,13 +377,53 @@ fn free_hub_with_linear_tension_conserves_momentum_and_energy() {
         .unwrap();
     let y0 = &run.states()[0];
     let (h0, e0) = (num.angular_momentum(y0), num.energy(y0));
-    let (mut dh, mut de) = (0.0f64, 0.0f64);
+    let (mut dh, mut de, mut share) = (0.0f64, 0.0f64, 0.0f64);
     for y in run.states() {
         dh = dh.max((num.angular_momentum(y) - h0).abs() / h0);
         de = de.max((num.energy(y) - e0).abs() / e0);
+        // The term's part of the energy and of the momentum, w^2/2 e^T C e and w e^T C e:
+        // what the same state has without it.
+        share = share
+            .max(((num.energy(y) - mean.energy(y)) / e0).abs())
+            .max(((num.angular_momentum(y) - mean.angular_momentum(y)) / h0).abs());
     }
-    println!("H = {h0:.6}, E = {e0:.6}: relative drift {dh:.1e}, {de:.1e}");
-    // A sign error in the hub's share of the term would show at the term's size, about 1e-4
-    // of the energy; measured drifts are at the tolerance.
-    assert!(dh < 1e-8 && de < 1e-8, "{dh:e} {de:e}");
+    println!(
+        "H = {h0:.6}, E = {e0:.6}: relative drift {dh:.1e}, {de:.1e}; the term's share {share:.1e}"
+    );
+    // Measured: the term carries up to 3.1e-5 of the energy or the momentum, and they are kept
+    // to 1.6e-13 (momentum) and 5.5e-13 (energy), so a wrong sign or factor in the hub's share
+    // would show by eight orders of magnitude.
+    assert!(share > 1e-6, "{share:e}");
+    assert!(dh < 1e-3 * share && de < 1e-3 * share, "{dh:e} {de:e}");
+}
+
+#[test]
+fn linear_tension_needs_elements_with_one_axial_force() {
+    // The paper's membrane (the default) and model 1 have no single axial force per element:
+    // the configuration and the assembly's setter both refuse the term.
+    for (geometric_order, membrane) in [(2, Membrane::Paper), (0, Membrane::Averaged)] {
+        let config = NumericConfig {
+            geometric_order,
+            membrane,
+            ..NumericConfig::default()
+        };
+        let refused = NumericBeam::new(NumericConfig {
+            linear_tension: true,
+            ..config.clone()
+        });
+        assert!(
+            matches!(
+                refused,
+                Err(flexbeam::Error::InvalidParameter {
+                    field: "linear_tension",
+                    ..
+                })
+            ),
+            "{refused:?}"
+        );
+        let mut beam = NumericBeam::new(config).unwrap();
+        assert!(beam.assembly_mut().set_linear_tension(true).is_err());
+        assert!(!beam.assembly().linear_tension());
+        beam.assembly_mut().set_linear_tension(false).unwrap();
+    }
 }

@@ -500,6 +500,6 @@ fn linear_tension_gives_the_southwell_coefficient_on_coarse_meshes() {
     let linear = k1(4, true) / converged - 1.0;
     println!("K1 {converged:.6}: 4 elements, mean tension {mean:+.2e}, linear {linear:+.2e}");
     assert!(mean > 1e-2, "{mean:e}");
-    assert!(linear.abs() < 5e-5, "{linear:e}");
+    assert!(linear.abs() < 1e-6, "{linear:e}");
     assert_relative_eq!(converged, 1.1933, max_relative = 2e-4);
 }

@@ -40,7 +40,7 @@
 //! per unit length (`J_4 = ∫y^4 dA`, the odd moments of a symmetric section vanish). It is a
 //! section integral of squares, so it is never negative, and it equals the default law to
 //! first order in the strains; the two differ at finite stretch (at an axial strain of 5 %,
-//! by about 7.5 % in the axial force).
+//! by about 7.6 % in the axial force).
 //!
 //! # Discretisation
 //!

@@ -11,7 +11,7 @@ use super::exprs::{
 };
 use crate::cse::{Program, SplitProgram, Sum};
 use crate::poly::var;
-use crate::validate::Config;
+use crate::validate::{Config, MembraneKind};
 
 /// What the functions of one kernel share: the run-time path, the kernel's name and the size of
 /// its coefficient rows.
@@ -190,6 +190,7 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
             quote!(*out = [[0.0; 6]; 6]; #a true),
         )
     });
+    let one_axial_force = cfg.geometric_order >= 2 && cfg.membrane == MembraneKind::Averaged;
     quote! {
         impl #rt::ElementKernel for #kernel {
             #[inline]
@@ -200,6 +201,11 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
             #[inline]
             fn shear_parameter(&self, k: usize) -> f64 {
                 self.phi[k]
+            }
+
+            #[inline]
+            fn one_axial_force(&self) -> bool {
+                #one_axial_force
             }
 
             #[inline]

@@ -107,7 +107,7 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
     let assemble = assemble(cfg);
     // The tension's linear variation is run-time arithmetic of the assembly, nothing derived.
     let tension = if cfg.linear_tension {
-        quote!(let assembly = assembly.with_linear_tension(true);)
+        quote!(let assembly = assembly.with_linear_tension(true)?;)
     } else {
         TokenStream::new()
     };

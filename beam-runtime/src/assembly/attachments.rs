@@ -472,18 +472,29 @@ macro_rules! attachment_api {
 
         /// Sets whether the elements carry the linear variation of the centrifugal tension
         /// along them: the quadratic axial field of each element, condensed against the
-        /// centrifugal load, for kernels whose elements carry one axial force (the averaged
-        /// membrane of models 3 and 4). Lays out the Jacobian pattern again: set it before an
+        /// centrifugal load. Only for kernels whose elements carry one axial force (the
+        /// averaged membrane of models 3 and 4,
+        /// [`one_axial_force`](crate::assembly::ElementKernel::one_axial_force)); others get
+        /// [`Error::InvalidParameter`]. Lays out the Jacobian pattern again: set it before an
         /// integration, not during one.
-        pub fn set_linear_tension(&mut self, on: bool) {
+        pub fn set_linear_tension(&mut self, on: bool) -> Result<(), Error> {
+            if on && !self.kernel.one_axial_force() {
+                return Err(Error::InvalidParameter {
+                    field: "linear_tension",
+                    value: 1.0,
+                    reason: "needs elements that carry one axial force: the averaged membrane \
+                             of models 3 and 4",
+                });
+            }
             self.attachments.set_linear_tension(on);
             self.lay_out_jacobian();
+            Ok(())
         }
 
         /// [`set_linear_tension`](Self::set_linear_tension) as a builder.
-        pub fn with_linear_tension(mut self, on: bool) -> Self {
-            self.set_linear_tension(on);
-            self
+        pub fn with_linear_tension(mut self, on: bool) -> Result<Self, Error> {
+            self.set_linear_tension(on)?;
+            Ok(self)
         }
 
         /// The tip body, if any.
@@ -926,8 +937,8 @@ impl Attachments {
     }
 
     /// The attachments' part of the hub row of the mass: `m_tt` of the points, the tip
-    /// body's `J_b` and the tension blocks' `e^T C_e e` (returned) and the entries of `R = m N^T J s (+ J_b e3)` handed to
-    /// `add(g, value)` (`g` the elastic coordinate).
+    /// body's `J_b` and the tension blocks' `e^T C_e e` (returned), and the entries of
+    /// `R = m N^T J s (+ J_b e3)` handed to `add(g, value)` (`g` the elastic coordinate).
     pub(super) fn add_hub_row(&self, q: &[f64], mut add: impl FnMut(usize, f64)) -> f64 {
         let mut m_tt = 0.0;
         for p in &self.points {
@@ -952,7 +963,8 @@ impl Attachments {
     }
 
     /// The attachments' share of the hub equation's right-hand side at time `t`: the points'
-    /// `-2 w m s . N e'`, the tension blocks' `-2 w e^T C_e e'`, gravity's `-dV/dtheta` and the moment of the tip load about the hub.
+    /// `-2 w m s . N e'`, the tension blocks' `-2 w e^T C_e e'`, gravity's `-dV/dtheta` and
+    /// the moment of the tip load about the hub.
     pub(super) fn hub_force(&self, t: f64, theta: f64, q: &[f64], qd: &[f64], w: f64) -> f64 {
         let mut h = 0.0;
         for p in &self.points {
@@ -984,8 +996,9 @@ impl Attachments {
     /// The derivatives of [`hub_force`](Self::hub_force) and of the elastic rows' force for a
     /// free hub at time `t`, handed out as `add(row, column, value)` over the coordinates
     /// `x = [theta, q]` and their rates, `Slot::Hub` the hub row and `Slot::Elastic(g)` the
-    /// elastic row or column `g`: the points' hub terms (`df/dw`, `dg/de`, `dg/de'`, `dg/dw`),
-    /// gravity's `theta` derivatives and the tip load's moment derivatives.
+    /// elastic row or column `g`: the points' and the tension blocks' hub terms (`df/dw`,
+    /// `dg/de`, `dg/de'`, `dg/dw`), gravity's `theta` derivatives and the tip load's moment
+    /// derivatives.
     pub(super) fn add_hub_jacobian(
         &self,
         t: f64,

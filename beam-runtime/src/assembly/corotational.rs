@@ -268,6 +268,10 @@ impl<K: ElementKernel> ElementKernel for Corotational<K> {
         self.inner.shear_parameter(k)
     }
 
+    fn one_axial_force(&self) -> bool {
+        self.inner.one_axial_force()
+    }
+
     fn section(&self, k: usize) -> &crate::section::ElementSection {
         self.inner.section(k)
     }

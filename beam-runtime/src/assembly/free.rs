@@ -2,7 +2,8 @@
 //! and the mass matrix depends on the state (FORMULATION.md §4, paper Eqs. 4, 15-19).
 //!
 //! With `x = [theta, q]`, `w = theta'`, `R(q) = R0 + Gh q`, `S(q) = S0 + M q`,
-//! `m_tt(q) = ∫rho |s|^2 dV`:
+//! `m_tt(q) = ∫rho |s|^2 dV` (plus the lumped points' and, with the linear tension, the
+//! elements' `e^T C_e e`, FORMULATION.md §3):
 //!
 //! ```text
 //! [ J_hub + m_tt(q)   R(q)^T ] [ theta'' ]   [ tau(t, y) - 2 w S(q)^T q'          ]
@@ -326,8 +327,9 @@ impl<K: HubKernel> FreeAssembly<K> {
         (self.hub.torque)(t, y)
     }
 
-    /// The polar moment of inertia `m_tt(q) = ∫rho |s|^2 dV` of the deformed beam about the hub
-    /// axis (returned), writing `R(q) = R0 + Gh q` into `r` (length `n`).
+    /// The hub's share `m_tt(q)` of the mass (returned): the polar moment of inertia
+    /// `∫rho |s|^2 dV` of the deformed beam about the hub axis with the attachments' share (see
+    /// [`Assembly::polar_inertia`]), writing `R(q) = R0 + Gh q` into `r` (length `n`).
     pub fn hub_coupling(&self, q: &[f64], r: &mut [f64]) -> f64 {
         r.fill(0.0);
         self.hub_row(q, 0.0, |g, x| r[g] += x)

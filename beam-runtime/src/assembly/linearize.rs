@@ -27,7 +27,8 @@ const NEWTON_ITERATIONS: usize = 40;
 const CONTINUATION_DEPTH: u32 = 8;
 
 /// What the linearisation needs of an assembled beam, prescribed or free hub: its kernel,
-/// parameters, damping, lumped masses (tip body, point masses) and mass. Gravity and the tip
+/// parameters, damping, attachments (tip body, point masses, the elements' tension blocks) and
+/// mass. Gravity and the tip
 /// and distributed loads are not part of it: the equilibrium is the steady one of the spinning
 /// beam, which gravity, turning in the frame, does not have.
 pub(super) struct Spinning<'a, K> {
@@ -44,7 +45,7 @@ impl<K: ElementKernel> Spinning<'_, K> {
     }
 
     /// The force `f(q, q', w)` of the motion at no angular acceleration: elements, damping and
-    /// the tip body's inertia.
+    /// the attachments' inertial terms.
     fn force(&self, w: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
         assemble_force(self.kernel, self.damping, (w, 0.0), (q, qd), out);
         self.attachments.add_inertial((w, 0.0), q, qd, out);

@@ -151,8 +151,8 @@ impl<K: ElementKernel> Assembly<K> {
 }
 
 impl<K: HubKernel> Assembly<K> {
-    /// The hub terms at `q`: `m_tt(q) = int rho |s|^2 dV` (returned) and `R(q)` (into `r`), the
-    /// coefficients of `w^2 / 2` and `w` in the kinetic energy.
+    /// The hub terms at `q`: `m_tt(q)` (returned) and `R(q)` (into `r`), the coefficients of
+    /// `w^2 / 2` and `w` in the kinetic energy.
     fn hub_terms(&self, q: &[f64], r: &mut [f64]) -> f64 {
         r.fill(0.0);
         super::hub_row((self.kernel(), self.attachments()), q, 0.0, |g, x| {
@@ -160,8 +160,10 @@ impl<K: HubKernel> Assembly<K> {
         })
     }
 
-    /// The polar moment of inertia `m_tt(q) = int rho |s|^2 dV` of the deformed beam and the
-    /// tip body about the hub axis.
+    /// The coefficient `m_tt(q)` of `w^2 / 2` in the kinetic energy: the polar moment of inertia
+    /// `int rho |s|^2 dV` of the deformed beam, the tip body and the point masses about the hub
+    /// axis, plus, with [`linear_tension`](Self::linear_tension), the elements' `e^T C_e e`
+    /// (a small correction of either sign, FORMULATION.md §3).
     pub fn polar_inertia(&self, q: &[f64]) -> f64 {
         super::hub_row((self.kernel(), self.attachments()), q, 0.0, |_, _| {})
     }

@@ -71,6 +71,13 @@ pub trait ElementKernel {
     /// displacement field between its nodes.
     fn shear_parameter(&self, k: usize) -> f64;
 
+    /// Whether every element carries one axial force, its membrane strain averaged over it
+    /// (models 3 and 4 with the averaged membrane): what
+    /// [`Assembly::set_linear_tension`] needs. The default is `false`.
+    fn one_axial_force(&self) -> bool {
+        false
+    }
+
     /// The section properties of element `k` (its linear fit of a varying section; see
     /// [`Sections`](crate::section::Sections)), for what the assembly adds to the kernel's
     /// equations: the weight under gravity and the mass distribution.

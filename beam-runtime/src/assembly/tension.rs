@@ -5,12 +5,14 @@
 //! axial force, the mean of the tension that the centrifugal load makes fall from the root to
 //! the tip. The centrifugal stiffening `int N v'^2/2 dx` then misses
 //! `int (N - N_mean) v'^2/2 dx`, an `O(h^2)` excess of stiffness. A quadratic axial field
-//! restores it: enriching `u_x` with the bubble `4 xi (1 - xi)` and condensing the bubble
-//! statically against the centrifugal load (its inertia and Coriolis coupling neglected, as
-//! the element's axial frequencies are far above its bending ones), its amplitude makes the
-//! element's tension the linear fit of the exact one, `N_mean + N_1 (xi - 1/2)` with
+//! restores it: enriching `u_x` with the bubble `4 xi (1 - xi)`, keeping the linear part of the
+//! membrane strain beside its mean, and condensing the bubble statically against the
+//! centrifugal load (its inertia and Coriolis coupling neglected, as the element's axial
+//! frequencies are far above its bending ones), its amplitude makes the element's tension the
+//! linear fit of the exact one, `N_mean + N_1 (xi - 1/2)` with
 //! `N_1 = -6 l int q xi (1 - xi) dxi`, `q = w^2 rho A X` the centrifugal load per unit length at
-//! the undeformed radius `X`. What remains of the condensation in the Lagrangian is
+//! the undeformed radius `X`. What the condensation adds to the Lagrangian, beside a term of
+//! order `w^4` free of the coordinates that is left out (the bubble's own strain energy), is
 //!
 //! ```text
 //! L_e = w^2/2 e^T C_e e,   C_e = 6 l^2 [int rho A X xi (1 - xi) dxi] [int (xi - 1/2) B^T B dxi]
@@ -29,7 +31,7 @@ use crate::numeric::{shape_at, GAUSS5};
 pub(super) fn tension_block(rho_a: [f64; 2], x_a: f64, l: f64, phi: f64) -> Block6 {
     let mut load = 0.0;
     let mut moment = [[0.0; 6]; 6];
-    // Both integrands are polynomials of degree 3 and 5: five Gauss points are exact.
+    // The integrands are polynomials of degree at most 4 and 5: five Gauss points are exact.
     for (xi, w) in GAUSS5 {
         let rho = rho_a[0] + rho_a[1] * (xi - 0.5);
         load += 6.0 * w * rho * (x_a + l * xi) * xi * (1.0 - xi);

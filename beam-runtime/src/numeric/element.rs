@@ -104,6 +104,11 @@ impl Terms {
         self.order == 2 && self.membrane == Membrane::Averaged
     }
 
+    /// Whether the element carries one axial force: the averaged membrane of models 3 and 4.
+    pub fn one_axial_force(&self) -> bool {
+        self.order >= 2 && self.membrane == Membrane::Averaged
+    }
+
     /// Whether this is model 4.
     fn full(&self) -> bool {
         self.order == GEOMETRIC_ORDER_FULL
@@ -195,6 +200,11 @@ impl Element {
             gauss,
             points,
         }
+    }
+
+    /// The strain-energy terms the element keeps.
+    pub fn terms(&self) -> Terms {
+        self.terms
     }
 
     /// The element with rigidly turning sections in its kinetic energy: the centrifugal term of

@@ -33,7 +33,7 @@ impl NumericFreeBeam {
     pub fn new(config: NumericConfig, hub: FreeHub) -> Result<Self, Error> {
         let kernel = NumericBeam::kernel_of(&config)?;
         let assembly = FreeAssembly::new(kernel, config.params, hub, config.damping)?
-            .with_linear_tension(config.linear_tension);
+            .with_linear_tension(config.linear_tension)?;
         Ok(NumericFreeBeam {
             beam: NumericBeam::new(config)?,
             assembly,

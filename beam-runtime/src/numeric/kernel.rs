@@ -74,6 +74,10 @@ impl ElementKernel for QuadratureKernel {
         self.element(k).phi
     }
 
+    fn one_axial_force(&self) -> bool {
+        self.element(0).terms().one_axial_force()
+    }
+
     fn section(&self, k: usize) -> &ElementSection {
         &self.sections[k]
     }

@@ -70,7 +70,9 @@ pub struct NumericConfig {
     /// Let every element carry the linear variation of the centrifugal tension along it
     /// instead of its mean: a quadratic axial field condensed against the centrifugal load
     /// (FORMULATION.md §3, "The centrifugal tension along an element"). Requires the averaged
-    /// membrane of models 3 and 4, whose elements carry one axial force. Default `false`.
+    /// membrane of models 3 and 4, whose elements carry one axial force. Default `false`. It
+    /// is read when the beam is built; `assembly_mut().set_linear_tension` changes the
+    /// assembly alone.
     pub linear_tension: bool,
 }
 
@@ -117,7 +119,7 @@ impl NumericBeam {
             config.rotation.clone(),
             config.damping,
         )?
-        .with_linear_tension(config.linear_tension);
+        .with_linear_tension(config.linear_tension)?;
         Ok(NumericBeam { config, assembly })
     }
 
