@@ -32,7 +32,7 @@ use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::centrifugal_equilibrium;
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
-use flexbeam_testkit::loaded::spin_up_energy_account;
+use flexbeam_testkit::loaded::{load_for_the_account, spin_up_energy_account};
 use nalgebra::{DMatrix, DVector};
 
 beam_system! {
@@ -355,20 +355,12 @@ fn the_energy_balance_closes_with_damping() {
 
 #[test]
 fn the_energy_balance_counts_gravity_and_the_tip_load() {
-    use flexbeam::assembly::{Gravity, TipBody, TipLoad};
     let mut beam = NumericBeam::new(NumericConfig {
         membrane: flexbeam::numeric::Membrane::Averaged,
         ..NumericConfig::default()
     })
     .unwrap();
-    let a = beam.assembly_mut();
-    a.set_tip_body(TipBody::point_mass(1.5)).unwrap();
-    a.set_gravity(Gravity::from_angle(1.0, -std::f64::consts::FRAC_PI_2))
-        .unwrap();
-    a.set_tip_load(Some(
-        TipLoad::constant(0.0, 20.0, 0.0).with_law(|t| (0.7 * t).sin()),
-    ))
-    .unwrap();
+    load_for_the_account(&mut beam, 1.5, 1.0, 20.0);
     let (last, worst, swing) = spin_up_energy_account(&mut beam, 0.002);
     assert!(swing > 10.0, "{last:?}");
     println!("{last:?}, worst residual {worst:e}");

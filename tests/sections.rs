@@ -30,7 +30,7 @@ use flexbeam::prelude::*;
 use flexbeam::Damping;
 use flexbeam_testkit::agreement::{agree, jacobian_error};
 use flexbeam_testkit::jacobian::StateLayout;
-use flexbeam_testkit::loaded::{sag_under_gravity, spin_up_energy_account};
+use flexbeam_testkit::loaded::{load_for_the_account, sag_under_gravity, spin_up_energy_account};
 use flexbeam_testkit::numbers::bisect;
 
 fn no_torque(_t: f64, _y: &[f64]) -> f64 {
@@ -438,14 +438,7 @@ fn the_energy_account_of_a_loaded_tapered_spin_up_closes() {
         ..numeric(4, true, GEOMETRIC_ORDER_FULL, taper(&p))
     })
     .unwrap();
-    let a = beam.assembly_mut();
-    a.set_tip_body(TipBody::point_mass(0.5)).unwrap();
-    a.set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
-        .unwrap();
-    a.set_tip_load(Some(
-        TipLoad::constant(0.0, 5.0, 0.0).with_law(|t| (0.7 * t).sin()),
-    ))
-    .unwrap();
+    load_for_the_account(&mut beam, 0.5, 9.81, 5.0);
     let (last, worst, swing) = spin_up_energy_account(&mut beam, 0.001);
     eprintln!("{last:?}, worst residual {worst:e}");
     assert!(swing > 10.0, "{last:?}");

@@ -207,6 +207,29 @@ fn word(e: &Expr) -> Option<&Ident> {
     }
 }
 
+/// Which of two words `e` is (its index), or an error at `e` naming both, each with its
+/// meaning when it has one, and the nearer one to a misspelling.
+fn choice(e: &Expr, key: &str, options: [(&str, &str); 2], errs: &mut Errors) -> Option<usize> {
+    let w = word(e).map(|w| w.to_string());
+    if let Some(i) = options.iter().position(|(o, _)| w.as_deref() == Some(*o)) {
+        return Some(i);
+    }
+    let near = w
+        .as_deref()
+        .and_then(|o| suggest(o, &options.map(|(o, _)| o)))
+        .map(|s| format!("; did you mean `{s}`?"))
+        .unwrap_or_default();
+    let [a, b] = options.map(|(o, meaning)| {
+        if meaning.is_empty() {
+            format!("`{o}`")
+        } else {
+            format!("`{o}` ({meaning})")
+        }
+    });
+    errs.at(e, format!("`{key}` must be {a} or {b}{near}"));
+    None
+}
+
 fn call(e: &Expr) -> Option<(&Ident, &ExprCall)> {
     match e {
         Expr::Group(g) => call(&g.expr),
@@ -526,80 +549,59 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                     cfg.corotational = b;
                 }
             }
-            "membrane" => match word(v).map(|w| w.to_string()).as_deref() {
-                Some("paper") => cfg.membrane = MembraneKind::Paper,
-                Some("averaged") => cfg.membrane = MembraneKind::Averaged,
-                other => {
-                    let s = other
-                        .and_then(|o| suggest(o, &["paper", "averaged"]))
-                        .map(|s| format!("; did you mean `{s}`?"))
-                        .unwrap_or_default();
-                    errs.at(
-                        v,
-                        format!(
-                            "`membrane` must be `paper` (the paper's pointwise quartic term) or \
-                             `averaged` (element-averaged membrane strain){s}"
-                        ),
-                    );
+            "membrane" => {
+                let options = [
+                    ("paper", "the paper's pointwise quartic term"),
+                    ("averaged", "element-averaged membrane strain"),
+                ];
+                match choice(v, "membrane", options, &mut errs) {
+                    Some(0) => cfg.membrane = MembraneKind::Paper,
+                    Some(_) => cfg.membrane = MembraneKind::Averaged,
+                    None => {}
                 }
-            },
-            "tension" => match word(v).map(|w| w.to_string()).as_deref() {
-                Some("mean") => cfg.linear_tension = false,
-                Some("linear") => {
-                    cfg.linear_tension = true;
-                    tension_value = Some(v);
+            }
+            "tension" => {
+                let options = [
+                    ("mean", "each element carries its mean axial force"),
+                    (
+                        "linear",
+                        "the centrifugal tension's linear variation along each element",
+                    ),
+                ];
+                match choice(v, "tension", options, &mut errs) {
+                    Some(0) => cfg.linear_tension = false,
+                    Some(_) => {
+                        cfg.linear_tension = true;
+                        tension_value = Some(v);
+                    }
+                    None => {}
                 }
-                other => {
-                    let s = other
-                        .and_then(|o| suggest(o, &["mean", "linear"]))
-                        .map(|s| format!("; did you mean `{s}`?"))
-                        .unwrap_or_default();
-                    errs.at(
-                        v,
-                        format!(
-                            "`tension` must be `mean` (each element carries its mean axial \
-                             force) or `linear` (the centrifugal tension's linear variation \
-                             along each element){s}"
-                        ),
-                    );
+            }
+            "sections" => {
+                let options = [
+                    ("uniform", "the section of the parameters"),
+                    (
+                        "varying",
+                        "set along the span at run time with `with_sections`",
+                    ),
+                ];
+                if let Some(i) = choice(v, "sections", options, &mut errs) {
+                    cfg.varying_sections = i == 1;
                 }
-            },
-            "sections" => match word(v).map(|w| w.to_string()).as_deref() {
-                Some("uniform") => cfg.varying_sections = false,
-                Some("varying") => cfg.varying_sections = true,
-                other => {
-                    let s = other
-                        .and_then(|o| suggest(o, &["uniform", "varying"]))
-                        .map(|s| format!("; did you mean `{s}`?"))
-                        .unwrap_or_default();
-                    errs.at(
-                        v,
-                        format!(
-                            "`sections` must be `uniform` (the section of the parameters) or \
-                             `varying` (set along the span at run time with `with_sections`){s}"
-                        ),
-                    );
-                }
-            },
+            }
             "rotation" => {
                 if let Some(r) = rotation(v, &mut errs) {
                     cfg.rotation = r;
                 }
             }
-            "jacobian" => match word(v).map(|w| w.to_string()).as_deref() {
-                Some("analytic") => cfg.jacobian = JacobianKind::Analytic,
-                Some("finite_difference") => cfg.jacobian = JacobianKind::FiniteDifference,
-                other => {
-                    let s = other
-                        .and_then(|o| suggest(o, &["analytic", "finite_difference"]))
-                        .map(|s| format!("; did you mean `{s}`?"))
-                        .unwrap_or_default();
-                    errs.at(
-                        v,
-                        format!("`jacobian` must be `analytic` or `finite_difference`{s}"),
-                    );
+            "jacobian" => {
+                let options = [("analytic", ""), ("finite_difference", "")];
+                match choice(v, "jacobian", options, &mut errs) {
+                    Some(0) => cfg.jacobian = JacobianKind::Analytic,
+                    Some(_) => cfg.jacobian = JacobianKind::FiniteDifference,
+                    None => {}
                 }
-            },
+            }
             "damping" => {
                 if word(v).is_some_and(|w| w == "none") {
                     cfg.damping = None;

@@ -301,10 +301,6 @@ fn error_table(variants: &[Variant], meshes: &[usize], errors: &[Vec<(usize, f64
             None => s.push_str(" |\n"),
         }
     }
-    s.push_str(
-        "\n(order: the observed order of convergence of the peak from the three finest meshes, \
-         where their differences shrink.)\n",
-    );
     s
 }
 
@@ -454,6 +450,10 @@ pub fn models(dir: &Path, png: bool, quick: bool) -> String {
         s,
         "Stubby scene, against the rod of the St Venant-Kirchhoff law (model 4's):\n\n{}",
         error_table(&STUBBY, stubby_meshes, &against_green_lagrange)
+    );
+    s.push_str(
+        "(order: the observed order of convergence of the peak from the three finest meshes, \
+         where their differences shrink.)\n\n",
     );
     if !bench.failures.is_empty() || !st.failures.is_empty() {
         let all: Vec<String> = bench.failures.iter().chain(&st.failures).cloned().collect();

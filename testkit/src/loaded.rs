@@ -1,9 +1,26 @@
 //! What the tests of loaded beams share: the energy account of a spin-up and the static
 //! equilibrium under gravity, set up and evaluated once.
 
-use beam_runtime::assembly::{EnergyBalance, Equilibrium, Gravity, StaticOptions};
+use beam_runtime::assembly::{
+    EnergyBalance, Equilibrium, Gravity, StaticOptions, TipBody, TipLoad,
+};
 use beam_runtime::numeric::NumericBeam;
 use beam_runtime::Simulate;
+
+/// Loads `beam` for an energy account: a tip mass `tip_mass` (kg), gravity `g` (m/s^2) along
+/// the inertial `-Y`, and a transverse tip force `tip_force sin(0.7 t)` (N) fixed in the
+/// floating frame.
+pub fn load_for_the_account(beam: &mut NumericBeam, tip_mass: f64, g: f64, tip_force: f64) {
+    let a = beam.assembly_mut();
+    a.set_tip_body(TipBody::point_mass(tip_mass))
+        .expect("a valid tip mass");
+    a.set_gravity(Gravity::from_angle(g, -std::f64::consts::FRAC_PI_2))
+        .expect("a finite gravity");
+    a.set_tip_load(Some(
+        TipLoad::constant(0.0, tip_force, 0.0).with_law(|t| (0.7 * t).sin()),
+    ))
+    .expect("a finite tip load");
+}
 
 /// The energy account of `beam` (its rotation law and attachments as set) over `[0, 6]` s at
 /// rtol 1e-9, atol 1e-11 with outputs every `output_step`: the last entry, the worst residual

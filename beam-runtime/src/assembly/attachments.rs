@@ -825,21 +825,21 @@ impl Attachments {
         };
     }
 
-    /// `(k, C_e e, C_e e')` of every element carrying a tension block.
-    fn tension_terms<'a>(
+    /// `(k, C_e x_e)` of every element carrying a tension block, `x_e` element `k`'s entries
+    /// of `x` (its coordinates or their rates).
+    fn tension_products<'a>(
         &'a self,
-        q: &'a [f64],
-        qd: &'a [f64],
-    ) -> impl Iterator<Item = (usize, [f64; 6], [f64; 6])> + 'a {
+        x: &'a [f64],
+    ) -> impl Iterator<Item = (usize, [f64; 6])> + 'a {
         self.tension.iter().enumerate().map(move |(k, c)| {
-            let (e, d) = (gather(q, k), gather(qd, k));
-            (k, c.map(|row| dot6(&row, &e)), c.map(|row| dot6(&row, &d)))
+            let xe = gather(x, k);
+            (k, c.map(|row| dot6(&row, &xe)))
         })
     }
 
     /// The elements whose full blocks join the Jacobian pattern: those carrying a lumped point,
     /// and every element with a tension block.
-    pub(super) fn lumped_elements(&self) -> impl Iterator<Item = usize> + '_ {
+    pub(super) fn full_block_elements(&self) -> impl Iterator<Item = usize> + '_ {
         self.points
             .iter()
             .map(|p| p.element)
@@ -874,9 +874,8 @@ impl Attachments {
             out[q.len() - 1] -= rates.1 * tip.rotary_inertia;
         }
         let w2 = rates.0 * rates.0;
-        for (k, c) in self.tension.iter().enumerate() {
-            let e = gather(q, k);
-            scatter(out, k, &c.map(|row| w2 * dot6(&row, &e)));
+        for (k, ce) in self.tension_products(q) {
+            scatter(out, k, &ce.map(|x| w2 * x));
         }
     }
 
@@ -955,9 +954,8 @@ impl Attachments {
             add(q.len() - 1, tip.rotary_inertia);
             m_tt += tip.rotary_inertia;
         }
-        for (k, c) in self.tension.iter().enumerate() {
-            let e = gather(q, k);
-            m_tt += dot6(&e, &c.map(|row| dot6(&row, &e)));
+        for (k, ce) in self.tension_products(q) {
+            m_tt += dot6(&gather(q, k), &ce);
         }
         m_tt
     }
@@ -972,7 +970,7 @@ impl Attachments {
             let (s, v) = (p.position(&gather(q, k)), p.velocity(&gather(qd, k)));
             h -= 2.0 * w * p.mass * (s[0] * v[0] + s[1] * v[1]);
         }
-        for (k, ce, _) in self.tension_terms(q, qd) {
+        for (k, ce) in self.tension_products(q) {
             h -= 2.0 * w * dot6(&ce, &gather(qd, k));
         }
         if let Some([fx, fy, m]) = self.tip_force(t, theta, q) {
@@ -1025,7 +1023,7 @@ impl Attachments {
                 add(Slot::Hub, Slot::ElasticRate(ga), -2.0 * w * ns[a]);
             }
         }
-        for (k, ce, cd) in self.tension_terms(q, qd) {
+        for ((k, ce), (_, cd)) in self.tension_products(q).zip(self.tension_products(qd)) {
             add(Slot::Hub, Slot::HubRate, -2.0 * dot6(&ce, &gather(qd, k)));
             for a in 0..6 {
                 let Some(ga) = global(k, a) else { continue };

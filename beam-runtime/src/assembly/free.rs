@@ -149,7 +149,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         let (n, o) = (self.dof(), self.coordinates());
         let mut pattern = mesh::free_jacobian_pattern(self.kernel.elements(), lq, lqd, damped);
         let (follower, inertial) = self.attachments.applied_pattern();
-        for k in self.attachments.lumped_elements().chain(follower) {
+        for k in self.attachments.full_block_elements().chain(follower) {
             pattern = mesh::with_element_block(pattern, k, (o + 1, 1, o + 1));
         }
         if self.attachments.gravity().is_some() {

@@ -166,7 +166,7 @@ impl<K: ElementKernel> Assembly<K> {
         let (elements, n) = (self.kernel.elements(), self.dof());
         let mut pattern = mesh::prescribed_jacobian_pattern(elements, lq, lqd, damped);
         let (follower, _) = self.attachments.applied_pattern();
-        for k in self.attachments.lumped_elements().chain(follower) {
+        for k in self.attachments.full_block_elements().chain(follower) {
             pattern = mesh::with_element_block(pattern, k, (n, 0, n));
         }
         self.jacobian_pattern = pattern;
