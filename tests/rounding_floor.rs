@@ -9,7 +9,7 @@
 //! --release --test rounding_floor -- --nocapture` prints them): TR-BDF2 at rtol 1e-8 takes
 //! 57,434 steps with the floor and reaches a 100,000-step cap at t = 4.7 s without it; at rtol
 //! 1e-6 it takes 9,254 with the floor and 8,910 without (11,005 with the floor estimated from
-//! `|J| |y|`). The NDF (order <= 5) at rtol 1e-7 takes 8,049 with and 8,066 without; Radau IIA
+//! `|J| |y|`). The NDF (order <= 5) at rtol 1e-7 takes 6,936 with and 6,953 without; Radau IIA
 //! at rtol 1e-9 468 with and 499 without. With the floor the tips stay within 20 rtol of
 //! Radau IIA at rtol 1e-10: the floor costs no accuracy. The test profile's counts differ a
 //! little (TR-BDF2 at rtol 1e-6: 10,842 steps, at 1e-8: 58,565), since the coefficient
@@ -50,7 +50,7 @@ fn tight_tolerances_do_not_crawl_on_rounding_noise() {
     let reference = tip(&run(Method::Radau5, 1e-10, true, 100_000).unwrap());
     for (method, rtol, steps) in [
         (Method::TrBdf2, 1e-6, 12_000),
-        (Method::Ndf, 1e-7, 9_000),
+        (Method::Ndf, 1e-7, 8_000),
         (Method::Radau5, 1e-9, 600),
         (Method::TrBdf2, 1e-8, 65_000),
     ] {

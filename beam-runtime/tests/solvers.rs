@@ -859,7 +859,8 @@ fn steps_do_not_depend_on_the_scaling_of_the_equations() {
 /// at rtol 1e-7, atol 1e-10 over `[0, 0.1]`: the order control reaches orders 3-5, since the
 /// stability-limit mechanism finds no eigenvalue near the imaginary axis to cap them for
 /// (measured: 95 steps, as with the mechanism off; 536 steps with 132 order caps when every
-/// system above 64 states was bounded by its spectral radius). The final state agrees with the
+/// system above 64 states was bounded by its spectral radius, which the examination of the
+/// iteration matrix now uses only where it finds eigenvalues near the axis). The final state agrees with the
 /// eigenvector solution of the semi-discrete system to 10 rtol relative to its peak: the
 /// problem is contractive, so the global error stays of the size of the local errors the
 /// control admits (measured 3.7e-8 relative).

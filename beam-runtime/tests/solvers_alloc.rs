@@ -9,7 +9,8 @@
 //! allocations per matrix; Radau IIA has two matrices).
 //!
 //! The NDF/BDF stability mechanism is covered on both of its paths: the eigenvalues of small
-//! systems (computed in storage set up once) and the spectral-radius bound of large ones.
+//! systems (computed in storage set up once) and the examination of large ones (the Arnoldi
+//! process on the iteration matrix and the spectral radius, in storage set up once too).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -114,7 +115,8 @@ fn stepping_allocates_nothing() {
     }
 
     // Order 5 with the stability mechanism on both of its paths: eigenvalues with every new
-    // Jacobian (4 elements, 24 states) and the spectral-radius bound (40 elements, 240 states).
+    // Jacobian (4 elements, 24 states) and the examination through the iteration matrix with
+    // the spectral radius (40 elements, 240 states).
     let opts = Options {
         rtol: 1e-3,
         atol: AbsTol::Scalar(1e-6),

@@ -1,17 +1,17 @@
 //! The integrators on the paper's spin-up benchmark (numeric formalism, 4 elements with shear,
 //! full geometric stiffening, `spin_up(6, 15)`, no damping), rtol 1e-3, atol 1e-6, `t` in
-//! `[0, 15]`. Measured (successful steps):
+//! `[0, 15]`. Measured (successful steps, release build):
 //!
 //! | method | steps |
 //! |---|---|
 //! | radau5 | 121 |
 //! | ndf, max order 2 | 497 |
 //! | trbdf2 | 346 |
-//! | ndf, max order 5, stability detection | 517 |
-//! | bdf, max order 5, stability detection | 651 |
-//! | trapezoidal | 1411 |
-//! | bdf, max order 5, no detection | 144,275 |
-//! | ndf, max order 5, no detection | 183,790 |
+//! | ndf, max order 5, stability detection | 497 |
+//! | bdf, max order 5, stability detection | 579 |
+//! | trapezoidal | 1359 |
+//! | bdf, max order 5, no detection | 144,128 |
+//! | ndf, max order 5, no detection | 183,974 |
 //!
 //! (The paper's Table IV: order-2 NDF about 760 steps; scipy's Radau 131 and BDF 154,927.)
 

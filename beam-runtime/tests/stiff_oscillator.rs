@@ -2,26 +2,26 @@
 //! `x'' + 2 zeta w x' + w^2 x = w^2 sin t`, `w = 1e3`, `t` in `[0, 10]`, started on the forced
 //! response (the 1000 rad/s mode is not excited), `atol = rtol`.
 //!
-//! Measured steps (NDF / BDF, `max_order` 5 unless noted), with the default propagated error
-//! estimate ([`Options::propagated_estimate`]):
+//! Measured steps (NDF / BDF, `max_order` 5 unless noted, release build), with the default
+//! propagated error estimate ([`Options::propagated_estimate`]):
 //!
 //! | zeta | rtol | order 2 | order 5, no detection | order 5, detection |
 //! |---|---|---|---|---|
-//! | 0 | 1e-3 | 167 / 222 | 61 / 16935 | 61 / 87 |
-//! | 0 | 1e-4 | 505 / 668 | 95 / 11821 | 95 / 118 |
+//! | 0 | 1e-3 | 167 / 222 | 61 / 16948 | 61 / 87 |
+//! | 0 | 1e-4 | 505 / 668 | 95 / 11915 | 95 / 118 |
 //! | 0 | 1e-5 | 1473 / 1992 | 138 / 153 | 138 / 152 |
-//! | 1e-4 | 1e-3 | 167 / 222 | 61 / 16681 | 61 / 87 |
-//! | 1e-4 | 1e-4 | 505 / 668 | 95 / 11543 | 95 / 118 |
+//! | 1e-4 | 1e-3 | 167 / 222 | 61 / 16850 | 61 / 87 |
+//! | 1e-4 | 1e-4 | 505 / 668 | 95 / 11898 | 95 / 118 |
 //!
 //! and with `ode15s`'s estimate (`propagated_estimate: false`):
 //!
 //! | zeta | rtol | order 2 | order 5, no detection | order 5, detection |
 //! |---|---|---|---|---|
-//! | 0 | 1e-3 | 507 / 828 | 705 / 853 | 672 / 918 |
-//! | 0 | 1e-4 | 2816 / 6402 | 25832 / 22625 | 1486 / 1893 |
-//! | 0 | 1e-5 | 13498 / 17520 | 25768 / 26602 | 13516 / 16078 |
-//! | 1e-4 | 1e-3 | 673 / 744 | 726 / 855 | 676 / 554 |
-//! | 1e-4 | 1e-4 | 3204 / 5175 | 25953 / 3032 | 2626 / 1976 |
+//! | 0 | 1e-3 | 507 / 828 | 705 / 853 | 676 / 699 |
+//! | 0 | 1e-4 | 3110 / 5643 | 25821 / 23986 | 2779 / 3784 |
+//! | 0 | 1e-5 | 13707 / 15605 | 25681 / 25608 | 13426 / 15918 |
+//! | 1e-4 | 1e-3 | 673 / 744 | 726 / 855 | 676 / 925 |
+//! | 1e-4 | 1e-4 | 2525 / 5967 | 25844 / 11201 | 2096 / 3932 |
 //!
 //! With `ode15s`'s estimate every variant, order 2 included, ends up following the fast mode at
 //! rtol 1e-5 (13,000-27,000 steps), and less accurately than the propagated estimate does in
@@ -148,10 +148,10 @@ fn detection_is_silent_without_oscillatory_modes() {
 }
 
 /// Forty copies of the undamped oscillator in one first-order system of 80 states, ordered
-/// `(x_1, x_1', x_2, x_2', ...)` so that no second-order structure is declared or detected:
-/// above 64 states the mechanism works from Ritz values, which an Arnoldi process closing on
-/// the two distinct eigenvalues `+-1000 i` gives exactly, so the system runs as the single
-/// oscillator does (BDF order 5 at rtol 1e-4: 118 steps; without the mechanism it crawls).
+/// `(x_1, x_1', x_2, x_2', ...)`: above 64 states the mechanism examines the Ritz values of the
+/// iteration matrix, which an Arnoldi process closing on the two distinct eigenvalues
+/// `+-1000 i` gives exactly, so the system runs as the single oscillator does (BDF order 5 at
+/// rtol 1e-4: 118 steps; without the mechanism it crawls).
 struct Copies(StiffOscillator, usize);
 
 impl beam_runtime::OdeSystem for Copies {
@@ -195,5 +195,164 @@ fn a_large_system_of_identical_modes_is_capped_as_one_mode() {
         let many = integrate(method, &mut sys, 0.0, 10.0, &y0, &o).unwrap();
         assert_eq!(many.stats.steps, one.steps, "{method}");
         assert_eq!(many.stats.order_caps, one.order_caps, "{method}");
+    }
+}
+
+/// Forty oscillators `x_j'' + 2 zeta_j w_j x_j' + w_j^2 x_j = w_j^2 sin t`, `w_j` from 1.1 to
+/// 8900 rad/s evenly on a log scale, in one system of 80 states, started on the forced response.
+/// Ordered `(x_1, ..., x_40, x_1', ..., x_40')`, the integrator recognises it as second order
+/// (the Jacobian's upper blocks are `[0 I]`, the mass is the identity); interleaved,
+/// `(x_1, x_1', x_2, ...)`, it does not.
+struct Oscillators {
+    modes: Vec<StiffOscillator>,
+    interleaved: bool,
+}
+
+impl Oscillators {
+    fn new(zeta: impl Fn(usize) -> f64, interleaved: bool) -> Self {
+        let modes = (0..40)
+            .map(|j| StiffOscillator {
+                w: 10f64.powf((j as f64 + 0.5) / 10.0),
+                zeta: zeta(j),
+            })
+            .collect();
+        Oscillators { modes, interleaved }
+    }
+
+    /// Where `x_j` (`d = 0`) and `x_j'` (`d = 1`) are in the state.
+    fn index(&self, j: usize, d: usize) -> usize {
+        if self.interleaved {
+            2 * j + d
+        } else {
+            d * self.modes.len() + j
+        }
+    }
+
+    /// The state from `(x_j, x_j')` of every mode.
+    fn gather(&self, per_mode: impl Fn(&StiffOscillator) -> Vec<f64>) -> Vec<f64> {
+        let mut y = vec![0.0; 2 * self.modes.len()];
+        for (j, mode) in self.modes.iter().enumerate() {
+            let p = per_mode(mode);
+            (y[self.index(j, 0)], y[self.index(j, 1)]) = (p[0], p[1]);
+        }
+        y
+    }
+}
+
+impl beam_runtime::OdeSystem for Oscillators {
+    fn size(&self) -> usize {
+        2 * self.modes.len()
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
+        for j in 0..self.modes.len() {
+            let (q, v) = (self.index(j, 0), self.index(j, 1));
+            let mut fj = [0.0; 2];
+            self.modes[j].rhs(t, &[y[q], y[v]], &mut fj);
+            (f[q], f[v]) = (fj[0], fj[1]);
+        }
+    }
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+    fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut beam_runtime::__nalgebra::DMatrix<f64>) {
+        let mut block = beam_runtime::__nalgebra::DMatrix::zeros(2, 2);
+        jac.fill(0.0);
+        for j in 0..self.modes.len() {
+            let at = [self.index(j, 0), self.index(j, 1)];
+            self.modes[j].jacobian(t, &[y[at[0]], y[at[1]]], &mut block);
+            for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                jac[(at[r], at[c])] = block[(r, c)];
+            }
+        }
+    }
+}
+
+/// Statistics and the largest final error of `sys` at rtol = atol = 1e-6 up to order
+/// `max_order`, `t` in `[0, 10]`.
+fn run_oscillators(
+    method: Method,
+    sys: &mut Oscillators,
+    max_order: usize,
+    detection: bool,
+) -> (Stats, f64) {
+    let y0 = sys.gather(|m| m.y0());
+    let o = Options {
+        rtol: 1e-6,
+        atol: AbsTol::Scalar(1e-6),
+        max_order,
+        stability_detection: detection,
+        ..Default::default()
+    };
+    let sol = integrate(method, &mut *sys, 0.0, 10.0, &y0, &o).unwrap();
+    let exact = sys.gather(|m| m.exact(10.0));
+    let last = sol.y.last().unwrap();
+    let e = last
+        .iter()
+        .zip(&exact)
+        .fold(0.0_f64, |e, (a, b)| e.max((a - b).abs()));
+    (sol.stats, e)
+}
+
+#[test]
+fn a_large_overdamped_structure_runs_uncapped() {
+    // zeta = 5 for every mode: a real spectrum, -w_j (zeta +- sqrt(zeta^2 - 1)) down to about
+    // -9e4, so no order needs a cap. Measured (NDF / BDF): 201 / 207 steps in either layout, as
+    // without the mechanism; before the examination through the iteration matrix, the
+    // spectral-radius bound of second-order systems capped every step from the first ones on
+    // (4409 / 5703 steps).
+    for method in [Method::Ndf, Method::Bdf] {
+        let (off, _) = run_oscillators(method, &mut Oscillators::new(|_| 5.0, false), 5, false);
+        for interleaved in [false, true] {
+            let mut sys = Oscillators::new(|_| 5.0, interleaved);
+            let (on, e) = run_oscillators(method, &mut sys, 5, true);
+            eprintln!("overdamped {method} interleaved {interleaved}: {on:?}, error {e:.2e}");
+            assert_eq!(on.order_caps, 0, "{method} {interleaved}: {on:?}");
+            assert!(
+                on.steps <= off.steps + off.steps / 20 && e < 1e-6,
+                "{method} {interleaved}: {on:?} against {off:?}, error {e:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_lightly_damped_mode_among_overdamped_ones_is_found() {
+    // zeta = 5 except zeta = 1e-4 for the mode at 100 rad/s, which lies inside the range of
+    // the real spectrum, where Ritz values of `M^-1 J` itself (this mechanism's former choice
+    // for systems without second-order structure) do not see it. Measured (NDF / BDF): with
+    // the mechanism 4308 / 5531 steps and final errors 5.7e-7 / 7.0e-7; without, the orders
+    // 3-5 go unstable on that mode, 2622 / 2566 steps with errors 1.2e-4 / 6.2e-6.
+    let zeta = |j| if j == 20 { 1e-4 } else { 5.0 };
+    for method in [Method::Ndf, Method::Bdf] {
+        let (_, e_off) = run_oscillators(method, &mut Oscillators::new(zeta, false), 5, false);
+        for interleaved in [false, true] {
+            let mut sys = Oscillators::new(zeta, interleaved);
+            let (on, e) = run_oscillators(method, &mut sys, 5, true);
+            eprintln!("light mode {method} interleaved {interleaved}: {on:?}, error {e:.2e} ({e_off:.2e} without)");
+            assert!(
+                on.order_caps > 0 && e < 2e-6 && e_off > 2e-6,
+                "{method} {interleaved}: {on:?}, error {e:e} ({e_off:e} without)"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_large_undamped_structure_runs_as_at_order_two() {
+    // Every mode undamped: the spectrum lies along the imaginary axis from 1.1 to 8900 rad/s,
+    // more eigenvalues than Arnoldi steps, so the examination assumes every modulus between
+    // its Ritz values taken. Measured: NDF 6008 steps, BDF 8087, as at order 2 (6008 / 8036;
+    // without the mechanism orders 3-5 crawl: the step cap of 200,000 at t = 7.8 / 9.0).
+    for method in [Method::Ndf, Method::Bdf] {
+        let mut sys = Oscillators::new(|_| 0.0, false);
+        let (two, e_two) = run_oscillators(method, &mut sys, 2, true);
+        let (five, e_five) = run_oscillators(method, &mut sys, 5, true);
+        eprintln!(
+            "undamped {method}: {five:?}, error {e_five:.2e}; order 2 {two:?}, error {e_two:.2e}"
+        );
+        assert!(
+            five.steps as f64 <= 1.1 * two.steps as f64 && e_five <= 1.5 * e_two,
+            "{method}: {five:?} against {two:?}, errors {e_five:e} and {e_two:e}"
+        );
     }
 }

@@ -18,8 +18,8 @@ use crate::system::{MassKind, OdeSystem};
 
 /// The band form's widths for `sys`, when the integrators use it: a second-order system with an
 /// analytic Jacobian, a constant mass and a band, large enough that the stability mechanism
-/// works on a bound (more than [`DENSE_MAX`] states) and the Newton matrix is banded (at least
-/// [`BAND_MIN`] coordinates). Smaller systems keep the dense form.
+/// computes no eigenvalues (more than [`DENSE_MAX`] states) and the Newton matrix is banded
+/// (at least [`BAND_MIN`] coordinates). Smaller systems keep the dense form.
 pub(crate) fn band_form<S: OdeSystem + ?Sized>(sys: &S) -> Option<BandForm> {
     let so = sys.second_order()?;
     let m = so.coordinates;

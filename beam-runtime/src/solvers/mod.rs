@@ -21,16 +21,16 @@
 //! error test rejects steps, and the integration crawls at `h ~ 1/|lambda|`. With
 //! `max_order >= 3` and [`Options::stability_detection`] (the default), the NDF/BDF code
 //! computes the eigenvalues of `M^-1 J` whenever it forms a Jacobian (up to 64 states; above,
-//! a bound on the moduli of the eigenvalues near the imaginary axis: the spectral radius from
-//! power iterations for a second-order system, whose undamped modes lie on the axis, and the
-//! largest Ritz value near the axis from a short Arnoldi process for any other system) and
-//! does not use an order
-//! `k >= 3` with a step `h` for which the characteristic polynomial of the order-`k` formula at
-//! `h lambda` has a root outside the unit circle (decided by the Schur-Cohn test, for eigenvalues
-//! with `Re lambda <= 0`, at least 50 degrees from the negative real axis and `|h lambda| >= 1/2`).
+//! those near the imaginary axis are examined through the factored iteration matrix, as Ritz
+//! values of `(M - c J)^-1 M` from a short Arnoldi process, and where they do not give every
+//! eigenvalue near the axis, the spectral radius of `M^-1 J` bounds them) and does not use an
+//! order `k >= 3` with a step `h` for which the characteristic polynomial of the order-`k`
+//! formula at `h lambda` has a root outside the unit circle (decided by the Schur-Cohn test, for
+//! eigenvalues at least 50 degrees from the negative real axis, with `Re lambda <= 0` and
+//! `|h lambda| >= 1/2`).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
-//! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 517
-//! steps with detection and 183,790 without (BDF: 651 and 144,275); the order-2 NDF takes 497,
+//! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 497
+//! steps with detection and 183,974 without (BDF: 579 and 144,128); the order-2 NDF takes 497,
 //! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES, the heat equation on 200
 //! nodes of `tests/solvers.rs`: 95 steps at rtol 1e-7, as without the mechanism) are
 //! unaffected.

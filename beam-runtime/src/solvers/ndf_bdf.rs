@@ -27,15 +27,18 @@
 //!
 //! Orders above 2 are not A-stable. With `max_order >= 3` and
 //! [`Options::stability_detection`](super::Options::stability_detection) on, the order is
-//! capped whenever the spectrum of the linearization (recomputed with each Jacobian) has
+//! capped whenever the spectrum of the linearization (recomputed with each Jacobian; for a large
+//! system examined through the iteration matrix at each factorization that needs it) has
 //! eigenvalues `lambda` near the imaginary axis for which `h lambda` lies outside the stability
 //! region of the order (see the `stability` module): at the start of every step, after every
-//! step-size change and in the order selection, where a capped order gets the step size its own
-//! error estimate allows. Each intervention is counted in [`Stats::order_caps`]. On problems
-//! without such eigenvalues (chemical kinetics, diffusion) nothing changes. Measured: on the
+//! step-size change and in the order selection. There an order increase that is refused keeps
+//! the current order and the step its estimate allows, as if no increase had been proposed, and
+//! a lower order gets the step its own error estimate allows. Each intervention is counted in
+//! [`Stats::order_caps`]. On problems without such eigenvalues (chemical kinetics, diffusion)
+//! nothing changes. Measured (`tests/stiff_oscillator.rs`, `tests/solvers_beam.rs`): on the
 //! undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, BDF order 5 takes 118
-//! steps with the caps and 11,821 without (order 2: 668); on the spin-up beam benchmark at
-//! rtol 1e-3, NDF order 5 takes 531 against 187,386 (order 2: 509).
+//! steps with the caps and 11,915 without (order 2: 668); on the spin-up beam benchmark at
+//! rtol 1e-3, NDF order 5 takes the 497 steps of order 2, against 183,974 without.
 //!
 //! [`Stats::order_caps`]: crate::stats::Stats::order_caps
 
@@ -52,6 +55,7 @@ use super::problem::Problem;
 use super::stability::{Spectrum, G, KAPPA};
 use super::stepper::{deferred_point, Scheme};
 use crate::error::Error;
+use crate::stats::Stats;
 use crate::system::{MassKind, OdeSystem};
 
 const DIF_U: [[f64; 5]; 5] = [
@@ -97,16 +101,18 @@ fn rescale(dif: &mut [f64], n: usize, k: usize, ratio: f64) {
     }
 }
 
-/// Spectrum of `M^-1 J` for the stability mechanism. For a state-dependent mass `mass.m` must
-/// hold `M(t, y)`; its LU is refreshed here (not counted: diagnostic only). Large second-order
-/// systems get the spectral-radius bound, with products that use the second-order block
-/// structure and the band of its Jacobian blocks; other large systems the bound of their Ritz
-/// values near the imaginary axis.
+/// Spectrum of `M^-1 J` for the stability mechanism, from the new Jacobian numbered `jacobian`:
+/// up to [`DENSE_MAX`](super::stability::DENSE_MAX) states its eigenvalues, above only its
+/// spectral radius (the eigenvalues near the axis are examined at the next factorization, by
+/// [`examine_spectrum`]), from products that use the second-order block structure and the band
+/// of its Jacobian blocks where there is one. For a state-dependent mass `mass.m` must hold
+/// `M(t, y)`; its LU is refreshed here (not counted: diagnostic only).
 fn update_spectrum(
     spec: &mut Spectrum,
     jac: &Jacobian,
     pattern: Option<&[(usize, usize)]>,
     mass: &mut Mass,
+    jacobian: usize,
 ) {
     if mass.kind == MassKind::StateDependent && !mass.factor_uncounted() {
         spec.known = false;
@@ -114,10 +120,10 @@ fn update_spectrum(
     }
     let jac = match jac {
         Jacobian::Dense(d) => d,
-        // The band form is used only above the size of the dense spectrum: the bound.
+        // The band form is used only above the size of the dense spectrum.
         Jacobian::Bands { m, jq, jv } => {
             let m = *m;
-            spec.update_bound(|x, ax| {
+            spec.update_radius(jacobian, |x, ax| {
                 ax[..m].copy_from_slice(&x[m..]);
                 ax[m..].iter_mut().for_each(|v| *v = 0.0);
                 if jq.border() > 0 {
@@ -138,7 +144,7 @@ fn update_spectrum(
         }
     };
     let n = jac.nrows();
-    if spec.uses_bound() {
+    if spec.uses_krylov() {
         let coords = mass.coordinates().or_else(|| {
             let m = n / 2;
             let top =
@@ -148,7 +154,7 @@ fn update_spectrum(
         match coords {
             Some(m) => {
                 let (kl, ku) = jacobian_bandwidth(jac, pattern, m);
-                spec.update_bound(|x, ax| {
+                spec.update_radius(jacobian, |x, ax| {
                     ax[..m].copy_from_slice(&x[m..]);
                     ax[m..].iter_mut().for_each(|v| *v = 0.0);
                     for j in 0..m {
@@ -163,7 +169,7 @@ fn update_spectrum(
                     mass.solve_uncounted(ax);
                 });
             }
-            None => spec.update_oscillatory_bound(|x, ax| {
+            None => spec.update_radius(jacobian, |x, ax| {
                 mat_vec(jac, x, ax);
                 mass.solve_uncounted(ax);
             }),
@@ -178,6 +184,25 @@ fn update_spectrum(
         }
     }
     spec.update();
+}
+
+/// A large system's spectrum near the imaginary axis, examined through the iteration matrix
+/// just factored (`lu`, `M - c J` with `c = hinvgak` and the Jacobian numbered `jacobian`) when
+/// the last examination is out of date; the solves are counted in `stats`.
+fn examine_spectrum(
+    spec: &mut Spectrum,
+    lu: &mut NewtonMatrix<f64>,
+    mass: &Mass,
+    c: f64,
+    jacobian: usize,
+    stats: &mut Stats,
+) {
+    if spec.examination_due(c, jacobian) {
+        stats.solves += spec.examine(c, jacobian, |x, bx| {
+            mass.mul(x, bx);
+            lu.solve(bx);
+        });
+    }
 }
 
 /// The state of an NDF (`bdf == false`) or BDF integration between steps.
@@ -286,7 +311,13 @@ impl Ndf {
         let use_stability = cfg.stability_detection && maxk >= 3 && fixed.is_none();
         let mut spec = Spectrum::new(if use_stability { n } else { 0 });
         if use_stability {
-            update_spectrum(&mut spec, &jac, p.analytic_pattern(), &mut mass);
+            update_spectrum(
+                &mut spec,
+                &jac,
+                p.analytic_pattern(),
+                &mut mass,
+                p.stats.jacobians,
+            );
         }
 
         let hmin = 16.0 * f64::EPSILON * t.abs();
@@ -326,6 +357,16 @@ impl Ndf {
         let mut lu = NewtonMatrix::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
         p.stats.lus += 1;
         let lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
+        if lu_ok && use_stability {
+            examine_spectrum(
+                &mut spec,
+                &mut lu,
+                &mass,
+                hinvgak,
+                p.stats.jacobians,
+                &mut p.stats,
+            );
+        }
         let propagated = cfg.propagated_estimate;
         Ok(Ndf {
             n,
@@ -449,6 +490,9 @@ impl Scheme for Ndf {
                 mass.make_current(p, (t, &y, h), &mut mcurrent)?;
                 p.stats.lus += 1;
                 lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
+                if lu_ok && use_stability {
+                    examine_spectrum(spec, lu, mass, hinvgak, p.stats.jacobians, &mut p.stats);
+                }
                 havrate = false;
             }};
         }
@@ -505,6 +549,8 @@ impl Scheme for Ndf {
             } else if nconhk >= k + 2 {
                 let temp = 1.2 * (err / rtol).powf(1.0 / (k + 1) as f64);
                 let mut hopt = if temp > 0.1 { absh / temp } else { 10.0 * absh };
+                // The step at the current order, where the stability limit refuses a change.
+                let (kstay, hstay) = (k, hopt.max(absh));
                 let mut kopt = k;
                 if k > 1 {
                     let errkm1 = est_norm!(&dif[(k - 1) * n..k * n]) * erconst[k - 2];
@@ -533,6 +579,12 @@ impl Scheme for Ndf {
                     p.stats.order_caps += 1;
                     let mut kc = k - 1;
                     loop {
+                        if kc == kstay && (kc <= 2 || spec.stable(kc, hstay, ndf)) {
+                            // An order increase refused: the order and step of no change.
+                            k = kc;
+                            absh = hstay;
+                            break;
+                        }
                         let errj = est_norm!(&dif[kc * n..(kc + 1) * n]) * erconst[kc - 1];
                         let temp = 1.3 * (errj / rtol).powf(1.0 / (kc + 1) as f64);
                         let hj = if temp > 0.1 {
@@ -570,7 +622,7 @@ impl Scheme for Ndf {
             noise.update(p, jac, y, mass);
             jcurrent = true;
             if use_stability {
-                update_spectrum(spec, jac, p.analytic_pattern(), mass);
+                update_spectrum(spec, jac, p.analytic_pattern(), mass, p.stats.jacobians);
             }
             k = 1;
             klast = 1;
@@ -706,7 +758,13 @@ impl Scheme for Ndf {
                         jcurrent = true;
                         mass.make_current(p, (t, y, h), &mut mcurrent)?;
                         if use_stability {
-                            update_spectrum(spec, jac, p.analytic_pattern(), mass);
+                            update_spectrum(
+                                spec,
+                                jac,
+                                p.analytic_pattern(),
+                                mass,
+                                p.stats.jacobians,
+                            );
                             let kold = k;
                             cap_order!();
                             if k != kold {

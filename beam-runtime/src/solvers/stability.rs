@@ -8,8 +8,8 @@
 //! step to step until the error estimate rejects steps: the integration crawls at step sizes of
 //! the order of `1 / |lambda|` although the mode is not excited.
 //!
-//! The mechanism here decides from the spectrum of the linearization, computed whenever a new
-//! Jacobian is formed (`M^-1 J`, the Jacobian taken with the mass matrix): it keeps the
+//! The mechanism here decides from the spectrum of the linearization (`M^-1 J`, the Jacobian
+//! taken with the mass matrix), computed whenever a new Jacobian is formed: it keeps the
 //! eigenvalues with `Re lambda <= 0` lying outside the 50-degree sector around the negative real
 //! axis (the only ones any of the formulas can be unstable for), and an order `k >= 3` is allowed
 //! with step `h` only if the characteristic polynomial of the constant-step order-`k` formula
@@ -25,60 +25,64 @@
 //! from the growth of the scaled differences.
 //!
 //! The eigen-decomposition costs `O(n^3)` per Jacobian and would dominate large systems, so above
-//! [`DENSE_MAX`] state components the spectrum is replaced by a bound `rho` on the moduli of the
-//! eigenvalues near the imaginary axis, and an order `k >= 3` is allowed only while
-//! `h rho < 1/2`, i.e. when no such eigenvalue can reach an instability region. The bound is
-//! taken where the eigenvalues near the axis come from:
+//! [`DENSE_MAX`] state components the eigenvalues near the axis are examined instead through the
+//! iteration matrix the step has just factored, `M - c J` with `c = h / ((1 - kappa) gamma_k)`:
+//! [`KRYLOV_DIM`] Arnoldi steps on `B = (M - c J)^-1 M`, one linear solve each. An eigenvalue
+//! `lambda` of `M^-1 J` is `mu = 1 / (1 - c lambda)` for `B`, which maps the left half-plane
+//! into the disk `|mu - 1/2| <= 1/2`, the imaginary axis onto its boundary circle and a real
+//! spectrum into `[0, 1]`; the modes near the axis are therefore the extreme points of `B`'s
+//! spectrum, where the Ritz values converge first, whatever their modulus relative to the rest
+//! of the spectrum, and most sharply where `c |lambda|` is of order one, the modes the orders'
+//! instability regions can reach at steps near `h`. (Ritz values of `M^-1 J` itself converge to
+//! the extremes of its own spectrum instead, and miss a lightly damped mode whose modulus lies
+//! inside the range of a stiff real spectrum.) The examination is repeated for a new Jacobian
+//! and whenever `c` has moved by more than a factor [`WINDOW`] from the last one. It decides:
 //!
-//! - A second-order system (`q' = v`, `M v' = F(q, v)`; the beam assemblies) has its undamped
-//!   and lightly damped modes `+-i omega` on the axis, from the lowest to the highest
-//!   frequency, so the bound is the spectral radius of `M^-1 J` from a few power iterations
-//!   (with the band structure of the Jacobian blocks, `O(n)` per iteration, no allocation).
-//!   This treats the whole spectrum as if it lay on the axis, which for an undamped structure
-//!   it does.
-//! - Any other system (diffusion, kinetics) gets the moduli of the Ritz values of `M^-1 J`
-//!   outside the 50-degree sector, from [`KRYLOV_DIM`] Arnoldi steps (one product with the
-//!   Jacobian each, then the eigenvalues of a small Hessenberg matrix). The Ritz values
-//!   converge first to the extreme points of the spectrum's convex hull, where the eigenvalue
-//!   near the axis of largest modulus lies, so a real or nearly real spectrum has no cap at all
-//!   (the 200-node heat equation of `tests/solvers.rs` at rtol 1e-7: 95 steps, as without the
-//!   mechanism, against 536 with the spectral radius), while an oscillatory one gets the bound
-//!   of its largest oscillatory eigenvalue, which covers the others near the axis of smaller
-//!   modulus. Not seen is an eigenvalue near the axis that lies inside the hull of the others
-//!   while larger in modulus than every Ritz value near the axis. When the Arnoldi process closes
-//!   on an invariant subspace before its last step (fewer distinct eigenvalues than steps, as
-//!   in a system of identical modes), the Ritz values are the eigenvalues and the exact test
-//!   decides as for a small system: 40 copies of the undamped stiff oscillator in 80 states
-//!   take the single oscillator's steps (`tests/stiff_oscillator.rs`; NDF/BDF order 5 at
-//!   rtol 1e-4: 95/118 steps, against 601/809 with the bound).
+//! - no Ritz value near the axis, on either side of it (a real or overdamped spectrum, whatever
+//!   the layout of the state): no cap (Ritz values of the non-normal `B` of an undamped
+//!   structure may fall outside its spectrum's hull, into the right half-plane, so those near
+//!   the axis there count too);
+//! - an invariant Krylov space (fewer distinct eigenvalues than steps, as in a system of
+//!   identical modes): its Ritz values are the eigenvalues, and the exact test applies as for a
+//!   small system: 40 copies of the undamped stiff oscillator in 80 states take the single
+//!   oscillator's steps (`tests/stiff_oscillator.rs`);
+//! - otherwise some eigenvalues near the axis are found, and with more eigenvalues than Ritz
+//!   values the others may lie anywhere along the axis (an undamped structure has its modes
+//!   there from the lowest frequency to the highest, and the Ritz values of the non-normal `B`
+//!   resolve only some of them): orders `k >= 3` are allowed only while `h rho < 1/2`, with
+//!   `rho` the spectral radius of `M^-1 J` from a few power iterations at the Jacobian (with
+//!   the band structure of second-order Jacobian blocks, `O(n)` per iteration).
 //!
-//! A large system runs at order 2 wherever an oscillatory eigenvalue with `h |lambda| >= 1/2`
-//! exists, where the exact test might have allowed more; a large second-order system does so
-//! wherever `h rho >= 1/2`, even when its modes are all overdamped (a real spectrum, which
-//! needs no cap), while the same oscillators with their states interleaved (not `[q, v]`, so
-//! that neither the mass nor the Jacobian shows the structure) get the Ritz values' bound
-//! instead. Order 2 is the default `max_order`
-//! of beam simulations anyway, and then no spectrum is computed at all.
+//! Measured in `tests/stiff_oscillator.rs` (40 oscillators, 80 states, rtol 1e-6, NDF / BDF up
+//! to order 5): all overdamped, 201 / 207 steps without a cap, as without the mechanism (the
+//! spectral-radius bound that second-order systems had before took 4409 / 5703); one lightly
+//! damped mode among overdamped ones, found and capped, within the tolerance where orders 3-5
+//! without the mechanism end 1.2e-4 / 6.2e-6 off; all undamped, the steps of order 2. The
+//! 200-node heat equation of `tests/solvers.rs` at rtol 1e-7: 95 steps, as without the
+//! mechanism. Order 2 is the default `max_order` of beam simulations, and then no spectrum is
+//! examined at all.
 
 use nalgebra::Complex;
 
 use super::eigen;
 
-/// Largest state size for which the eigenvalues are computed; above it, a bound (see the module
-/// documentation). Measured on the 16-element beam (96 states, NDF up to order 5, rtol 1e-3
-/// to 1e-6): the bound takes exactly the same order decisions (the same steps and order caps)
-/// as the eigenvalues, which cost about 2 ms per Jacobian there and 75 % of the run time
-/// (350 ms against 15 ms at rtol 1e-3, measured with `nalgebra`'s Schur decomposition when
-/// the limit was lowered from 200; the eigenvalue-only iteration of the `eigen` module is
-/// about 1.6 times faster, 1.2 ms at 96 states in `cargo bench --bench solvers`, which leaves
-/// the bound far ahead).
+/// Largest state size for which the eigenvalues are computed; above it, they are examined
+/// through the iteration matrix (see the module documentation). On the 16-element beam (96
+/// states) the eigenvalues cost about 2 ms per Jacobian, 75 % of the run time at rtol 1e-3
+/// (350 ms against 15 ms, measured with `nalgebra`'s Schur decomposition when the limit was
+/// lowered from 200; the eigenvalue-only iteration of the `eigen` module is about 1.6 times
+/// faster, 1.2 ms at 96 states in `cargo bench --bench solvers`).
 pub(crate) const DENSE_MAX: usize = 64;
 
-/// Power iterations for the spectral-radius bound.
+/// Power iterations for the spectral radius of a large system.
 const POWER_ITERATIONS: usize = 40;
 
-/// Arnoldi steps for the Ritz values of a large system without second-order structure.
+/// Arnoldi steps of the examination of a large system.
 pub(crate) const KRYLOV_DIM: usize = 24;
+
+/// The factor by which the iteration matrix's `c = h / ((1 - kappa) gamma_k)` may move from that
+/// of the last examination of a large system before a new one.
+const WINDOW: f64 = 4.0;
 
 /// Eigenvalues of the linearization that can make orders 3..=5 unstable.
 #[derive(Clone, Debug, Default)]
@@ -86,14 +90,22 @@ pub(crate) struct Spectrum {
     eigs: Vec<Complex<f64>>,
     /// Whether a spectrum has been computed (the mechanism is active).
     pub known: bool,
-    /// The spectral-radius bound used instead of `eigs` for large systems.
+    /// A bound on the moduli of the eigenvalues near the axis, used instead of `eigs` where
+    /// these are not all known.
     bound: Option<f64>,
+    /// The spectral-radius estimate of a large system's `M^-1 J` and the Jacobian it belongs to
+    /// ([`update_radius`](Spectrum::update_radius)).
+    radius: Option<(f64, usize)>,
+    /// The vectors of the power iteration and the examination's product (large systems only;
+    /// empty otherwise).
     x: Vec<f64>,
     ax: Vec<f64>,
     /// The orthonormal Krylov basis (`n` by `KRYLOV_DIM + 1`, column-major) and the Hessenberg
     /// matrix of the Arnoldi process (`KRYLOV_DIM + 1` by `KRYLOV_DIM`) for the Ritz values.
     basis: Vec<f64>,
     hess: Vec<f64>,
+    /// The `c` of the iteration matrix `M - c J` and the Jacobian of the last examination.
+    examined: Option<(f64, usize)>,
     /// State size, the matrix of the eigenvalue computation and its scratch (up to
     /// [`DENSE_MAX`]; above, `a` and `scratch` serve the Ritz values).
     n: usize,
@@ -108,7 +120,7 @@ const SECTOR: f64 = 1.19;
 
 impl Spectrum {
     /// The column-major `n`-by-`n` buffer that [`update`](Self::update) reads `M^-1 J` from
-    /// (only up to [`DENSE_MAX`]; above, a bound is used).
+    /// (only up to [`DENSE_MAX`]; above, the spectrum is examined instead).
     pub(crate) fn matrix_mut(&mut self) -> &mut [f64] {
         &mut self.a
     }
@@ -147,7 +159,8 @@ impl Spectrum {
     }
 
     /// Storage for a system of size `n`: the matrix and scratch of the eigenvalues up to
-    /// [`DENSE_MAX`], the vectors of the power iteration above (nothing for `n = 0`).
+    /// [`DENSE_MAX`], the Krylov basis and Hessenberg matrix of the examination above (nothing
+    /// for `n = 0`).
     pub(crate) fn new(n: usize) -> Self {
         if n > DENSE_MAX {
             let m = KRYLOV_DIM;
@@ -172,89 +185,75 @@ impl Spectrum {
         }
     }
 
-    /// Whether this spectrum is a bound (large systems) rather than eigenvalues.
-    pub(crate) fn uses_bound(&self) -> bool {
-        !self.x.is_empty()
+    /// Whether this is a large system's spectrum, examined through the iteration matrix
+    /// ([`examine`](Self::examine)) rather than computed from `M^-1 J`.
+    pub(crate) fn uses_krylov(&self) -> bool {
+        !self.ax.is_empty()
     }
 
-    /// Replaces the bound by the spectral radius of `A`, estimated from [`POWER_ITERATIONS`]
-    /// power iterations: `apply(x, ax)` must write `A x` into `ax`. The radius is taken from
-    /// two-step growth `sqrt(|A^2 x| / |x|)`, which converges also for the conjugate pairs of
-    /// undamped modes, and enlarged by 10 %.
-    pub(crate) fn update_bound(&mut self, mut apply: impl FnMut(&[f64], &mut [f64])) {
-        let n = self.x.len();
-        for i in 0..n {
-            self.x[i] = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
-        }
-        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
-        let mut nx = norm(&self.x);
-        let mut prev_growth = 0.0_f64;
-        let mut rho = 0.0_f64;
-        for it in 0..POWER_ITERATIONS {
-            apply(&self.x, &mut self.ax);
-            let na = norm(&self.ax);
-            if !na.is_finite() {
-                self.known = false;
-                self.bound = None;
-                return;
+    /// Whether a large system's spectrum needs a new examination for the iteration matrix
+    /// `M - c J` of the Jacobian numbered `jacobian` (`Stats::jacobians` when it was formed): it
+    /// has none yet, the Jacobian is a different one, or `c` has moved out of the window of
+    /// [`WINDOW`] around the `c` of the last examination.
+    pub(crate) fn examination_due(&self, c: f64, jacobian: usize) -> bool {
+        self.uses_krylov()
+            && match self.examined {
+                None => true,
+                Some((c0, j0)) => j0 != jacobian || !(c0 / WINDOW..=c0 * WINDOW).contains(&c),
             }
-            if na == 0.0 {
-                break;
-            }
-            let growth = na / nx;
-            if it > 0 {
-                rho = rho.max((growth * prev_growth).sqrt());
-            }
-            prev_growth = growth;
-            let inv = 1.0 / na;
-            for i in 0..n {
-                self.x[i] = self.ax[i] * inv;
-            }
-            nx = 1.0;
-        }
-        self.known = true;
-        self.bound = Some(1.1 * rho.max(prev_growth));
     }
 
-    /// Replaces the bound by the largest modulus of the Ritz values of `A` outside the sector
-    /// (zero when there is none), from [`KRYLOV_DIM`] steps of the Arnoldi process with
-    /// classical Gram-Schmidt applied twice: `apply(x, ax)` must write `A x` into `ax`. When the
-    /// process ends earlier in an invariant subspace (`A` has fewer distinct eigenvalues than
-    /// steps, as a system of identical modes), its Ritz values are the eigenvalues and are
-    /// kept for the exact test instead. Falls back to the spectral-radius bound of
-    /// [`update_bound`](Self::update_bound) when the eigenvalues of the Hessenberg matrix do
-    /// not converge.
-    pub(crate) fn update_oscillatory_bound(&mut self, mut apply: impl FnMut(&[f64], &mut [f64])) {
-        let n = self.x.len();
+    /// Replaces the stored eigenvalues of a large system by those near the imaginary axis among
+    /// the Ritz values of `B = (M - c J)^-1 M`, from [`KRYLOV_DIM`] steps of the Arnoldi process
+    /// (classical Gram-Schmidt applied twice): `apply(x, bx)` must write `B x` into `bx`, with
+    /// the iteration matrix factored at `c > 0`. An eigenvalue `mu` of `B` is
+    /// `1 / (1 - c lambda)` for the eigenvalue `lambda` of `M^-1 J`, so the imaginary axis maps
+    /// onto the circle `|mu - 1/2| = 1/2` that bounds the image of the left half-plane: the
+    /// eigenvalues near the axis are the extreme points of `B`'s spectrum, where the Ritz values
+    /// converge first, while a real spectrum maps into `[0, 1]`. Returns the number of products
+    /// applied (each one linear solve). When the process ends earlier in an invariant subspace
+    /// (fewer distinct eigenvalues than steps), its Ritz values are the eigenvalues. A non-finite
+    /// product leaves the spectrum unknown (no cap); a Hessenberg matrix whose eigenvalues do not
+    /// converge caps every step at order 2 until the next examination.
+    pub(crate) fn examine(
+        &mut self,
+        c: f64,
+        jacobian: usize,
+        mut apply: impl FnMut(&[f64], &mut [f64]),
+    ) -> usize {
+        self.examined = Some((c, jacobian));
+        self.eigs.clear();
+        self.bound = None;
+        let n = self.ax.len();
         let m = KRYLOV_DIM.min(n);
         let ld = KRYLOV_DIM + 1;
         self.hess.fill(0.0);
         let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
-        for i in 0..n {
-            self.x[i] = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
+        let start = &mut self.basis[..n];
+        for (i, v) in start.iter_mut().enumerate() {
+            *v = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
         }
-        let nx = norm(&self.x);
-        for i in 0..n {
-            self.basis[i] = self.x[i] / nx;
-        }
+        let nx = norm(start);
+        start.iter_mut().for_each(|v| *v /= nx);
         let mut dim = m;
         let mut invariant = false;
         let mut hmax = 0.0_f64;
+        let mut products = 0;
         for j in 0..m {
             let (done, rest) = self.basis.split_at_mut((j + 1) * n);
             apply(&done[j * n..], &mut self.ax);
+            products += 1;
             if !self.ax.iter().all(|v| v.is_finite()) {
                 self.known = false;
-                self.bound = None;
-                return;
+                return products;
             }
             for _ in 0..2 {
                 for i in 0..=j {
                     let vi = &done[i * n..(i + 1) * n];
-                    let c: f64 = vi.iter().zip(&self.ax).map(|(a, b)| a * b).sum();
-                    self.hess[j * ld + i] += c;
+                    let h: f64 = vi.iter().zip(&self.ax).map(|(a, b)| a * b).sum();
+                    self.hess[j * ld + i] += h;
                     for (w, v) in self.ax.iter_mut().zip(vi) {
-                        *w -= c * v;
+                        *w -= h * v;
                     }
                 }
             }
@@ -275,16 +274,14 @@ impl Spectrum {
                 }
             }
         }
-        for c in 0..dim {
-            for r in 0..dim {
-                self.a[c * dim + r] = self.hess[c * ld + r];
-            }
-        }
-        self.eigs.clear();
+        self.known = true;
         if hmax == 0.0 {
-            self.known = true;
-            self.bound = Some(0.0);
-            return;
+            return products;
+        }
+        for col in 0..dim {
+            for row in 0..dim {
+                self.a[col * dim + row] = self.hess[col * ld + row];
+            }
         }
         if !eigen::eigenvalues(
             &mut self.a[..dim * dim],
@@ -293,21 +290,83 @@ impl Spectrum {
             &mut self.eigs,
         ) {
             self.eigs.clear();
-            self.update_bound(apply);
-            return;
+            self.bound = Some(self.radius_of(jacobian));
+            return products;
         }
+        let one = Complex::new(1.0, 0.0);
+        for l in self.eigs.iter_mut() {
+            // mu = 0 is an eigenvalue at infinity, where every order is stable.
+            *l = if l.norm() > 0.0 {
+                (one - one / *l) / c
+            } else {
+                Complex::new(-f64::INFINITY, 0.0)
+            };
+        }
+        // Ritz values of a non-normal `B` (an undamped structure's, whose eigenvalues lie on
+        // the circle) may lie outside its spectrum's hull, mapped to the right half-plane: near
+        // the axis on either side is kept.
         self.eigs
-            .retain(|l| l.re <= 1e-12 * hmax && l.im.abs() >= SECTOR * (-l.re).max(0.0));
-        self.known = true;
-        if invariant {
-            // The Krylov space of a start vector with a component along every eigenvector is
-            // invariant only once it holds every distinct eigenvalue: the exact test applies.
-            self.bound = None;
-            return;
+            .retain(|l| l.re.is_finite() && l.im.abs() >= SECTOR * l.re.abs() && l.norm() > 0.0);
+        if !invariant && !self.eigs.is_empty() {
+            // More eigenvalues than Ritz values, some of them near the axis: the Ritz values of
+            // a spectrum spread along the axis (an undamped structure has its modes there from
+            // the lowest frequency to the highest) resolve only some of its eigenvalues, and
+            // those they do not may lie anywhere along it, so every modulus up to the spectral
+            // radius is assumed taken.
+            self.eigs.clear();
+            self.bound = Some(self.radius_of(jacobian));
         }
-        let rho = self.eigs.iter().fold(0.0_f64, |r, l| r.max(l.norm()));
-        self.eigs.clear();
-        self.bound = Some(1.1 * rho);
+        products
+    }
+
+    /// The spectral radius of the Jacobian numbered `jacobian`, or infinity (every order above
+    /// 2 refused) when it has none.
+    fn radius_of(&self, jacobian: usize) -> f64 {
+        match self.radius {
+            Some((rho, j)) if j == jacobian => rho,
+            _ => f64::INFINITY,
+        }
+    }
+
+    /// Sets the spectral-radius estimate of a large system's `A = M^-1 J` for the Jacobian
+    /// numbered `jacobian`, from [`POWER_ITERATIONS`] power iterations: `apply(x, ax)` must write
+    /// `A x` into `ax`. The radius is taken from the two-step growth `sqrt(|A^2 x| / |x|)`,
+    /// which converges also for the conjugate pairs of undamped modes, and enlarged by 10 %. A
+    /// non-finite product leaves it unknown (infinite).
+    pub(crate) fn update_radius(
+        &mut self,
+        jacobian: usize,
+        mut apply: impl FnMut(&[f64], &mut [f64]),
+    ) {
+        self.radius = None;
+        let n = self.x.len();
+        for (i, v) in self.x.iter_mut().enumerate() {
+            *v = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
+        }
+        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let mut nx = norm(&self.x);
+        let mut prev_growth = 0.0_f64;
+        let mut rho = 0.0_f64;
+        for it in 0..POWER_ITERATIONS {
+            apply(&self.x, &mut self.ax);
+            let na = norm(&self.ax);
+            if !na.is_finite() {
+                return;
+            }
+            if na == 0.0 {
+                break;
+            }
+            let growth = na / nx;
+            if it > 0 {
+                rho = rho.max((growth * prev_growth).sqrt());
+            }
+            prev_growth = growth;
+            for i in 0..n {
+                self.x[i] = self.ax[i] / na;
+            }
+            nx = 1.0;
+        }
+        self.radius = Some((1.1 * rho.max(prev_growth), jacobian));
     }
 
     /// Whether the order-`k` formula is stable with step `h` for every stored eigenvalue.
@@ -316,7 +375,6 @@ impl Spectrum {
             return true;
         }
         if let Some(rho) = self.bound {
-            let _ = ndf;
             return h * rho < Z_MIN;
         }
         self.eigs.iter().all(|l| {
@@ -452,65 +510,178 @@ mod tests {
         assert!(!root_condition(1, Complex::new(0.5, 0.0), false));
     }
 
-    /// `A x` for a block-diagonal matrix: `reals` on the diagonal, then 2-by-2 blocks
-    /// `[[-d, w], [-w, -d]]` (eigenvalues `-d +- i w`) for each `(d, w)`.
-    fn block_diagonal(reals: &[f64], pairs: &[(f64, f64)], x: &[f64], ax: &mut [f64]) {
-        let r = reals.len();
-        for i in 0..r {
-            ax[i] = reals[i] * x[i];
+    /// A block-diagonal `A`: `reals` on the diagonal, then 2-by-2 blocks `[[-d, w], [-w, -d]]`
+    /// (eigenvalues `-d +- i w`) for each `(d, w)`.
+    struct BlockDiagonal {
+        reals: Vec<f64>,
+        pairs: Vec<(f64, f64)>,
+    }
+
+    impl BlockDiagonal {
+        fn size(&self) -> usize {
+            self.reals.len() + 2 * self.pairs.len()
         }
-        for (j, &(d, w)) in pairs.iter().enumerate() {
-            let (a, b) = (x[r + 2 * j], x[r + 2 * j + 1]);
-            ax[r + 2 * j] = -d * a + w * b;
-            ax[r + 2 * j + 1] = -w * a - d * b;
+
+        /// `(I - c A)^-1 x`, the product the examination takes (identity mass).
+        fn shift_invert(&self, c: f64, x: &[f64], bx: &mut [f64]) {
+            let r = self.reals.len();
+            for i in 0..r {
+                bx[i] = x[i] / (1.0 - c * self.reals[i]);
+            }
+            for (j, &(d, w)) in self.pairs.iter().enumerate() {
+                let (a, b) = (x[r + 2 * j], x[r + 2 * j + 1]);
+                let (p, q) = (1.0 + c * d, c * w);
+                let det = p * p + q * q;
+                bx[r + 2 * j] = (p * a + q * b) / det;
+                bx[r + 2 * j + 1] = (p * b - q * a) / det;
+            }
+        }
+
+        /// `A x`.
+        fn apply(&self, x: &[f64], ax: &mut [f64]) {
+            let r = self.reals.len();
+            for i in 0..r {
+                ax[i] = self.reals[i] * x[i];
+            }
+            for (j, &(d, w)) in self.pairs.iter().enumerate() {
+                let (a, b) = (x[r + 2 * j], x[r + 2 * j + 1]);
+                ax[r + 2 * j] = -d * a + w * b;
+                ax[r + 2 * j + 1] = -w * a - d * b;
+            }
+        }
+
+        fn eigenvalues(&self) -> Vec<Complex<f64>> {
+            let mut e: Vec<Complex<f64>> =
+                self.reals.iter().map(|&r| Complex::new(r, 0.0)).collect();
+            for &(d, w) in &self.pairs {
+                e.extend([Complex::new(-d, w), Complex::new(-d, -w)]);
+            }
+            e
+        }
+
+        /// The spectrum as the NDF/BDF find it: the radius with the Jacobian, the
+        /// examination at a factorization with `c`.
+        fn examined(&self, c: f64) -> Spectrum {
+            let mut spec = Spectrum::new(self.size());
+            spec.update_radius(1, |x, ax| self.apply(x, ax));
+            let products = spec.examine(c, 1, |x, bx| self.shift_invert(c, x, bx));
+            assert!(spec.known && products <= KRYLOV_DIM);
+            spec
+        }
+    }
+
+    /// Checks that `spec` never allows an order that the exact test on every eigenvalue of `a`
+    /// refuses, for steps across the examination's window around `c`, and returns how many
+    /// orders the exact test refuses.
+    fn compare_with_exact(spec: &Spectrum, a: &BlockDiagonal, c: f64) -> usize {
+        let eigs = a.eigenvalues();
+        let mut refusals = 0;
+        for i in -20..=20 {
+            let h = c * WINDOW.powf(i as f64 / 20.0);
+            for ndf in [false, true] {
+                for k in 3..=5 {
+                    let exact = eigs
+                        .iter()
+                        .all(|l| (*l * h).norm() < Z_MIN || root_condition(k, *l * h, ndf));
+                    assert!(exact || !spec.stable(k, h, ndf), "h={h:e} k={k} ndf={ndf}");
+                    refusals += usize::from(!exact);
+                }
+            }
+        }
+        refusals
+    }
+
+    /// 150 real eigenvalues from -1 to -1e5, and the pairs `-d +- i w` of `pairs`.
+    fn real_spread(pairs: Vec<(f64, f64)>) -> BlockDiagonal {
+        BlockDiagonal {
+            reals: (0..150).map(|i| -(10f64).powf(i as f64 / 30.0)).collect(),
+            pairs,
         }
     }
 
     #[test]
-    fn ritz_bound_ignores_a_real_spectrum_and_finds_the_largest_oscillatory_eigenvalue() {
-        // A real spectrum spread over five decades: nothing near the imaginary axis, no cap.
-        let reals: Vec<f64> = (0..200).map(|i| -(10f64).powf(i as f64 / 40.0)).collect();
-        let mut spec = Spectrum::new(200);
-        spec.update_oscillatory_bound(|x, ax| block_diagonal(&reals, &[], x, ax));
-        assert!(spec.known);
-        assert_eq!(spec.bound, Some(0.0));
-        assert!(spec.stable(5, 1e3, true) && spec.stable(5, 1e3, false));
-
-        // The same real spectrum (down to -1e5) with lightly damped pairs up to 1000 rad/s:
-        // the bound is that of the pair of largest modulus (within the Ritz values' accuracy,
-        // and the 10 % enlargement), and caps orders 3-5 for `h >= 0.5 / bound`.
-        let reals: Vec<f64> = (0..100).map(|i| -(10f64).powf(i as f64 / 20.0)).collect();
-        let pairs: Vec<(f64, f64)> = (1..=50).map(|j| (0.01, 20.0 * j as f64)).collect();
-        let mut spec = Spectrum::new(200);
-        spec.update_oscillatory_bound(|x, ax| block_diagonal(&reals, &pairs, x, ax));
-        let rho = spec.bound.unwrap();
-        assert!((900.0..=1100.0).contains(&rho), "bound {rho}");
-        assert!(spec.stable(5, 0.4 / rho, true));
-        assert!(!spec.stable(3, 0.6 / rho, false));
-        assert_eq!(spec.max_stable_order(5, 0.6 / rho, true), 2);
+    fn a_real_spectrum_has_no_eigenvalue_near_the_axis() {
+        // Five decades of real eigenvalues: orders 3 to 5 at every step size.
+        for c in [1e-4, 1e-2, 1.0] {
+            let spec = real_spread(vec![]).examined(c);
+            assert!(
+                spec.eigs.is_empty() && spec.bound.is_none(),
+                "{:?}",
+                spec.eigs
+            );
+            assert!(spec.stable(5, 1e3, true) && spec.stable(5, 1e3, false));
+        }
     }
 
     #[test]
-    fn an_invariant_krylov_space_gives_the_exact_test() {
+    fn a_lightly_damped_pair_among_real_eigenvalues_is_found_wherever_it_lies() {
+        // One pair -0.01 +- i w among the real eigenvalues: where it lies inside the real
+        // spectrum's range (w = 10, 100), Ritz values of `A` itself converge to the real
+        // extremes and miss it; those of the shift-inverted matrix find it where the window
+        // covers it (c w of order one), and the orders are then capped up to the spectral
+        // radius (1e5; its estimate from the power iteration, 1.02e5 with the 10 % margin).
+        for w in [10.0, 100.0, 1e4] {
+            let a = real_spread(vec![(0.01, w)]);
+            for cw in [0.3, 1.0, 3.0] {
+                let c = cw / w;
+                let spec = a.examined(c);
+                let rho = spec.bound.unwrap_or(0.0);
+                assert!((0.9e5..1.2e5).contains(&rho), "w={w} c={c}: {rho}");
+                assert!(compare_with_exact(&spec, &a, c) > 0, "w={w} c={c}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_spectrum_along_the_axis_is_capped_where_the_exact_test_caps_it() {
+        // 100 real eigenvalues down to -1e5 and 50 lightly damped pairs from 20 to 1000 rad/s,
+        // more distinct eigenvalues than Arnoldi steps: within the window the examined spectrum
+        // refuses every order the exact test refuses (checked in `compare_with_exact`).
+        let a = BlockDiagonal {
+            reals: (0..100).map(|i| -(10f64).powf(i as f64 / 20.0)).collect(),
+            pairs: (1..=50).map(|j| (0.01, 20.0 * j as f64)).collect(),
+        };
+        for c in [1e-3, 1e-2] {
+            let spec = a.examined(c);
+            assert!(compare_with_exact(&spec, &a, c) > 0, "c={c}");
+        }
+    }
+
+    #[test]
+    fn an_invariant_krylov_space_gives_the_eigenvalues() {
         // 100 copies of three undamped modes: six distinct eigenvalues, found exactly (some
         // twice over, as rounding lets the process run on past the sixth step before the
         // subspace closes), so the orders are decided by the root condition as for a small
         // system.
-        let pairs: Vec<(f64, f64)> = (0..100).map(|j| (0.0, [1.0, 3.0, 1000.0][j % 3])).collect();
-        let mut spec = Spectrum::new(200);
-        spec.update_oscillatory_bound(|x, ax| block_diagonal(&[], &pairs, x, ax));
-        assert!(spec.known);
+        let a = BlockDiagonal {
+            reals: vec![],
+            pairs: (0..100).map(|j| (0.0, [1.0, 3.0, 1000.0][j % 3])).collect(),
+        };
+        let spec = a.examined(0.01);
         assert_eq!(spec.bound, None);
         let near =
-            |l: &Complex<f64>, w: f64| (l.im.abs() - w).abs() < 1e-9 * w && l.re.abs() < 1e-9;
+            |l: &Complex<f64>, w: f64| (l.im.abs() - w).abs() < 1e-9 * w && l.re.abs() < 1e-9 * w;
         for w in [1.0, 3.0, 1000.0] {
             assert!(spec.eigs.iter().any(|l| near(l, w)), "{w}: {:?}", spec.eigs);
         }
         let all = |l: &Complex<f64>| [1.0, 3.0, 1000.0].iter().any(|&w| near(l, w));
         assert!(spec.eigs.iter().all(all), "{:?}", spec.eigs);
         // Far beyond the instability region of every mode (|h lambda| >= 1e4 with BDF3 on the
-        // imaginary axis) the exact test allows order 3 where the bound would not.
+        // imaginary axis) order 3 is stable.
         assert!(spec.stable(3, 1e4, false));
         assert!(!spec.stable(3, 1.0, false));
+    }
+
+    #[test]
+    fn an_examination_is_due_for_a_new_jacobian_or_outside_the_window() {
+        let mut spec = Spectrum::new(100);
+        assert!(spec.examination_due(1.0, 1));
+        spec.examine(1.0, 1, |x, bx| bx.copy_from_slice(x));
+        assert!(spec.known && spec.eigs.is_empty() && spec.bound.is_none());
+        assert!(!spec.examination_due(1.0, 1) && !spec.examination_due(3.9, 1));
+        assert!(!spec.examination_due(0.26, 1));
+        assert!(spec.examination_due(4.1, 1) && spec.examination_due(0.24, 1));
+        assert!(spec.examination_due(1.0, 2));
+        assert!(!Spectrum::new(64).examination_due(1.0, 1));
     }
 }
