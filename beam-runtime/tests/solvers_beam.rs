@@ -8,7 +8,7 @@
 //! | ndf, max order 2 | 497 |
 //! | trbdf2 | 346 |
 //! | ndf, max order 5, stability detection | 497 |
-//! | bdf, max order 5, stability detection | 579 |
+//! | bdf, max order 5, stability detection | 599 |
 //! | trapezoidal | 1359 |
 //! | bdf, max order 5, no detection | 144,128 |
 //! | ndf, max order 5, no detection | 183,974 |

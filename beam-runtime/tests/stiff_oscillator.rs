@@ -17,11 +17,11 @@
 //!
 //! | zeta | rtol | order 2 | order 5, no detection | order 5, detection |
 //! |---|---|---|---|---|
-//! | 0 | 1e-3 | 507 / 828 | 705 / 853 | 676 / 699 |
-//! | 0 | 1e-4 | 3110 / 5643 | 25821 / 23986 | 2779 / 3784 |
-//! | 0 | 1e-5 | 13707 / 15605 | 25681 / 25608 | 13426 / 15918 |
-//! | 1e-4 | 1e-3 | 673 / 744 | 726 / 855 | 676 / 925 |
-//! | 1e-4 | 1e-4 | 2525 / 5967 | 25844 / 11201 | 2096 / 3932 |
+//! | 0 | 1e-3 | 507 / 828 | 705 / 853 | 676 / 847 |
+//! | 0 | 1e-4 | 3110 / 5643 | 25821 / 23986 | 2779 / 4266 |
+//! | 0 | 1e-5 | 13707 / 15605 | 25681 / 25608 | 13319 / 17345 |
+//! | 1e-4 | 1e-3 | 673 / 744 | 726 / 855 | 676 / 741 |
+//! | 1e-4 | 1e-4 | 2525 / 5967 | 25844 / 11201 | 3067 / 5606 |
 //!
 //! With `ode15s`'s estimate every variant, order 2 included, ends up following the fast mode at
 //! rtol 1e-5 (13,000-27,000 steps), and less accurately than the propagated estimate does in
@@ -317,10 +317,10 @@ fn a_large_overdamped_structure_runs_uncapped() {
 
 #[test]
 fn a_lightly_damped_mode_among_overdamped_ones_is_found() {
-    // zeta = 5 except zeta = 1e-4 for the mode at 100 rad/s, which lies inside the range of
+    // zeta = 5 except zeta = 1e-4 for the mode at 112 rad/s, which lies inside the range of
     // the real spectrum, where Ritz values of `M^-1 J` itself (this mechanism's former choice
     // for systems without second-order structure) do not see it. Measured (NDF / BDF): with
-    // the mechanism 4308 / 5531 steps and final errors 5.7e-7 / 7.0e-7; without, the orders
+    // the mechanism 3722 / 4863 steps and final errors 9.0e-7 / 8.5e-7; without, the orders
     // 3-5 go unstable on that mode, 2622 / 2566 steps with errors 1.2e-4 / 6.2e-6.
     let zeta = |j| if j == 20 { 1e-4 } else { 5.0 };
     for method in [Method::Ndf, Method::Bdf] {
@@ -340,9 +340,9 @@ fn a_lightly_damped_mode_among_overdamped_ones_is_found() {
 #[test]
 fn a_large_undamped_structure_runs_as_at_order_two() {
     // Every mode undamped: the spectrum lies along the imaginary axis from 1.1 to 8900 rad/s,
-    // more eigenvalues than Arnoldi steps, so the examination assumes every modulus between
-    // its Ritz values taken. Measured: NDF 6008 steps, BDF 8087, as at order 2 (6008 / 8036;
-    // without the mechanism orders 3-5 crawl: the step cap of 200,000 at t = 7.8 / 9.0).
+    // more eigenvalues than Arnoldi steps, so the spectral radius bounds it. Measured: NDF
+    // 4871 steps, BDF 6427, the steps of order 2 (without the mechanism orders 3-5 crawl: the
+    // step cap of 200,000 at t = 7.8 / 9.0).
     for method in [Method::Ndf, Method::Bdf] {
         let mut sys = Oscillators::new(|_| 0.0, false);
         let (two, e_two) = run_oscillators(method, &mut sys, 2, true);
@@ -351,7 +351,7 @@ fn a_large_undamped_structure_runs_as_at_order_two() {
             "undamped {method}: {five:?}, error {e_five:.2e}; order 2 {two:?}, error {e_two:.2e}"
         );
         assert!(
-            five.steps as f64 <= 1.1 * two.steps as f64 && e_five <= 1.5 * e_two,
+            five.steps as f64 <= 1.02 * two.steps as f64 && e_five <= 1.1 * e_two,
             "{method}: {five:?} against {two:?}, errors {e_five:e} and {e_two:e}"
         );
     }

@@ -27,10 +27,11 @@
 //! order `k >= 3` with a step `h` for which the characteristic polynomial of the order-`k`
 //! formula at `h lambda` has a root outside the unit circle (decided by the Schur-Cohn test, for
 //! eigenvalues at least 50 degrees from the negative real axis, with `Re lambda <= 0` and
-//! `|h lambda| >= 1/2`).
+//! `|h lambda| >= 1/2`; for a large system, Ritz values near the axis on either side of it
+//! call for the bound).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
 //! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 497
-//! steps with detection and 183,974 without (BDF: 579 and 144,128); the order-2 NDF takes 497,
+//! steps with detection and 183,974 without (BDF: 599 and 144,128); the order-2 NDF takes 497,
 //! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES, the heat equation on 200
 //! nodes of `tests/solvers.rs`: 95 steps at rtol 1e-7, as without the mechanism) are
 //! unaffected.

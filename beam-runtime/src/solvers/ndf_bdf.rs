@@ -188,7 +188,9 @@ fn update_spectrum(
 
 /// A large system's spectrum near the imaginary axis, examined through the iteration matrix
 /// just factored (`lu`, `M - c J` with `c = hinvgak` and the Jacobian numbered `jacobian`) when
-/// the last examination is out of date; the solves are counted in `stats`.
+/// the last examination is out of date; returns whether it was. Its solves with the iteration
+/// matrix are counted in `stats` (the mass solves of the spectral radius, like those of a small
+/// system's eigenvalues, are diagnostics and are not).
 fn examine_spectrum(
     spec: &mut Spectrum,
     lu: &mut NewtonMatrix<f64>,
@@ -196,13 +198,15 @@ fn examine_spectrum(
     c: f64,
     jacobian: usize,
     stats: &mut Stats,
-) {
-    if spec.examination_due(c, jacobian) {
-        stats.solves += spec.examine(c, jacobian, |x, bx| {
-            mass.mul(x, bx);
-            lu.solve(bx);
-        });
+) -> bool {
+    if !spec.examination_due(c, jacobian) {
+        return false;
     }
+    stats.solves += spec.examine(c, jacobian, |x, bx| {
+        mass.mul(x, bx);
+        lu.solve(bx);
+    });
+    true
 }
 
 /// The state of an NDF (`bdf == false`) or BDF integration between steps.
@@ -490,8 +494,21 @@ impl Scheme for Ndf {
                 mass.make_current(p, (t, &y, h), &mut mcurrent)?;
                 p.stats.lus += 1;
                 lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
-                if lu_ok && use_stability {
-                    examine_spectrum(spec, lu, mass, hinvgak, p.stats.jacobians, &mut p.stats);
+                let examined = lu_ok
+                    && use_stability
+                    && examine_spectrum(spec, lu, mass, hinvgak, p.stats.jacobians, &mut p.stats);
+                if examined && k >= 3 {
+                    // The new examination applies to this step already: an order it refuses is
+                    // capped, and the matrix factored again (`c` moves by less than the window).
+                    let kst = spec.max_stable_order(k, absh, ndf);
+                    if kst < k {
+                        k = kst;
+                        p.stats.order_caps += 1;
+                        hinvgak = h * invga[k - 1];
+                        nconhk = 0;
+                        p.stats.lus += 1;
+                        lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
+                    }
                 }
                 havrate = false;
             }};
@@ -549,8 +566,6 @@ impl Scheme for Ndf {
             } else if nconhk >= k + 2 {
                 let temp = 1.2 * (err / rtol).powf(1.0 / (k + 1) as f64);
                 let mut hopt = if temp > 0.1 { absh / temp } else { 10.0 * absh };
-                // The step at the current order, where the stability limit refuses a change.
-                let (kstay, hstay) = (k, hopt.max(absh));
                 let mut kopt = k;
                 if k > 1 {
                     let errkm1 = est_norm!(&dif[(k - 1) * n..k * n]) * erconst[k - 2];
@@ -561,6 +576,10 @@ impl Scheme for Ndf {
                         kopt = k - 1;
                     }
                 }
+                // The order and step chosen without the increase, for when the stability limit
+                // refuses it.
+                let (kcur, without_increase) =
+                    (k, if hopt > absh { (kopt, hopt) } else { (k, absh) });
                 if k < maxk {
                     let errkp1 = est_norm!(&dif[(k + 1) * n..(k + 2) * n]) * erconst[k];
                     let temp = 1.4 * (errkp1 / rtol).powf(1.0 / (k + 2) as f64);
@@ -575,29 +594,30 @@ impl Scheme for Ndf {
                     k = kopt;
                 }
                 if spec.known && k >= 3 && !spec.stable(k, absh, ndf) {
-                    // Cap the order and give the capped order the step its own estimate allows.
                     p.stats.order_caps += 1;
-                    let mut kc = k - 1;
-                    loop {
-                        if kc == kstay && (kc <= 2 || spec.stable(kc, hstay, ndf)) {
-                            // An order increase refused: the order and step of no change.
-                            k = kc;
-                            absh = hstay;
-                            break;
+                    let (kw, hw) = without_increase;
+                    if k > kcur && (kw <= 2 || spec.stable(kw, hw, ndf)) {
+                        // An increase refused: the choice among the other orders.
+                        (k, absh) = (kw, hw);
+                    } else {
+                        // Cap the order and give the capped order the step its own estimate
+                        // allows.
+                        let mut kc = k - 1;
+                        loop {
+                            let errj = est_norm!(&dif[kc * n..(kc + 1) * n]) * erconst[kc - 1];
+                            let temp = 1.3 * (errj / rtol).powf(1.0 / (kc + 1) as f64);
+                            let hj = if temp > 0.1 {
+                                abshlast / temp
+                            } else {
+                                10.0 * abshlast
+                            };
+                            if kc <= 2 || spec.stable(kc, hj, ndf) {
+                                k = kc;
+                                absh = hj;
+                                break;
+                            }
+                            kc -= 1;
                         }
-                        let errj = est_norm!(&dif[kc * n..(kc + 1) * n]) * erconst[kc - 1];
-                        let temp = 1.3 * (errj / rtol).powf(1.0 / (kc + 1) as f64);
-                        let hj = if temp > 0.1 {
-                            abshlast / temp
-                        } else {
-                            10.0 * abshlast
-                        };
-                        if kc <= 2 || spec.stable(kc, hj, ndf) {
-                            k = kc;
-                            absh = hj;
-                            break;
-                        }
-                        kc -= 1;
                     }
                 }
             }

@@ -106,8 +106,8 @@ pub(crate) struct Spectrum {
     hess: Vec<f64>,
     /// The `c` of the iteration matrix `M - c J` and the Jacobian of the last examination.
     examined: Option<(f64, usize)>,
-    /// State size, the matrix of the eigenvalue computation and its scratch (up to
-    /// [`DENSE_MAX`]; above, `a` and `scratch` serve the Ritz values).
+    /// State size (up to [`DENSE_MAX`]; 0 above), the matrix of the eigenvalue computation and
+    /// its scratch (up to [`DENSE_MAX`]; above, `a` and `scratch` serve the Ritz values).
     n: usize,
     a: Vec<f64>,
     scratch: Vec<f64>,
@@ -115,6 +115,10 @@ pub(crate) struct Spectrum {
 
 /// Smallest `|h lambda|` the check considers.
 const Z_MIN: f64 = 0.5;
+/// The largest `|z|` at which some order from 3 to 5 is unstable for `z = h lambda` near the
+/// imaginary axis (`|Im z| >= SECTOR |Re z|`, on either side; rounded up from the scan of
+/// `the_instability_regions_end_within_z_unstable`).
+const Z_UNSTABLE: f64 = 15.0;
 /// `tan(50 degrees)`: eigenvalues with `|Im| < 1.19 |Re|` are stable for every order.
 const SECTOR: f64 = 1.19;
 
@@ -203,18 +207,21 @@ impl Spectrum {
             }
     }
 
-    /// Replaces the stored eigenvalues of a large system by those near the imaginary axis among
-    /// the Ritz values of `B = (M - c J)^-1 M`, from [`KRYLOV_DIM`] steps of the Arnoldi process
-    /// (classical Gram-Schmidt applied twice): `apply(x, bx)` must write `B x` into `bx`, with
-    /// the iteration matrix factored at `c > 0`. An eigenvalue `mu` of `B` is
-    /// `1 / (1 - c lambda)` for the eigenvalue `lambda` of `M^-1 J`, so the imaginary axis maps
-    /// onto the circle `|mu - 1/2| = 1/2` that bounds the image of the left half-plane: the
-    /// eigenvalues near the axis are the extreme points of `B`'s spectrum, where the Ritz values
-    /// converge first, while a real spectrum maps into `[0, 1]`. Returns the number of products
-    /// applied (each one linear solve). When the process ends earlier in an invariant subspace
-    /// (fewer distinct eigenvalues than steps), its Ritz values are the eigenvalues. A non-finite
-    /// product leaves the spectrum unknown (no cap); a Hessenberg matrix whose eigenvalues do not
-    /// converge caps every step at order 2 until the next examination.
+    /// Examines a large system's eigenvalues near the imaginary axis through the Ritz values of
+    /// `B = (M - c J)^-1 M`, from [`KRYLOV_DIM`] steps of the Arnoldi process (modified
+    /// Gram-Schmidt, applied twice): `apply(x, bx)` must write `B x` into `bx`, with the
+    /// iteration matrix factored at `c > 0` for the Jacobian numbered `jacobian`. An eigenvalue
+    /// `mu` of `B` is `1 / (1 - c lambda)` for the eigenvalue `lambda` of `M^-1 J`, so the
+    /// imaginary axis maps onto the circle `|mu - 1/2| = 1/2` that bounds the image of the left
+    /// half-plane: the eigenvalues near the axis are the extreme points of `B`'s spectrum, where
+    /// the Ritz values converge first, while a real spectrum maps into `[0, 1]`. When the process
+    /// ends early in an invariant subspace (fewer distinct eigenvalues than steps), its Ritz
+    /// values are the eigenvalues, kept for the exact test; otherwise a Ritz value near the axis
+    /// that a step judged with this examination could bring into an instability region sets
+    /// the bound to the spectral radius of [`update_radius`](Self::update_radius), and none
+    /// leaves no cap. A Hessenberg matrix whose eigenvalues do not converge also sets the
+    /// bound; a non-finite product leaves the spectrum unknown (no cap). Returns the number of
+    /// products applied (each one linear solve).
     pub(crate) fn examine(
         &mut self,
         c: f64,
@@ -302,12 +309,33 @@ impl Spectrum {
                 Complex::new(-f64::INFINITY, 0.0)
             };
         }
+        if invariant {
+            // The eigenvalues themselves, kept as for a small system (up to rounding, which
+            // the mapping from `mu` scales with `1 / c`).
+            let tiny = 1e-9 / c;
+            self.eigs.retain(|l| {
+                l.re.is_finite()
+                    && l.re <= tiny.max(1e-9 * l.norm())
+                    && l.im.abs() >= SECTOR * (-l.re).max(0.0)
+                    && l.norm() > 0.0
+            });
+            return products;
+        }
         // Ritz values of a non-normal `B` (an undamped structure's, whose eigenvalues lie on
         // the circle) may lie outside its spectrum's hull, mapped to the right half-plane: near
-        // the axis on either side is kept.
-        self.eigs
-            .retain(|l| l.re.is_finite() && l.im.abs() >= SECTOR * l.re.abs() && l.norm() > 0.0);
-        if !invariant && !self.eigs.is_empty() {
+        // the axis on either side counts. Only moduli some step judged with this examination
+        // can bring into an instability region count: `|h lambda|` from `Z_MIN` to
+        // [`Z_UNSTABLE`], with `h` from `c / WINDOW` to `WINDOW c / min_k invga_k` (orders
+        // change `c` at a given `h` by `1 / invga_k`, from 1 to 2.28); outside, a rounding-level
+        // split of a double eigenvalue (a rigid-body mode's `mu = 1`) or a mode far beyond every
+        // instability region.
+        let lo = Z_MIN * G[4].recip() / WINDOW;
+        let hi = Z_UNSTABLE * WINDOW;
+        self.eigs.retain(|l| {
+            let z = l.norm() * c;
+            l.re.is_finite() && l.im.abs() >= SECTOR * l.re.abs() && (lo..=hi).contains(&z)
+        });
+        if !self.eigs.is_empty() {
             // More eigenvalues than Ritz values, some of them near the axis: the Ritz values of
             // a spectrum spread along the axis (an undamped structure has its modes there from
             // the lowest frequency to the highest) resolve only some of its eigenvalues, and
@@ -510,51 +538,74 @@ mod tests {
         assert!(!root_condition(1, Complex::new(0.5, 0.0), false));
     }
 
-    /// A block-diagonal `A`: `reals` on the diagonal, then 2-by-2 blocks `[[-d, w], [-w, -d]]`
-    /// (eigenvalues `-d +- i w`) for each `(d, w)`.
+    /// A block-diagonal `A`: `reals` on the diagonal, then 2-by-2 blocks `[[a, b], [c, d]]`
+    /// (row-major).
     struct BlockDiagonal {
         reals: Vec<f64>,
-        pairs: Vec<(f64, f64)>,
+        blocks: Vec<[f64; 4]>,
+    }
+
+    /// The block of eigenvalues `-d +- i w` (normal).
+    fn pair(d: f64, w: f64) -> [f64; 4] {
+        [-d, w, -w, -d]
+    }
+
+    /// The block of `x'' + 2 zeta w x' + w^2 x = 0` in `(x, x')` (not normal).
+    fn oscillator(w: f64, zeta: f64) -> [f64; 4] {
+        [0.0, 1.0, -w * w, -2.0 * zeta * w]
     }
 
     impl BlockDiagonal {
         fn size(&self) -> usize {
-            self.reals.len() + 2 * self.pairs.len()
+            self.reals.len() + 2 * self.blocks.len()
         }
 
-        /// `(I - c A)^-1 x`, the product the examination takes (identity mass).
-        fn shift_invert(&self, c: f64, x: &[f64], bx: &mut [f64]) {
+        /// `out = f(block) x` block by block, `f` given on the reals and on the 2-by-2 blocks.
+        fn map(
+            &self,
+            x: &[f64],
+            out: &mut [f64],
+            real: impl Fn(f64) -> f64,
+            block: impl Fn(&[f64; 4]) -> [f64; 4],
+        ) {
             let r = self.reals.len();
             for i in 0..r {
-                bx[i] = x[i] / (1.0 - c * self.reals[i]);
+                out[i] = real(self.reals[i]) * x[i];
             }
-            for (j, &(d, w)) in self.pairs.iter().enumerate() {
+            for (j, m) in self.blocks.iter().enumerate() {
+                let f = block(m);
                 let (a, b) = (x[r + 2 * j], x[r + 2 * j + 1]);
-                let (p, q) = (1.0 + c * d, c * w);
-                let det = p * p + q * q;
-                bx[r + 2 * j] = (p * a + q * b) / det;
-                bx[r + 2 * j + 1] = (p * b - q * a) / det;
+                out[r + 2 * j] = f[0] * a + f[1] * b;
+                out[r + 2 * j + 1] = f[2] * a + f[3] * b;
             }
         }
 
         /// `A x`.
         fn apply(&self, x: &[f64], ax: &mut [f64]) {
-            let r = self.reals.len();
-            for i in 0..r {
-                ax[i] = self.reals[i] * x[i];
-            }
-            for (j, &(d, w)) in self.pairs.iter().enumerate() {
-                let (a, b) = (x[r + 2 * j], x[r + 2 * j + 1]);
-                ax[r + 2 * j] = -d * a + w * b;
-                ax[r + 2 * j + 1] = -w * a - d * b;
-            }
+            self.map(x, ax, |r| r, |m| *m);
+        }
+
+        /// `(I - c A)^-1 x`, the product the examination takes (identity mass).
+        fn shift_invert(&self, c: f64, x: &[f64], bx: &mut [f64]) {
+            self.map(
+                x,
+                bx,
+                |r| 1.0 / (1.0 - c * r),
+                |m| {
+                    let [a, b, d, e] = [1.0 - c * m[0], -c * m[1], -c * m[2], 1.0 - c * m[3]];
+                    let det = a * e - b * d;
+                    [e / det, -b / det, -d / det, a / det]
+                },
+            );
         }
 
         fn eigenvalues(&self) -> Vec<Complex<f64>> {
             let mut e: Vec<Complex<f64>> =
                 self.reals.iter().map(|&r| Complex::new(r, 0.0)).collect();
-            for &(d, w) in &self.pairs {
-                e.extend([Complex::new(-d, w), Complex::new(-d, -w)]);
+            for m in &self.blocks {
+                let (tr, det) = (m[0] + m[3], m[0] * m[3] - m[1] * m[2]);
+                let disc = Complex::new(tr * tr / 4.0 - det, 0.0).sqrt();
+                e.extend([tr / 2.0 + disc, tr / 2.0 - disc]);
             }
             e
         }
@@ -571,13 +622,14 @@ mod tests {
     }
 
     /// Checks that `spec` never allows an order that the exact test on every eigenvalue of `a`
-    /// refuses, for steps across the examination's window around `c`, and returns how many
-    /// orders the exact test refuses.
+    /// refuses, for the steps an examination at `c` judges (`c / WINDOW` to `WINDOW c gamma_5`),
+    /// and returns how many orders the exact test refuses.
     fn compare_with_exact(spec: &Spectrum, a: &BlockDiagonal, c: f64) -> usize {
         let eigs = a.eigenvalues();
         let mut refusals = 0;
-        for i in -20..=20 {
-            let h = c * WINDOW.powf(i as f64 / 20.0);
+        let (lo, hi) = (c / WINDOW, c * WINDOW * G[4]);
+        for i in 0..=40 {
+            let h = lo * (hi / lo).powf(i as f64 / 40.0);
             for ndf in [false, true] {
                 for k in 3..=5 {
                     let exact = eigs
@@ -591,43 +643,79 @@ mod tests {
         refusals
     }
 
-    /// 150 real eigenvalues from -1 to -1e5, and the pairs `-d +- i w` of `pairs`.
-    fn real_spread(pairs: Vec<(f64, f64)>) -> BlockDiagonal {
+    /// 150 real eigenvalues from -1 to -9.3e4, and the 2-by-2 `blocks`.
+    fn real_spread(blocks: Vec<[f64; 4]>) -> BlockDiagonal {
         BlockDiagonal {
             reals: (0..150).map(|i| -(10f64).powf(i as f64 / 30.0)).collect(),
-            pairs,
+            blocks,
         }
+    }
+
+    #[test]
+    fn the_instability_regions_end_within_z_unstable() {
+        // Near the axis on either side (within 40 degrees of it), orders 3 to 5 are stable from
+        // `Z_UNSTABLE` out, and some of them unstable a little inside it.
+        let mut largest = 0.0_f64;
+        for ndf in [false, true] {
+            for k in 3..=5 {
+                for a in -40..=40 {
+                    let angle = (90.0 + a as f64).to_radians();
+                    let at = |r: f64| Complex::new(-r * angle.cos(), r * angle.sin());
+                    let mut r = 0.5;
+                    while r < 1e3 {
+                        if !root_condition(k, at(r), ndf) {
+                            largest = largest.max(r);
+                            assert!(r < Z_UNSTABLE, "k={k} ndf={ndf} z={}", at(r));
+                        }
+                        r *= 1.005;
+                    }
+                }
+            }
+        }
+        assert!(largest > 0.95 * Z_UNSTABLE, "{largest}");
     }
 
     #[test]
     fn a_real_spectrum_has_no_eigenvalue_near_the_axis() {
-        // Five decades of real eigenvalues: orders 3 to 5 at every step size.
+        // Five decades of real eigenvalues, with (non-normal) overdamped oscillators and a free
+        // rigid-body mode (a double eigenvalue 0 with one eigenvector): orders 3 to 5 at every
+        // step size.
+        let mut blocks: Vec<[f64; 4]> = (0..20)
+            .map(|j| oscillator(10f64.powf(j as f64 / 5.0), 5.0))
+            .collect();
+        blocks.push([0.0, 1.0, 0.0, 0.0]);
         for c in [1e-4, 1e-2, 1.0] {
-            let spec = real_spread(vec![]).examined(c);
-            assert!(
-                spec.eigs.is_empty() && spec.bound.is_none(),
-                "{:?}",
-                spec.eigs
-            );
-            assert!(spec.stable(5, 1e3, true) && spec.stable(5, 1e3, false));
+            for spread in [real_spread(vec![]), real_spread(blocks.clone())] {
+                let spec = spread.examined(c);
+                assert!(spec.eigs.is_empty() && spec.bound.is_none(), "c={c}");
+                assert!(spec.stable(5, 1e3, true) && spec.stable(5, 1e3, false));
+            }
         }
     }
 
     #[test]
-    fn a_lightly_damped_pair_among_real_eigenvalues_is_found_wherever_it_lies() {
+    fn a_lightly_damped_pair_among_real_eigenvalues_is_found_wherever_it_matters() {
         // One pair -0.01 +- i w among the real eigenvalues: where it lies inside the real
         // spectrum's range (w = 10, 100), Ritz values of `A` itself converge to the real
-        // extremes and miss it; those of the shift-inverted matrix find it where the window
-        // covers it (c w of order one), and the orders are then capped up to the spectral
-        // radius (1e5; its estimate from the power iteration, 1.02e5 with the 10 % margin).
+        // extremes and miss it; those of the shift-inverted matrix find it over the range of
+        // `c w` a judged step can make unstable (0.055 to 60), and the orders are then capped
+        // up to the spectral radius (9.3e4; the power iteration's estimate with its 10 %
+        // margin, 1.02e5). Far outside that range the pair is left out: no cap.
         for w in [10.0, 100.0, 1e4] {
-            let a = real_spread(vec![(0.01, w)]);
-            for cw in [0.3, 1.0, 3.0] {
+            let a = real_spread(vec![pair(0.01, w)]);
+            for cw in [0.06, 0.3, 1.0, 3.0, 30.0] {
                 let c = cw / w;
                 let spec = a.examined(c);
                 let rho = spec.bound.unwrap_or(0.0);
-                assert!((0.9e5..1.2e5).contains(&rho), "w={w} c={c}: {rho}");
+                assert!((9e4..1.2e5).contains(&rho), "w={w} c={c}: {rho}");
                 assert!(compare_with_exact(&spec, &a, c) > 0, "w={w} c={c}");
+            }
+            for cw in [1e-3, 1e3] {
+                let spec = a.examined(cw / w);
+                assert!(
+                    spec.bound.is_none() && spec.eigs.is_empty(),
+                    "w={w} cw={cw}"
+                );
             }
         }
     }
@@ -635,14 +723,16 @@ mod tests {
     #[test]
     fn a_spectrum_along_the_axis_is_capped_where_the_exact_test_caps_it() {
         // 100 real eigenvalues down to -1e5 and 50 lightly damped pairs from 20 to 1000 rad/s,
-        // more distinct eigenvalues than Arnoldi steps: within the window the examined spectrum
-        // refuses every order the exact test refuses (checked in `compare_with_exact`).
+        // more distinct eigenvalues than Arnoldi steps: the spectral radius bounds them, and
+        // the examined spectrum refuses every order the exact test refuses
+        // (`compare_with_exact`).
         let a = BlockDiagonal {
             reals: (0..100).map(|i| -(10f64).powf(i as f64 / 20.0)).collect(),
-            pairs: (1..=50).map(|j| (0.01, 20.0 * j as f64)).collect(),
+            blocks: (1..=50).map(|j| pair(0.01, 20.0 * j as f64)).collect(),
         };
         for c in [1e-3, 1e-2] {
             let spec = a.examined(c);
+            assert!(spec.bound.is_some(), "c={c}");
             assert!(compare_with_exact(&spec, &a, c) > 0, "c={c}");
         }
     }
@@ -655,7 +745,9 @@ mod tests {
         // system.
         let a = BlockDiagonal {
             reals: vec![],
-            pairs: (0..100).map(|j| (0.0, [1.0, 3.0, 1000.0][j % 3])).collect(),
+            blocks: (0..100)
+                .map(|j| pair(0.0, [1.0, 3.0, 1000.0][j % 3]))
+                .collect(),
         };
         let spec = a.examined(0.01);
         assert_eq!(spec.bound, None);
