@@ -14,6 +14,10 @@
 //!   method, with the reduced or the full Newton matrix), NDF (max order 2, the default) and
 //!   TR-BDF2, up to 2048 elements, with the growth exponent of time with DOF from 16 to 256
 //!   and from 256 to 2048 elements;
+//! - the NDF/BDF stability detection at order 5 against order 2 on the scene at 4 elements (24
+//!   states: eigenvalues with each Jacobian) and 16 elements (96 states: examination through
+//!   the iteration matrix and the spectral radius), the runs interleaved so that the ratios
+//!   are measured side by side;
 //! - where the time of the 4-element scene goes: right-hand sides, Jacobians, and the rest
 //!   (linear algebra and the integrator's own vector work), from the run's counters and the
 //!   per-call times.
@@ -198,6 +202,29 @@ fn solve_time<B: BeamModel>(
     }
 }
 
+/// Median times and statistics of the scene with NDF up to order 2, NDF up to order 5 and BDF
+/// up to order 5 (stability detection on), the three runs interleaved in each repeat.
+fn order_times<B: BeamModel>(mut make: impl FnMut() -> B, reps: usize) -> [(f64, Stats); 3] {
+    let variants = [(Method::Ndf, 2), (Method::Ndf, 5), (Method::Bdf, 5)];
+    let mut times = vec![Vec::new(); 3];
+    let mut stats = [Stats::default(); 3];
+    for _ in 0..reps {
+        for (i, &(method, order)) in variants.iter().enumerate() {
+            let mut sys = make();
+            let t = Instant::now();
+            let run = scene::simulator(&mut sys)
+                .solver(method)
+                .max_order(order)
+                .run(0.0..=scene::T_END)
+                .expect("benchmark scene solves");
+            times[i].push(t.elapsed().as_secs_f64());
+            stats[i] = *run.stats();
+            black_box(run);
+        }
+    }
+    [0, 1, 2].map(|i| (median(&mut times[i]), stats[i]))
+}
+
 /// `M^-1 J` of a system at rest at time `t` (the frame's rate and acceleration of the
 /// spin-up law at `t`).
 fn linearisation<B: BeamModel>(mut sys: B, t: f64) -> DMatrix<f64> {
@@ -294,6 +321,11 @@ fn main() {
         full_span.push(solve_time(Blade4::default, 4, method, scene::T_END, r));
         full_span.push(solve_time(Blade16::default, 16, method, scene::T_END, r));
     }
+    eprintln!("solving: order 5 against order 2");
+    let orders = [
+        (4, order_times(Blade4::default, r)),
+        (16, order_times(Blade16::default, r)),
+    ];
     // Scaling: the same scene on t in [0, 3].
     let mut rows = Vec::new();
     for method in [Method::Ndf, Method::TrBdf2] {
@@ -372,6 +404,26 @@ fn main() {
             fmt_time(rest.max(0.0)),
             100.0 * rest.max(0.0) / r.seconds
         ));
+    }
+    md.push_str("\n## Stability detection: order 5 against order 2 (NDF/BDF, t in [0, 15.2], runs interleaved)\n\n| elements | states | solver | median time | against NDF order 2 | steps | failed | LUs | solves | order caps |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    for (elements, rows) in &orders {
+        let base = rows[0].0;
+        for ((seconds, st), name) in
+            rows.iter()
+                .zip(["ndf, order <= 2", "ndf, order <= 5", "bdf, order <= 5"])
+        {
+            md.push_str(&format!(
+                "| {elements} | {} | {name} | {} | {:.2} | {} | {} | {} | {} | {} |\n",
+                6 * elements,
+                fmt_time(*seconds),
+                seconds / base,
+                st.steps,
+                st.failed,
+                st.lus,
+                st.solves,
+                st.order_caps
+            ));
+        }
     }
     md.push_str(&format!(
         "\nSymbolic stage (`DERIVATION_SECONDS`, inside rustc): 4 elements {:.3} s, 16: {:.3} s, 64: {:.3} s, 256: {:.3} s.\n",

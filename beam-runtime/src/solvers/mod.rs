@@ -27,8 +27,8 @@
 //! order `k >= 3` with a step `h` for which the characteristic polynomial of the order-`k`
 //! formula at `h lambda` has a root outside the unit circle (decided by the Schur-Cohn test, for
 //! eigenvalues at least 50 degrees from the negative real axis, with `Re lambda <= 0` and
-//! `|h lambda| >= 1/2`; for a large system, Ritz values near the axis on either side of it
-//! call for the bound).
+//! `|h lambda| >= 1/2`; for a large system, Ritz values near the axis on either side of it,
+//! of moduli that the steps judged can make unstable, call for the bound).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
 //! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 497
 //! steps with detection and 183,974 without (BDF: 599 and 144,128); the order-2 NDF takes 497,
@@ -272,8 +272,11 @@ fn diagnose(e: &Error, sizes: &SizeHistory, t0: f64, tf: f64) -> String {
     // from rest and moves smoothly, does not. (Steady exponential growth shows only when it
     // is fast on the scale of the time reached.) A state at rest over all that time says
     // nothing either way.
-    let t_before = t0 + 0.9 * (t_end - t0);
-    let before = sizes.largest_up_to(t_before);
+    // The history is known up to the end of the last bucket by then (`t_before` itself when
+    // the run ended at its first step).
+    let (before, t_before) = sizes
+        .largest_up_to(t0 + 0.9 * (t_end - t0))
+        .unwrap_or((0.0, t0));
     let grew = if !end.is_finite() {
         Some(true)
     } else if before > 0.0 {

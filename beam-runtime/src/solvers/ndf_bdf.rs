@@ -31,9 +31,11 @@
 //! system examined through the iteration matrix at each factorization that needs it) has
 //! eigenvalues `lambda` near the imaginary axis for which `h lambda` lies outside the stability
 //! region of the order (see the `stability` module): at the start of every step, after every
-//! step-size change and in the order selection. There an order increase that is refused keeps
-//! the current order and the step its estimate allows, as if no increase had been proposed, and
-//! a lower order gets the step its own error estimate allows. Each intervention is counted in
+//! step-size change and in the order selection. There a refused order increase gives way to the
+//! order and step chosen among the current order and the one below, as if no increase had been
+//! proposed; otherwise a lower order gets the step its own error estimate allows. A new
+//! examination of a large system's spectrum applies to the step it is made for: an order it
+//! refuses is capped there, and the iteration matrix factored again. Each intervention is counted in
 //! [`Stats::order_caps`]. On problems without such eigenvalues (chemical kinetics, diffusion)
 //! nothing changes. Measured (`tests/stiff_oscillator.rs`, `tests/solvers_beam.rs`): on the
 //! undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, BDF order 5 takes 118
@@ -52,10 +54,9 @@ use super::newton::{jacobian_bandwidth, NewtonMatrix};
 use super::noise::AccelNoise;
 use super::norms::{mat_vec, norm_inf_div, norm_inf_mul};
 use super::problem::Problem;
-use super::stability::{Spectrum, G, KAPPA};
+use super::stability::{Examination, Spectrum, G, KAPPA};
 use super::stepper::{deferred_point, Scheme};
 use crate::error::Error;
-use crate::stats::Stats;
 use crate::system::{MassKind, OdeSystem};
 
 const DIF_U: [[f64; 5]; 5] = [
@@ -101,29 +102,82 @@ fn rescale(dif: &mut [f64], n: usize, k: usize, ratio: f64) {
     }
 }
 
-/// Spectrum of `M^-1 J` for the stability mechanism, from the new Jacobian numbered `jacobian`:
-/// up to [`DENSE_MAX`](super::stability::DENSE_MAX) states its eigenvalues, above only its
-/// spectral radius (the eigenvalues near the axis are examined at the next factorization, by
-/// [`examine_spectrum`]), from products that use the second-order block structure and the band
-/// of its Jacobian blocks where there is one. For a state-dependent mass `mass.m` must hold
-/// `M(t, y)`; its LU is refreshed here (not counted: diagnostic only).
-fn update_spectrum(
-    spec: &mut Spectrum,
-    jac: &Jacobian,
-    pattern: Option<&[(usize, usize)]>,
-    mass: &mut Mass,
-    jacobian: usize,
-) {
+/// Spectrum of `M^-1 J` for the stability mechanism, from a new Jacobian: its eigenvalues, up to
+/// [`DENSE_MAX`](super::stability::DENSE_MAX) states (a larger system's spectrum is examined at
+/// the next factorization instead, by [`examine_spectrum`]). For a state-dependent mass
+/// `mass.m` must hold `M(t, y)`; its LU is refreshed here (not counted: diagnostic only).
+fn update_spectrum(spec: &mut Spectrum, jac: &Jacobian, mass: &mut Mass) {
+    if spec.uses_krylov() {
+        return;
+    }
     if mass.kind == MassKind::StateDependent && !mass.factor_uncounted() {
         spec.known = false;
         return;
     }
+    let Jacobian::Dense(jac) = jac else {
+        // The band form is used only above the size of the dense spectrum (`uses_krylov`).
+        spec.known = false;
+        return;
+    };
+    let n = jac.nrows();
+    let a = spec.matrix_mut();
+    a.copy_from_slice(jac.as_slice());
+    if mass.kind != MassKind::Identity {
+        for col in a.chunks_exact_mut(n) {
+            mass.solve_uncounted(col);
+        }
+    }
+    spec.update();
+}
+
+/// A large system's spectrum near the imaginary axis, examined through the iteration matrix
+/// just factored (`lu`, `M - c J` with `c = hinvgak` and the Jacobian `jac` numbered
+/// `jacobian`) when the last examination is out of date, and the spectral radius of `M^-1 J`
+/// where the examination calls for the bound. Returns whether the verdict is new (examined, or
+/// kept for a new Jacobian) and the number of solves with the iteration matrix, which count
+/// in the statistics (the mass solves of the spectral radius, like those of a small system's
+/// eigenvalues, are diagnostics and do not).
+fn examine_spectrum(
+    spec: &mut Spectrum,
+    lu: &mut NewtonMatrix<f64>,
+    mass: &mut Mass,
+    jac: &Jacobian,
+    pattern: Option<&[(usize, usize)]>,
+    c: f64,
+    jacobian: usize,
+) -> (bool, usize) {
+    let solves = match spec.examination_due(c, jacobian) {
+        Examination::Current => return (false, 0),
+        Examination::Renewed => return (true, 0),
+        Examination::Due => spec.examine(c, jacobian, |x, bx| {
+            mass.mul(x, bx);
+            lu.solve(bx);
+        }),
+    };
+    if spec.radius_pending() {
+        spectral_radius(spec, jac, pattern, mass);
+    }
+    (true, solves)
+}
+
+/// The spectral radius of a large system's `M^-1 J` for the bound of [`Spectrum`], from
+/// products that use the second-order block structure and the band of its Jacobian blocks
+/// where there is one (`O(n)` each).
+fn spectral_radius(
+    spec: &mut Spectrum,
+    jac: &Jacobian,
+    pattern: Option<&[(usize, usize)]>,
+    mass: &mut Mass,
+) {
+    if mass.kind == MassKind::StateDependent && !mass.factor_uncounted() {
+        // The bound stays infinite: orders above 2 refused.
+        return;
+    }
     let jac = match jac {
         Jacobian::Dense(d) => d,
-        // The band form is used only above the size of the dense spectrum.
         Jacobian::Bands { m, jq, jv } => {
             let m = *m;
-            spec.update_radius(jacobian, |x, ax| {
+            spec.update_radius(|x, ax| {
                 ax[..m].copy_from_slice(&x[m..]);
                 ax[m..].iter_mut().for_each(|v| *v = 0.0);
                 if jq.border() > 0 {
@@ -144,69 +198,34 @@ fn update_spectrum(
         }
     };
     let n = jac.nrows();
-    if spec.uses_krylov() {
-        let coords = mass.coordinates().or_else(|| {
-            let m = n / 2;
-            let top =
-                (0..n).all(|j| (0..m).all(|i| jac[(i, j)] == if j == m + i { 1.0 } else { 0.0 }));
-            (mass.kind == MassKind::Identity && n % 2 == 0 && top).then_some(m)
-        });
-        match coords {
-            Some(m) => {
-                let (kl, ku) = jacobian_bandwidth(jac, pattern, m);
-                spec.update_radius(jacobian, |x, ax| {
-                    ax[..m].copy_from_slice(&x[m..]);
-                    ax[m..].iter_mut().for_each(|v| *v = 0.0);
-                    for j in 0..m {
-                        let lo = j.saturating_sub(ku);
-                        let hi = (j + kl).min(m - 1);
-                        let (xq, xv) = (x[j], x[m + j]);
-                        let (cq, cv) = (jac.column(j), jac.column(m + j));
-                        for i in lo..=hi {
-                            ax[m + i] += cq[m + i] * xq + cv[m + i] * xv;
-                        }
-                    }
-                    mass.solve_uncounted(ax);
-                });
-            }
-            None => spec.update_radius(jacobian, |x, ax| {
-                mat_vec(jac, x, ax);
-                mass.solve_uncounted(ax);
-            }),
-        }
-        return;
-    }
-    let a = spec.matrix_mut();
-    a.copy_from_slice(jac.as_slice());
-    if mass.kind != MassKind::Identity {
-        for col in a.chunks_exact_mut(n) {
-            mass.solve_uncounted(col);
-        }
-    }
-    spec.update();
-}
-
-/// A large system's spectrum near the imaginary axis, examined through the iteration matrix
-/// just factored (`lu`, `M - c J` with `c = hinvgak` and the Jacobian numbered `jacobian`) when
-/// the last examination is out of date; returns whether it was. Its solves with the iteration
-/// matrix are counted in `stats` (the mass solves of the spectral radius, like those of a small
-/// system's eigenvalues, are diagnostics and are not).
-fn examine_spectrum(
-    spec: &mut Spectrum,
-    lu: &mut NewtonMatrix<f64>,
-    mass: &Mass,
-    c: f64,
-    jacobian: usize,
-    stats: &mut Stats,
-) -> bool {
-    if !spec.examination_due(c, jacobian) {
-        return false;
-    }
-    stats.solves += spec.examine(c, jacobian, |x, bx| {
-        mass.mul(x, bx);
-        lu.solve(bx);
+    let coords = mass.coordinates().or_else(|| {
+        let m = n / 2;
+        let top = (0..n).all(|j| (0..m).all(|i| jac[(i, j)] == if j == m + i { 1.0 } else { 0.0 }));
+        (mass.kind == MassKind::Identity && n % 2 == 0 && top).then_some(m)
     });
-    true
+    match coords {
+        Some(m) => {
+            let (kl, ku) = jacobian_bandwidth(jac, pattern, m);
+            spec.update_radius(|x, ax| {
+                ax[..m].copy_from_slice(&x[m..]);
+                ax[m..].iter_mut().for_each(|v| *v = 0.0);
+                for j in 0..m {
+                    let lo = j.saturating_sub(ku);
+                    let hi = (j + kl).min(m - 1);
+                    let (xq, xv) = (x[j], x[m + j]);
+                    let (cq, cv) = (jac.column(j), jac.column(m + j));
+                    for i in lo..=hi {
+                        ax[m + i] += cq[m + i] * xq + cv[m + i] * xv;
+                    }
+                }
+                mass.solve_uncounted(ax);
+            });
+        }
+        None => spec.update_radius(|x, ax| {
+            mat_vec(jac, x, ax);
+            mass.solve_uncounted(ax);
+        }),
+    }
 }
 
 /// The state of an NDF (`bdf == false`) or BDF integration between steps.
@@ -315,13 +334,7 @@ impl Ndf {
         let use_stability = cfg.stability_detection && maxk >= 3 && fixed.is_none();
         let mut spec = Spectrum::new(if use_stability { n } else { 0 });
         if use_stability {
-            update_spectrum(
-                &mut spec,
-                &jac,
-                p.analytic_pattern(),
-                &mut mass,
-                p.stats.jacobians,
-            );
+            update_spectrum(&mut spec, &jac, &mut mass);
         }
 
         let hmin = 16.0 * f64::EPSILON * t.abs();
@@ -362,14 +375,12 @@ impl Ndf {
         p.stats.lus += 1;
         let lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
         if lu_ok && use_stability {
-            examine_spectrum(
-                &mut spec,
-                &mut lu,
-                &mass,
-                hinvgak,
-                p.stats.jacobians,
-                &mut p.stats,
+            let pattern = p.analytic_pattern();
+            let jacobian = p.stats.jacobians;
+            let (_, solves) = examine_spectrum(
+                &mut spec, &mut lu, &mut mass, &jac, pattern, hinvgak, jacobian,
             );
+            p.stats.solves += solves;
         }
         let propagated = cfg.propagated_estimate;
         Ok(Ndf {
@@ -494,9 +505,13 @@ impl Scheme for Ndf {
                 mass.make_current(p, (t, &y, h), &mut mcurrent)?;
                 p.stats.lus += 1;
                 lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
-                let examined = lu_ok
-                    && use_stability
-                    && examine_spectrum(spec, lu, mass, hinvgak, p.stats.jacobians, &mut p.stats);
+                let (examined, solves) = if lu_ok && use_stability {
+                    let pattern = p.analytic_pattern();
+                    examine_spectrum(spec, lu, mass, jac, pattern, hinvgak, p.stats.jacobians)
+                } else {
+                    (false, 0)
+                };
+                p.stats.solves += solves;
                 if examined && k >= 3 {
                     // The new examination applies to this step already: an order it refuses is
                     // capped, and the matrix factored again (`c` moves by less than the window).
@@ -642,7 +657,7 @@ impl Scheme for Ndf {
             noise.update(p, jac, y, mass);
             jcurrent = true;
             if use_stability {
-                update_spectrum(spec, jac, p.analytic_pattern(), mass, p.stats.jacobians);
+                update_spectrum(spec, jac, mass);
             }
             k = 1;
             klast = 1;
@@ -778,13 +793,7 @@ impl Scheme for Ndf {
                         jcurrent = true;
                         mass.make_current(p, (t, y, h), &mut mcurrent)?;
                         if use_stability {
-                            update_spectrum(
-                                spec,
-                                jac,
-                                p.analytic_pattern(),
-                                mass,
-                                p.stats.jacobians,
-                            );
+                            update_spectrum(spec, jac, mass);
                             let kold = k;
                             cap_order!();
                             if k != kold {

@@ -35,22 +35,28 @@
 //! of the spectrum, and most sharply where `c |lambda|` is of order one, the modes the orders'
 //! instability regions can reach at steps near `h`. (Ritz values of `M^-1 J` itself converge to
 //! the extremes of its own spectrum instead, and miss a lightly damped mode whose modulus lies
-//! inside the range of a stiff real spectrum.) The examination is repeated for a new Jacobian
-//! and whenever `c` has moved by more than a factor [`WINDOW`] from the last one. It decides:
+//! inside the range of a stiff real spectrum.) The examination is repeated whenever `c` has
+//! moved by more than a factor [`WINDOW`] from the last one, and for a new Jacobian unless the
+//! last one ended in the bound below (which a new Jacobian keeps: the spectrum moves
+//! continuously with the state, and the bound's margin covers its radius's drift within the
+//! window). It decides:
 //!
-//! - no Ritz value near the axis, on either side of it (a real or overdamped spectrum, whatever
-//!   the layout of the state): no cap (Ritz values of the non-normal `B` of an undamped
-//!   structure may fall outside its spectrum's hull, into the right half-plane, so those near
-//!   the axis there count too);
 //! - an invariant Krylov space (fewer distinct eigenvalues than steps, as in a system of
 //!   identical modes): its Ritz values are the eigenvalues, and the exact test applies as for a
 //!   small system: 40 copies of the undamped stiff oscillator in 80 states take the single
 //!   oscillator's steps (`tests/stiff_oscillator.rs`);
-//! - otherwise some eigenvalues near the axis are found, and with more eigenvalues than Ritz
-//!   values the others may lie anywhere along the axis (an undamped structure has its modes
-//!   there from the lowest frequency to the highest, and the Ritz values of the non-normal `B`
+//! - otherwise no Ritz value near the axis, on either side of it, with `c |lambda|` where a
+//!   step judged with this examination can make it unstable (from `Z_MIN` to `Z_UNSTABLE = 15`,
+//!   the largest unstable `|h lambda|` near the axis of any order, over the window's steps:
+//!   0.055 to 60): no cap. That is a real or overdamped spectrum, whatever the layout of the
+//!   state, or one whose modes near the axis are too slow or too fast to matter. (Ritz values
+//!   of the non-normal `B` of an undamped structure may fall outside its spectrum's hull, into
+//!   the right half-plane, so those near the axis there count too.)
+//! - otherwise eigenvalues near the axis are found, and with more eigenvalues than Ritz values
+//!   the others may lie anywhere along the axis (an undamped structure has its modes there
+//!   from the lowest frequency to the highest, and the Ritz values of the non-normal `B`
 //!   resolve only some of them): orders `k >= 3` are allowed only while `h rho < 1/2`, with
-//!   `rho` the spectral radius of `M^-1 J` from a few power iterations at the Jacobian (with
+//!   `rho` the spectral radius of `M^-1 J` from a few power iterations, 10 % enlarged (with
 //!   the band structure of second-order Jacobian blocks, `O(n)` per iteration).
 //!
 //! Measured in `tests/stiff_oscillator.rs` (40 oscillators, 80 states, rtol 1e-6, NDF / BDF up
@@ -59,8 +65,12 @@
 //! damped mode among overdamped ones, found and capped, within the tolerance where orders 3-5
 //! without the mechanism end 1.2e-4 / 6.2e-6 off; all undamped, the steps of order 2. The
 //! 200-node heat equation of `tests/solvers.rs` at rtol 1e-7: 95 steps, as without the
-//! mechanism. Order 2 is the default `max_order` of beam simulations, and then no spectrum is
-//! examined at all.
+//! mechanism. On the generated benchmark blade at rtol 1e-3 (`cargo bench --bench solvers`,
+//! section "Stability detection", runs interleaved), NDF up to order 5 takes the steps of order
+//! 2 and 1.31 times its time at 16 elements (96 states, the examination), 2.78 times at 4
+//! elements (24 states, the eigenvalues with every Jacobian; each costs as much as several
+//! steps of so small a system). Order 2 is the default `max_order` of beam simulations, and
+//! then no spectrum is examined at all.
 
 use nalgebra::Complex;
 
@@ -84,6 +94,17 @@ pub(crate) const KRYLOV_DIM: usize = 24;
 /// of the last examination of a large system before a new one.
 const WINDOW: f64 = 4.0;
 
+/// What [`Spectrum::examination_due`] found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Examination {
+    /// The last examination holds (or the system is small).
+    Current,
+    /// The bound was kept for a new Jacobian.
+    Renewed,
+    /// A new examination is needed.
+    Due,
+}
+
 /// Eigenvalues of the linearization that can make orders 3..=5 unstable.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Spectrum {
@@ -93,9 +114,9 @@ pub(crate) struct Spectrum {
     /// A bound on the moduli of the eigenvalues near the axis, used instead of `eigs` where
     /// these are not all known.
     bound: Option<f64>,
-    /// The spectral-radius estimate of a large system's `M^-1 J` and the Jacobian it belongs to
+    /// Whether the last examination set the bound and waits for its spectral radius
     /// ([`update_radius`](Spectrum::update_radius)).
-    radius: Option<(f64, usize)>,
+    radius_pending: bool,
     /// The vectors of the power iteration and the examination's product (large systems only;
     /// empty otherwise).
     x: Vec<f64>,
@@ -197,14 +218,31 @@ impl Spectrum {
 
     /// Whether a large system's spectrum needs a new examination for the iteration matrix
     /// `M - c J` of the Jacobian numbered `jacobian` (`Stats::jacobians` when it was formed): it
-    /// has none yet, the Jacobian is a different one, or `c` has moved out of the window of
-    /// [`WINDOW`] around the `c` of the last examination.
-    pub(crate) fn examination_due(&self, c: f64, jacobian: usize) -> bool {
-        self.uses_krylov()
-            && match self.examined {
-                None => true,
-                Some((c0, j0)) => j0 != jacobian || !(c0 / WINDOW..=c0 * WINDOW).contains(&c),
-            }
+    /// has none yet, `c` has moved out of the window of [`WINDOW`] around the `c` of the last
+    /// examination, or the Jacobian is a different one and the last examination found no mode
+    /// near the axis or the exact eigenvalues. Where it found modes near the axis and set the
+    /// bound, a new Jacobian within the window keeps the bound instead: the spectrum moves
+    /// continuously with the state, and the bound only keeps orders down (an undamped
+    /// structure refreshes its Jacobian after many Newton failures, and would otherwise be
+    /// examined, and its radius estimated, at nearly every factorization).
+    pub(crate) fn examination_due(&mut self, c: f64, jacobian: usize) -> Examination {
+        if !self.uses_krylov() {
+            return Examination::Current;
+        }
+        let Some((c0, j0)) = self.examined else {
+            return Examination::Due;
+        };
+        if !(c0 / WINDOW..=c0 * WINDOW).contains(&c) {
+            return Examination::Due;
+        }
+        if j0 == jacobian {
+            return Examination::Current;
+        }
+        if self.known && self.bound.is_some() {
+            self.examined = Some((c0, jacobian));
+            return Examination::Renewed;
+        }
+        Examination::Due
     }
 
     /// Examines a large system's eigenvalues near the imaginary axis through the Ritz values of
@@ -218,10 +256,10 @@ impl Spectrum {
     /// ends early in an invariant subspace (fewer distinct eigenvalues than steps), its Ritz
     /// values are the eigenvalues, kept for the exact test; otherwise a Ritz value near the axis
     /// that a step judged with this examination could bring into an instability region sets
-    /// the bound to the spectral radius of [`update_radius`](Self::update_radius), and none
-    /// leaves no cap. A Hessenberg matrix whose eigenvalues do not converge also sets the
-    /// bound; a non-finite product leaves the spectrum unknown (no cap). Returns the number of
-    /// products applied (each one linear solve).
+    /// the bound, infinite until [`update_radius`](Self::update_radius) gives the spectral
+    /// radius, and none leaves no cap. A Hessenberg matrix whose eigenvalues do not converge
+    /// also sets the bound; a non-finite product leaves the spectrum unknown (no cap). Returns
+    /// the number of products applied (each one linear solve).
     pub(crate) fn examine(
         &mut self,
         c: f64,
@@ -231,6 +269,7 @@ impl Spectrum {
         self.examined = Some((c, jacobian));
         self.eigs.clear();
         self.bound = None;
+        self.radius_pending = false;
         let n = self.ax.len();
         let m = KRYLOV_DIM.min(n);
         let ld = KRYLOV_DIM + 1;
@@ -297,7 +336,7 @@ impl Spectrum {
             &mut self.eigs,
         ) {
             self.eigs.clear();
-            self.bound = Some(self.radius_of(jacobian));
+            self.await_radius();
             return products;
         }
         let one = Complex::new(1.0, 0.0);
@@ -325,8 +364,9 @@ impl Spectrum {
         // the circle) may lie outside its spectrum's hull, mapped to the right half-plane: near
         // the axis on either side counts. Only moduli some step judged with this examination
         // can bring into an instability region count: `|h lambda|` from `Z_MIN` to
-        // [`Z_UNSTABLE`], with `h` from `c / WINDOW` to `WINDOW c / min_k invga_k` (orders
-        // change `c` at a given `h` by `1 / invga_k`, from 1 to 2.28); outside, a rounding-level
+        // [`Z_UNSTABLE`], with `h` from `c / WINDOW` to `WINDOW c / min_k invga_k` (a step `h`
+        // at order `k` has `c = h invga_k`, and `1 / invga_k` runs from 1 to 2.28); outside, a
+        // rounding-level
         // split of a double eigenvalue (a rigid-body mode's `mu = 1`) or a mode far beyond every
         // instability region.
         let lo = Z_MIN * G[4].recip() / WINDOW;
@@ -342,31 +382,30 @@ impl Spectrum {
             // those they do not may lie anywhere along it, so every modulus up to the spectral
             // radius is assumed taken.
             self.eigs.clear();
-            self.bound = Some(self.radius_of(jacobian));
+            self.await_radius();
         }
         products
     }
 
-    /// The spectral radius of the Jacobian numbered `jacobian`, or infinity (every order above
-    /// 2 refused) when it has none.
-    fn radius_of(&self, jacobian: usize) -> f64 {
-        match self.radius {
-            Some((rho, j)) if j == jacobian => rho,
-            _ => f64::INFINITY,
-        }
+    /// Sets the bound, infinite (every order above 2 refused) until
+    /// [`update_radius`](Self::update_radius) gives the spectral radius.
+    fn await_radius(&mut self) {
+        self.bound = Some(f64::INFINITY);
+        self.radius_pending = true;
     }
 
-    /// Sets the spectral-radius estimate of a large system's `A = M^-1 J` for the Jacobian
-    /// numbered `jacobian`, from [`POWER_ITERATIONS`] power iterations: `apply(x, ax)` must write
-    /// `A x` into `ax`. The radius is taken from the two-step growth `sqrt(|A^2 x| / |x|)`,
-    /// which converges also for the conjugate pairs of undamped modes, and enlarged by 10 %. A
-    /// non-finite product leaves it unknown (infinite).
-    pub(crate) fn update_radius(
-        &mut self,
-        jacobian: usize,
-        mut apply: impl FnMut(&[f64], &mut [f64]),
-    ) {
-        self.radius = None;
+    /// Whether the bound waits for [`update_radius`](Self::update_radius).
+    pub(crate) fn radius_pending(&self) -> bool {
+        self.radius_pending
+    }
+
+    /// Sets the bound of a large system to the spectral radius of `A = M^-1 J`, estimated from
+    /// [`POWER_ITERATIONS`] power iterations: `apply(x, ax)` must write `A x` into `ax`. The
+    /// radius is taken from the two-step growth `sqrt(|A^2 x| / |x|)`, which converges also for
+    /// the conjugate pairs of undamped modes, and enlarged by 10 %. A non-finite product leaves
+    /// the bound infinite.
+    pub(crate) fn update_radius(&mut self, mut apply: impl FnMut(&[f64], &mut [f64])) {
+        self.radius_pending = false;
         let n = self.x.len();
         for (i, v) in self.x.iter_mut().enumerate() {
             *v = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
@@ -394,7 +433,7 @@ impl Spectrum {
             }
             nx = 1.0;
         }
-        self.radius = Some((1.1 * rho.max(prev_growth), jacobian));
+        self.bound = Some(1.1 * rho.max(prev_growth));
     }
 
     /// Whether the order-`k` formula is stable with step `h` for every stored eigenvalue.
@@ -610,13 +649,17 @@ mod tests {
             e
         }
 
-        /// The spectrum as the NDF/BDF find it: the radius with the Jacobian, the
-        /// examination at a factorization with `c`.
+        /// The spectrum as the NDF/BDF find it: the examination at a factorization with `c`,
+        /// then the spectral radius where it calls for the bound.
         fn examined(&self, c: f64) -> Spectrum {
             let mut spec = Spectrum::new(self.size());
-            spec.update_radius(1, |x, ax| self.apply(x, ax));
             let products = spec.examine(c, 1, |x, bx| self.shift_invert(c, x, bx));
             assert!(spec.known && products <= KRYLOV_DIM);
+            if spec.radius_pending() {
+                assert_eq!(spec.bound, Some(f64::INFINITY));
+                spec.update_radius(|x, ax| self.apply(x, ax));
+                assert!(!spec.radius_pending());
+            }
             spec
         }
     }
@@ -766,14 +809,30 @@ mod tests {
 
     #[test]
     fn an_examination_is_due_for_a_new_jacobian_or_outside_the_window() {
+        // Nothing near the axis (B = I): due again for every new Jacobian.
         let mut spec = Spectrum::new(100);
-        assert!(spec.examination_due(1.0, 1));
+        assert_eq!(spec.examination_due(1.0, 1), Examination::Due);
         spec.examine(1.0, 1, |x, bx| bx.copy_from_slice(x));
         assert!(spec.known && spec.eigs.is_empty() && spec.bound.is_none());
-        assert!(!spec.examination_due(1.0, 1) && !spec.examination_due(3.9, 1));
-        assert!(!spec.examination_due(0.26, 1));
-        assert!(spec.examination_due(4.1, 1) && spec.examination_due(0.24, 1));
-        assert!(spec.examination_due(1.0, 2));
-        assert!(!Spectrum::new(64).examination_due(1.0, 1));
+        for c in [1.0, 3.9, 0.26] {
+            assert_eq!(spec.examination_due(c, 1), Examination::Current, "{c}");
+        }
+        for (c, j) in [(4.1, 1), (0.24, 1), (1.0, 2)] {
+            assert_eq!(spec.examination_due(c, j), Examination::Due, "{c} {j}");
+        }
+        assert_eq!(
+            Spectrum::new(64).examination_due(1.0, 1),
+            Examination::Current
+        );
+
+        // Modes near the axis, bounded by the radius: a new Jacobian within the window keeps
+        // the bound without an examination; outside the window one is due.
+        let a = real_spread(vec![pair(0.01, 100.0)]);
+        let mut spec = a.examined(0.01);
+        let rho = spec.bound.unwrap();
+        assert_eq!(spec.examination_due(0.02, 2), Examination::Renewed);
+        assert_eq!(spec.examination_due(0.02, 2), Examination::Current);
+        assert_eq!(spec.bound, Some(rho));
+        assert_eq!(spec.examination_due(0.05, 2), Examination::Due);
     }
 }
