@@ -11,8 +11,8 @@
 //!
 //! ```text
 //! Error: step size 2.7930585459127156e-15 too small at t = 1.295633469307173 (after 236 steps);
-//! the step size collapsed while the state grew (the largest state component was 2.198e-2 up to
-//! t = 0.6478 and 5.720e34 at t = 1.2956): the solution is likely unbounded (an unstable model,
+//! the step size collapsed while the state grew (the largest state component was 1.424e-1 up to
+//! t = 1.1615 and 5.720e34 at t = 1.2956): the solution is likely unbounded (an unstable model,
 //! energy growing without bound, or a finite-time singularity); the solution up to
 //! t = 1.295633469307173 is kept (`Error::partial`)
 //! 236 successful steps

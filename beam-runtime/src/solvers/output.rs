@@ -23,15 +23,17 @@ pub(crate) struct Output {
 
 /// The size of the state (its largest component in magnitude) over the steps of a run, in at
 /// most [`SizeHistory::CAPACITY`] buckets of consecutive steps, each kept as its last time and
-/// its largest size: when the buckets are full, neighbours are merged and each then holds
-/// twice as many steps. Memory and time per step stay bounded however long the run, and the
-/// largest size up to a time is known to within one bucket.
+/// its largest size. When the buckets are full, consecutive ones are merged while their joint
+/// time span stays within twice the average span, so that the buckets stay spread over the
+/// time reached rather than over the steps: a run that crawls at tiny steps before it fails
+/// (most of its steps in the last instant) keeps the history before the crawl at its time
+/// resolution. Memory stays bounded however long the run, the time per step is bounded on
+/// average, and the largest size up to a time is known to within one bucket, a few thousandths
+/// of the time reached.
 pub(crate) struct SizeHistory {
     buckets: Vec<(f64, f64)>,
-    /// Steps per full bucket.
-    per_bucket: usize,
-    /// Steps in the last bucket.
-    in_last: usize,
+    /// The first time recorded.
+    t0: f64,
     /// The size at the last record.
     last: f64,
 }
@@ -43,8 +45,7 @@ impl SizeHistory {
     fn new() -> Self {
         SizeHistory {
             buckets: Vec::with_capacity(Self::CAPACITY),
-            per_bucket: 1,
-            in_last: 0,
+            t0: 0.0,
             last: 0.0,
         }
     }
@@ -53,26 +54,52 @@ impl SizeHistory {
     fn record(&mut self, t: f64, y: &[f64]) {
         let size = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         self.last = size;
-        match self.buckets.last_mut() {
-            Some(last) if self.in_last < self.per_bucket => {
-                *last = (t, last.1.max(size));
-                self.in_last += 1;
-            }
-            _ => {
-                self.buckets.push((t, size));
-                self.in_last = 1;
-            }
+        if self.buckets.is_empty() {
+            self.t0 = t;
         }
+        self.buckets.push((t, size));
         if self.buckets.len() == Self::CAPACITY {
-            // An even count: pairs of a full bucket and the next (the last possibly partial).
-            for i in 0..Self::CAPACITY / 2 {
-                let (a, b) = (self.buckets[2 * i], self.buckets[2 * i + 1]);
-                self.buckets[i] = (b.0, a.1.max(b.1));
-            }
-            self.buckets.truncate(Self::CAPACITY / 2);
-            self.in_last += self.per_bucket;
-            self.per_bucket *= 2;
+            self.merge();
         }
+    }
+
+    /// Merges consecutive buckets while their joint span stays within twice the average span
+    /// (at least halving the count over the buckets the span allows; pairwise where the steps
+    /// are evenly spread), keeping the last bucket's time as the time reached.
+    fn merge(&mut self) {
+        let n = self.buckets.len();
+        let span = self.buckets[n - 1].0 - self.t0;
+        let width = 2.0 * span / n as f64;
+        let mut kept = 0;
+        let mut start = self.t0;
+        for i in 0..n {
+            let (t, size) = self.buckets[i];
+            // A bucket spans (its predecessor's time, its time]: merge into the open one while
+            // the joint span fits.
+            if kept > 0 && t - start <= width {
+                let last = &mut self.buckets[kept - 1];
+                *last = (t, last.1.max(size));
+            } else {
+                if kept > 0 {
+                    start = self.buckets[kept - 1].0;
+                }
+                self.buckets[kept] = (t, size);
+                kept += 1;
+            }
+        }
+        // Evenly spread steps of zero span (repeated times) cannot be told apart by time:
+        // pairwise then, so that memory stays bounded whatever the times.
+        if kept > 3 * n / 4 {
+            let mut pairs = 0;
+            for i in (0..kept).step_by(2) {
+                let b = self.buckets[(i + 1).min(kept - 1)];
+                let a = self.buckets[i];
+                self.buckets[pairs] = (b.0, a.1.max(b.1));
+                pairs += 1;
+            }
+            kept = pairs;
+        }
+        self.buckets.truncate(kept);
     }
 
     /// The size at the last record.
@@ -85,12 +112,13 @@ impl SizeHistory {
         self.buckets.last().map(|b| b.0)
     }
 
-    /// The largest size over the buckets that end at or before `t`.
-    pub(crate) fn largest_up_to(&self, t: f64) -> f64 {
+    /// The largest size over the buckets that end at or before `t`, and the time the last of
+    /// them ends (`None` if none does).
+    pub(crate) fn largest_up_to(&self, t: f64) -> Option<(f64, f64)> {
         self.buckets
             .iter()
             .take_while(|b| b.0 <= t)
-            .fold(0.0_f64, |m, b| m.max(b.1))
+            .fold(None, |m, b| Some((m.map_or(b.1, |(s, _)| b.1.max(s)), b.0)))
     }
 }
 
@@ -211,14 +239,48 @@ mod tests {
         assert!(h.buckets.len() < SizeHistory::CAPACITY);
         assert_eq!(h.last_time(), Some(n as f64 + 1.0));
         // Up to a time, the largest size of the buckets ending by then: within one bucket
-        // (`per_bucket` steps) of the exact running maximum, never above it.
+        // (at most twice the average span, 2 n / (CAPACITY / 2) here) of the exact running
+        // maximum, never above it, and up to a time within that of the one asked.
+        let width = 4.0 * n as f64 / SizeHistory::CAPACITY as f64;
         for t in [100.0, 5000.0, n as f64] {
-            let got = h.largest_up_to(t);
-            assert!(got <= t && got > t - h.per_bucket as f64, "{t}: {got}");
+            let (got, until) = h.largest_up_to(t).unwrap();
+            assert!(got <= t && got > t - width, "{t}: {got}");
+            assert!(
+                until <= t && until > t - width && got == until,
+                "{t}: {until}"
+            );
         }
-        assert_eq!(h.largest_up_to(n as f64 + 1.0), 1e9);
-        // Every step is counted once.
-        let steps: usize = (h.buckets.len() - 1) * h.per_bucket + h.in_last;
-        assert_eq!(steps, n + 1);
+        assert_eq!(h.largest_up_to(n as f64 + 1.0).unwrap().0, 1e9);
+        assert_eq!(h.largest_up_to(0.5), None);
+    }
+
+    #[test]
+    fn a_crawl_before_the_end_keeps_the_history_before_it() {
+        // 300 steps of size 1 over [0, 9], then 100,000 steps crawling over [9, 9.001] while
+        // the size grows to 1e6: up to t = 8.1 (nine tenths of the time reached) the history
+        // still says 1, up to nearly that time.
+        let mut h = SizeHistory::new();
+        for k in 0..=300 {
+            h.record(9.0 * k as f64 / 300.0, &[1.0]);
+        }
+        for k in 1..=100_000 {
+            let f = k as f64 / 100_000.0;
+            h.record(9.0 + 1e-3 * f, &[1.0 + 1e6 * f]);
+        }
+        assert!(h.buckets.len() < SizeHistory::CAPACITY);
+        let (before, until) = h.largest_up_to(0.9 * 9.001).unwrap();
+        assert_eq!(before, 1.0);
+        assert!(until > 8.0, "{until}");
+        assert_eq!(h.last_size(), 1.0 + 1e6);
+        // Repeated times (zero spans) are merged pairwise.
+        let mut h = SizeHistory::new();
+        for k in 0..5 * SizeHistory::CAPACITY {
+            h.record(1.0, &[k as f64]);
+        }
+        assert!(h.buckets.len() < SizeHistory::CAPACITY);
+        assert_eq!(
+            h.largest_up_to(1.0).unwrap().0,
+            (5 * SizeHistory::CAPACITY - 1) as f64
+        );
     }
 }
