@@ -272,8 +272,8 @@ fn diagnose(e: &Error, sizes: &SizeHistory, t0: f64, tf: f64) -> String {
     // from rest and moves smoothly, does not. (Steady exponential growth shows only when it
     // is fast on the scale of the time reached.) A state at rest over all that time says
     // nothing either way.
-    // The history is known up to the end of the last bucket by then (`t_before` itself when
-    // the run ended at its first step).
+    // The history is known up to the end of the last bucket by then (always some: the first
+    // holds the initial state).
     let (before, t_before) = sizes
         .largest_up_to(t0 + 0.9 * (t_end - t0))
         .unwrap_or((0.0, t0));

@@ -133,8 +133,8 @@ fn update_spectrum(spec: &mut Spectrum, jac: &Jacobian, mass: &mut Mass) {
 /// A large system's spectrum near the imaginary axis, examined through the iteration matrix
 /// just factored (`lu`, `M - c J` with `c = hinvgak` and the Jacobian `jac` numbered
 /// `jacobian`) when the last examination is out of date, and the spectral radius of `M^-1 J`
-/// where the examination calls for the bound. Returns whether the verdict is new (examined, or
-/// kept for a new Jacobian) and the number of solves with the iteration matrix, which count
+/// where the bound waits for it. Returns whether the verdict is new (examined, kept for a new
+/// Jacobian, or given a radius) and the number of solves with the iteration matrix, which count
 /// in the statistics (the mass solves of the spectral radius, like those of a small system's
 /// eigenvalues, are diagnostics and do not).
 fn examine_spectrum(
@@ -147,8 +147,8 @@ fn examine_spectrum(
     jacobian: usize,
 ) -> (bool, usize) {
     let solves = match spec.examination_due(c, jacobian) {
-        Examination::Current => return (false, 0),
-        Examination::Renewed => return (true, 0),
+        Examination::Current if !spec.radius_pending() => return (false, 0),
+        Examination::Current | Examination::Renewed => 0,
         Examination::Due => spec.examine(c, jacobian, |x, bx| {
             mass.mul(x, bx);
             lu.solve(bx);
@@ -170,7 +170,8 @@ fn spectral_radius(
     mass: &mut Mass,
 ) {
     if mass.kind == MassKind::StateDependent && !mass.factor_uncounted() {
-        // The bound stays infinite: orders above 2 refused.
+        // Orders above 2 refused until a later factorization estimates the radius.
+        spec.radius_unknown();
         return;
     }
     let jac = match jac {
@@ -648,6 +649,7 @@ impl Scheme for Ndf {
             // a restart at order 1 from there, as at the initial point (the backward
             // differences describe the solution of the former system).
             self.restart = false;
+            spec.forget_examination();
             mass.refresh(p, t, y)?;
             mcurrent = true;
             p.rhs(t, y, f0, 0.0)?;

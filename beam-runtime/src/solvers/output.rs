@@ -24,12 +24,12 @@ pub(crate) struct Output {
 /// The size of the state (its largest component in magnitude) over the steps of a run, in at
 /// most [`SizeHistory::CAPACITY`] buckets of consecutive steps, each kept as its last time and
 /// its largest size. When the buckets are full, consecutive ones are merged while their joint
-/// time span stays within twice the average span, so that the buckets stay spread over the
+/// time span stays within 2.5 times the average span, so that the buckets stay spread over the
 /// time reached rather than over the steps: a run that crawls at tiny steps before it fails
 /// (most of its steps in the last instant) keeps the history before the crawl at its time
 /// resolution. Memory stays bounded however long the run, the time per step is bounded on
-/// average, and the largest size up to a time is known to within one bucket, a few thousandths
-/// of the time reached.
+/// average, and the largest size up to a time is known to within one bucket: about 2.5 / 1024
+/// of the time reached, or a single step where one step is longer.
 pub(crate) struct SizeHistory {
     buckets: Vec<(f64, f64)>,
     /// The first time recorded.
@@ -63,13 +63,14 @@ impl SizeHistory {
         }
     }
 
-    /// Merges consecutive buckets while their joint span stays within twice the average span
-    /// (at least halving the count over the buckets the span allows; pairwise where the steps
-    /// are evenly spread), keeping the last bucket's time as the time reached.
+    /// Merges consecutive buckets while their joint span stays within 2.5 times the average
+    /// span (evenly spread steps merge in pairs, crowded ones into few buckets), pairwise where
+    /// that leaves more than three quarters, keeping the last bucket's time as the time
+    /// reached.
     fn merge(&mut self) {
         let n = self.buckets.len();
         let span = self.buckets[n - 1].0 - self.t0;
-        let width = 2.0 * span / n as f64;
+        let width = 2.5 * span / n as f64;
         let mut kept = 0;
         let mut start = self.t0;
         for i in 0..n {
@@ -87,7 +88,7 @@ impl SizeHistory {
                 kept += 1;
             }
         }
-        // Evenly spread steps of zero span (repeated times) cannot be told apart by time:
+        // Times the spans cannot sort (not finite), or single steps longer than the width:
         // pairwise then, so that memory stays bounded whatever the times.
         if kept > 3 * n / 4 {
             let mut pairs = 0;
@@ -239,9 +240,10 @@ mod tests {
         assert!(h.buckets.len() < SizeHistory::CAPACITY);
         assert_eq!(h.last_time(), Some(n as f64 + 1.0));
         // Up to a time, the largest size of the buckets ending by then: within one bucket
-        // (at most twice the average span, 2 n / (CAPACITY / 2) here) of the exact running
-        // maximum, never above it, and up to a time within that of the one asked.
-        let width = 4.0 * n as f64 / SizeHistory::CAPACITY as f64;
+        // (at most 2.5 times the average span at the last merge, 2.5 n / CAPACITY here) of the
+        // exact running maximum, never above it, and up to a time within that of the one
+        // asked. Evenly spread steps merge in pairs by their spans, not by the fallback.
+        let width = 2.5 * n as f64 / SizeHistory::CAPACITY as f64;
         for t in [100.0, 5000.0, n as f64] {
             let (got, until) = h.largest_up_to(t).unwrap();
             assert!(got <= t && got > t - width, "{t}: {got}");
@@ -272,15 +274,16 @@ mod tests {
         assert_eq!(before, 1.0);
         assert!(until > 8.0, "{until}");
         assert_eq!(h.last_size(), 1.0 + 1e6);
-        // Repeated times (zero spans) are merged pairwise.
-        let mut h = SizeHistory::new();
-        for k in 0..5 * SizeHistory::CAPACITY {
-            h.record(1.0, &[k as f64]);
+        // Repeated times (zero spans) merge into one bucket; times that are not finite, which
+        // no span sorts, pairwise: memory stays bounded either way.
+        for t in [1.0, f64::NAN] {
+            let mut h = SizeHistory::new();
+            for k in 0..5 * SizeHistory::CAPACITY {
+                h.record(t, &[k as f64]);
+            }
+            assert!(h.buckets.len() < SizeHistory::CAPACITY, "{t}");
+            let top = h.buckets.iter().fold(0.0_f64, |m, b| m.max(b.1));
+            assert_eq!(top, (5 * SizeHistory::CAPACITY - 1) as f64, "{t}");
         }
-        assert!(h.buckets.len() < SizeHistory::CAPACITY);
-        assert_eq!(
-            h.largest_up_to(1.0).unwrap().0,
-            (5 * SizeHistory::CAPACITY - 1) as f64
-        );
     }
 }

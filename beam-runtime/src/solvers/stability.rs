@@ -37,9 +37,9 @@
 //! the extremes of its own spectrum instead, and miss a lightly damped mode whose modulus lies
 //! inside the range of a stiff real spectrum.) The examination is repeated whenever `c` has
 //! moved by more than a factor [`WINDOW`] from the last one, and for a new Jacobian unless the
-//! last one ended in the bound below (which a new Jacobian keeps: the spectrum moves
-//! continuously with the state, and the bound's margin covers its radius's drift within the
-//! window). It decides:
+//! last one ended in the bound below: the modes near the axis move continuously with the
+//! state, and a new Jacobian keeps the verdict, with its own spectral radius from a few power
+//! iterations started from the last one's dominant vector. It decides:
 //!
 //! - an invariant Krylov space (fewer distinct eigenvalues than steps, as in a system of
 //!   identical modes): its Ritz values are the eigenvalues, and the exact test applies as for a
@@ -67,7 +67,7 @@
 //! 200-node heat equation of `tests/solvers.rs` at rtol 1e-7: 95 steps, as without the
 //! mechanism. On the generated benchmark blade at rtol 1e-3 (`cargo bench --bench solvers`,
 //! section "Stability detection", runs interleaved), NDF up to order 5 takes the steps of order
-//! 2 and 1.31 times its time at 16 elements (96 states, the examination), 2.78 times at 4
+//! 2 and 1.45 times its time at 16 elements (96 states, the examination), 2.75 times at 4
 //! elements (24 states, the eigenvalues with every Jacobian; each costs as much as several
 //! steps of so small a system). Order 2 is the default `max_order` of beam simulations, and
 //! then no spectrum is examined at all.
@@ -87,6 +87,10 @@ pub(crate) const DENSE_MAX: usize = 64;
 /// Power iterations for the spectral radius of a large system.
 const POWER_ITERATIONS: usize = 40;
 
+/// Power iterations for the spectral radius of a new Jacobian, started from the dominant vector
+/// of the last one.
+const WARM_ITERATIONS: usize = 8;
+
 /// Arnoldi steps of the examination of a large system.
 pub(crate) const KRYLOV_DIM: usize = 24;
 
@@ -99,7 +103,7 @@ const WINDOW: f64 = 4.0;
 pub(crate) enum Examination {
     /// The last examination holds (or the system is small).
     Current,
-    /// The bound was kept for a new Jacobian.
+    /// The verdict was kept for a new Jacobian, whose radius is pending.
     Renewed,
     /// A new examination is needed.
     Due,
@@ -114,9 +118,11 @@ pub(crate) struct Spectrum {
     /// A bound on the moduli of the eigenvalues near the axis, used instead of `eigs` where
     /// these are not all known.
     bound: Option<f64>,
-    /// Whether the last examination set the bound and waits for its spectral radius
-    /// ([`update_radius`](Spectrum::update_radius)).
+    /// Whether the bound waits for a spectral radius ([`update_radius`](Spectrum::update_radius)):
+    /// after an examination set it, or for a new Jacobian that keeps it.
     radius_pending: bool,
+    /// Whether `x` holds the dominant vector of an earlier radius, to start the next from.
+    radius_warm: bool,
     /// The vectors of the power iteration and the examination's product (large systems only;
     /// empty otherwise).
     x: Vec<f64>,
@@ -221,10 +227,11 @@ impl Spectrum {
     /// has none yet, `c` has moved out of the window of [`WINDOW`] around the `c` of the last
     /// examination, or the Jacobian is a different one and the last examination found no mode
     /// near the axis or the exact eigenvalues. Where it found modes near the axis and set the
-    /// bound, a new Jacobian within the window keeps the bound instead: the spectrum moves
-    /// continuously with the state, and the bound only keeps orders down (an undamped
-    /// structure refreshes its Jacobian after many Newton failures, and would otherwise be
-    /// examined, and its radius estimated, at nearly every factorization).
+    /// bound, a new Jacobian within the window keeps that verdict instead, and its bound waits
+    /// for the new Jacobian's radius ([`update_radius`](Self::update_radius), warm-started):
+    /// the modes near the axis move continuously with the state (an undamped structure
+    /// refreshes its Jacobian after many Newton failures, and would otherwise be examined at
+    /// nearly every factorization).
     pub(crate) fn examination_due(&mut self, c: f64, jacobian: usize) -> Examination {
         if !self.uses_krylov() {
             return Examination::Current;
@@ -240,6 +247,7 @@ impl Spectrum {
         }
         if self.known && self.bound.is_some() {
             self.examined = Some((c0, jacobian));
+            self.radius_pending = true;
             return Examination::Renewed;
         }
         Examination::Due
@@ -399,25 +407,46 @@ impl Spectrum {
         self.radius_pending
     }
 
+    /// Forgets the last examination and radius (the equations changed: the next factorization
+    /// examines afresh, and a radius starts cold).
+    pub(crate) fn forget_examination(&mut self) {
+        self.examined = None;
+        self.radius_warm = false;
+    }
+
+    /// Sets the bound infinite (every order above 2 refused) while the radius cannot be
+    /// estimated; it stays pending.
+    pub(crate) fn radius_unknown(&mut self) {
+        self.bound = Some(f64::INFINITY);
+    }
+
     /// Sets the bound of a large system to the spectral radius of `A = M^-1 J`, estimated from
-    /// [`POWER_ITERATIONS`] power iterations: `apply(x, ax)` must write `A x` into `ax`. The
-    /// radius is taken from the two-step growth `sqrt(|A^2 x| / |x|)`, which converges also for
-    /// the conjugate pairs of undamped modes, and enlarged by 10 %. A non-finite product leaves
-    /// the bound infinite.
+    /// [`POWER_ITERATIONS`] power iterations, or [`WARM_ITERATIONS`] started from the dominant
+    /// vector of the last estimate (a new Jacobian of a system already bounded): `apply(x, ax)`
+    /// must write `A x` into `ax`. The radius is taken from the two-step growth
+    /// `sqrt(|A^2 x| / |x|)`, which converges also for the conjugate pairs of undamped modes,
+    /// and enlarged by 10 %. A non-finite product makes the bound infinite and leaves it
+    /// pending, for the next factorization to try again.
     pub(crate) fn update_radius(&mut self, mut apply: impl FnMut(&[f64], &mut [f64])) {
-        self.radius_pending = false;
         let n = self.x.len();
-        for (i, v) in self.x.iter_mut().enumerate() {
-            *v = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
-        }
+        let iterations = if self.radius_warm {
+            WARM_ITERATIONS
+        } else {
+            for (i, v) in self.x.iter_mut().enumerate() {
+                *v = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
+            }
+            POWER_ITERATIONS
+        };
         let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
         let mut nx = norm(&self.x);
         let mut prev_growth = 0.0_f64;
         let mut rho = 0.0_f64;
-        for it in 0..POWER_ITERATIONS {
+        for it in 0..iterations {
             apply(&self.x, &mut self.ax);
             let na = norm(&self.ax);
             if !na.is_finite() {
+                self.radius_warm = false;
+                self.radius_unknown();
                 return;
             }
             if na == 0.0 {
@@ -434,6 +463,9 @@ impl Spectrum {
             nx = 1.0;
         }
         self.bound = Some(1.1 * rho.max(prev_growth));
+        self.radius_pending = false;
+        // A zero product leaves no direction to start from.
+        self.radius_warm = prev_growth > 0.0;
     }
 
     /// Whether the order-`k` formula is stable with step `h` for every stored eigenvalue.
@@ -827,12 +859,30 @@ mod tests {
 
         // Modes near the axis, bounded by the radius: a new Jacobian within the window keeps
         // the bound without an examination; outside the window one is due.
+        // A new Jacobian (here twice the old) within the window keeps the verdict and takes its
+        // own radius from the warm-started power iteration; a failed estimate leaves the bound
+        // infinite and pending.
         let a = real_spread(vec![pair(0.01, 100.0)]);
         let mut spec = a.examined(0.01);
         let rho = spec.bound.unwrap();
         assert_eq!(spec.examination_due(0.02, 2), Examination::Renewed);
+        assert!(spec.radius_pending());
+        spec.update_radius(|x, ax| {
+            a.apply(x, ax);
+            ax.iter_mut().for_each(|v| *v *= 2.0);
+        });
+        assert!(!spec.radius_pending());
+        let renewed = spec.bound.unwrap();
+        assert!(
+            (renewed / rho - 2.0).abs() < 0.05,
+            "{renewed} against {rho}"
+        );
         assert_eq!(spec.examination_due(0.02, 2), Examination::Current);
-        assert_eq!(spec.bound, Some(rho));
-        assert_eq!(spec.examination_due(0.05, 2), Examination::Due);
+        assert_eq!(spec.examination_due(0.02, 3), Examination::Renewed);
+        spec.update_radius(|_, ax| ax.fill(f64::NAN));
+        assert!(spec.radius_pending() && spec.bound == Some(f64::INFINITY));
+        assert_eq!(spec.examination_due(0.05, 3), Examination::Due);
+        spec.forget_examination();
+        assert_eq!(spec.examination_due(0.02, 3), Examination::Due);
     }
 }
