@@ -67,9 +67,10 @@
 //! 200-node heat equation of `tests/solvers.rs` at rtol 1e-7: 95 steps, as without the
 //! mechanism. On the generated benchmark blade at rtol 1e-3 (`cargo bench --bench solvers`,
 //! section "Stability detection", runs interleaved), NDF up to order 5 takes the steps of order
-//! 2 and 1.45 times its time at 16 elements (96 states, the examination), 2.75 times at 4
-//! elements (24 states, the eigenvalues with every Jacobian; each costs as much as several
-//! steps of so small a system). Order 2 is the default `max_order` of beam simulations, and
+//! 2 and 1.46 times its time at 16 elements (96 states, the examination), 2.07 times at 4
+//! elements (24 states: the eigenvalues of each Jacobian a decision needs, each costing as
+//! much as several steps of so small a system; 2.75 times when they were computed for every
+//! Jacobian). Order 2 is the default `max_order` of beam simulations, and
 //! then no spectrum is examined at all.
 
 use nalgebra::Complex;
@@ -133,6 +134,8 @@ pub(crate) struct Spectrum {
     hess: Vec<f64>,
     /// The `c` of the iteration matrix `M - c J` and the Jacobian of the last examination.
     examined: Option<(f64, usize)>,
+    /// Whether the eigenvalues of a small system wait to be computed from `a`.
+    stale: bool,
     /// State size (up to [`DENSE_MAX`]; 0 above), the matrix of the eigenvalue computation and
     /// its scratch (up to [`DENSE_MAX`]; above, `a` and `scratch` serve the Ritz values).
     n: usize,
@@ -157,8 +160,18 @@ impl Spectrum {
     }
 
     /// Replaces the stored eigenvalues by those of the matrix in
-    /// [`matrix_mut`](Self::matrix_mut) (`M^-1 J`, destroyed) near the imaginary axis.
+    /// [`matrix_mut`](Self::matrix_mut) (`M^-1 J`, destroyed) near the imaginary axis, computed
+    /// when first needed.
     pub(crate) fn update(&mut self) {
+        self.known = true;
+        self.stale = true;
+    }
+
+    /// The eigenvalues of [`update`](Self::update), computed at the first decision that needs
+    /// them: a Jacobian refreshed again before any order above 2 is considered costs no
+    /// eigenvalues (the undamped beam refreshes its Jacobian in bursts of Newton failures).
+    fn compute(&mut self) {
+        self.stale = false;
         self.eigs.clear();
         let n = self.n;
         let a = &mut self.a[..];
@@ -469,9 +482,12 @@ impl Spectrum {
     }
 
     /// Whether the order-`k` formula is stable with step `h` for every stored eigenvalue.
-    pub(crate) fn stable(&self, k: usize, h: f64, ndf: bool) -> bool {
+    pub(crate) fn stable(&mut self, k: usize, h: f64, ndf: bool) -> bool {
         if k <= 2 || !self.known {
             return true;
+        }
+        if self.stale {
+            self.compute();
         }
         if let Some(rho) = self.bound {
             return h * rho < Z_MIN;
@@ -483,7 +499,7 @@ impl Spectrum {
     }
 
     /// The largest order `<= k` that is stable with step `h`.
-    pub(crate) fn max_stable_order(&self, k: usize, h: f64, ndf: bool) -> usize {
+    pub(crate) fn max_stable_order(&mut self, k: usize, h: f64, ndf: bool) -> usize {
         let mut j = k;
         while j > 2 && !self.stable(j, h, ndf) {
             j -= 1;
@@ -699,7 +715,7 @@ mod tests {
     /// Checks that `spec` never allows an order that the exact test on every eigenvalue of `a`
     /// refuses, for the steps an examination at `c` judges (`c / WINDOW` to `WINDOW c gamma_5`),
     /// and returns how many orders the exact test refuses.
-    fn compare_with_exact(spec: &Spectrum, a: &BlockDiagonal, c: f64) -> usize {
+    fn compare_with_exact(spec: &mut Spectrum, a: &BlockDiagonal, c: f64) -> usize {
         let eigs = a.eigenvalues();
         let mut refusals = 0;
         let (lo, hi) = (c / WINDOW, c * WINDOW * G[4]);
@@ -761,7 +777,7 @@ mod tests {
         blocks.push([0.0, 1.0, 0.0, 0.0]);
         for c in [1e-4, 1e-2, 1.0] {
             for spread in [real_spread(vec![]), real_spread(blocks.clone())] {
-                let spec = spread.examined(c);
+                let mut spec = spread.examined(c);
                 assert!(spec.eigs.is_empty() && spec.bound.is_none(), "c={c}");
                 assert!(spec.stable(5, 1e3, true) && spec.stable(5, 1e3, false));
             }
@@ -780,15 +796,20 @@ mod tests {
             let a = real_spread(vec![pair(0.01, w)]);
             for cw in [0.06, 0.3, 1.0, 3.0, 30.0] {
                 let c = cw / w;
-                let spec = a.examined(c);
+                let mut spec = a.examined(c);
                 let rho = spec.bound.unwrap_or(0.0);
                 assert!((9e4..1.2e5).contains(&rho), "w={w} c={c}: {rho}");
-                assert!(compare_with_exact(&spec, &a, c) > 0, "w={w} c={c}");
+                assert!(compare_with_exact(&mut spec, &a, c) > 0, "w={w} c={c}");
             }
             for cw in [1e-3, 1e3] {
-                let spec = a.examined(cw / w);
+                let mut spec = a.examined(cw / w);
                 assert!(
                     spec.bound.is_none() && spec.eigs.is_empty(),
+                    "w={w} cw={cw}"
+                );
+                assert_eq!(
+                    compare_with_exact(&mut spec, &a, cw / w),
+                    0,
                     "w={w} cw={cw}"
                 );
             }
@@ -806,9 +827,9 @@ mod tests {
             blocks: (1..=50).map(|j| pair(0.01, 20.0 * j as f64)).collect(),
         };
         for c in [1e-3, 1e-2] {
-            let spec = a.examined(c);
+            let mut spec = a.examined(c);
             assert!(spec.bound.is_some(), "c={c}");
-            assert!(compare_with_exact(&spec, &a, c) > 0, "c={c}");
+            assert!(compare_with_exact(&mut spec, &a, c) > 0, "c={c}");
         }
     }
 
@@ -824,7 +845,7 @@ mod tests {
                 .map(|j| pair(0.0, [1.0, 3.0, 1000.0][j % 3]))
                 .collect(),
         };
-        let spec = a.examined(0.01);
+        let mut spec = a.examined(0.01);
         assert_eq!(spec.bound, None);
         let near =
             |l: &Complex<f64>, w: f64| (l.im.abs() - w).abs() < 1e-9 * w && l.re.abs() < 1e-9 * w;
