@@ -131,33 +131,35 @@ fn update_spectrum(spec: &mut Spectrum, jac: &Jacobian, mass: &mut Mass) {
 }
 
 /// A large system's spectrum near the imaginary axis, examined through the iteration matrix
-/// just factored (`lu`, `M - c J` with `c = hinvgak` and the Jacobian `jac` numbered
-/// `jacobian`) when the last examination is out of date, and the spectral radius of `M^-1 J`
-/// where the bound waits for it. Returns whether the verdict is new (examined, kept for a new
-/// Jacobian, or given a radius) and the number of solves with the iteration matrix, which count
-/// in the statistics (the mass solves of the spectral radius, like those of a small system's
-/// eigenvalues, are diagnostics and do not).
-fn examine_spectrum(
+/// just factored (`lu`, `M - c J` with `c = hinvgak` and the current Jacobian `jac`) when the
+/// last examination is out of date, and the spectral radius of `M^-1 J` where the bound waits
+/// for it. Returns whether the verdict is new (examined, kept for a new Jacobian, or given a
+/// radius). The examination's solves with the iteration matrix count in the statistics (the
+/// mass solves of the spectral radius, like those of a small system's eigenvalues, are
+/// diagnostics and do not).
+fn examine_spectrum<S: OdeSystem>(
     spec: &mut Spectrum,
     lu: &mut NewtonMatrix<f64>,
     mass: &mut Mass,
     jac: &Jacobian,
-    pattern: Option<&[(usize, usize)]>,
     c: f64,
-    jacobian: usize,
-) -> (bool, usize) {
-    let solves = match spec.examination_due(c, jacobian) {
-        Examination::Current if !spec.radius_pending() => return (false, 0),
-        Examination::Current | Examination::Renewed => 0,
-        Examination::Due => spec.examine(c, jacobian, |x, bx| {
-            mass.mul(x, bx);
-            lu.solve(bx);
-        }),
-    };
-    if spec.radius_pending() {
-        spectral_radius(spec, jac, pattern, mass);
+    p: &mut Problem<'_, S>,
+) -> bool {
+    let jacobian = p.stats.jacobians;
+    match spec.examination_due(c, jacobian) {
+        Examination::Current if !spec.radius_pending() => return false,
+        Examination::Current | Examination::Renewed => {}
+        Examination::Due => {
+            p.stats.solves += spec.examine(c, jacobian, |x, bx| {
+                mass.mul(x, bx);
+                lu.solve(bx);
+            });
+        }
     }
-    (true, solves)
+    if spec.radius_pending() {
+        spectral_radius(spec, jac, p.analytic_pattern(), mass);
+    }
+    true
 }
 
 /// The spectral radius of a large system's `M^-1 J` for the bound of [`Spectrum`], from
@@ -376,12 +378,7 @@ impl Ndf {
         p.stats.lus += 1;
         let lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
         if lu_ok && use_stability {
-            let pattern = p.analytic_pattern();
-            let jacobian = p.stats.jacobians;
-            let (_, solves) = examine_spectrum(
-                &mut spec, &mut lu, &mut mass, &jac, pattern, hinvgak, jacobian,
-            );
-            p.stats.solves += solves;
+            examine_spectrum(&mut spec, &mut lu, &mut mass, &jac, hinvgak, p);
         }
         let propagated = cfg.propagated_estimate;
         Ok(Ndf {
@@ -506,13 +503,8 @@ impl Scheme for Ndf {
                 mass.make_current(p, (t, &y, h), &mut mcurrent)?;
                 p.stats.lus += 1;
                 lu_ok = lu.factor(p.stats.jacobians, mass.matrix(), 1.0, &jac, hinvgak);
-                let (examined, solves) = if lu_ok && use_stability {
-                    let pattern = p.analytic_pattern();
-                    examine_spectrum(spec, lu, mass, jac, pattern, hinvgak, p.stats.jacobians)
-                } else {
-                    (false, 0)
-                };
-                p.stats.solves += solves;
+                let examined =
+                    lu_ok && use_stability && examine_spectrum(spec, lu, mass, jac, hinvgak, p);
                 if examined && k >= 3 {
                     // The new examination applies to this step already: an order it refuses is
                     // capped, and the matrix factored again (`c` moves by less than the window).

@@ -176,7 +176,6 @@ impl Spectrum {
         let n = self.n;
         let a = &mut self.a[..];
         let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        self.known = true;
         if scale == 0.0 {
             return;
         }
@@ -295,11 +294,8 @@ impl Spectrum {
         let m = KRYLOV_DIM.min(n);
         let ld = KRYLOV_DIM + 1;
         self.hess.fill(0.0);
-        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
         let start = &mut self.basis[..n];
-        for (i, v) in start.iter_mut().enumerate() {
-            *v = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
-        }
+        start_vector(start);
         let nx = norm(start);
         start.iter_mut().for_each(|v| *v /= nx);
         let mut dim = m;
@@ -387,9 +383,8 @@ impl Spectrum {
         // can bring into an instability region count: `|h lambda|` from `Z_MIN` to
         // [`Z_UNSTABLE`], with `h` from `c / WINDOW` to `WINDOW c / min_k invga_k` (a step `h`
         // at order `k` has `c = h invga_k`, and `1 / invga_k` runs from 1 to 2.28); outside, a
-        // rounding-level
-        // split of a double eigenvalue (a rigid-body mode's `mu = 1`) or a mode far beyond every
-        // instability region.
+        // rounding-level split of a double eigenvalue (a rigid-body mode's `mu = 1`) or a mode
+        // far beyond every instability region.
         let lo = Z_MIN * G[4].recip() / WINDOW;
         let hi = Z_UNSTABLE * WINDOW;
         self.eigs.retain(|l| {
@@ -445,12 +440,9 @@ impl Spectrum {
         let iterations = if self.radius_warm {
             WARM_ITERATIONS
         } else {
-            for (i, v) in self.x.iter_mut().enumerate() {
-                *v = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
-            }
+            start_vector(&mut self.x);
             POWER_ITERATIONS
         };
-        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
         let mut nx = norm(&self.x);
         let mut prev_growth = 0.0_f64;
         let mut rho = 0.0_f64;
@@ -506,6 +498,19 @@ impl Spectrum {
         }
         j
     }
+}
+
+/// The start vector of the Arnoldi process and of the power iteration: no component along any
+/// eigenvector is likely to vanish, and it is the same in every run.
+fn start_vector(v: &mut [f64]) {
+    for (i, x) in v.iter_mut().enumerate() {
+        *x = 1.0 + 0.5 * ((i as f64) * 0.618).sin();
+    }
+}
+
+/// The Euclidean norm.
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|a| a * a).sum::<f64>().sqrt()
 }
 
 /// NDF `kappa` (Klopfenstein-Shampine).
