@@ -303,6 +303,8 @@ fn a_failed_run_keeps_its_history() {
     // By then the tip deflection had exceeded the beam's length (10 m) by far.
     let (peak, _) = tip.peak_uy();
     assert!(peak.abs() > 10.0, "peak tip deflection {peak} m");
+    // As `main` prints it (README, `Error`'s documentation).
+    println!("Error: {e:?}");
     let message = e.to_string();
     assert!(
         message.contains("too small") && message.contains("the state grew"),

@@ -5,16 +5,12 @@
 //! Since the generated element force is written in element-relative variables, that noise is
 //! far smaller than it was with forces expanded in absolute nodal coordinates, and the floor's
 //! estimate follows: it is taken from the sizes of the relative variables
-//! (`OdeSystem::rounding_scale`) instead of `|y|`. Measured (successful steps; `cargo test
-//! --release --test rounding_floor -- --nocapture` prints them): TR-BDF2 at rtol 1e-8 takes
-//! 57,434 steps with the floor and reaches a 100,000-step cap at t = 4.7 s without it; at rtol
-//! 1e-6 it takes 9,254 with the floor and 8,910 without (11,005 with the floor estimated from
-//! `|J| |y|`). The NDF (order <= 5) at rtol 1e-7 takes 6,936 with and 6,953 without; Radau IIA
-//! at rtol 1e-9 468 with and 499 without. With the floor the tips stay within 20 rtol of
-//! Radau IIA at rtol 1e-10: the floor costs no accuracy. The test profile's counts differ a
-//! little (TR-BDF2 at rtol 1e-6: 10,842 steps, at 1e-8: 58,565), since the coefficient
-//! table's `powi` rounds differently at another optimisation level; the bounds below cover
-//! both.
+//! (`OdeSystem::rounding_scale`) instead of `|y|`. Measured (successful steps with the floor;
+//! `cargo test --release --test rounding_floor -- --nocapture` prints them, and the test
+//! profile gives the same counts): TR-BDF2 takes 10,842 steps at rtol 1e-6 and 58,565 at rtol
+//! 1e-8, where without the floor it reaches a 100,000-step cap before the end; the NDF (order
+//! <= 5) at rtol 1e-7 takes 6,936, Radau IIA at rtol 1e-9 468. With the floor the tips stay
+//! within 20 rtol of Radau IIA at rtol 1e-10: the floor costs no accuracy.
 
 use flexbeam::prelude::*;
 use flexbeam::{integrate, AbsTol, Error, OdeSystem, Options, Solution};

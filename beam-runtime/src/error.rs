@@ -7,7 +7,8 @@
 //! failure (its `cause`), a diagnosis from the state history, and the solution up to the failure
 //! ([`Error::partial`]; from the beam simulator also the partial run, [`Error::partial_run`],
 //! with its tip history). Model 2 on the paper's benchmark scene, whose strain energy is
-//! unbounded below, ends with (`tests/failures.rs`, `a_failed_run_keeps_its_history`)
+//! unbounded below, ends with (`cargo test --test failures a_failed_run_keeps_its_history --
+//! --nocapture` prints it)
 //!
 //! ```text
 //! Error: step size 2.7930585459127156e-15 too small at t = 1.295633469307173 (after 236 steps);

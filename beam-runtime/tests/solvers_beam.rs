@@ -1,6 +1,6 @@
 //! The integrators on the paper's spin-up benchmark (numeric formalism, 4 elements with shear,
 //! full geometric stiffening, `spin_up(6, 15)`, no damping), rtol 1e-3, atol 1e-6, `t` in
-//! `[0, 15]`. Measured (successful steps, release build):
+//! `[0, 15]`. Measured (successful steps; `print_the_table` prints them in a release build):
 //!
 //! | method | steps |
 //! |---|---|
@@ -138,5 +138,25 @@ fn trbdf2_newton_iteration_rarely_fails() {
             10 * s.newton_failures <= s.steps + s.failed,
             "{elements} el., [0, {tf}]: {s:?}"
         );
+    }
+}
+
+/// Prints the table at the top of this file:
+/// `cargo test --release -p beam-runtime --test solvers_beam -- --ignored --nocapture`.
+#[test]
+#[ignore = "the measurements of the table; run on demand"]
+fn print_the_table() {
+    for (method, max_order, detection) in [
+        (Method::Radau5, 5, true),
+        (Method::Ndf, 2, true),
+        (Method::TrBdf2, 5, true),
+        (Method::Ndf, 5, true),
+        (Method::Bdf, 5, true),
+        (Method::Trapezoidal, 5, true),
+        (Method::Bdf, 5, false),
+        (Method::Ndf, 5, false),
+    ] {
+        let steps = run(method, max_order, detection, 500_000).map(|s| s.stats.steps);
+        println!("| {method}, max order {max_order}, detection {detection} | {steps:?} |");
     }
 }

@@ -2,8 +2,9 @@
 //! `x'' + 2 zeta w x' + w^2 x = w^2 sin t`, `w = 1e3`, `t` in `[0, 10]`, started on the forced
 //! response (the 1000 rad/s mode is not excited), `atol = rtol`.
 //!
-//! Measured steps (NDF / BDF, `max_order` 5 unless noted, release build), with the default
-//! propagated error estimate ([`Options::propagated_estimate`]):
+//! Measured steps (NDF / BDF, `max_order` 5 unless noted; `print_the_measurements` prints them
+//! in a release build), with the default propagated error estimate
+//! ([`Options::propagated_estimate`]):
 //!
 //! | zeta | rtol | order 2 | order 5, no detection | order 5, detection |
 //! |---|---|---|---|---|
@@ -296,21 +297,20 @@ fn run_oscillators(
 #[test]
 fn a_large_overdamped_structure_runs_uncapped() {
     // zeta = 5 for every mode: a real spectrum, -w_j (zeta +- sqrt(zeta^2 - 1)) down to about
-    // -9e4, so no order needs a cap. Measured (NDF / BDF): 201 / 207 steps in either layout, as
-    // without the mechanism; before the examination through the iteration matrix, the
-    // spectral-radius bound of second-order systems capped every step from the first ones on
-    // (4409 / 5703 steps).
+    // -9e4, so no order needs a cap, and the run takes the steps it takes without the mechanism
+    // (which adds only the examination's solves). Measured (NDF / BDF): 201 / 207 steps in
+    // either layout; before the examination through the iteration matrix, the spectral-radius
+    // bound of second-order systems capped every step from the first ones on (4409 / 5703
+    // steps with this test's system at commit 03d72c1).
+    let path = |s: &Stats| (s.steps, s.failed, s.fevals, s.jacobians, s.lus);
     for method in [Method::Ndf, Method::Bdf] {
-        let (off, _) = run_oscillators(method, &mut Oscillators::new(|_| 5.0, false), 5, false);
         for interleaved in [false, true] {
             let mut sys = Oscillators::new(|_| 5.0, interleaved);
+            let (off, _) = run_oscillators(method, &mut sys, 5, false);
             let (on, e) = run_oscillators(method, &mut sys, 5, true);
-            eprintln!("overdamped {method} interleaved {interleaved}: {on:?}, error {e:.2e}");
             assert_eq!(on.order_caps, 0, "{method} {interleaved}: {on:?}");
-            assert!(
-                on.steps <= off.steps + off.steps / 20 && e < 1e-6,
-                "{method} {interleaved}: {on:?} against {off:?}, error {e:e}"
-            );
+            assert_eq!(path(&on), path(&off), "{method} {interleaved}");
+            assert!(e < 1e-6, "{method} {interleaved}: error {e:e}");
         }
     }
 }
@@ -328,7 +328,6 @@ fn a_lightly_damped_mode_among_overdamped_ones_is_found() {
         for interleaved in [false, true] {
             let mut sys = Oscillators::new(zeta, interleaved);
             let (on, e) = run_oscillators(method, &mut sys, 5, true);
-            eprintln!("light mode {method} interleaved {interleaved}: {on:?}, error {e:.2e} ({e_off:.2e} without)");
             assert!(
                 on.order_caps > 0 && e < 2e-6 && e_off > 2e-6,
                 "{method} {interleaved}: {on:?}, error {e:e} ({e_off:e} without)"
@@ -340,19 +339,98 @@ fn a_lightly_damped_mode_among_overdamped_ones_is_found() {
 #[test]
 fn a_large_undamped_structure_runs_as_at_order_two() {
     // Every mode undamped: the spectrum lies along the imaginary axis from 1.1 to 8900 rad/s,
-    // more eigenvalues than Arnoldi steps, so the spectral radius bounds it. Measured: NDF
-    // 4871 steps, BDF 6427, the steps of order 2 (without the mechanism orders 3-5 crawl: the
-    // step cap of 200,000 at t = 7.8 / 9.0).
+    // more eigenvalues than Arnoldi steps, so the spectral radius bounds it and every order
+    // above 2 is refused: the run is the order-2 run (a refused increase takes the order-2
+    // run's own choice). Measured: NDF 4871 steps, BDF 6427 (without the mechanism orders 3-5
+    // crawl into the step cap; `print_the_measurements`).
+    let path = |s: &Stats| (s.steps, s.failed, s.fevals, s.jacobians, s.lus);
     for method in [Method::Ndf, Method::Bdf] {
         let mut sys = Oscillators::new(|_| 0.0, false);
         let (two, e_two) = run_oscillators(method, &mut sys, 2, true);
         let (five, e_five) = run_oscillators(method, &mut sys, 5, true);
-        eprintln!(
-            "undamped {method}: {five:?}, error {e_five:.2e}; order 2 {two:?}, error {e_two:.2e}"
-        );
-        assert!(
-            five.steps as f64 <= 1.02 * two.steps as f64 && e_five <= 1.1 * e_two,
-            "{method}: {five:?} against {two:?}, errors {e_five:e} and {e_two:e}"
-        );
+        assert_eq!(path(&five), path(&two), "{method}");
+        assert_eq!(e_five, e_two, "{method}");
+    }
+}
+
+/// Prints the measurements the comments of this file quote (release build):
+/// `cargo test --release -p beam-runtime --test stiff_oscillator -- --ignored --nocapture`.
+#[test]
+#[ignore = "measurements for the comments; run on demand"]
+fn print_the_measurements() {
+    // The tables at the top: steps of the single stiff oscillator.
+    for propagated in [true, false] {
+        println!("propagated estimate: {propagated}");
+        for (zeta, rtol) in [
+            (0.0, 1e-3),
+            (0.0, 1e-4),
+            (0.0, 1e-5),
+            (1e-4, 1e-3),
+            (1e-4, 1e-4),
+        ] {
+            let mut row = format!("| {zeta} | {rtol:e} |");
+            for (max_order, detection) in [(2, true), (5, false), (5, true)] {
+                let steps = [Method::Ndf, Method::Bdf].map(|method| {
+                    let mut sys = StiffOscillator { w: 1e3, zeta };
+                    let y0 = sys.y0();
+                    let o = Options {
+                        rtol,
+                        atol: AbsTol::Scalar(rtol),
+                        max_order,
+                        stability_detection: detection,
+                        propagated_estimate: propagated,
+                        max_steps: 200_000,
+                        ..Default::default()
+                    };
+                    integrate(method, &mut sys, 0.0, 10.0, &y0, &o)
+                        .map_or("cap".to_string(), |s| s.stats.steps.to_string())
+                });
+                row += &format!(" {} / {} |", steps[0], steps[1]);
+            }
+            println!("{row}");
+        }
+    }
+    // The 40 oscillators: with and without the mechanism (to a step cap of 200,000).
+    type Damping = fn(usize) -> f64;
+    let cases: [(&str, Damping); 3] = [
+        ("overdamped", |_| 5.0),
+        ("one light mode", |j| if j == 20 { 1e-4 } else { 5.0 }),
+        ("undamped", |_| 0.0),
+    ];
+    for (name, zeta) in cases {
+        for method in [Method::Ndf, Method::Bdf] {
+            for detection in [true, false] {
+                let mut sys = Oscillators::new(zeta, false);
+                let y0 = sys.gather(|m| m.y0());
+                let o = Options {
+                    rtol: 1e-6,
+                    atol: AbsTol::Scalar(1e-6),
+                    max_order: 5,
+                    stability_detection: detection,
+                    max_steps: 200_000,
+                    ..Default::default()
+                };
+                match integrate(method, &mut sys, 0.0, 10.0, &y0, &o) {
+                    Ok(sol) => {
+                        let exact = sys.gather(|m| m.exact(10.0));
+                        let e = sol
+                            .y
+                            .last()
+                            .unwrap()
+                            .iter()
+                            .zip(&exact)
+                            .fold(0.0_f64, |e, (a, b)| e.max((a - b).abs()));
+                        println!(
+                            "{name}, {method}, detection {detection}: {:?}, error {e:.2e}",
+                            sol.stats
+                        );
+                    }
+                    Err(e) => println!(
+                        "{name}, {method}, detection {detection}: stopped at t = {:?}",
+                        e.time()
+                    ),
+                }
+            }
+        }
     }
 }

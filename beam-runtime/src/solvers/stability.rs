@@ -61,7 +61,8 @@
 //!
 //! Measured in `tests/stiff_oscillator.rs` (40 oscillators, 80 states, rtol 1e-6, NDF / BDF up
 //! to order 5): all overdamped, 201 / 207 steps without a cap, as without the mechanism (the
-//! spectral-radius bound that second-order systems had before took 4409 / 5703); one lightly
+//! spectral-radius bound that second-order systems had before, at commit 03d72c1, took 4409 /
+//! 5703); one lightly
 //! damped mode among overdamped ones, found and capped, within the tolerance where orders 3-5
 //! without the mechanism end 1.2e-4 / 6.2e-6 off; all undamped, the steps of order 2. The
 //! 200-node heat equation of `tests/solvers.rs` at rtol 1e-7: 95 steps, as without the
@@ -70,7 +71,7 @@
 //! 2 and 1.46 times its time at 16 elements (96 states, the examination), 2.07 times at 4
 //! elements (24 states: the eigenvalues of each Jacobian a decision needs, each costing as
 //! much as several steps of so small a system; 2.75 times when they were computed for every
-//! Jacobian). Order 2 is the default `max_order` of beam simulations, and
+//! Jacobian, at commit a431938). Order 2 is the default `max_order` of beam simulations, and
 //! then no spectrum is examined at all.
 
 use nalgebra::Complex;
