@@ -32,17 +32,17 @@
 //! steps on its own, where the mechanism has nothing left to do.
 
 use beam_runtime::solvers::test_problems::StiffOscillator;
-use beam_runtime::{integrate, AbsTol, Method, Options, Stats};
+use beam_runtime::{integrate, AbsTol, Error, Method, Options, Solution, Stats};
 
-/// Statistics and final errors in `x` and `x'` of one run (the final error in `x` checked).
-fn run_with(
+/// One run on `[0, 10]` with `atol = rtol` and a step cap of 200,000.
+fn solve(
     method: Method,
     zeta: f64,
     rtol: f64,
     max_order: usize,
     detection: bool,
     propagated: bool,
-) -> (Stats, f64, f64) {
+) -> Result<Solution, Error> {
     let mut sys = StiffOscillator { w: 1e3, zeta };
     let y0 = sys.y0();
     let o = Options {
@@ -54,8 +54,20 @@ fn run_with(
         max_steps: 200_000,
         ..Default::default()
     };
-    let sol = integrate(method, &mut sys, 0.0, 10.0, &y0, &o).unwrap();
-    let exact = sys.exact(10.0);
+    integrate(method, &mut sys, 0.0, 10.0, &y0, &o)
+}
+
+/// Statistics and final errors in `x` and `x'` of one run (the final error in `x` checked).
+fn run_with(
+    method: Method,
+    zeta: f64,
+    rtol: f64,
+    max_order: usize,
+    detection: bool,
+    propagated: bool,
+) -> (Stats, f64, f64) {
+    let sol = solve(method, zeta, rtol, max_order, detection, propagated).unwrap();
+    let exact = StiffOscillator { w: 1e3, zeta }.exact(10.0);
     let last = sol.y.last().unwrap();
     let e = (last[0] - exact[0]).abs();
     assert!(e < 1e-3, "{method} zeta={zeta} rtol={rtol}: error {e}");
@@ -269,29 +281,40 @@ impl beam_runtime::OdeSystem for Oscillators {
 }
 
 /// Statistics and the largest final error of `sys` at rtol = atol = 1e-6 up to order
-/// `max_order`, `t` in `[0, 10]`.
-fn run_oscillators(
+/// `max_order`, `t` in `[0, 10]`, with a step cap of 200,000.
+fn try_oscillators(
     method: Method,
     sys: &mut Oscillators,
     max_order: usize,
     detection: bool,
-) -> (Stats, f64) {
+) -> Result<(Stats, f64), Error> {
     let y0 = sys.gather(|m| m.y0());
     let o = Options {
         rtol: 1e-6,
         atol: AbsTol::Scalar(1e-6),
         max_order,
         stability_detection: detection,
+        max_steps: 200_000,
         ..Default::default()
     };
-    let sol = integrate(method, &mut *sys, 0.0, 10.0, &y0, &o).unwrap();
+    let sol = integrate(method, &mut *sys, 0.0, 10.0, &y0, &o)?;
     let exact = sys.gather(|m| m.exact(10.0));
     let last = sol.y.last().unwrap();
     let e = last
         .iter()
         .zip(&exact)
         .fold(0.0_f64, |e, (a, b)| e.max((a - b).abs()));
-    (sol.stats, e)
+    Ok((sol.stats, e))
+}
+
+/// [`try_oscillators`], which must succeed.
+fn run_oscillators(
+    method: Method,
+    sys: &mut Oscillators,
+    max_order: usize,
+    detection: bool,
+) -> (Stats, f64) {
+    try_oscillators(method, sys, max_order, detection).unwrap()
 }
 
 #[test]
@@ -371,18 +394,7 @@ fn print_the_measurements() {
             let mut row = format!("| {zeta} | {rtol:e} |");
             for (max_order, detection) in [(2, true), (5, false), (5, true)] {
                 let steps = [Method::Ndf, Method::Bdf].map(|method| {
-                    let mut sys = StiffOscillator { w: 1e3, zeta };
-                    let y0 = sys.y0();
-                    let o = Options {
-                        rtol,
-                        atol: AbsTol::Scalar(rtol),
-                        max_order,
-                        stability_detection: detection,
-                        propagated_estimate: propagated,
-                        max_steps: 200_000,
-                        ..Default::default()
-                    };
-                    integrate(method, &mut sys, 0.0, 10.0, &y0, &o)
+                    solve(method, zeta, rtol, max_order, detection, propagated)
                         .map_or("cap".to_string(), |s| s.stats.steps.to_string())
                 });
                 row += &format!(" {} / {} |", steps[0], steps[1]);
@@ -401,30 +413,10 @@ fn print_the_measurements() {
         for method in [Method::Ndf, Method::Bdf] {
             for detection in [true, false] {
                 let mut sys = Oscillators::new(zeta, false);
-                let y0 = sys.gather(|m| m.y0());
-                let o = Options {
-                    rtol: 1e-6,
-                    atol: AbsTol::Scalar(1e-6),
-                    max_order: 5,
-                    stability_detection: detection,
-                    max_steps: 200_000,
-                    ..Default::default()
-                };
-                match integrate(method, &mut sys, 0.0, 10.0, &y0, &o) {
-                    Ok(sol) => {
-                        let exact = sys.gather(|m| m.exact(10.0));
-                        let e = sol
-                            .y
-                            .last()
-                            .unwrap()
-                            .iter()
-                            .zip(&exact)
-                            .fold(0.0_f64, |e, (a, b)| e.max((a - b).abs()));
-                        println!(
-                            "{name}, {method}, detection {detection}: {:?}, error {e:.2e}",
-                            sol.stats
-                        );
-                    }
+                match try_oscillators(method, &mut sys, 5, detection) {
+                    Ok((stats, e)) => println!(
+                        "{name}, {method}, detection {detection}: {stats:?}, error {e:.2e}"
+                    ),
                     Err(e) => println!(
                         "{name}, {method}, detection {detection}: stopped at t = {:?}",
                         e.time()
