@@ -590,6 +590,42 @@ fn step_cap_is_a_typed_error() {
     }
 }
 
+/// `y' = -1e-3 y`: so smooth that every method reaches the largest step, a tenth of the span.
+struct SlowDecay;
+
+impl OdeSystem for SlowDecay {
+    fn size(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = -1e-3 * y[0];
+    }
+}
+
+/// Ten steps of a tenth of the span can end a rounding error short of `tf`; the last step must
+/// then end on `tf`, not leave a remainder below the smallest step (Radau IIA failed on 209 of
+/// these 798 spans with "step size too small" before it stretched such a step by up to 0.01 %).
+#[test]
+fn steps_of_a_tenth_of_the_span_end_on_tf() {
+    for method in Method::ALL {
+        for k in 1..400 {
+            for (t0, tf) in [
+                (0.0, k as f64 * 0.37e-3),
+                (k as f64 * 0.7, k as f64 * 0.7 + k as f64 * 1e-6),
+            ] {
+                let sol = integrate(method, &mut SlowDecay, t0, tf, &[1.0], &opts(1e-6, 1e-9))
+                    .unwrap_or_else(|e| panic!("{method} on [{t0}, {tf}]: {e}"));
+                assert_eq!(*sol.t.last().unwrap(), tf, "{method} on [{t0}, {tf}]");
+                let exact = (-1e-3 * (tf - t0)).exp();
+                assert!(
+                    (last(&sol)[0] - exact).abs() <= 1e-8,
+                    "{method} on [{t0}, {tf}]"
+                );
+            }
+        }
+    }
+}
+
 /// `y' = y^2`, `y(0) = 1`: the solution `1/(1 - t)` blows up at `t = 1`.
 struct BlowUp;
 

@@ -16,6 +16,12 @@
 //! the code usable down to `rtol = 1e-12` for reference solutions. Dense output is the
 //! collocation polynomial. A state-dependent mass matrix is evaluated at each stage in the
 //! residual and frozen at the step's start in the iteration matrices.
+//!
+//! One departure from `RADAU5`: every step proposed to end within 0.01 % of `tf` ends on it,
+//! as `RADAU5` does for the first step only. Otherwise, where steps of the largest size divide
+//! the span, their sum can fall a rounding error short of `tf` and leave a last step below the
+//! smallest step size, which ends the run with "step size too small" (209 of the 798 spans of
+//! `tests/solvers.rs::steps_of_a_tenth_of_the_span_end_on_tf` did).
 
 use nalgebra::DMatrix;
 
@@ -353,7 +359,10 @@ impl Scheme for Radau5 {
                 }
                 reject = false;
                 let mut keep = false;
-                if x + hnew / quot1 - tf >= 0.0 {
+                // Within 0.01 % of `tf` the step ends there: a step that would stop short by
+                // rounding (`hmax` dividing the span) would leave a remainder below the
+                // smallest step.
+                if x + hnew / quot1 * 1.0001 >= tf {
                     h = tf - x;
                     last = true;
                 } else {
