@@ -11,9 +11,9 @@
 //! --nocapture` prints it)
 //!
 //! ```text
-//! Error: step size 2.7930585459127156e-15 too small at t = 1.295633469307173 (after 236 steps);
+//! Error: step size 2.773983109908229e-15 too small at t = 1.295633469307173 (after 236 steps);
 //! the step size collapsed while the state grew (the largest state component was 1.424e-1 up to
-//! t = 1.1615 and 5.720e34 at t = 1.2956): the solution is likely unbounded (an unstable model,
+//! t = 1.1615 and 5.773e34 at t = 1.2956): the solution is likely unbounded (an unstable model,
 //! energy growing without bound, or a finite-time singularity); the solution up to
 //! t = 1.295633469307173 is kept (`Error::partial`)
 //! 236 successful steps

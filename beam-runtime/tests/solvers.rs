@@ -626,6 +626,58 @@ fn steps_of_a_tenth_of_the_span_end_on_tf() {
     }
 }
 
+/// `x'' = -w^2 x` as a first-order system.
+struct Oscillator {
+    w: f64,
+}
+
+impl OdeSystem for Oscillator {
+    fn size(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = y[1];
+        f[1] = -self.w * self.w * y[0];
+    }
+}
+
+/// Three periods of an oscillator started at `t0 = 1e6`, `1e9` and `1.7e9` (a clock in seconds
+/// since 1970) go as from `t0 = 0`: every method finishes, within 1.25 times the error of the
+/// run from 0 (measured: 0.90 to 1.03). Far from the origin `t + h` rounds by up to half a unit
+/// in the last place of `t` (6e-8 at 1e9), and a step whose formula took `h` while the time
+/// moved by `(t + h) - t` put the difference into the solution. Measured before the steps were
+/// made the difference the time takes: at 1.7e9 BDF's error was 3.1 and TR-BDF2's 27 times
+/// that from 0, Dormand-Prince's 3.6 at 1e9; the trapezoidal rule failed from 1e6 on (its scaled
+/// derivative no longer matched the step), Radau IIA from 1e9 and Dormand-Prince at 1.7e9
+/// before their first step (initial guesses below the smallest step there).
+#[test]
+fn a_late_start_time_costs_no_accuracy() {
+    let w = 6.0 * std::f64::consts::PI;
+    let error = |method: Method, t0: f64| {
+        let sol = integrate(
+            method,
+            &mut Oscillator { w },
+            t0,
+            t0 + 1.0,
+            &[1.0, 0.0],
+            &opts(1e-6, 1e-9),
+        )
+        .unwrap_or_else(|e| panic!("{method} from t0 = {t0:e}: {e}"));
+        let y = last(&sol);
+        (y[0] - 1.0).abs().max(y[1].abs() / w)
+    };
+    for method in Method::ALL {
+        let from_zero = error(method, 0.0);
+        for t0 in [1e6, 1e9, 1.7e9] {
+            let late = error(method, t0);
+            assert!(
+                late <= 1.25 * from_zero,
+                "{method} from t0 = {t0:e}: error {late:.3e}, from 0: {from_zero:.3e}"
+            );
+        }
+    }
+}
+
 /// `y' = y^2`, `y(0) = 1`: the solution `1/(1 - t)` blows up at `t = 1`.
 struct BlowUp;
 

@@ -19,10 +19,18 @@ pub(crate) struct Attempt {
     pub last: bool,
 }
 
+/// The smallest step size from `t`, `16 eps |t|` (`ode15s`'s `hmin`; shorter steps would
+/// not move `t` by more than a few units in its last place) as the time can take it: steps are
+/// made the difference `(t + h) - t` before they are taken, and a step size that stopped at
+/// the bare `16 eps |t|` would round to a step just above it again and again.
+pub(crate) fn smallest_step(t: f64) -> f64 {
+    (t + 16.0 * f64::EPSILON * t.abs()) - t
+}
+
 /// The attempt from `t` with step size `absh`: clamped to `[hmin, hmax]` (or the fixed step),
 /// and stretched or cut to end on `tf` when `tf` is within 1.1 of it.
 pub(crate) fn attempt(t: f64, tf: f64, absh: f64, hmax: f64, fixed: Option<f64>) -> Attempt {
-    let hmin = 16.0 * f64::EPSILON * t.abs();
+    let hmin = smallest_step(t);
     let mut absh = hmax.min(hmin.max(absh));
     if let Some(hf) = fixed {
         absh = hf;

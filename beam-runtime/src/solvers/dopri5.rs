@@ -13,6 +13,7 @@
 //! problems its step size is bounded by stability and the step cap ends the run.
 
 use super::config::Config;
+use super::control::smallest_step;
 use super::mass::Mass;
 use super::problem::Problem;
 use super::stepper::{current_point, Scheme};
@@ -179,6 +180,13 @@ impl Dopri5 {
             };
             (100.0 * h.abs()).min(h1).min(hmax)
         };
+        // The initial guess (the user's or the estimate) is raised to the smallest step from
+        // `t0`: far from the origin of time a guess below it would end the run before a step.
+        let h = if fixed.is_none() {
+            h.max(smallest_step(t0)).min(cfg.tf - t0)
+        } else {
+            h
+        };
         let v = || vec![0.0; n];
         Ok(Dopri5 {
             n,
@@ -238,6 +246,10 @@ impl Scheme for Dopri5 {
             if x + 1.01 * h - tf > 0.0 {
                 h = tf - x;
                 last = true;
+            } else {
+                // The step the time can take: far from the origin of time `x + h` rounds by
+                // up to half a unit in the last place of `x`.
+                h = (x + h) - x;
             }
             let mut defined = true;
             for s in 1..7 {

@@ -31,7 +31,7 @@
 //! of moduli that the steps judged can make unstable, call for the bound).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
 //! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 497
-//! steps with detection and 183,974 without (BDF: 599 and 144,128); the order-2 NDF takes 497,
+//! steps with detection and 183,853 without (BDF: 599 and 143,891); the order-2 NDF takes 497,
 //! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES, the heat equation on 200
 //! nodes of `tests/solvers.rs`: 95 steps at rtol 1e-7, as without the mechanism) are
 //! unaffected.
@@ -84,6 +84,15 @@
 //! - TR-BDF2: both stages predicted by extrapolating the derivatives of the previous step
 //!   with this one's, a fresh Jacobian after a slowly contracting step, and the BDF2 stage
 //!   accepted only once its last increment is within the tolerance (see the `trbdf2`
+//!   module).
+//! - Every method: a step is the difference the time can take, `(t + h) - t`, before it is
+//!   made, with the backward differences or scaled derivatives scaled to it (`ode15s` sets
+//!   `h = tnew - t` after its differences were scaled to the step proposed), and initial step
+//!   guesses are raised to the smallest step
+//!   `16 eps |t0|`. Far from the origin of time (a clock in seconds since 1970) the two
+//!   differ by up to half a unit in the last place of `t`; with it the runs from `t0 = 1.7e9`
+//!   are as accurate as from 0 (`tests/solvers.rs`, `a_late_start_time_costs_no_accuracy`).
+//!   Radau IIA also ends on `tf` a step proposed within 0.01 % of it (see the `radau5`
 //!   module).
 //!
 //! # Stepping

@@ -40,14 +40,14 @@
 //! nothing changes. Measured (`tests/stiff_oscillator.rs`, `tests/solvers_beam.rs`): on the
 //! undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, BDF order 5 takes 118
 //! steps with the caps and 11,915 without (order 2: 668); on the spin-up beam benchmark at
-//! rtol 1e-3, NDF order 5 takes the 497 steps of order 2, against 183,974 without.
+//! rtol 1e-3, NDF order 5 takes the 497 steps of order 2, against 183,853 without.
 //!
 //! [`Stats::order_caps`]: crate::stats::Stats::order_caps
 
 use nalgebra::DMatrix;
 
 use super::config::Config;
-use super::control::attempt;
+use super::control::{attempt, smallest_step};
 use super::jacobian::Jacobian;
 use super::mass::{Mass, MassStore};
 use super::newton::{jacobian_bandwidth, NewtonMatrix};
@@ -340,7 +340,7 @@ impl Ndf {
             update_spectrum(&mut spec, &jac, &mut mass);
         }
 
-        let hmin = 16.0 * f64::EPSILON * t.abs();
+        let hmin = smallest_step(t);
         let span = tf - t0;
         let absh = if let Some(h) = fixed {
             h
@@ -679,6 +679,17 @@ impl Scheme for Ndf {
             let mut gotynew = false;
             while !gotynew {
                 p.check_budget(cfg, t, h)?;
+                // The step the time can take (`ode15s` purifies `h` only after predicting with
+                // differences scaled to the unpurified one): far from the origin of time the
+                // two differ by up to half a unit in the last place of `t`.
+                tnew = if done { tf } else { t + h };
+                let hp = tnew - t;
+                if hp != h {
+                    rescale(dif, n, k, hp / h);
+                    h = hp;
+                    absh = h.abs();
+                    hinvgak = h * invga[k - 1];
+                }
                 let c = invga[k - 1];
                 for i in 0..n {
                     let mut s = 0.0;
@@ -691,11 +702,6 @@ impl Scheme for Ndf {
                     psi[i] = s * c;
                     pred[i] = y[i] + sp;
                 }
-                tnew = t + h;
-                if done {
-                    tnew = tf;
-                }
-                h = tnew - t;
                 ynew.copy_from_slice(pred);
                 difkp1.iter_mut().for_each(|v| *v = 0.0);
                 for i in 0..n {

@@ -8,7 +8,7 @@
 //! step size or Jacobian), with a state-dependent mass evaluated at the step's start first.
 
 use super::config::Config;
-use super::control::{after_rejection, after_success, attempt, rescale};
+use super::control::{after_rejection, after_success, attempt, rescale, smallest_step};
 use super::jacobian::Jacobian;
 use super::mass::Mass;
 use super::newton::NewtonMatrix;
@@ -81,6 +81,29 @@ impl Track {
         self.cfg.tf = tf;
         self.done = false;
     }
+}
+
+/// The end of an attempt from `t` with the signed step `h`: `t + h` as the time it rounds to
+/// (`tf` itself when `done`), with `h` made the difference the time can represent, `tnew - t`,
+/// and `absh` and the scaled derivatives `z = absh y'` following it. Far from the origin of
+/// time the two differ by up to half a unit in the last place of `t` (at `t = 1e6`, 6e-11): a
+/// step formula taking `h` while the time moves by `tnew - t` would carry that difference
+/// into the solution, and `z`, scaled to the other, into the error estimate.
+pub(crate) fn end_of_step(
+    t: f64,
+    tf: f64,
+    done: bool,
+    h: &mut f64,
+    absh: &mut f64,
+    z: &mut [f64],
+) -> f64 {
+    let tnew = if done { tf } else { t + *h };
+    *h = tnew - t;
+    if h.abs() != *absh {
+        rescale(z, h.abs() / *absh);
+        *absh = h.abs();
+    }
+    tnew
 }
 
 /// The iteration state of a one-step method.
@@ -363,7 +386,7 @@ pub(crate) fn initial_step<S: OdeSystem>(
     pow_second: f64,
 ) -> Result<f64, Error> {
     let n = y.len();
-    let hmin = 16.0 * f64::EPSILON * t.abs();
+    let hmin = smallest_step(t);
     let span = cfg.tf - cfg.t0;
     if let Some(h) = cfg.fixed_step {
         return Ok(h);

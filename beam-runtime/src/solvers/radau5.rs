@@ -26,6 +26,7 @@
 use nalgebra::DMatrix;
 
 use super::config::Config;
+use super::control::smallest_step;
 use super::jacobian::Jacobian;
 use super::mass::{Mass, MassStore};
 use super::newton::{ComplexNewton, NewtonMatrix};
@@ -213,6 +214,11 @@ impl Radau5 {
             };
             h0.min(hmaxn).min(tf - t0)
         };
+        // The initial guess (the user's or the estimate) is raised to the smallest step from
+        // `t0`: far from the origin of time a guess below it would end the run before a step.
+        if fixed.is_none() {
+            h = h.max(smallest_step(t0)).min(tf - t0);
+        }
         let mut last = false;
         if x + h * 1.0001 >= tf {
             h = tf - x;
@@ -440,7 +446,13 @@ impl Scheme for Radau5 {
                 scal[i] = atol[i] + rtol * y[i].abs();
             }
             noise.floor_weights(scal, h, 1.0);
+            // The step the time can take: far from the origin of time `x + h` rounds by up to
+            // half a unit in the last place of `x`, and the stages are those of the step made.
             let xph = if last { tf } else { x + h };
+            if xph - x != h {
+                h = xph - x;
+                fac1 = k.u1 / h;
+            }
             let alphn = k.alph / h;
             let betan = k.beta / h;
             if first {

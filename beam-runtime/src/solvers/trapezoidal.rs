@@ -14,7 +14,7 @@
 //! step. The trapezoidal rule is A-stable but not L-stable: stiff components are not damped
 //! (their amplification factor tends to -1).
 
-use super::one_step::{OneStep, Track};
+use super::one_step::{end_of_step, OneStep, Track};
 use super::problem::Problem;
 use super::stage_newton::itsolve;
 use super::stepper::{deferred_point, Scheme};
@@ -133,8 +133,7 @@ impl Scheme for Trapezoidal {
         loop {
             p.check_budget(cfg, t, h)?;
             s.prepare(p, t, y, h, rtol, gamma)?;
-            tnew = if done { tf } else { t + h };
-            h = tnew - t;
+            tnew = end_of_step(t, tf, done, &mut h, &mut absh, z);
             if start {
                 znew.copy_from_slice(z);
                 for i in 0..n {

@@ -44,11 +44,12 @@
 //! measured against it: the unfiltered `||est||` and `max(||est||, ||filtered||)`. On the stiff
 //! test set at rtol 1e-6 (`cargo run --example stiff_test_set`, significant digits and steps)
 //! they gain digits where the filter lets stiff components' errors through, at a few per cent
-//! more steps, and change nothing on OREGO:
+//! more steps, and change nothing on OREGO (the alternatives measured at commit ecc73b9, where
+//! the filtered row was 5.58 / 7,047 and 4.29 / 14,374 on ROBER and OREGO, the rest as now):
 //!
 //! | | ROBER | HIRES | VDPOL | OREGO |
 //! |---|---|---|---|---|
-//! | filtered | 5.58 / 7,047 | 4.83 / 3,542 | 5.12 / 11,911 | 4.29 / 14,374 |
+//! | filtered | 5.58 / 7,048 | 4.83 / 3,542 | 5.12 / 11,911 | 4.30 / 14,462 |
 //! | unfiltered | 5.59 / 7,095 | 5.36 / 3,848 | 5.55 / 12,690 | 4.24 / 14,564 |
 //! | max of both | 5.59 / 7,189 | 5.40 / 3,888 | 5.57 / 12,764 | 4.23 / 14,612 |
 //!
@@ -56,14 +57,15 @@
 //! `tests/stats_pins.rs`: 4 elements 351 steps filtered, 468 unfiltered, 438 with the maximum;
 //! 16 elements 253, 387 and 361): there the filter damps the estimate in the unresolved axial
 //! and shear modes, which the L-stable formula damps too. Every variant stays
-//! above 4.5 digits on ROBER, HIRES and VDPOL; OREGO's 4.3 digits are the problem's
-//! (NDF 4.32, BDF 4.31, trapezoidal rule 4.18 with their own estimates): the error at its final
+//! above 4.5 digits on ROBER, HIRES and VDPOL; OREGO's 4.3 digits are the problem's (NDF
+//! 4.26, BDF 4.53, trapezoidal rule 4.20 with their own estimates, NDF's and BDF's moving by
+//! up to 0.6 with the fifteenth digit of rtol): the error at its final
 //! time is a phase drift of about rtol over the span, which the digit measure amplifies by
 //! `log10(|y_3'/y_3| tf) = 1.76` digits (`tests/stiff_test_set.rs`,
 //! `orego_error_is_a_phase_shift`), so the filter stays.
 
 use super::norms::norm_inf_div;
-use super::one_step::{OneStep, Track};
+use super::one_step::{end_of_step, OneStep, Track};
 use super::problem::Problem;
 use super::stage_newton::itsolve;
 use super::stepper::{deferred_point, Scheme};
@@ -203,8 +205,8 @@ impl Scheme for TrBdf2 {
         loop {
             p.check_budget(cfg, t, h)?;
             s.prepare(p, t, y, h, rtol, d)?;
+            tnew = end_of_step(t, tf, done, &mut h, &mut absh, z);
             t2 = t + alpha * h;
-            tnew = if done { tf } else { t + h };
             s.bufs.first_iterate = false;
             let mut ok = s.lu_ok;
             if ok {
