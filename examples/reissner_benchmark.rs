@@ -9,49 +9,49 @@
 //! ```text
 //! benchmark: L = 10 m, spin-up to 6 rad/s over 15 s, t in [0, 15.2]
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       16    0.5751101    6.76581    0.5751092                    697     0.07
-//!       32    0.5741568    6.76296    0.5741563      0.5738390     695     0.17
-//!       64    0.5739184    6.76225    0.5739182      0.5738390     694     0.22
-//!      128    0.5738588    6.76208    0.5738586      0.5738390     694     0.47
+//!       16    0.5751101    6.76581    0.5751092                    697     0.05
+//!       32    0.5741568    6.76296    0.5741563      0.5738390     695     0.10
+//!       64    0.5739184    6.76225    0.5739182      0.5738390     694     0.19
+//!      128    0.5738588    6.76208    0.5738586      0.5738390     693     0.40
 //! observed order from the last three: 2.000
 //! 32 segments at rtol 1e-10: 0.57415679 (difference 5.8e-10)
 //!
 //! benchmark, shear-rigid (kappa G A x 1e4)
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       32    0.5741159    6.76282    0.5741155                    694     0.14
-//!       64    0.5738775    6.76211    0.5738773      0.5737981     692     0.30
-//!      128    0.5738179    6.76193    0.5738177      0.5737981     691     0.48
+//!       32    0.5741159    6.76282    0.5741155                    693     0.08
+//!       64    0.5738775    6.76211    0.5738773      0.5737981     692     0.17
+//!      128    0.5738179    6.76193    0.5738177      0.5737981     691     0.38
 //! observed order from the last three: 2.000
 //!
 //! stubby: L = 1 m, 0.1 x 0.2 m section, spin-up to 1549.2 rad/s over 0.05809 s (the
 //! benchmark's, times scaled by 0.00387), t in [0, 0.05887]
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       16    0.0639504    0.02741    0.0639504                    903     0.04
-//!       32    0.0638418    0.02740    0.0638417      0.0638056     902     0.13
-//!       64    0.0638146    0.02740    0.0638145      0.0638056     901     0.24
-//!      128    0.0638078    0.02740    0.0638077      0.0638056     901     0.38
+//!       16    0.0639504    0.02741    0.0639504                    899     0.04
+//!       32    0.0638418    0.02740    0.0638417      0.0638056     901     0.09
+//!       64    0.0638146    0.02740    0.0638145      0.0638056     900     0.20
+//!      128    0.0638078    0.02740    0.0638077      0.0638056    1955     1.04
 //! observed order from the last three: 2.000
 //!
 //! stubby, shear-rigid (kappa G A x 1e4), same manoeuvre
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
 //!       16    0.0609089    0.02705    0.0609088                    956     0.06
 //!       32    0.0608045    0.02704    0.0608045      0.0607698     960     0.12
-//!       64    0.0607785    0.02704    0.0607784      0.0607698     958     0.30
-//!      128    0.0607719    0.02704    0.0607719      0.0607698     961     0.67
+//!       64    0.0607785    0.02704    0.0607784      0.0607698     958     0.22
+//!      128    0.0607719    0.02704    0.0607719      0.0607698     960     0.50
 //! observed order from the last three: 2.000
 //!
 //! benchmark, St Venant-Kirchhoff law
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       32    0.5741384    6.76284    0.5741380                    695     0.13
-//!       64    0.5739001    6.76213    0.5738999      0.5738206     694     0.25
-//!      128    0.5738405    6.76195    0.5738403      0.5738206     693     0.54
+//!       32    0.5741384    6.76284    0.5741380                    695     0.09
+//!       64    0.5739001    6.76213    0.5738999      0.5738206     694     0.18
+//!      128    0.5738405    6.76195    0.5738403      0.5738206     694     0.35
 //! observed order from the last three: 2.000
 //!
 //! stubby, St Venant-Kirchhoff law
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       32    0.0622354    0.02698    0.0622353                    903     0.13
-//!       64    0.0622099    0.02698    0.0622098      0.0622014     908     0.28
-//!      128    0.0622035    0.02698    0.0622034      0.0622014     905     0.53
+//!       32    0.0622354    0.02698    0.0622353                    903     0.09
+//!       64    0.0622099    0.02698    0.0622098      0.0622014     907     0.17
+//!      128    0.0622035    0.02698    0.0622034      0.0622014     905     0.35
 //! observed order from the last three: 2.000
 //!
 //! benchmark peak |u_y|: 0.5738390 m with shear, 0.5737981 m shear-rigid: shear adds 4.1e-5 m
@@ -75,6 +75,13 @@
 //! The same rods of a St Venant-Kirchhoff material (`MaterialLaw::GreenLagrange`, the law of
 //! the project's model 4) differ by -3.2e-5 on the benchmark, whose strains are of order 1e-4,
 //! and by -2.5 % on the stubby beam, whose root the centrifugal load stretches by about 5 %.
+//!
+//! The stubby beam's 128-segment run takes either about 900 steps or about 2,000, depending on
+//! rounding (2,062 and 2,161 with rtol changed by 1e-15 of itself, 901 unchanged, before steps
+//! were made the time difference they take; 1,955, 1,790 and 2,233 since): in the longer runs,
+//! after the spin-up ends at 0.0581 s, Radau IIA's Newton increments stop shrinking at 1e-3 to
+//! 3e-2 of the error scale, its steps fall from 4e-5 to 5e-7 s and about a thousand iterations
+//! fail. The peak comes before and is the same to all its digits.
 //!
 //! Peaks are refined between output samples (`flexbeam_testkit::reissner::peak_tip_uy`);
 //! "sampled" is the largest sample on the output grid (0.01 s for the benchmark, scaled with the
