@@ -678,6 +678,40 @@ fn a_late_start_time_costs_no_accuracy() {
     }
 }
 
+/// Where the time itself is too coarse for the steps a tolerance needs, the error says so: the
+/// NDF starts at order 1, and from `t0 = 1e9` its smallest step, 16 eps |t0| = 3.6e-6, leaves an
+/// order-1 error of 2e-9 on the oscillator, above rtol 1e-10.
+#[test]
+fn a_step_collapse_at_the_resolution_of_the_time_is_named() {
+    let w = 6.0 * std::f64::consts::PI;
+    let e = integrate(
+        Method::Ndf,
+        &mut Oscillator { w },
+        1e9,
+        1e9 + 1.0,
+        &[1.0, 0.0],
+        &opts(1e-10, 1e-13),
+    )
+    .unwrap_err();
+    let message = e.to_string();
+    assert!(
+        matches!(e.cause(), Error::StepSizeTooSmall { .. })
+            && message.contains("the step size reached the resolution of the time")
+            && message.contains("no step is shorter than 3.6e-6"),
+        "{message}"
+    );
+    // From t0 = 0 the same run finishes.
+    integrate(
+        Method::Ndf,
+        &mut Oscillator { w },
+        0.0,
+        1.0,
+        &[1.0, 0.0],
+        &opts(1e-10, 1e-13),
+    )
+    .unwrap();
+}
+
 /// `y' = y^2`, `y(0) = 1`: the solution `1/(1 - t)` blows up at `t = 1`.
 struct BlowUp;
 

@@ -94,6 +94,10 @@
 //!   are as accurate as from 0 (`tests/solvers.rs`, `a_late_start_time_costs_no_accuracy`).
 //!   Radau IIA also ends on `tf` a step proposed within 0.01 % of it (see the `radau5`
 //!   module).
+//! - Trapezoidal rule, TR-BDF2 and Radau IIA: a Newton increment within ten times the
+//!   estimated rounding noise of a second-order system's velocities is converged (above);
+//!   the NDF/BDF keep `ode15s`'s iteration. The velocities' weights of every implicit method are
+//!   floored at that noise ([`Options::rounding_floor`]), for an identity mass too.
 //!
 //! # Stepping
 //!
@@ -152,6 +156,7 @@ pub use newton::newton_timing;
 use crate::error::Error;
 use crate::system::OdeSystem;
 use config::{validate, Config};
+use control::smallest_step;
 pub(crate) use eigen::eigenvalues as eigen_values;
 pub(crate) use linalg::BandLu;
 use output::{Output, SizeHistory};
@@ -299,12 +304,32 @@ fn diagnose(e: &Error, sizes: &SizeHistory, t0: f64, tf: f64) -> String {
         "the largest state component was {before:.3e} up to t = {t_before:.4} and {end:.3e} at \
          t = {t_end:.4}"
     );
+    // Far from the origin of time the smallest step (16 eps |t|) is coarse: a collapse to it
+    // within a billionth of the span may be the resolution of `t`, not the equations.
+    let resolution = match e {
+        Error::StepSizeTooSmall { t, .. } | Error::NewtonFailure { t, .. } => {
+            let floor = smallest_step(*t);
+            (floor > 1e-9 * (tf - t0)).then_some((*t, floor))
+        }
+        _ => None,
+    };
     let what = match e {
         Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } if grew == Some(true) => {
             format!(
                 "the step size collapsed while the state grew ({history}): the solution is likely \
              unbounded (an unstable model, energy growing without bound, or a finite-time \
              singularity)"
+            )
+        }
+        Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } if resolution.is_some() => {
+            let (t, floor) = resolution.unwrap_or_default();
+            format!(
+                "the step size reached the resolution of the time ({history}): at t = {t:e} no \
+                 step is shorter than {floor:.1e}, {:.1e} of the span, and the equations need \
+                 shorter ones at this tolerance; with the time counted from the start of the run \
+                 (t0 = 0) steps down to {:.1e} are possible",
+                floor / (tf - t0),
+                smallest_step(tf - t0)
             )
         }
         Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } if grew.is_none() => format!(

@@ -331,7 +331,11 @@ impl Ndf {
         mass.solve(p, &mut yp);
         let mut jac = Jacobian::for_system(&*p.sys);
         p.jacobian(t, &y, &f0, &mut jac, 0.0)?;
-        let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && cfg.fixed_step.is_none());
+        let mut noise = AccelNoise::new(
+            &*p.sys,
+            &mass,
+            cfg.rounding_floor && cfg.fixed_step.is_none(),
+        );
         noise.update(p, &jac, &y, &mass);
 
         let use_stability = cfg.stability_detection && maxk >= 3 && fixed.is_none();

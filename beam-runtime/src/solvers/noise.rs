@@ -31,11 +31,21 @@
 //! into a 100,000-step cap: 57,434 steps (release build, `cargo test --release --test
 //! rounding_floor -- --nocapture`; the test profile's slightly different counts are given in
 //! `tests/rounding_floor.rs`).
+//!
+//! A second-order system whose mass is the identity (`M_q = I`, as the geometrically exact
+//! reference of `flexbeam_testkit::reissner`) has the same noise and gets the same floor. It
+//! did not before, and there Radau IIA at rtol 1e-9 paid for it: the reference's stubby beam
+//! with 128 segments took 1,955 steps or, under a change of rtol by 1e-15 of itself, 1,790 and
+//! 2,233, with about a thousand Newton failures once its increments stopped shrinking at the
+//! noise; with the floor it takes 837, whatever the rounding, and 844 with Radau IIA also
+//! accepting increments within ten times the noise (see the `radau5` module;
+//! `flexbeam_testkit`'s `an_identity_mass_gets_the_rounding_floor`, and `cargo run --release
+//! --example reissner_benchmark` prints the runs).
 
 use super::jacobian::Jacobian;
 use super::mass::Mass;
 use super::problem::Problem;
-use crate::system::OdeSystem;
+use crate::system::{MassKind, OdeSystem};
 
 /// The floor's factor over the estimated noise (see the module documentation).
 const NOISE_MARGIN: f64 = 100.0;
@@ -55,10 +65,17 @@ pub(crate) struct AccelNoise {
 }
 
 impl AccelNoise {
-    /// The estimate for a system whose mass has the `diag(I, M_q)` structure (none otherwise),
-    /// flooring the weights when `floor` is set.
-    pub(crate) fn new(mass: &Mass, floor: bool) -> Self {
-        let m = mass.coordinates().unwrap_or(0);
+    /// The estimate for a system whose mass has the `diag(I, M_q)` structure, or is the
+    /// identity with second-order structure (`M_q = I`); none otherwise. Floors the weights when
+    /// `floor` is set.
+    pub(crate) fn new<S: OdeSystem>(sys: &S, mass: &Mass, floor: bool) -> Self {
+        let m = mass
+            .coordinates()
+            .or_else(|| {
+                let c = sys.second_order()?.coordinates;
+                (mass.kind == MassKind::Identity && 2 * c == sys.size()).then_some(c)
+            })
+            .unwrap_or(0);
         AccelNoise {
             m,
             floor,
@@ -158,6 +175,20 @@ impl AccelNoise {
             .fold(0.0, |r: f64, ((a, w), yi)| {
                 r.max(h.abs() * a / w.max(yi.abs()))
             })
+    }
+
+    /// The rounding noise a step of size `h` puts into the velocities, in units of the absolute
+    /// scales `scal` (`RADAU5`'s), largest over the velocities (zero without second-order
+    /// structure).
+    pub(crate) fn increment_in_scales(&self, h: f64, scal: &[f64]) -> f64 {
+        let m = self.m;
+        if m == 0 {
+            return 0.0;
+        }
+        self.a
+            .iter()
+            .zip(&scal[m..2 * m])
+            .fold(0.0, |r: f64, (a, s)| r.max(h.abs() * a / s))
     }
 
     /// Calls `apply(weight, floor)` for each velocity's entry of `v`.

@@ -149,7 +149,11 @@ impl OneStep {
         mass.solve(p, &mut yp);
         let mut jac = Jacobian::for_system(&*p.sys);
         p.jacobian(t0, y0, &f0, &mut jac, 0.0)?;
-        let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && cfg.fixed_step.is_none());
+        let mut noise = AccelNoise::new(
+            &*p.sys,
+            &mass,
+            cfg.rounding_floor && cfg.fixed_step.is_none(),
+        );
         noise.update(p, &jac, y0, &mass);
         let wt: Vec<f64> = (0..n).map(|i| y0[i].abs().max(threshold[i])).collect();
         let absh = initial_step(

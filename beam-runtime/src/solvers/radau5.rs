@@ -17,7 +17,13 @@
 //! collocation polynomial. A state-dependent mass matrix is evaluated at each stage in the
 //! residual and frozen at the step's start in the iteration matrices.
 //!
-//! One departure from `RADAU5`: every step proposed to end within 0.01 % of `tf` ends on it,
+//! Two departures from `RADAU5`. A Newton increment within ten times the rounding noise a step
+//! puts into a second-order system's velocities (the `noise` module's estimate) counts as
+//! converged, whatever its contraction, as in the trapezoidal rule and TR-BDF2: under the
+//! floor of the velocities' weights it is at most a tenth of the error test's tolerance, and an
+//! iteration whose increments stop shrinking there has converged as far as the arithmetic
+//! allows (`RADAU5` fails it, halves the step and takes a new Jacobian, again and again). And
+//! every step proposed to end within 0.01 % of `tf` ends on it,
 //! as `RADAU5` does for the first step only. Otherwise, where steps of the largest size divide
 //! the span, their sum can fall a rounding error short of `tf` and leave a last step below the
 //! smallest step size, which ends the run with "step size too small" (209 of the 798 spans of
@@ -168,6 +174,11 @@ const FACL: f64 = 5.0;
 const FACR: f64 = 1.0 / 8.0;
 const QUOT1: f64 = 1.0;
 const QUOT2: f64 = 1.2;
+/// A Newton increment counts as converged within this factor of the rounding noise a step puts
+/// into the velocities (`AccelNoise::increment_in_scales`), as in the trapezoidal rule and
+/// TR-BDF2 (`stage_newton`): the weights' floor lies `NOISE_MARGIN = 100` times above that noise,
+/// so an increment so small is a tenth of the error test's tolerance at most.
+const STAGNATION_MARGIN: f64 = 10.0;
 
 impl Radau5 {
     /// The set-up at `(t0, y0)`: the transformed tolerances, the initial step size and the
@@ -227,7 +238,7 @@ impl Radau5 {
 
         let mut jac = Jacobian::for_system(&*p.sys);
         p.jacobian(x, &y, &fx, &mut jac, h)?;
-        let mut noise = AccelNoise::new(&mass, cfg.rounding_floor && fixed.is_none());
+        let mut noise = AccelNoise::new(&*p.sys, &mass, cfg.rounding_floor && fixed.is_none());
         noise.update(p, &jac, &y, &mass);
         let e1 = NewtonMatrix::<f64>::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
         let e2 = ComplexNewton::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
@@ -559,10 +570,12 @@ impl Scheme for Radau5 {
                 p.stats.solves += 2;
                 newt += 1;
                 let mut sum = 0.0;
+                let mut largest = 0.0_f64;
                 for s in 0..3 {
                     for i in 0..n {
                         let q = dw[s][i] / scal[i];
                         sum += q * q;
+                        largest = largest.max(q.abs());
                     }
                 }
                 let dyno = (sum / (3 * n) as f64).sqrt();
@@ -570,7 +583,12 @@ impl Scheme for Radau5 {
                     outcome = Some(false);
                     break;
                 }
-                if newt > 1 && newt < nit {
+                // An increment within the rounding noise of the residual (a second-order
+                // system's cancelling stiffness forces over small inertias) has converged as far
+                // as the arithmetic allows: taken, whatever its contraction. Under the noise
+                // floor of the weights its error is at most a tenth of the error test's.
+                let at_noise = largest <= STAGNATION_MARGIN * noise.increment_in_scales(h, scal);
+                if newt > 1 && newt < nit && !at_noise {
                     let thq = dyno / dynold;
                     theta = if newt == 2 {
                         thq
@@ -605,7 +623,7 @@ impl Scheme for Radau5 {
                     z[1][i] = T21 * f1 + T22 * f2 + T23 * f3;
                     z[2][i] = T31 * f1 + f2;
                 }
-                if faccon * dyno <= fnewt {
+                if faccon * dyno <= fnewt || at_noise {
                     break;
                 }
             }

@@ -654,3 +654,31 @@ fn invalid_input_is_refused() {
     assert!(ReissnerBeam::new(bad, constant(0.0), 4).is_err());
     assert!(ReissnerBeam::new(BeamParams::default(), constant(f64::NAN), 4).is_err());
 }
+
+/// The reference is a second-order system with the identity for its mass, and its velocities'
+/// error weights are floored at the rounding noise of its accelerations as a generated beam's
+/// are. Without the floor Radau IIA at rtol 1e-9 on the stubby beam with 128 segments took
+/// 1,955 steps, or 1,790 and 2,233 with rtol changed by 1e-15 of itself (901, 2,062 and 2,161
+/// at commit ecc73b9): once its Newton increments stopped shrinking at the noise, after the
+/// spin-up, about a thousand iterations failed. With it the three runs take 844 steps each,
+/// without a Newton failure (release build).
+#[test]
+fn an_identity_mass_gets_the_rounding_floor() {
+    let stubby = stubby_params();
+    let (rotation, t_end) = similar_spin_up(&stubby);
+    let mut sys = ReissnerBeam::new(stubby, rotation, 128).unwrap();
+    let y0 = BeamModel::initial_state(&sys);
+    for rtol in [1e-9, 1e-9 * (1.0 + 1e-15), 1e-9 * (1.0 - 1e-15)] {
+        let o = Options {
+            rtol,
+            atol: AbsTol::Scalar(1e-11),
+            ..Options::default()
+        };
+        let run = integrate(Method::Radau5, &mut sys, 0.0, t_end, &y0, &o).unwrap();
+        assert!(
+            run.stats.newton_failures == 0 && run.stats.steps < 1000,
+            "rtol {rtol:e}: {:?}",
+            run.stats
+        );
+    }
+}
