@@ -11,47 +11,47 @@
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
 //!       16    0.5751101    6.76581    0.5751092                    459     0.03
 //!       32    0.5741568    6.76297    0.5741563      0.5738390     382     0.04
-//!       64    0.5739184    6.76226    0.5739181      0.5738389     357     0.08
-//!      128    0.5738588    6.76208    0.5738586      0.5738389     344     0.15
+//!       64    0.5739184    6.76226    0.5739181      0.5738389     354     0.08
+//!      128    0.5738588    6.76208    0.5738586      0.5738389     345     0.15
 //! observed order from the last three: 2.000
-//! 32 segments at rtol 1e-10: 0.57415679 (difference 3.9e-9)
+//! 32 segments at rtol 1e-10: 0.57415679 (difference 3.3e-9)
 //!
 //! benchmark, shear-rigid (kappa G A x 1e4)
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       32    0.5741159    6.76283    0.5741155                    340     0.03
+//!       32    0.5741159    6.76283    0.5741155                    339     0.03
 //!       64    0.5738775    6.76212    0.5738773      0.5737981     341     0.07
-//!      128    0.5738179    6.76195    0.5738177      0.5737981     340     0.15
+//!      128    0.5738179    6.76194    0.5738177      0.5737981     341     0.15
 //! observed order from the last three: 2.000
 //!
 //! stubby: L = 1 m, 0.1 x 0.2 m section, spin-up to 1549.2 rad/s over 0.05809 s (the
 //! benchmark's, times scaled by 0.00387), t in [0, 0.05887]
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       16    0.0639504    0.02741    0.0639504                    887     0.04
-//!       32    0.0638418    0.02740    0.0638417      0.0638056     893     0.07
-//!       64    0.0638146    0.02740    0.0638145      0.0638056     877     0.13
-//!      128    0.0638078    0.02740    0.0638077      0.0638056     844     0.27
+//!       16    0.0639504    0.02741    0.0639504                    885     0.04
+//!       32    0.0638418    0.02740    0.0638417      0.0638056     888     0.07
+//!       64    0.0638146    0.02740    0.0638145      0.0638056     875     0.14
+//!      128    0.0638078    0.02740    0.0638077      0.0638056     843     0.27
 //! observed order from the last three: 2.000
 //!
 //! stubby, shear-rigid (kappa G A x 1e4), same manoeuvre
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       16    0.0609089    0.02705    0.0609088                    571     0.04
-//!       32    0.0608045    0.02704    0.0608045      0.0607698     489     0.06
-//!       64    0.0607785    0.02704    0.0607784      0.0607698     421     0.09
-//!      128    0.0607719    0.02704    0.0607719      0.0607698     377     0.16
+//!       16    0.0609089    0.02705    0.0609088                    573     0.04
+//!       32    0.0608045    0.02704    0.0608045      0.0607698     486     0.06
+//!       64    0.0607785    0.02704    0.0607784      0.0607698     420     0.09
+//!      128    0.0607719    0.02704    0.0607719      0.0607698     377     0.15
 //! observed order from the last three: 2.000
 //!
 //! benchmark, St Venant-Kirchhoff law
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
 //!       32    0.5741384    6.76285    0.5741380                    382     0.04
-//!       64    0.5739001    6.76214    0.5738998      0.5738206     357     0.08
-//!      128    0.5738405    6.76196    0.5738403      0.5738206     343     0.15
+//!       64    0.5739001    6.76214    0.5738998      0.5738206     354     0.07
+//!      128    0.5738405    6.76196    0.5738403      0.5738206     345     0.15
 //! observed order from the last three: 2.000
 //!
 //! stubby, St Venant-Kirchhoff law
 //! segments   peak |u_y|     t_peak      sampled   extrapolated   steps  seconds
-//!       32    0.0622354    0.02698    0.0622353                    896     0.07
-//!       64    0.0622099    0.02698    0.0622098      0.0622014     882     0.14
-//!      128    0.0622035    0.02698    0.0622034      0.0622014     836     0.27
+//!       32    0.0622354    0.02698    0.0622353                    894     0.07
+//!       64    0.0622099    0.02698    0.0622098      0.0622014     876     0.14
+//!      128    0.0622035    0.02698    0.0622034      0.0622014     835     0.27
 //! observed order from the last three: 2.000
 //!
 //! benchmark peak |u_y|: 0.5738389 m with shear, 0.5737981 m shear-rigid: shear adds 4.1e-5 m
@@ -64,7 +64,7 @@
 //!
 //! The benchmark's geometrically exact peak is 0.573839 m at 6.7621 s: every pair of meshes
 //! from 16 segments on extrapolates to it within 1e-7 m (0.5738389 to 0.5738390), and the
-//! integration error is below 4e-9 m (the rtol 1e-10 line). It includes the beam's shear flexibility (+4.1e-5 m), its axial stretch and the
+//! integration error is below 4e-9 m (the rtol 1e-10 line: 3.3e-9). It includes the beam's shear flexibility (+4.1e-5 m), its axial stretch and the
 //! rotary inertia of its sections, which shear-rigid, inextensible references leave out; the
 //! shear-rigid value, 0.5737981 m, is what a shear-rigid but extensible code should approach.
 //! The stubby beam (`flexbeam_testkit::reissner::stubby_params`, shear flexibility 3.1 % of
@@ -80,10 +80,10 @@
 //! error weights are floored at the rounding noise of its accelerations as the solvers do for
 //! every such system (the `noise` module of `beam_runtime::solvers`). Before the floor reached
 //! identity masses the runs took about twice the steps (benchmark, 128 segments: 693 instead of
-//! 344), the integration error was 5.8e-10 m, and the stubby beam's 128-segment run took about
+//! 345), the integration error was 5.8e-10 m, and the stubby beam's 128-segment run took about
 //! 900 or about 2,000 steps depending on rounding: in the longer runs, after the spin-up ended,
 //! Radau IIA's Newton increments stopped shrinking at the noise and about a thousand iterations
-//! failed. It now takes 844, whatever the rounding.
+//! failed. It now takes 843 to 845, whatever the rounding.
 //!
 //! Peaks are refined between output samples (`flexbeam_testkit::reissner::peak_tip_uy`);
 //! "sampled" is the largest sample on the output grid (0.01 s for the benchmark, scaled with the

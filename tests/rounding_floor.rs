@@ -7,9 +7,9 @@
 //! estimate follows: it is taken from the sizes of the relative variables
 //! (`OdeSystem::rounding_scale`) instead of `|y|`. Measured (successful steps with the floor;
 //! `cargo test --release --test rounding_floor -- --nocapture` prints them, and the test
-//! profile gives the same counts): TR-BDF2 takes 10,900 steps at rtol 1e-6 and 60,227 at rtol
+//! profile gives the same counts): TR-BDF2 takes 10,986 steps at rtol 1e-6 and 57,997 at rtol
 //! 1e-8, where without the floor it reaches a 100,000-step cap before the end; the NDF (order
-//! <= 5) at rtol 1e-7 takes 6,936, Radau IIA at rtol 1e-9 471. With the floor the tips stay
+//! <= 5) at rtol 1e-7 takes 6,936, Radau IIA at rtol 1e-9 469. With the floor the tips stay
 //! within 20 rtol of Radau IIA at rtol 1e-10: the floor costs no accuracy.
 
 use flexbeam::prelude::*;

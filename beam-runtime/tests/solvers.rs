@@ -712,6 +712,36 @@ fn a_step_collapse_at_the_resolution_of_the_time_is_named() {
     .unwrap();
 }
 
+/// Fixed steps that the time cannot represent exactly (0.01: `(t + h) - t` differs from `h` in
+/// the last bits) are still one step size: the NDF/BDF factorize their iteration matrix as the
+/// order rises to `max_order` (measured: 6 LUs over 200 steps at order 5, 3 at order 2), the
+/// trapezoidal rule for its backward-Euler start and the rule (3), TR-BDF2 twice. When every
+/// such step counted as a change of step size (commit de153a8), the NDF and BDF factorized on
+/// 198 of 200 steps and never left order 2 (their count of constant steps was reset each time),
+/// the trapezoidal rule on 199.
+#[test]
+fn fixed_steps_the_time_rounds_are_one_step_size() {
+    let stats = |method: Method, max_order: usize| {
+        let o = Options {
+            max_order,
+            ..opts(1e-13, 1e-15)
+        };
+        integrate_fixed_step(method, &mut Spiral, 0.0, 2.0, &[1.0, 0.0], 0.01, &o)
+            .unwrap_or_else(|e| panic!("{method}: {e}"))
+            .stats
+    };
+    for method in [Method::Ndf, Method::Bdf] {
+        for max_order in [2, 5] {
+            let s = stats(method, max_order);
+            assert!(s.lus <= max_order + 1, "{method}, order {max_order}: {s:?}");
+        }
+    }
+    for method in [Method::Trapezoidal, Method::TrBdf2] {
+        let s = stats(method, 5);
+        assert!(s.lus <= 3, "{method}: {s:?}");
+    }
+}
+
 /// `y' = y^2`, `y(0) = 1`: the solution `1/(1 - t)` blows up at `t = 1`.
 struct BlowUp;
 

@@ -56,9 +56,8 @@ pub(crate) fn rescale(z: &mut [f64], ratio: f64) {
 }
 
 /// The step size after an error-test failure with error `err` (in units of `rtol`, a method
-/// whose error goes as `h^(1/pow)`): `0.7 (rtol/err)^pow` of it, at least a tenth and `hmin`,
-/// with `z` rescaled; the step-size underflow error at `hmin`.
-#[allow(clippy::too_many_arguments)]
+/// whose error goes as `h^(1/pow)`): `0.7 (rtol/err)^pow` of it, at least a tenth and `hmin`;
+/// the step-size underflow error at `hmin`.
 pub(crate) fn after_rejection<S: OdeSystem>(
     p: &Problem<'_, S>,
     t: f64,
@@ -67,27 +66,17 @@ pub(crate) fn after_rejection<S: OdeSystem>(
     err: f64,
     rtol: f64,
     pow: f64,
-    z: &mut [f64],
 ) -> Result<f64, Error> {
     if absh <= hmin {
         return Err(p.too_small(t, absh));
     }
-    let new = (absh * 0.1_f64.max(0.7 * (rtol / err).powf(pow))).max(hmin);
-    rescale(z, new / absh);
-    Ok(new)
+    Ok((absh * 0.1_f64.max(0.7 * (rtol / err).powf(pow))).max(hmin))
 }
 
 /// After a successful step with error `err`: the step grows or shrinks by `0.7 (rtol/err)^pow`
-/// within `[0.2, 5]` and up to `hmax`, unless that is within 20 % of the step; `z` rescaled.
-/// Whether the step size changed.
-pub(crate) fn after_success(
-    err: f64,
-    rtol: f64,
-    pow: f64,
-    hmax: f64,
-    absh: &mut f64,
-    z: &mut [f64],
-) -> bool {
+/// within `[0.2, 5]` and up to `hmax`, unless that is within 20 % of the step. Whether the step
+/// size changed.
+pub(crate) fn after_success(err: f64, rtol: f64, pow: f64, hmax: f64, absh: &mut f64) -> bool {
     let q = (err / rtol).powf(pow);
     let mut ratio = hmax / *absh;
     if 0.7 < q * ratio {
@@ -96,7 +85,6 @@ pub(crate) fn after_success(
     ratio = ratio.clamp(0.2, 5.0);
     if (ratio - 1.0).abs() > 0.2 {
         *absh *= ratio;
-        rescale(z, ratio);
         true
     } else {
         false

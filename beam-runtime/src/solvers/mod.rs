@@ -31,7 +31,7 @@
 //! of moduli that the steps judged can make unstable, call for the bound).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
 //! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 497
-//! steps with detection and 183,853 without (BDF: 599 and 143,891); the order-2 NDF takes 497,
+//! steps with detection and 184,514 without (BDF: 599 and 143,750); the order-2 NDF takes 497,
 //! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES, the heat equation on 200
 //! nodes of `tests/solvers.rs`: 95 steps at rtol 1e-7, as without the mechanism) are
 //! unaffected.
@@ -304,12 +304,13 @@ fn diagnose(e: &Error, sizes: &SizeHistory, t0: f64, tf: f64) -> String {
         "the largest state component was {before:.3e} up to t = {t_before:.4} and {end:.3e} at \
          t = {t_end:.4}"
     );
-    // Far from the origin of time the smallest step (16 eps |t|) is coarse: a collapse to it
-    // within a billionth of the span may be the resolution of `t`, not the equations.
+    // Far from the origin of time the smallest step (16 eps |t|) is coarse: a collapse to it,
+    // where it exceeds a billionth of the span, may be the resolution of `t`, not the
+    // equations.
     let resolution = match e {
-        Error::StepSizeTooSmall { t, .. } | Error::NewtonFailure { t, .. } => {
+        Error::StepSizeTooSmall { t, h, .. } | Error::NewtonFailure { t, h, .. } => {
             let floor = smallest_step(*t);
-            (floor > 1e-9 * (tf - t0)).then_some((*t, floor))
+            (floor > 1e-9 * (tf - t0) && h.abs() <= 2.0 * floor).then_some((*t, floor))
         }
         _ => None,
     };

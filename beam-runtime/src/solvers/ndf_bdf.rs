@@ -40,7 +40,7 @@
 //! nothing changes. Measured (`tests/stiff_oscillator.rs`, `tests/solvers_beam.rs`): on the
 //! undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, BDF order 5 takes 118
 //! steps with the caps and 11,915 without (order 2: 668); on the spin-up beam benchmark at
-//! rtol 1e-3, NDF order 5 takes the 497 steps of order 2, against 183,853 without.
+//! rtol 1e-3, NDF order 5 takes the 497 steps of order 2, against 184,514 without.
 //!
 //! [`Stats::order_caps`]: crate::stats::Stats::order_caps
 
@@ -263,6 +263,9 @@ pub(crate) struct Ndf {
     klast: usize,
     abshlast: f64,
     dif: Vec<f64>,
+    /// The step the differences are scaled to: `absh`, or the step the time took
+    /// (`(t + h) - t`, which differs from `absh` by rounding far from the origin of time).
+    hdif: f64,
     hinvgak: f64,
     nconhk: usize,
     lu: NewtonMatrix<f64>,
@@ -417,6 +420,7 @@ impl Ndf {
             klast: 1,
             abshlast: absh,
             dif,
+            hdif: absh,
             hinvgak,
             nconhk: 0,
             lu,
@@ -469,6 +473,7 @@ impl Scheme for Ndf {
         let mut k = self.k;
         let mut klast = self.klast;
         let mut abshlast = self.abshlast;
+        let mut hdif = self.hdif;
         let mut hinvgak = self.hinvgak;
         let mut nconhk = self.nconhk;
         let mut lu_ok = self.lu_ok;
@@ -553,13 +558,14 @@ impl Scheme for Ndf {
                 }
             }};
         }
-        // A retry with the smaller step `absh` (from `abshlast`): the differences rescaled, the
-        // order checked against the stability limit, the iteration matrix's factor renewed
-        // (the caller factorizes it).
+        // A retry with the smaller step `absh`: the differences rescaled to it, the order
+        // checked against the stability limit, the iteration matrix's factor renewed (the
+        // caller factorizes it).
         macro_rules! retry_with_absh {
             () => {{
                 h = absh;
-                rescale(dif, n, k, absh / abshlast);
+                rescale(dif, n, k, absh / hdif);
+                hdif = absh;
                 cap_order!();
                 hinvgak = h * invga[k - 1];
                 nconhk = 0;
@@ -663,6 +669,7 @@ impl Scheme for Ndf {
             for i in 0..n {
                 dif[i] = absh * tmp[i];
             }
+            hdif = absh;
             nconhk = 0;
             force_lu = true;
         }
@@ -671,8 +678,13 @@ impl Scheme for Ndf {
         (hmin, absh, h) = (next.hmin, next.absh, next.h);
         done |= next.last;
         cap_order!();
+        // The differences follow the step size; the order's count of constant steps and the
+        // iteration matrix only a change of it, not the rounding of a step the time took.
+        if absh != hdif {
+            rescale(dif, n, k, absh / hdif);
+            hdif = absh;
+        }
         if absh != abshlast || k != klast || force_lu {
-            rescale(dif, n, k, absh / abshlast);
             hinvgak = h * invga[k - 1];
             nconhk = 0;
             form_lu!();
@@ -687,11 +699,10 @@ impl Scheme for Ndf {
                 // differences scaled to the unpurified one): far from the origin of time the
                 // two differ by up to half a unit in the last place of `t`.
                 tnew = if done { tf } else { t + h };
-                let hp = tnew - t;
-                if hp != h {
-                    rescale(dif, n, k, hp / h);
-                    h = hp;
-                    absh = h.abs();
+                h = tnew - t;
+                if h.abs() != hdif {
+                    rescale(dif, n, k, h.abs() / hdif);
+                    hdif = h.abs();
                     hinvgak = h * invga[k - 1];
                 }
                 let c = invga[k - 1];
@@ -875,6 +886,7 @@ impl Scheme for Ndf {
         self.k = k;
         self.klast = klast;
         self.abshlast = abshlast;
+        self.hdif = hdif;
         self.hinvgak = hinvgak;
         self.nconhk = nconhk;
         self.lu_ok = lu_ok;

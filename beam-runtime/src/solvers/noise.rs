@@ -37,8 +37,12 @@
 //! did not before, and there Radau IIA at rtol 1e-9 paid for it: the reference's stubby beam
 //! with 128 segments took 1,955 steps or, under a change of rtol by 1e-15 of itself, 1,790 and
 //! 2,233, with about a thousand Newton failures once its increments stopped shrinking at the
-//! noise; with the floor it takes 837, whatever the rounding, and 844 with Radau IIA also
-//! accepting increments within ten times the noise (see the `radau5` module;
+//! noise; with the floor it takes 837, whatever the rounding, and 843 to 845 with 198 Jacobians
+//! instead of 259 with Radau IIA also accepting increments within ten times the noise (see the
+//! `radau5` module). The floor costs
+//! that reference some accuracy within the tolerance: on the benchmark with 32 segments at
+//! rtol 1e-9 its peak differs from the run at 1e-10 by 3.3e-9 m (6 rtol of the peak) instead
+//! of 5.8e-10 (see
 //! `flexbeam_testkit`'s `an_identity_mass_gets_the_rounding_floor`, and `cargo run --release
 //! --example reissner_benchmark` prints the runs).
 
@@ -160,21 +164,17 @@ impl AccelNoise {
         });
     }
 
+    /// Whether the velocities' weights are floored: a second-order system, with the floor on.
+    pub(crate) fn floors(&self) -> bool {
+        self.m > 0 && self.floor
+    }
+
     /// The rounding noise a step of size `h` puts into the scaled derivatives `z = h y'` of the
     /// velocities, `max_i h a_i / max(wt_i, |y_i|)` in the norm of a Newton increment (zero
     /// without second-order structure).
     pub(crate) fn increment_norm(&self, h: f64, wt: &[f64], y: &[f64]) -> f64 {
         let m = self.m;
-        if m == 0 {
-            return 0.0;
-        }
-        self.a
-            .iter()
-            .zip(&wt[m..2 * m])
-            .zip(&y[m..2 * m])
-            .fold(0.0, |r: f64, ((a, w), yi)| {
-                r.max(h.abs() * a / w.max(yi.abs()))
-            })
+        self.largest_over_velocities(h, |i| wt[m + i].max(y[m + i].abs()))
     }
 
     /// The rounding noise a step of size `h` puts into the velocities, in units of the absolute
@@ -182,13 +182,15 @@ impl AccelNoise {
     /// structure).
     pub(crate) fn increment_in_scales(&self, h: f64, scal: &[f64]) -> f64 {
         let m = self.m;
-        if m == 0 {
-            return 0.0;
-        }
+        self.largest_over_velocities(h, |i| scal[m + i])
+    }
+
+    /// `max_i h a_i / scale(i)` over the velocities `i` (zero without second-order structure).
+    fn largest_over_velocities(&self, h: f64, scale: impl Fn(usize) -> f64) -> f64 {
         self.a
             .iter()
-            .zip(&scal[m..2 * m])
-            .fold(0.0, |r: f64, (a, s)| r.max(h.abs() * a / s))
+            .enumerate()
+            .fold(0.0, |r: f64, (i, a)| r.max(h.abs() * a / scale(i)))
     }
 
     /// Calls `apply(weight, floor)` for each velocity's entry of `v`.

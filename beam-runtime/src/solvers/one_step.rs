@@ -26,8 +26,11 @@ pub(crate) struct Track {
     pub cfg: Config,
     pub t: f64,
     pub y: Vec<f64>,
-    /// The scaled derivative `h y'` at `t` for the step size `absh`.
+    /// The scaled derivative `zh y'` at `t`.
     pub z: Vec<f64>,
+    /// The step `z` is scaled to: `absh`, or the step the time took (`(t + h) - t`, which
+    /// differs from `absh` by rounding far from the origin of time).
+    pub zh: f64,
     pub tnew: f64,
     pub ynew: Vec<f64>,
     pub znew: Vec<f64>,
@@ -64,16 +67,19 @@ impl Track {
         self.pending = true;
     }
 
-    /// The configuration, the state and scaled derivative at `t`, and those of the new point,
-    /// borrowed apart.
-    pub(crate) fn parts(&mut self) -> (&Config, &[f64], &mut [f64], &mut [f64], &mut [f64]) {
-        (
-            &self.cfg,
-            &self.y,
-            &mut self.z,
-            &mut self.ynew,
-            &mut self.znew,
-        )
+    /// The configuration, the state and scaled derivative at `t` with the step it is scaled to,
+    /// and the state and scaled derivative of the new point, borrowed apart.
+    pub(crate) fn parts(&mut self) -> Parts<'_> {
+        Parts {
+            cfg: &self.cfg,
+            y: &self.y,
+            z: Scaled {
+                z: &mut self.z,
+                h: &mut self.zh,
+            },
+            ynew: &mut self.ynew,
+            znew: &mut self.znew,
+        }
     }
 
     /// Moves the end the steps stop at to `tf`.
@@ -83,26 +89,42 @@ impl Track {
     }
 }
 
+/// [`Track`]'s parts as the step of a method works on them.
+pub(crate) struct Parts<'a> {
+    pub cfg: &'a Config,
+    pub y: &'a [f64],
+    pub z: Scaled<'a>,
+    pub ynew: &'a mut [f64],
+    pub znew: &'a mut [f64],
+}
+
+/// A scaled derivative `z = h y'` and the step `h` it is scaled to.
+pub(crate) struct Scaled<'a> {
+    pub z: &'a mut [f64],
+    pub h: &'a mut f64,
+}
+
+impl Scaled<'_> {
+    /// Rescales `z` to the step size `absh`.
+    pub(crate) fn scale_to(&mut self, absh: f64) {
+        if absh != *self.h {
+            rescale(self.z, absh / *self.h);
+            *self.h = absh;
+        }
+    }
+}
+
 /// The end of an attempt from `t` with the signed step `h`: `t + h` as the time it rounds to
 /// (`tf` itself when `done`), with `h` made the difference the time can represent, `tnew - t`,
-/// and `absh` and the scaled derivatives `z = absh y'` following it. Far from the origin of
-/// time the two differ by up to half a unit in the last place of `t` (at `t = 1e6`, 6e-11): a
-/// step formula taking `h` while the time moves by `tnew - t` would carry that difference
-/// into the solution, and `z`, scaled to the other, into the error estimate.
-pub(crate) fn end_of_step(
-    t: f64,
-    tf: f64,
-    done: bool,
-    h: &mut f64,
-    absh: &mut f64,
-    z: &mut [f64],
-) -> f64 {
+/// and the scaled derivative `z` following it (the step size `absh` that the control proposed
+/// stays). Far from the origin of time the two differ by up to half a unit in the last place of
+/// `t` (at `t = 1e6`, 6e-11): a step formula taking `h` while the time moves by `tnew - t` would
+/// carry that difference into the solution, and `z`, scaled to the other, into the error
+/// estimate.
+pub(crate) fn end_of_step(t: f64, tf: f64, done: bool, h: &mut f64, z: &mut Scaled<'_>) -> f64 {
     let tnew = if done { tf } else { t + *h };
     *h = tnew - t;
-    if h.abs() != *absh {
-        rescale(z, h.abs() / *absh);
-        *absh = h.abs();
-    }
+    z.scale_to(h.abs());
     tnew
 }
 
@@ -197,6 +219,7 @@ impl OneStep {
             t: cfg.t0,
             y: y0.to_vec(),
             z: yp.iter().map(|v| h * v).collect(),
+            zh: h,
             tnew: cfg.t0,
             ynew: y0.to_vec(),
             znew: vec![0.0; n],
@@ -227,7 +250,7 @@ impl OneStep {
         absh: &mut f64,
         h: &mut f64,
         done: &mut bool,
-        z: &mut [f64],
+        z: &mut Scaled<'_>,
         shrink: impl FnOnce(f64, &[f64]) -> f64,
     ) -> Result<(), Error> {
         p.stats.failed += 1;
@@ -237,9 +260,8 @@ impl OneStep {
             if fixed || *absh <= hmin {
                 return Err(p.iteration_failure(self.lu_ok, t, *h));
             }
-            let last = *absh;
-            *absh = shrink(last, &self.wt);
-            rescale(z, *absh / last);
+            *absh = shrink(*absh, &self.wt);
+            z.scale_to(*absh);
             *h = *absh;
             self.need_new_lu = true;
             *done = false;
@@ -262,9 +284,10 @@ impl OneStep {
         absh: &mut f64,
         h: &mut f64,
         done: &mut bool,
-        z: &mut [f64],
+        z: &mut Scaled<'_>,
     ) -> Result<(), Error> {
-        *absh = after_rejection(p, t, *absh, hmin, err, rtol, pow, z)?;
+        *absh = after_rejection(p, t, *absh, hmin, err, rtol, pow)?;
+        z.scale_to(*absh);
         *h = *absh;
         self.need_new_lu = true;
         *done = false;
@@ -281,9 +304,14 @@ impl OneStep {
         let next = attempt(tr.t, c.tf, tr.absh, c.hmax, c.fixed_step);
         (tr.absh, tr.h) = (next.absh, next.h);
         tr.done |= next.last;
+        // `z` follows the step size; the iteration matrix only a change of it, not the rounding
+        // of a step the time took.
         if tr.absh != abshlast {
-            rescale(&mut tr.z, tr.absh / abshlast);
             self.need_new_lu = true;
+        }
+        if tr.absh != tr.zh {
+            rescale(&mut tr.z, tr.absh / tr.zh);
+            tr.zh = tr.absh;
         }
         next.hmin
     }
@@ -295,7 +323,7 @@ impl OneStep {
         let c = &tr.cfg;
         if tr.nofailed
             && c.fixed_step.is_none()
-            && after_success(tr.err, c.rtol, pow, c.hmax, &mut tr.absh, &mut tr.z)
+            && after_success(tr.err, c.rtol, pow, c.hmax, &mut tr.absh)
         {
             self.need_new_lu = true;
         }
@@ -325,6 +353,7 @@ impl OneStep {
         tr: &mut Track,
     ) -> Result<(), Error> {
         let (t, y, absh, z) = (tr.t, &tr.y, tr.absh, &mut tr.z);
+        tr.zh = absh;
         self.mass.refresh(p, t, y)?;
         self.mcurrent = true;
         p.rhs(t, y, &mut self.f0, 0.0)?;

@@ -140,13 +140,14 @@ pub struct Options {
     /// A beam's rotation coordinates carry accelerations whose noise is a
     /// relative 1e-4 (large shear moments over a small rotary inertia); without the floor a
     /// tolerance below that noise makes the step size crawl, since no step passes an error
-    /// test on rounding noise. Measured on the 16-element spin-up beam (`t` in `[0, 15.2]`):
-    /// TR-BDF2 at rtol 1e-6 takes 18,772 steps with the floor and 62,247 without; the NDF at
-    /// rtol 1e-8 finishes in 33,517 steps with it and hits a 1,000,000-step cap at t = 6.35
-    /// without; Radau5 at rtol 1e-8 takes 609 steps instead of 3,283 (3,224 failed). The tip
-    /// displacement is as accurate either way (`tests/rounding_floor.rs`). Where the
-    /// tolerance asks for more than the noise nothing changes, and systems without the
-    /// `diag(I, M_q)` mass structure are never affected. Ignored by Dopri5.
+    /// test on rounding noise. Measured on the 16-element benchmark beam (`t` in `[0, 7.5]`,
+    /// `tests/rounding_floor.rs`): TR-BDF2 takes 10,986 steps at rtol 1e-6 and 57,997 at rtol
+    /// 1e-8 with the floor, and reaches a 100,000-step cap without it; the tips stay within 20
+    /// rtol of Radau IIA at rtol 1e-10. On the geometrically exact reference of the testkit
+    /// (an identity mass) Radau IIA at rtol 1e-9 takes half the steps with the floor, at an
+    /// error of 3.3e-9 m on a 0.57 m peak instead of 5.8e-10 (`examples/reissner_benchmark.rs`).
+    /// Where the tolerance asks for more than the noise nothing changes, and systems without
+    /// second-order structure are never affected. Ignored by Dopri5.
     pub rounding_floor: bool,
 }
 

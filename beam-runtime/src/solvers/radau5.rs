@@ -17,14 +17,15 @@
 //! collocation polynomial. A state-dependent mass matrix is evaluated at each stage in the
 //! residual and frozen at the step's start in the iteration matrices.
 //!
-//! Two departures from `RADAU5`. A Newton increment within ten times the rounding noise a step
-//! puts into a second-order system's velocities (the `noise` module's estimate) counts as
-//! converged, whatever its contraction, as in the trapezoidal rule and TR-BDF2: under the
-//! floor of the velocities' weights it is at most a tenth of the error test's tolerance, and an
-//! iteration whose increments stop shrinking there has converged as far as the arithmetic
-//! allows (`RADAU5` fails it, halves the step and takes a new Jacobian, again and again). And
-//! every step proposed to end within 0.01 % of `tf` ends on it,
-//! as `RADAU5` does for the first step only. Otherwise, where steps of the largest size divide
+//! Two departures from `RADAU5`. Where the velocities' weights are floored at the rounding
+//! noise a step puts into a second-order system's velocities (the `noise` module; not with
+//! fixed steps), a Newton increment from the second on whose stage values are all within ten
+//! times that noise counts as converged, whatever its contraction, as an increment that stops
+//! shrinking there does in the trapezoidal rule and TR-BDF2: it is at most a tenth of the error
+//! test's tolerance, and the iteration has converged as far as the arithmetic allows (`RADAU5`
+//! fails it, halves the step and takes a new Jacobian, again and again). And the step proposed
+//! after an accepted step ends on `tf` when it is within 0.01 % of it, as `RADAU5` does for the
+//! first step only. Otherwise, where steps of the largest size divide
 //! the span, their sum can fall a rounding error short of `tf` and leave a last step below the
 //! smallest step size, which ends the run with "step size too small" (209 of the 798 spans of
 //! `tests/solvers.rs::steps_of_a_tenth_of_the_span_end_on_tf` did).
@@ -58,6 +59,20 @@ const TI23: f64 = 0.476_623_554_500_550_451_96;
 const TI31: f64 = -0.502_872_634_945_786_875_95;
 const TI32: f64 = 2.571_926_949_855_605_429_2;
 const TI33: f64 = -0.596_039_204_828_224_924_97;
+
+/// Whether the increments `dw` of the transformed stage variables, taken back to the stages
+/// (`dZ = T dW`), are all within `level` of the scales `scal`.
+fn stage_increment_within(dw: &[Vec<f64>; 3], scal: &[f64], level: f64) -> bool {
+    (0..scal.len()).all(|i| {
+        let (f1, f2, f3) = (dw[0][i], dw[1][i], dw[2][i]);
+        let dz = [
+            T11 * f1 + T12 * f2 + T13 * f3,
+            T21 * f1 + T22 * f2 + T23 * f3,
+            T31 * f1 + f2,
+        ];
+        dz.iter().all(|d| d.abs() <= level * scal[i])
+    })
+}
 
 /// Method constants (Hairer & Wanner's `RADAU5` set-up).
 struct Consts {
@@ -176,8 +191,8 @@ const QUOT1: f64 = 1.0;
 const QUOT2: f64 = 1.2;
 /// A Newton increment counts as converged within this factor of the rounding noise a step puts
 /// into the velocities (`AccelNoise::increment_in_scales`), as in the trapezoidal rule and
-/// TR-BDF2 (`stage_newton`): the weights' floor lies `NOISE_MARGIN = 100` times above that noise,
-/// so an increment so small is a tenth of the error test's tolerance at most.
+/// TR-BDF2 (`stage_newton`): the weights' floor lies `NOISE_MARGIN = 100` times above that
+/// noise, so an increment so small is a tenth of the error test's tolerance at most.
 const STAGNATION_MARGIN: f64 = 10.0;
 
 impl Radau5 {
@@ -305,6 +320,9 @@ impl Scheme for Radau5 {
     fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error> {
         let n = self.n;
         let (tf, fixed, hmaxn) = (self.cfg.tf, self.cfg.fixed_step, self.cfg.hmax);
+        // Whether Newton increments at the rounding noise count as converged (only where the
+        // weights are floored at it, and never with fixed steps, which no error test checks).
+        let floored = fixed.is_none() && self.noise.floors();
         let (rtol, nit, fnewt, cfac, state_mass) =
             (self.rtol, self.nit, self.fnewt, self.cfac, self.state_mass);
         let eps = f64::EPSILON;
@@ -570,12 +588,10 @@ impl Scheme for Radau5 {
                 p.stats.solves += 2;
                 newt += 1;
                 let mut sum = 0.0;
-                let mut largest = 0.0_f64;
                 for s in 0..3 {
                     for i in 0..n {
                         let q = dw[s][i] / scal[i];
                         sum += q * q;
-                        largest = largest.max(q.abs());
                     }
                 }
                 let dyno = (sum / (3 * n) as f64).sqrt();
@@ -583,11 +599,15 @@ impl Scheme for Radau5 {
                     outcome = Some(false);
                     break;
                 }
-                // An increment within the rounding noise of the residual (a second-order
-                // system's cancelling stiffness forces over small inertias) has converged as far
-                // as the arithmetic allows: taken, whatever its contraction. Under the noise
-                // floor of the weights its error is at most a tenth of the error test's.
-                let at_noise = largest <= STAGNATION_MARGIN * noise.increment_in_scales(h, scal);
+                // From the second increment on, one within the rounding noise of the residual
+                // (a second-order system's cancelling stiffness forces over small inertias) has
+                // converged as far as the arithmetic allows: taken, whatever its contraction.
+                // Under the floor of the velocities' weights it is at most a tenth of the error
+                // test's tolerance.
+                let at_noise = newt > 1 && floored && {
+                    let noise_level = STAGNATION_MARGIN * noise.increment_in_scales(h, scal);
+                    stage_increment_within(dw, scal, noise_level)
+                };
                 if newt > 1 && newt < nit && !at_noise {
                     let thq = dyno / dynold;
                     theta = if newt == 2 {

@@ -14,7 +14,7 @@
 //! step. The trapezoidal rule is A-stable but not L-stable: stiff components are not damped
 //! (their amplification factor tends to -1).
 
-use super::one_step::{end_of_step, OneStep, Track};
+use super::one_step::{end_of_step, OneStep, Parts, Track};
 use super::problem::Problem;
 use super::stage_newton::itsolve;
 use super::stepper::{deferred_point, Scheme};
@@ -94,6 +94,7 @@ impl Trapezoidal {
             self.gamma = 0.5;
             if fixed.is_none() {
                 tr.absh *= 2.0;
+                tr.zh *= 2.0;
                 z.iter_mut().for_each(|v| *v *= 2.0);
             } else {
                 s.need_new_lu = true;
@@ -124,7 +125,13 @@ impl Scheme for Trapezoidal {
         let Trapezoidal { s, tr, y1, y2, .. } = self;
         let hmin = s.next_attempt(tr);
         let (t, mut absh, mut h, mut done) = (tr.t, tr.absh, tr.h, tr.done);
-        let (cfg, y, z, ynew, znew) = tr.parts();
+        let Parts {
+            cfg,
+            y,
+            z: mut zs,
+            ynew,
+            znew,
+        } = tr.parts();
         let (rtol, tf, hmax, fixed) = (cfg.rtol, cfg.tf, cfg.hmax, cfg.fixed_step);
         let mut err;
         let mut nofailed = true;
@@ -133,7 +140,8 @@ impl Scheme for Trapezoidal {
         loop {
             p.check_budget(cfg, t, h)?;
             s.prepare(p, t, y, h, rtol, gamma)?;
-            tnew = end_of_step(t, tf, done, &mut h, &mut absh, z);
+            tnew = end_of_step(t, tf, done, &mut h, &mut zs);
+            let z = &*zs.z;
             if start {
                 znew.copy_from_slice(z);
                 for i in 0..n {
@@ -189,7 +197,9 @@ impl Scheme for Trapezoidal {
                     }
                 };
                 let fixed = fixed.is_some();
-                s.newton_failed(p, t, hmin, fixed, &mut absh, &mut h, &mut done, z, shrink)?;
+                s.newton_failed(
+                    p, t, hmin, fixed, &mut absh, &mut h, &mut done, &mut zs, shrink,
+                )?;
                 continue;
             }
             for i in 0..n {
@@ -210,7 +220,7 @@ impl Scheme for Trapezoidal {
                     let c4 = y2[i] / ((t2 - t) * (t2 - t1) * (t2 - tnew));
                     e = e.max(((c1 + c2 + c3 + c4) / 2.0 / s.wt[i]).abs());
                 }
-                err = e * absh.powi(3);
+                err = e * h.abs().powi(3);
             }
             if fixed.is_some() || err <= rtol {
                 break;
@@ -218,7 +228,7 @@ impl Scheme for Trapezoidal {
             p.stats.failed += 1;
             nofailed = false;
             let e = (err, rtol, pow);
-            s.error_failed(p, t, hmin, e, &mut absh, &mut h, &mut done, z)?;
+            s.error_failed(p, t, hmin, e, &mut absh, &mut h, &mut done, &mut zs)?;
         }
         p.stats.steps += 1;
         tr.accepted(absh, h, done, tnew, err, nofailed);

@@ -49,7 +49,7 @@
 //!
 //! | | ROBER | HIRES | VDPOL | OREGO |
 //! |---|---|---|---|---|
-//! | filtered | 5.58 / 7,048 | 4.83 / 3,542 | 5.12 / 11,911 | 4.30 / 14,462 |
+//! | filtered | 5.58 / 7,048 | 4.83 / 3,542 | 5.12 / 11,911 | 4.28 / 14,459 |
 //! | unfiltered | 5.59 / 7,095 | 5.36 / 3,848 | 5.55 / 12,690 | 4.24 / 14,564 |
 //! | max of both | 5.59 / 7,189 | 5.40 / 3,888 | 5.57 / 12,764 | 4.23 / 14,612 |
 //!
@@ -58,14 +58,14 @@
 //! 16 elements 253, 387 and 361): there the filter damps the estimate in the unresolved axial
 //! and shear modes, which the L-stable formula damps too. Every variant stays
 //! above 4.5 digits on ROBER, HIRES and VDPOL; OREGO's 4.3 digits are the problem's (NDF
-//! 4.26, BDF 4.53, trapezoidal rule 4.20 with their own estimates, NDF's and BDF's moving by
+//! 4.33, BDF 4.37, trapezoidal rule 4.17 with their own estimates, NDF's and BDF's moving by
 //! up to 0.6 with the fifteenth digit of rtol): the error at its final
 //! time is a phase drift of about rtol over the span, which the digit measure amplifies by
 //! `log10(|y_3'/y_3| tf) = 1.76` digits (`tests/stiff_test_set.rs`,
 //! `orego_error_is_a_phase_shift`), so the filter stays.
 
 use super::norms::norm_inf_div;
-use super::one_step::{end_of_step, OneStep, Track};
+use super::one_step::{end_of_step, OneStep, Parts, Track};
 use super::problem::Problem;
 use super::stage_newton::itsolve;
 use super::stepper::{deferred_point, Scheme};
@@ -184,7 +184,13 @@ impl Scheme for TrBdf2 {
         } = self;
         let hmin = s.next_attempt(tr);
         let (t, mut absh, mut h, mut done) = (tr.t, tr.absh, tr.h, tr.done);
-        let (cfg, y, z, ynew, znew) = tr.parts();
+        let Parts {
+            cfg,
+            y,
+            z: mut zs,
+            ynew,
+            znew,
+        } = tr.parts();
         let (rtol, tf, fixed) = (cfg.rtol, cfg.tf, cfg.fixed_step);
         let pow = 1.0 / 3.0;
         let alpha = 2.0 - 2.0_f64.sqrt();
@@ -205,7 +211,8 @@ impl Scheme for TrBdf2 {
         loop {
             p.check_budget(cfg, t, h)?;
             s.prepare(p, t, y, h, rtol, d)?;
-            tnew = end_of_step(t, tf, done, &mut h, &mut absh, z);
+            tnew = end_of_step(t, tf, done, &mut h, &mut zs);
+            let z = &*zs.z;
             t2 = t + alpha * h;
             s.bufs.first_iterate = false;
             let mut ok = s.lu_ok;
@@ -273,7 +280,9 @@ impl Scheme for TrBdf2 {
                 nofailed = false;
                 let shrink = |absh: f64, _: &[f64]| (0.3 * absh).max(hmin);
                 let fixed = fixed.is_some();
-                s.newton_failed(p, t, hmin, fixed, &mut absh, &mut h, &mut done, z, shrink)?;
+                s.newton_failed(
+                    p, t, hmin, fixed, &mut absh, &mut h, &mut done, &mut zs, shrink,
+                )?;
                 continue;
             }
             for i in 0..n {
@@ -305,7 +314,7 @@ impl Scheme for TrBdf2 {
             }
             nofailed = false;
             let e = (err, rtol, pow);
-            s.error_failed(p, t, hmin, e, &mut absh, &mut h, &mut done, z)?;
+            s.error_failed(p, t, hmin, e, &mut absh, &mut h, &mut done, &mut zs)?;
         }
         p.stats.steps += 1;
         self.t2 = t2;

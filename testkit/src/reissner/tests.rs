@@ -660,25 +660,36 @@ fn invalid_input_is_refused() {
 /// are. Without the floor Radau IIA at rtol 1e-9 on the stubby beam with 128 segments took
 /// 1,955 steps, or 1,790 and 2,233 with rtol changed by 1e-15 of itself (901, 2,062 and 2,161
 /// at commit ecc73b9): once its Newton increments stopped shrinking at the noise, after the
-/// spin-up, about a thousand iterations failed. With it the three runs take 844 steps each,
-/// without a Newton failure (release build).
+/// spin-up, about a thousand iterations failed. With it the three runs take 843 to 845 steps,
+/// without a Newton failure (release build), and their tips at the end agree with a run at
+/// rtol 1e-10 within 20 rtol of the peak deflection (0.064 m), the bound the floor is held to
+/// on the generated beam (`tests/rounding_floor.rs`).
 #[test]
 fn an_identity_mass_gets_the_rounding_floor() {
     let stubby = stubby_params();
     let (rotation, t_end) = similar_spin_up(&stubby);
     let mut sys = ReissnerBeam::new(stubby, rotation, 128).unwrap();
     let y0 = BeamModel::initial_state(&sys);
-    for rtol in [1e-9, 1e-9 * (1.0 + 1e-15), 1e-9 * (1.0 - 1e-15)] {
+    let mut run = |rtol: f64| {
         let o = Options {
             rtol,
             atol: AbsTol::Scalar(1e-11),
             ..Options::default()
         };
         let run = integrate(Method::Radau5, &mut sys, 0.0, t_end, &y0, &o).unwrap();
+        let tip = sys.tip(run.y.last().unwrap()).1;
+        (run.stats, tip)
+    };
+    let (_, reference) = run(1e-10);
+    for rtol in [1e-9, 1e-9 * (1.0 + 1e-15), 1e-9 * (1.0 - 1e-15)] {
+        let (stats, tip) = run(rtol);
         assert!(
-            run.stats.newton_failures == 0 && run.stats.steps < 1000,
-            "rtol {rtol:e}: {:?}",
-            run.stats
+            stats.newton_failures == 0 && stats.steps < 1000,
+            "rtol {rtol:e}: {stats:?}"
+        );
+        assert!(
+            (tip - reference).abs() <= 20.0 * 1e-9 * 0.064,
+            "rtol {rtol:e}: tip {tip:e} against {reference:e}"
         );
     }
 }
