@@ -183,7 +183,7 @@ impl Dopri5 {
         // The initial guess (the user's or the estimate) is raised to the smallest step from
         // `t0`: far from the origin of time a guess below it would end the run before a step.
         let h = if fixed.is_none() {
-            h.max(smallest_step(t0)).min(cfg.tf - t0)
+            h.max(smallest_step(t0)).min(hmax).min(cfg.tf - t0)
         } else {
             h
         };

@@ -69,17 +69,12 @@ impl Track {
 
     /// The configuration, the state and scaled derivative at `t` with the step it is scaled to,
     /// and the state and scaled derivative of the new point, borrowed apart.
-    pub(crate) fn parts(&mut self) -> Parts<'_> {
-        Parts {
-            cfg: &self.cfg,
-            y: &self.y,
-            z: Scaled {
-                z: &mut self.z,
-                h: &mut self.zh,
-            },
-            ynew: &mut self.ynew,
-            znew: &mut self.znew,
-        }
+    pub(crate) fn parts(&mut self) -> (&Config, &[f64], Scaled<'_>, &mut [f64], &mut [f64]) {
+        let z = Scaled {
+            z: &mut self.z,
+            h: &mut self.zh,
+        };
+        (&self.cfg, &self.y, z, &mut self.ynew, &mut self.znew)
     }
 
     /// Moves the end the steps stop at to `tf`.
@@ -87,15 +82,6 @@ impl Track {
         self.cfg.tf = tf;
         self.done = false;
     }
-}
-
-/// [`Track`]'s parts as the step of a method works on them.
-pub(crate) struct Parts<'a> {
-    pub cfg: &'a Config,
-    pub y: &'a [f64],
-    pub z: Scaled<'a>,
-    pub ynew: &'a mut [f64],
-    pub znew: &'a mut [f64],
 }
 
 /// A scaled derivative `z = h y'` and the step `h` it is scaled to.

@@ -243,7 +243,7 @@ impl Radau5 {
         // The initial guess (the user's or the estimate) is raised to the smallest step from
         // `t0`: far from the origin of time a guess below it would end the run before a step.
         if fixed.is_none() {
-            h = h.max(smallest_step(t0)).min(tf - t0);
+            h = h.max(smallest_step(t0)).min(hmaxn).min(tf - t0);
         }
         let mut last = false;
         if x + h * 1.0001 >= tf {

@@ -14,7 +14,7 @@
 //! step. The trapezoidal rule is A-stable but not L-stable: stiff components are not damped
 //! (their amplification factor tends to -1).
 
-use super::one_step::{end_of_step, OneStep, Parts, Track};
+use super::one_step::{end_of_step, OneStep, Track};
 use super::problem::Problem;
 use super::stage_newton::itsolve;
 use super::stepper::{deferred_point, Scheme};
@@ -125,13 +125,7 @@ impl Scheme for Trapezoidal {
         let Trapezoidal { s, tr, y1, y2, .. } = self;
         let hmin = s.next_attempt(tr);
         let (t, mut absh, mut h, mut done) = (tr.t, tr.absh, tr.h, tr.done);
-        let Parts {
-            cfg,
-            y,
-            z: mut zs,
-            ynew,
-            znew,
-        } = tr.parts();
+        let (cfg, y, mut zs, ynew, znew) = tr.parts();
         let (rtol, tf, hmax, fixed) = (cfg.rtol, cfg.tf, cfg.hmax, cfg.fixed_step);
         let mut err;
         let mut nofailed = true;

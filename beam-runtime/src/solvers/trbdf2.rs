@@ -65,7 +65,7 @@
 //! `orego_error_is_a_phase_shift`), so the filter stays.
 
 use super::norms::norm_inf_div;
-use super::one_step::{end_of_step, OneStep, Parts, Track};
+use super::one_step::{end_of_step, OneStep, Track};
 use super::problem::Problem;
 use super::stage_newton::itsolve;
 use super::stepper::{deferred_point, Scheme};
@@ -184,13 +184,7 @@ impl Scheme for TrBdf2 {
         } = self;
         let hmin = s.next_attempt(tr);
         let (t, mut absh, mut h, mut done) = (tr.t, tr.absh, tr.h, tr.done);
-        let Parts {
-            cfg,
-            y,
-            z: mut zs,
-            ynew,
-            znew,
-        } = tr.parts();
+        let (cfg, y, mut zs, ynew, znew) = tr.parts();
         let (rtol, tf, fixed) = (cfg.rtol, cfg.tf, cfg.fixed_step);
         let pow = 1.0 / 3.0;
         let alpha = 2.0 - 2.0_f64.sqrt();
