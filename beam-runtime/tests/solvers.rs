@@ -713,9 +713,10 @@ fn a_step_collapse_at_the_resolution_of_the_time_is_named() {
 }
 
 /// Fixed steps that the time cannot represent exactly (0.01: `(t + h) - t` differs from `h` in
-/// the last bits) are still one step size: the NDF/BDF factorize their iteration matrix as the
-/// order rises to `max_order` (measured: 6 LUs over 200 steps at order 5, 3 at order 2), the
-/// trapezoidal rule for its backward-Euler start and the rule (3), TR-BDF2 twice. When every
+/// the last bits) are still one step size: the NDF/BDF factorize their iteration matrix at the
+/// start, as the order rises to `max_order` and for the last step, which is a different size
+/// (measured: 6 LUs over 200 steps at order 5, 3 at order 2), the trapezoidal rule at the
+/// start, from backward Euler to the rule and for the last step (3), TR-BDF2 twice. When every
 /// such step counted as a change of step size (commit de153a8), the NDF and BDF factorized on
 /// 198 of 200 steps and never left order 2 (their count of constant steps was reset each time),
 /// the trapezoidal rule on 199.

@@ -10,8 +10,8 @@
 //! | ndf, max order 5, stability detection | 497 |
 //! | bdf, max order 5, stability detection | 599 |
 //! | trapezoidal | 1397 |
-//! | bdf, max order 5, no detection | 143,750 |
-//! | ndf, max order 5, no detection | 184,514 |
+//! | bdf, max order 5, no detection | 144,126 |
+//! | ndf, max order 5, no detection | 184,132 |
 //!
 //! (The paper's Table IV: order-2 NDF about 760 steps; scipy's Radau 131 and BDF 154,927.)
 

@@ -8,21 +8,21 @@
 //!
 //! | zeta | rtol | order 2 | order 5, no detection | order 5, detection |
 //! |---|---|---|---|---|
-//! | 0 | 1e-3 | 167 / 222 | 61 / 16754 | 61 / 87 |
-//! | 0 | 1e-4 | 505 / 668 | 95 / 11799 | 95 / 118 |
+//! | 0 | 1e-3 | 167 / 222 | 61 / 16998 | 61 / 87 |
+//! | 0 | 1e-4 | 505 / 668 | 95 / 11759 | 95 / 118 |
 //! | 0 | 1e-5 | 1473 / 1992 | 138 / 153 | 138 / 152 |
-//! | 1e-4 | 1e-3 | 167 / 222 | 61 / 16922 | 61 / 87 |
-//! | 1e-4 | 1e-4 | 505 / 668 | 95 / 11909 | 95 / 118 |
+//! | 1e-4 | 1e-3 | 167 / 222 | 61 / 16830 | 61 / 87 |
+//! | 1e-4 | 1e-4 | 505 / 668 | 95 / 11839 | 95 / 118 |
 //!
 //! and with `ode15s`'s estimate (`propagated_estimate: false`):
 //!
 //! | zeta | rtol | order 2 | order 5, no detection | order 5, detection |
 //! |---|---|---|---|---|
-//! | 0 | 1e-3 | 507 / 828 | 706 / 853 | 676 / 611 |
-//! | 0 | 1e-4 | 1125 / 4279 | 25859 / 6930 | 2283 / 2885 |
-//! | 0 | 1e-5 | 13473 / 16346 | 25722 / 26630 | 13306 / 17109 |
+//! | 0 | 1e-3 | 507 / 828 | 705 / 853 | 676 / 894 |
+//! | 0 | 1e-4 | 1988 / 6378 | 25844 / 4018 | 1099 / 3332 |
+//! | 0 | 1e-5 | 13697 / 13284 | 25684 / 25855 | 13743 / 18379 |
 //! | 1e-4 | 1e-3 | 673 / 744 | 726 / 855 | 676 / 741 |
-//! | 1e-4 | 1e-4 | 2694 / 3555 | 25962 / 4182 | 2694 / 4825 |
+//! | 1e-4 | 1e-4 | 2393 / 4606 | 25883 / 3050 | 2050 / 3647 |
 //!
 //! With `ode15s`'s estimate every variant, order 2 included, ends up following the fast mode at
 //! rtol 1e-5 (13,000-27,000 steps), and less accurately than the propagated estimate does in
@@ -344,7 +344,7 @@ fn a_lightly_damped_mode_among_overdamped_ones_is_found() {
     // the real spectrum, where Ritz values of `M^-1 J` itself (this mechanism's former choice
     // for systems without second-order structure) do not see it. Measured (NDF / BDF): with
     // the mechanism 3722 / 4863 steps and final errors 9.0e-7 / 8.5e-7; without, the orders
-    // 3-5 go unstable on that mode, 2613 / 2520 steps with errors 1.3e-4 / 5.8e-5.
+    // 3-5 go unstable on that mode, 2686 / 2596 steps with errors 2.6e-4 / 2.4e-5.
     let zeta = |j| if j == 20 { 1e-4 } else { 5.0 };
     for method in [Method::Ndf, Method::Bdf] {
         let (_, e_off) = run_oscillators(method, &mut Oscillators::new(zeta, false), 5, false);

@@ -31,7 +31,7 @@
 //! of moduli that the steps judged can make unstable, call for the bound).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
 //! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 497
-//! steps with detection and 184,514 without (BDF: 599 and 143,750); the order-2 NDF takes 497,
+//! steps with detection and 184,132 without (BDF: 599 and 144,126); the order-2 NDF takes 497,
 //! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES, the heat equation on 200
 //! nodes of `tests/solvers.rs`: 95 steps at rtol 1e-7, as without the mechanism) are
 //! unaffected.
@@ -94,10 +94,13 @@
 //!   are as accurate as from 0 (`tests/solvers.rs`, `a_late_start_time_costs_no_accuracy`).
 //!   Radau IIA also ends on `tf` a step proposed within 0.01 % of it (see the `radau5`
 //!   module).
-//! - Trapezoidal rule, TR-BDF2 and Radau IIA: a Newton increment within ten times the
-//!   estimated rounding noise of a second-order system's velocities is converged (above);
-//!   the NDF/BDF keep `ode15s`'s iteration. The velocities' weights of every implicit method are
-//!   floored at that noise ([`Options::rounding_floor`]), for an identity mass too.
+//! - Radau IIA: from the second Newton increment on, one within ten times the estimated
+//!   rounding noise of a second-order system's velocities is converged, where the weights are
+//!   floored at that noise and the steps are not fixed (see the `radau5` module; the
+//!   trapezoidal rule's and TR-BDF2's test above applies to increments that stopped shrinking,
+//!   with or without the floor); the NDF/BDF keep `ode15s`'s iteration. The velocities'
+//!   weights of every implicit method are floored at that noise
+//!   ([`Options::rounding_floor`]), for an identity mass too.
 //!
 //! # Stepping
 //!

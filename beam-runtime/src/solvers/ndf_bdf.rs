@@ -40,7 +40,7 @@
 //! nothing changes. Measured (`tests/stiff_oscillator.rs`, `tests/solvers_beam.rs`): on the
 //! undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, BDF order 5 takes 118
 //! steps with the caps and 11,915 without (order 2: 668); on the spin-up beam benchmark at
-//! rtol 1e-3, NDF order 5 takes the 497 steps of order 2, against 184,514 without.
+//! rtol 1e-3, NDF order 5 takes the 497 steps of order 2, against 184,132 without.
 //!
 //! [`Stats::order_caps`]: crate::stats::Stats::order_caps
 
@@ -678,12 +678,9 @@ impl Scheme for Ndf {
         (hmin, absh, h) = (next.hmin, next.absh, next.h);
         done |= next.last;
         cap_order!();
-        // The differences follow the step size; the order's count of constant steps and the
-        // iteration matrix only a change of it, not the rounding of a step the time took.
-        if absh != hdif {
-            rescale(dif, n, k, absh / hdif);
-            hdif = absh;
-        }
+        // The order's count of constant steps and the iteration matrix follow a change of the
+        // step size, not the rounding of a step the time took; the differences are scaled to
+        // the step taken, below.
         if absh != abshlast || k != klast || force_lu {
             hinvgak = h * invga[k - 1];
             nconhk = 0;
@@ -695,16 +692,17 @@ impl Scheme for Ndf {
             let mut gotynew = false;
             while !gotynew {
                 p.check_budget(cfg, t, h)?;
-                // The step the time can take (`ode15s` purifies `h` only after predicting with
-                // differences scaled to the unpurified one): far from the origin of time the
-                // two differ by up to half a unit in the last place of `t`.
+                // The step the time can take, with the differences scaled to it (`ode15s`
+                // purifies `h` before predicting but keeps the differences scaled to the step
+                // proposed): far from the origin of time the two differ by up to half a unit in
+                // the last place of `t`. The iteration matrix keeps the step it was formed for.
                 tnew = if done { tf } else { t + h };
                 h = tnew - t;
                 if h.abs() != hdif {
                     rescale(dif, n, k, h.abs() / hdif);
                     hdif = h.abs();
-                    hinvgak = h * invga[k - 1];
                 }
+                hinvgak = h * invga[k - 1];
                 let c = invga[k - 1];
                 for i in 0..n {
                     let mut s = 0.0;

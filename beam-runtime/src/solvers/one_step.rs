@@ -282,8 +282,9 @@ impl OneStep {
 
     /// The next attempt from `tr.t` with the step size `tr.absh` proposed
     /// (`control::attempt`): sets `tr.absh` and `tr.h` and, when it ends on `tf`, `tr.done`;
-    /// rescales the scaled derivatives `tr.z` and flags the iteration matrix when the step
-    /// size changed. Returns `hmin`.
+    /// flags the iteration matrix when the step size changed and scales `tr.z` to it (from the
+    /// step the last attempt took, which may differ from the step size by rounding). Returns
+    /// `hmin`.
     pub(crate) fn next_attempt(&mut self, tr: &mut Track) -> f64 {
         let abshlast = tr.absh;
         let c = &tr.cfg;
@@ -303,8 +304,8 @@ impl OneStep {
     }
 
     /// After an accepted step: unless it failed an attempt or the step is fixed, the next step
-    /// size of `control::after_success` for a method whose error goes as `h^(1/pow)`, with
-    /// `tr.z` rescaled and the iteration matrix flagged when it changed.
+    /// size of `control::after_success` for a method whose error goes as `h^(1/pow)`, with the
+    /// iteration matrix flagged when it changed (`tr.z` follows at the next attempt).
     pub(crate) fn resize(&mut self, tr: &mut Track, pow: f64) {
         let c = &tr.cfg;
         if tr.nofailed

@@ -135,15 +135,17 @@ pub struct Options {
     pub propagated_estimate: bool,
     /// Rounding floor for second-order systems (default `true`): the error weight of each
     /// velocity is raised to the rounding noise a step of size `h` puts into it (with a
-    /// margin of 100), estimated from the Jacobian as `|M_q^-1 eps |J| |y||` (see the `noise`
-    /// module), in the error tests and Newton iterations of every implicit method.
+    /// margin of 100), estimated from the Jacobian as `|M_q^-1 eps |J| s|` with `s` the
+    /// magnitudes the right-hand side rounds against (`OdeSystem::rounding_scale`, `|y|` by
+    /// default; see the `noise` module), in the error tests and Newton iterations of every
+    /// implicit method.
     /// A beam's rotation coordinates carry accelerations whose noise is a
     /// relative 1e-4 (large shear moments over a small rotary inertia); without the floor a
     /// tolerance below that noise makes the step size crawl, since no step passes an error
     /// test on rounding noise. Measured on the 16-element benchmark beam (`t` in `[0, 7.5]`,
     /// `tests/rounding_floor.rs`): TR-BDF2 takes 10,986 steps at rtol 1e-6 and 57,997 at rtol
-    /// 1e-8 with the floor, and reaches a 100,000-step cap without it; the tips stay within 20
-    /// rtol of Radau IIA at rtol 1e-10. On the geometrically exact reference of the testkit
+    /// 1e-8 with the floor, and at rtol 1e-8 reaches a 100,000-step cap without it; the tips
+    /// stay within 20 rtol of Radau IIA at rtol 1e-10. On the geometrically exact reference of the testkit
     /// (an identity mass) Radau IIA at rtol 1e-9 takes half the steps with the floor, at an
     /// error of 3.3e-9 m on a 0.57 m peak instead of 5.8e-10 (`examples/reissner_benchmark.rs`).
     /// Where the tolerance asks for more than the noise nothing changes, and systems without

@@ -19,8 +19,8 @@
 //!
 //! Two departures from `RADAU5`. Where the velocities' weights are floored at the rounding
 //! noise a step puts into a second-order system's velocities (the `noise` module; not with
-//! fixed steps), a Newton increment from the second on whose stage values are all within ten
-//! times that noise counts as converged, whatever its contraction, as an increment that stops
+//! fixed steps), a Newton increment from the second on whose stage increments `T dW` are all
+//! within ten times that noise of their scales counts as converged, whatever its contraction, as an increment that stops
 //! shrinking there does in the trapezoidal rule and TR-BDF2: it is at most a tenth of the error
 //! test's tolerance, and the iteration has converged as far as the arithmetic allows (`RADAU5`
 //! fails it, halves the step and takes a new Jacobian, again and again). And the step proposed

@@ -64,7 +64,7 @@
 //! spectral-radius bound that second-order systems had before, at commit 03d72c1, took 4409 /
 //! 5703); one lightly
 //! damped mode among overdamped ones, found and capped, within the tolerance where orders 3-5
-//! without the mechanism end 1.3e-4 / 5.8e-5 off; all undamped, the steps of order 2. The
+//! without the mechanism end 2.6e-4 / 2.4e-5 off; all undamped, the steps of order 2. The
 //! 200-node heat equation of `tests/solvers.rs` at rtol 1e-7: 95 steps, as without the
 //! mechanism. On the generated benchmark blade at rtol 1e-3 (`cargo bench --bench solvers`,
 //! section "Stability detection", runs interleaved), NDF up to order 5 takes the steps of order

@@ -58,9 +58,9 @@
 //! 16 elements 253, 387 and 361): there the filter damps the estimate in the unresolved axial
 //! and shear modes, which the L-stable formula damps too. Every variant stays
 //! above 4.5 digits on ROBER, HIRES and VDPOL; OREGO's 4.3 digits are the problem's (NDF
-//! 4.33, BDF 4.37, trapezoidal rule 4.17 with their own estimates, NDF's and BDF's moving by
-//! up to 0.6 with the fifteenth digit of rtol): the error at its final
-//! time is a phase drift of about rtol over the span, which the digit measure amplifies by
+//! 4.28, BDF 4.12, trapezoidal rule 4.17 with their own estimates, NDF's and BDF's moving by
+//! up to half a digit with the fifteenth digit of rtol): the error at its final time is a phase
+//! drift of about rtol over the span, which the digit measure amplifies by
 //! `log10(|y_3'/y_3| tf) = 1.76` digits (`tests/stiff_test_set.rs`,
 //! `orego_error_is_a_phase_shift`), so the filter stays.
 

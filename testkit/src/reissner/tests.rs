@@ -662,8 +662,8 @@ fn invalid_input_is_refused() {
 /// at commit ecc73b9): once its Newton increments stopped shrinking at the noise, after the
 /// spin-up, about a thousand iterations failed. With it the three runs take 843 to 845 steps,
 /// without a Newton failure (release build), and their tips at the end agree with a run at
-/// rtol 1e-10 within 20 rtol of the peak deflection (0.064 m), the bound the floor is held to
-/// on the generated beam (`tests/rounding_floor.rs`).
+/// rtol 1e-10 within 20 rtol of the peak deflection (0.064 m; `tests/rounding_floor.rs` holds
+/// the generated beam's tips to 20 rtol of their own size).
 #[test]
 fn an_identity_mass_gets_the_rounding_floor() {
     let stubby = stubby_params();
