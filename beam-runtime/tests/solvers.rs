@@ -643,7 +643,7 @@ impl OdeSystem for Oscillator {
 
 /// Three periods of an oscillator started at `t0 = 1e6`, `1e9` and `1.7e9` (a clock in seconds
 /// since 1970) go as from `t0 = 0`: every method finishes, within 1.25 times the error of the
-/// run from 0 (measured: 0.90 to 1.03). Far from the origin `t + h` rounds by up to half a unit
+/// run from 0 (measured: 0.90 to 1.03; `-- --nocapture` prints them). Far from the origin `t + h` rounds by up to half a unit
 /// in the last place of `t` (6e-8 at 1e9), and a step whose formula took `h` while the time
 /// moved by `(t + h) - t` put the difference into the solution. Measured before the steps were
 /// made the difference the time takes: at 1.7e9 BDF's error was 3.1 and TR-BDF2's 27 times
@@ -670,6 +670,10 @@ fn a_late_start_time_costs_no_accuracy() {
         let from_zero = error(method, 0.0);
         for t0 in [1e6, 1e9, 1.7e9] {
             let late = error(method, t0);
+            println!(
+                "{method} from t0 = {t0:e}: {:.3} times the error from 0",
+                late / from_zero
+            );
             assert!(
                 late <= 1.25 * from_zero,
                 "{method} from t0 = {t0:e}: error {late:.3e}, from 0: {from_zero:.3e}"
@@ -715,7 +719,8 @@ fn a_step_collapse_at_the_resolution_of_the_time_is_named() {
 /// Fixed steps that the time cannot represent exactly (0.01: `(t + h) - t` differs from `h` in
 /// the last bits) are still one step size: the NDF/BDF factorize their iteration matrix at the
 /// start, as the order rises to `max_order` and for the last step, which is a different size
-/// (measured: 6 LUs over 200 steps at order 5, 3 at order 2), the trapezoidal rule at the
+/// (measured, printed with `-- --nocapture`: 6 LUs over 200 steps at order 5, 3 at order 2),
+/// the trapezoidal rule at the
 /// start, from backward Euler to the rule and for the last step (3), TR-BDF2 twice. When every
 /// such step counted as a change of step size (commit de153a8), the NDF and BDF factorized on
 /// 198 of 200 steps and never left order 2 (their count of constant steps was reset each time),
@@ -734,11 +739,13 @@ fn fixed_steps_the_time_rounds_are_one_step_size() {
     for method in [Method::Ndf, Method::Bdf] {
         for max_order in [2, 5] {
             let s = stats(method, max_order);
+            println!("{method}, order {max_order}: {} LUs", s.lus);
             assert!(s.lus <= max_order + 1, "{method}, order {max_order}: {s:?}");
         }
     }
     for method in [Method::Trapezoidal, Method::TrBdf2] {
         let s = stats(method, 5);
+        println!("{method}: {} LUs", s.lus);
         assert!(s.lus <= 3, "{method}: {s:?}");
     }
 }

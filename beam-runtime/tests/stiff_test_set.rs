@@ -112,7 +112,9 @@ fn four_and_a_half_digits_at_rtol_1e_6() {
 /// a plateau, changing by 2e-5 of itself per second, and its relative error is 6e-9 to 1.5e-8,
 /// below a hundredth of `y_3`'s (checked). The drift is at most 1.6e-6 of the span, of the order
 /// of rtol (checked below 3e-6: the digits' scatter under rounding,
-/// `orego_digits_scatter_with_rounding`, spans up to half a digit, a factor 3).
+/// `orego_digits_scatter_with_rounding`, spans up to half a digit, a factor 3; `cargo test -p
+/// beam-runtime --test stiff_test_set orego_error_is_a_phase_shift -- --nocapture` prints the
+/// figures).
 /// The digit measure turns it into a relative error of `|y_3'/y_3| = 0.16 /s` times the shift
 /// for the third component: at the final time the solution changes by 16 % per second, so a
 /// drift of rtol over the span costs `log10(0.16 tf) = 1.76` digits. 4.5 digits would need a
@@ -170,6 +172,14 @@ fn orego_error_is_a_phase_shift() {
             relative(2)
         );
         let shift: Vec<f64> = (1..3).map(|i| (y[i] - r.y_ref[i]) / f[i]).collect();
+        println!(
+            "{method}: time shifts {:.2e} s and {:.2e} s, relative errors of y_1 {:.1e} and y_3 \
+             {:.1e}",
+            shift[0],
+            shift[1],
+            relative(0),
+            relative(2)
+        );
         let (lo, hi) = shift.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), s| {
             (lo.min(s.abs()), hi.max(s.abs()))
         });
@@ -256,23 +266,26 @@ fn largest_step_error(method: Method, name: &str) -> f64 {
 /// The error estimates of NDF and BDF are honest: no accepted step's actual error exceeds
 /// three times the tolerance its estimate was held to (the estimate is the leading term of that
 /// error; the rest are higher-order terms, the inherited errors of the back values and the
-/// Newton iteration's remainder). Measured at rtol 1e-6, largest over the steps: ROBER 1.32 /
-/// 1.59, HIRES 0.95 / 0.93, VDPOL 1.44 / 1.39 (NDF / BDF); an estimate five times too small
-/// shows as 6.17 on ROBER. OREGO is left out: there a single Newton iteration accepted on a
-/// convergence rate measured some steps before can leave the stiff component `y_1`
-/// unconverged for a few steps (now NDF 1.60, BDF 1.24; which method, and on how many steps,
-/// moves with rounding: at commit de153a8 BDF had 2 steps above 4, up to 4.83, at ecc73b9 NDF
-/// 3 steps up to 9.49). Forcing a fresh rate measurement on every step removed those steps there
-/// (largest 1.85) but gave NDF four steps above 4 at rtol 1e-4 and moved OREGO's digits only
-/// within their scatter (`orego_digits_scatter_with_rounding`), so the `ode15s` iteration is
-/// kept.
+/// Newton iteration's remainder). Measured at rtol 1e-6, largest over the steps (printed by
+/// `cargo test -p beam-runtime --test stiff_test_set ndf_and_bdf_steps -- --nocapture`): ROBER
+/// 1.32 / 1.59, HIRES 0.95 / 0.93, VDPOL 1.44 / 1.39 (NDF / BDF); with the error constants
+/// scaled by 0.2, an estimate five times too small, ROBER's NDF shows 6.17. OREGO is printed,
+/// not checked (NDF 1.60, BDF 1.24): there a single Newton iteration accepted on a convergence
+/// rate measured some steps before can leave the stiff component `y_1` unconverged for a few
+/// steps, and which method, and on how many steps, moves with rounding (at commit de153a8 BDF
+/// had 2 steps above 4, up to 4.83, at ecc73b9 NDF 3 steps up to 9.49). Forcing a fresh rate
+/// measurement on every step (at ecc73b9, the acceptance after one iteration disabled) removed
+/// those steps there (largest 1.85) but gave NDF four steps above 4 at rtol 1e-4 and moved
+/// OREGO's digits only within their scatter (`orego_digits_scatter_with_rounding`), so the
+/// `ode15s` iteration is kept.
 #[test]
 fn ndf_and_bdf_steps_keep_to_the_tolerance() {
     for method in [Method::Ndf, Method::Bdf] {
-        for name in ["rober", "hires", "vdpol"] {
+        for name in ["rober", "hires", "vdpol", "orego"] {
             let largest = largest_step_error(method, name);
+            println!("{name} {method}: largest step error {largest:.2} times the tolerance");
             assert!(
-                largest <= 3.0,
+                name == "orego" || largest <= 3.0,
                 "{name} {method}: a step's error is {largest:.2} times the tolerance"
             );
         }

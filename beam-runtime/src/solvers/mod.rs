@@ -317,16 +317,15 @@ fn diagnose(e: &Error, sizes: &SizeHistory, t0: f64, tf: f64) -> String {
         }
         _ => None,
     };
-    let what = match e {
-        Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } if grew == Some(true) => {
+    let what = match (e, resolution) {
+        (Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. }, _) if grew == Some(true) => {
             format!(
                 "the step size collapsed while the state grew ({history}): the solution is likely \
              unbounded (an unstable model, energy growing without bound, or a finite-time \
              singularity)"
             )
         }
-        Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } if resolution.is_some() => {
-            let (t, floor) = resolution.unwrap_or_default();
+        (_, Some((t, floor))) => {
             format!(
                 "the step size reached the resolution of the time ({history}): at t = {t:e} no \
                  step is shorter than {floor:.1e}, {:.1e} of the span, and the equations need \
@@ -336,29 +335,31 @@ fn diagnose(e: &Error, sizes: &SizeHistory, t0: f64, tf: f64) -> String {
                 smallest_step(tf - t0)
             )
         }
-        Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } if grew.is_none() => format!(
-            "the step size collapsed as the state left rest ({history}): a singularity or a \
+        (Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. }, _) if grew.is_none() => {
+            format!(
+                "the step size collapsed as the state left rest ({history}): a singularity or a \
              discontinuity of the equations near t = {t_end}, or a solution growing without \
              bound"
-        ),
-        Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. } => format!(
+            )
+        }
+        (Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. }, _) => format!(
             "the step size collapsed without the state growing ({history}): likely a \
              discontinuity or singularity of the equations near t = {t_end} (a jump in a \
              prescribed law or load, a singular mass)"
         ),
-        Error::MaxSteps { h, t, .. } => format!(
+        (Error::MaxSteps { h, t, .. }, _) => format!(
             "at the last step size {h:.3e} the remaining span needs about {:.0} more steps: the \
              problem is stiff for this method, the tolerance tighter than the model's rounding \
              allows, or the solution unbounded ({history})",
             ((tf - t) / h).abs().ceil()
         ),
-        Error::WallClock { .. } => {
+        (Error::WallClock { .. }, _) => {
             format!("the run was stopped by its wall-clock budget ({history})")
         }
-        Error::NonFinite { .. } if grew == Some(true) => {
+        (Error::NonFinite { .. }, _) if grew == Some(true) => {
             format!("the equations overflowed as the state grew ({history})")
         }
-        Error::NonFinite { .. } => {
+        (Error::NonFinite { .. }, _) => {
             format!("the equations were evaluated where they are not defined ({history})")
         }
         _ => history,

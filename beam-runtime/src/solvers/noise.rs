@@ -54,6 +54,13 @@ use crate::system::{MassKind, OdeSystem};
 /// The floor's factor over the estimated noise (see the module documentation).
 const NOISE_MARGIN: f64 = 100.0;
 
+/// A Newton increment within this factor of the estimated rounding noise of the increment counts
+/// as converged (the trapezoidal rule and TR-BDF2 once it stopped shrinking, Radau IIA from the
+/// second increment where the weights are floored): the estimate lies 2 to 9 times below the
+/// noise measured on the generated beam, and under the floor, `NOISE_MARGIN` times above the
+/// noise, such an increment is a tenth of the error test's tolerance at most.
+pub(crate) const STAGNATION_MARGIN: f64 = 10.0;
+
 /// Estimated rounding noise of the accelerations of a second-order system.
 pub(crate) struct AccelNoise {
     /// Coordinates (0: no second-order structure).
@@ -196,7 +203,7 @@ impl AccelNoise {
     /// Calls `apply(weight, floor)` for each velocity's entry of `v`.
     fn each_floor(&self, v: &mut [f64], h: f64, rtol: f64, apply: impl Fn(&mut f64, f64)) {
         let m = self.m;
-        if m == 0 || !self.floor {
+        if !self.floors() {
             return;
         }
         let c = NOISE_MARGIN * h.abs() / rtol;

@@ -37,7 +37,7 @@ use super::control::smallest_step;
 use super::jacobian::Jacobian;
 use super::mass::{Mass, MassStore};
 use super::newton::{ComplexNewton, NewtonMatrix};
-use super::noise::AccelNoise;
+use super::noise::{AccelNoise, STAGNATION_MARGIN};
 use super::problem::Problem;
 use super::stepper::{current_point, Scheme};
 use crate::error::Error;
@@ -189,11 +189,6 @@ const FACL: f64 = 5.0;
 const FACR: f64 = 1.0 / 8.0;
 const QUOT1: f64 = 1.0;
 const QUOT2: f64 = 1.2;
-/// A Newton increment counts as converged within this factor of the rounding noise a step puts
-/// into the velocities (`AccelNoise::increment_in_scales`), as in the trapezoidal rule and
-/// TR-BDF2 (`stage_newton`): the weights' floor lies `NOISE_MARGIN = 100` times above that
-/// noise, so an increment so small is a tenth of the error test's tolerance at most.
-const STAGNATION_MARGIN: f64 = 10.0;
 
 impl Radau5 {
     /// The set-up at `(t0, y0)`: the transformed tolerances, the initial step size and the
@@ -320,9 +315,9 @@ impl Scheme for Radau5 {
     fn step<S: OdeSystem>(&mut self, p: &mut Problem<'_, S>) -> Result<(), Error> {
         let n = self.n;
         let (tf, fixed, hmaxn) = (self.cfg.tf, self.cfg.fixed_step, self.cfg.hmax);
-        // Whether Newton increments at the rounding noise count as converged (only where the
-        // weights are floored at it, and never with fixed steps, which no error test checks).
-        let floored = fixed.is_none() && self.noise.floors();
+        // Whether Newton increments at the rounding noise count as converged: only where the
+        // weights are floored at it (never with fixed steps, which no error test checks).
+        let floored = self.noise.floors();
         let (rtol, nit, fnewt, cfac, state_mass) =
             (self.rtol, self.nit, self.fnewt, self.cfac, self.state_mass);
         let eps = f64::EPSILON;

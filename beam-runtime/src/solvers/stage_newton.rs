@@ -6,6 +6,7 @@
 use nalgebra::DMatrix;
 
 use super::mass::{Mass, MassStore};
+use super::noise::STAGNATION_MARGIN;
 use super::norms::{norm_inf_div, norm_inf_div_max};
 use super::one_step::OneStep;
 use super::problem::Problem;
@@ -36,12 +37,6 @@ impl IterBufs {
         }
     }
 }
-
-/// A Newton increment that stopped shrinking counts as converged when it is within this factor
-/// of the estimated rounding noise of the increment (`AccelNoise::increment_norm`): the
-/// estimate lies 2 to 9 times below the noise measured on the generated beam (see the `noise`
-/// module).
-const STAGNATION_MARGIN: f64 = 10.0;
 
 /// Solves `M z = h F(t, v + d z)`, `y = v + d z` (with `v` folded into the predicted `y`) by
 /// the simplified Newton iteration of `ode23t`/`ode23tb`. Returns whether it converged.

@@ -661,7 +661,8 @@ fn invalid_input_is_refused() {
 /// 1,955 steps, or 1,790 and 2,233 with rtol changed by 1e-15 of itself (901, 2,062 and 2,161
 /// at commit ecc73b9): once its Newton increments stopped shrinking at the noise, after the
 /// spin-up, about a thousand iterations failed. With it the three runs take 843 to 845 steps,
-/// without a Newton failure (release build), and their tips at the end agree with a run at
+/// without a Newton failure (release build, `cargo test --release -p flexbeam-testkit
+/// an_identity_mass -- --nocapture`), and their tips at the end agree with a run at
 /// rtol 1e-10 within 20 rtol of the peak deflection (0.064 m; `tests/rounding_floor.rs` holds
 /// the generated beam's tips to 20 rtol of their own size).
 #[test]
@@ -683,6 +684,10 @@ fn an_identity_mass_gets_the_rounding_floor() {
     let (_, reference) = run(1e-10);
     for rtol in [1e-9, 1e-9 * (1.0 + 1e-15), 1e-9 * (1.0 - 1e-15)] {
         let (stats, tip) = run(rtol);
+        println!(
+            "rtol {rtol:e}: {} steps, tip {tip:e} against {reference:e}",
+            stats.steps
+        );
         assert!(
             stats.newton_failures == 0 && stats.steps < 1000,
             "rtol {rtol:e}: {stats:?}"
