@@ -19,6 +19,10 @@
 //!   from there on; the builder's events come with its stepper.
 //! - Misuse is a typed error: stepping past `tf` or past a terminal event, advancing to a time
 //!   before the last step, an event function that is not finite.
+//! - Stops at sample times summed up (`t += 0.1`, clamped to `tf`) reach `tf` with every
+//!   method, although the last falls closer to `tf` than any step can be; a stop within the
+//!   resolution of the time takes no step, and the stepping on from it is that without it,
+//!   bit for bit.
 
 use flexbeam::prelude::*;
 use flexbeam::solvers::test_problems::{Spiral, StateMassSpiral, Vdpol};
@@ -546,4 +550,65 @@ fn the_builders_events_come_with_its_stepper() {
     assert_eq!(stepper.events(), run.events());
     assert_eq!(stepper.t(), hit.t);
     assert!((stepper.y()[0] - 0.01).abs() < 1e-12);
+}
+
+#[test]
+fn sample_times_summed_up_reach_the_end() {
+    // `t += 0.1` falls short of these ends before it is clamped to them: by 1 to 11 units in
+    // the last place up to 10, closer than any step can be (Radau IIA failed there with "step
+    // size too small", Dormand-Prince on the step after such a stop), and by 1.4e-12 at 100,
+    // four smallest steps: a step of its own.
+    let options = Options {
+        rtol: 1e-6,
+        atol: AbsTol::Scalar(1e-10),
+        ..Options::default()
+    };
+    for tf in [1.0, 5.0, 8.0, 10.0, 100.0] {
+        let short = (0..(10.0 * tf) as usize).fold(0.0, |t: f64, _| t + 0.1);
+        assert!(short < tf, "{tf}: {short}");
+        for method in Method::ALL {
+            let mut sys = Decay { a: 1.0 };
+            let mut stepper = Stepper::new(method, &mut sys, 0.0, tf, &[1.0], &options).unwrap();
+            let mut t = 0.0_f64;
+            while !stepper.finished() {
+                t = (t + 0.1_f64).min(tf);
+                stepper
+                    .stop_at(t)
+                    .unwrap_or_else(|e| panic!("{method}, tf = {tf}, stop at {t}: {e}"));
+                assert_eq!(stepper.t(), t, "{method}");
+            }
+            assert_eq!(stepper.t(), tf, "{method}");
+            // Global error within 10 rtol of the decay's start (atol is far below): at most
+            // 1.2e-6 measured (BDF, tf = 1).
+            let err = (stepper.y()[0] - (-tf).exp()).abs();
+            assert!(err < 1e-5, "{method}, tf = {tf}: error {err:.1e}");
+        }
+    }
+}
+
+#[test]
+fn a_stop_within_the_resolution_of_the_time_takes_no_step() {
+    // A stop one unit in the last place after another, then on to the end, against the same
+    // stepping without it: the same steps and the same final state, bit for bit.
+    let options = Options {
+        rtol: 1e-6,
+        atol: AbsTol::Scalar(1e-10),
+        ..Options::default()
+    };
+    for method in Method::ALL {
+        let mut sys = Decay { a: 1.0 };
+        let mut plain = Stepper::new(method, &mut sys, 0.0, 2.0, &[1.0], &options).unwrap();
+        plain.stop_at(1.0).unwrap();
+        plain.stop_at(2.0).unwrap();
+        let mut sys = Decay { a: 1.0 };
+        let mut stepper = Stepper::new(method, &mut sys, 0.0, 2.0, &[1.0], &options).unwrap();
+        let y1 = stepper.stop_at(1.0).unwrap()[0];
+        let steps = stepper.stats().steps;
+        let just_after = 1.0 + f64::EPSILON;
+        assert_eq!(stepper.stop_at(just_after).unwrap()[0], y1, "{method}");
+        assert_eq!((stepper.t(), stepper.stats().steps), (just_after, steps));
+        stepper.stop_at(2.0).unwrap();
+        assert_eq!(stepper.y(), plain.y(), "{method}");
+        assert_eq!(stepper.stats(), plain.stats(), "{method}");
+    }
 }

@@ -16,6 +16,7 @@
 //! by it.
 
 use super::config::{validate, Config};
+use super::control::smallest_step;
 use super::dopri5::Dopri5;
 use super::events::{Event, EventHit, Events};
 use super::ndf_bdf::Ndf;
@@ -181,6 +182,10 @@ pub struct Stepper<'a, S: OdeSystem> {
     stand: Option<(f64, Vec<f64>)>,
     /// The point at the start of the current step, for `stand` after a failure.
     start: (f64, Vec<f64>),
+    /// A stop that [`stop_at`](Stepper::stop_at) reached without a step: its time, less than
+    /// the smallest step after the method's own (see there), reported as the current time
+    /// until the next step.
+    stop: Option<f64>,
 }
 
 impl<S: OdeSystem> std::fmt::Debug for Stepper<'_, S> {
@@ -252,6 +257,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             events: Events::none(y0.len()),
             stand: None,
             start: (cfg_t0, y0.to_vec()),
+            stop: None,
         })
     }
 
@@ -282,13 +288,15 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
         self.method
     }
 
-    /// The current time: the end of the last step (`t0` before the first), the crossing of
-    /// the terminal event that ended the integration, or after a failed step the last point
-    /// the integration reached.
+    /// The current time: the end of the last step (`t0` before the first), a stop that
+    /// [`stop_at`](Self::stop_at) reached without a step, the crossing of the terminal event
+    /// that ended the integration, or after a failed step the last point the integration
+    /// reached.
     pub fn t(&self) -> f64 {
-        match &self.stand {
-            Some((t, _)) => *t,
-            None => dispatch!(&self.state, s => s.time()),
+        match (&self.stand, self.stop) {
+            (Some((t, _)), _) => *t,
+            (None, Some(t)) => t,
+            (None, None) => dispatch!(&self.state, s => s.time()),
         }
     }
 
@@ -367,6 +375,8 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
                 ),
             });
         }
+        // A stop reached without a step stands for the method's own point, where it goes on.
+        self.stop = None;
         self.start.0 = self.t();
         let y = dispatch!(&self.state, s => s.state());
         self.start.1.copy_from_slice(y);
@@ -475,6 +485,13 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     /// then differ from those of a run over the span. A terminal event before `t_stop` ends the
     /// integration at its crossing, and the state there is returned; once it stands there,
     /// `stop_at` is an error.
+    ///
+    /// A `t_stop` less than the smallest step `16 eps |t|` after the method's own time (a
+    /// sample time summed up as `t += 0.1`, which falls a few units in the last place short
+    /// of the end `tf` before it reaches it) is reached without a step: no step could be
+    /// resolved there, and a step size fitted to it would leave the integration to recover
+    /// from a step of a few units in the last place. The stepper then reports `t_stop` as its
+    /// time, with the state of the method's point, and the next step goes on from that point.
     pub fn stop_at(&mut self, t_stop: f64) -> Result<&[f64], Error> {
         if self.stopped_by_event() {
             return Err(self.ended_error());
@@ -489,6 +506,11 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
                     self.cfg.tf
                 ),
             });
+        }
+        let own = dispatch!(&self.state, s => s.time());
+        if self.failed.is_none() && t_stop - own < smallest_step(own) {
+            self.stop = Some(t_stop);
+            return Ok(self.y());
         }
         dispatch!(&mut self.state, s => s.set_end(t_stop));
         let mut result = Ok(0.0);
