@@ -53,7 +53,7 @@ pub enum Error {
         reason: String,
     },
     /// The step size fell below the smallest step resolvable at the current time.
-    #[error("step size {h:e} too small at t = {t} (after {} steps)", stats.steps)]
+    #[error("step size {h:e} too small at t = {} (after {} steps)", Time(*t), stats.steps)]
     StepSizeTooSmall {
         /// Time reached.
         t: f64,
@@ -63,7 +63,7 @@ pub enum Error {
         stats: Stats,
     },
     /// The Newton iteration failed repeatedly even with a fresh Jacobian and smaller steps.
-    #[error("Newton iteration failed repeatedly at t = {t} with step {h:e}")]
+    #[error("Newton iteration failed repeatedly at t = {} with step {h:e}", Time(*t))]
     NewtonFailure {
         /// Time reached.
         t: f64,
@@ -73,7 +73,7 @@ pub enum Error {
         stats: Stats,
     },
     /// The state, right-hand side or Jacobian became NaN or infinite.
-    #[error("non-finite {what} at t = {t} (step {h:e})")]
+    #[error("non-finite {what} at t = {} (step {h:e})", Time(*t))]
     NonFinite {
         /// Which quantity was non-finite (`"state"`, `"right-hand side"`, `"Jacobian"`, ...).
         what: &'static str,
@@ -85,7 +85,7 @@ pub enum Error {
         stats: Stats,
     },
     /// The mass matrix or an iteration matrix could not be factorized.
-    #[error("singular {what} at t = {t}")]
+    #[error("singular {what} at t = {}", Time(*t))]
     Singular {
         /// Which matrix.
         what: &'static str,
@@ -95,7 +95,7 @@ pub enum Error {
         stats: Stats,
     },
     /// The cap on the number of steps was reached before the end of the span.
-    #[error("step cap of {max_steps} reached at t = {t}")]
+    #[error("step cap of {max_steps} reached at t = {}", Time(*t))]
     MaxSteps {
         /// The cap.
         max_steps: usize,
@@ -108,7 +108,7 @@ pub enum Error {
     },
     /// The wall-clock budget ([`Options::max_wall_time`](crate::Options::max_wall_time)) was
     /// spent before the end of the span.
-    #[error("wall-clock budget of {seconds} s spent at t = {t} (after {} steps)", stats.steps)]
+    #[error("wall-clock budget of {seconds} s spent at t = {} (after {} steps)", Time(*t), stats.steps)]
     WallClock {
         /// The budget in seconds.
         seconds: f64,
@@ -153,6 +153,23 @@ pub enum Error {
         /// [`Simulator::run`](crate::Simulator::run).
         run: Option<Box<Run>>,
     },
+}
+
+/// A time in a message: every digit, as `Display` writes an `f64`, where that is short, and
+/// in scientific notation far from 1 (`Display` never uses an exponent: `1e-104` would be
+/// written with 103 zeros).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Time(pub f64);
+
+impl fmt::Display for Time {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let t = self.0;
+        if t == 0.0 || !t.is_finite() || (1e-4..1e12).contains(&t.abs()) {
+            write!(f, "{t}")
+        } else {
+            write!(f, "{t:e}")
+        }
+    }
 }
 
 impl fmt::Debug for Error {
@@ -244,6 +261,17 @@ impl Error {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn times_far_from_1_are_written_with_an_exponent() {
+        let shown = |t: f64| Time(t).to_string();
+        assert_eq!(shown(1.31), "1.31");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(-2.5e-3), "-0.0025");
+        assert_eq!(shown(1e11), "100000000000");
+        assert_eq!(shown(1.7e12), "1.7e12");
+        assert_eq!(shown(1.1555044467941426e-104), "1.1555044467941426e-104");
+    }
 
     #[test]
     fn debug_is_the_readable_message() {

@@ -716,6 +716,40 @@ fn a_step_collapse_at_the_resolution_of_the_time_is_named() {
     .unwrap();
 }
 
+/// A purely relative tolerance (atol 1e-300) for a component that starts at 0 (the spiral's
+/// `y_2`) asks the first step for an error below 1e-300. Radau IIA measures it against the
+/// state at the step's start, as RADAU5 does, and near t = 0 nothing bounds its steps from
+/// below: the error says the step size is too small (it said "singular iteration matrix", the
+/// complex matrix's squared pivots overflowing). The trapezoidal rule creeps to the step cap
+/// at times of order 1e-104, and the message writes them in scientific notation (it wrote
+/// them with a hundred zeros, and the steps left with 108 digits).
+#[test]
+fn a_tolerance_no_step_can_meet_near_t_0_is_reported_as_such() {
+    let options = Options {
+        rtol: 1e-6,
+        atol: AbsTol::Scalar(1e-300),
+        max_steps: 20_000,
+        ..Options::default()
+    };
+    let y0 = Spiral::exact(0.0);
+    let e = integrate(Method::Radau5, &mut Spiral, 0.0, 1.0, &y0, &options).unwrap_err();
+    assert!(
+        matches!(e.cause(), Error::StepSizeTooSmall { t, .. } if *t == 0.0),
+        "{e}"
+    );
+    let e = integrate(Method::Trapezoidal, &mut Spiral, 0.0, 1.0, &y0, &options).unwrap_err();
+    let message = e.to_string();
+    println!("{message}");
+    let Error::MaxSteps { t, .. } = *e.cause() else {
+        panic!("{message}");
+    };
+    assert!(
+        t < 1e-100 && message.contains(&format!("at t = {t:e}")),
+        "{message}"
+    );
+    assert!(!message.contains("0000000000"), "{message}");
+}
+
 /// Fixed steps that the time cannot represent exactly (0.01: `(t + h) - t` differs from `h` in
 /// the last bits) are still one step size: the NDF/BDF factorize their iteration matrix at the
 /// start, as the order rises to `max_order` and for the last step, which is a different size

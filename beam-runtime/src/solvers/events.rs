@@ -20,7 +20,7 @@
 //! end or during the location is an error ([`Error::InvalidInput`] naming the event), not a
 //! crossing that never happens.
 
-use crate::error::Error;
+use crate::error::{Error, Time};
 
 /// Which sign changes of an event function count.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -179,7 +179,7 @@ fn finite(g: f64, index: usize, t: f64) -> Result<f64, Error> {
     } else {
         Err(Error::InvalidInput {
             field: "events",
-            reason: format!("event function {index} returned {g} at t = {t}"),
+            reason: format!("event function {index} returned {g} at t = {}", Time(t)),
         })
     }
 }

@@ -156,7 +156,7 @@ pub use eigen::eigen_timing;
 #[doc(hidden)]
 pub use newton::newton_timing;
 
-use crate::error::Error;
+use crate::error::{Error, Time};
 use crate::system::OdeSystem;
 use config::{validate, Config};
 use control::smallest_step;
@@ -303,10 +303,19 @@ fn diagnose(e: &Error, sizes: &SizeHistory, t0: f64, tf: f64) -> String {
     } else {
         None
     };
+    let short = |t: f64| {
+        if t == 0.0 || (1e-3..1e9).contains(&t.abs()) {
+            format!("{t:.4}")
+        } else {
+            format!("{t:.3e}")
+        }
+    };
     let history = format!(
-        "the largest state component was {before:.3e} up to t = {t_before:.4} and {end:.3e} at \
-         t = {t_end:.4}"
+        "the largest state component was {before:.3e} up to t = {} and {end:.3e} at t = {}",
+        short(t_before),
+        short(t_end)
     );
+    let t_end_all = Time(t_end);
     // Far from the origin of time the smallest step (16 eps |t|) is coarse: a collapse to it,
     // where it exceeds a billionth of the span, may be the resolution of `t`, not the
     // equations.
@@ -338,21 +347,28 @@ fn diagnose(e: &Error, sizes: &SizeHistory, t0: f64, tf: f64) -> String {
         (Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. }, _) if grew.is_none() => {
             format!(
                 "the step size collapsed as the state left rest ({history}): a singularity or a \
-             discontinuity of the equations near t = {t_end}, or a solution growing without \
+             discontinuity of the equations near t = {t_end_all}, or a solution growing without \
              bound"
             )
         }
         (Error::StepSizeTooSmall { .. } | Error::NewtonFailure { .. }, _) => format!(
             "the step size collapsed without the state growing ({history}): likely a \
-             discontinuity or singularity of the equations near t = {t_end} (a jump in a \
+             discontinuity or singularity of the equations near t = {t_end_all} (a jump in a \
              prescribed law or load, a singular mass)"
         ),
-        (Error::MaxSteps { h, t, .. }, _) => format!(
-            "at the last step size {h:.3e} the remaining span needs about {:.0} more steps: the \
-             problem is stiff for this method, the tolerance tighter than the model's rounding \
-             allows, or the solution unbounded ({history})",
-            ((tf - t) / h).abs().ceil()
-        ),
+        (Error::MaxSteps { h, t, .. }, _) => {
+            let steps = ((tf - t) / h).abs().ceil();
+            let steps = if steps < 1e15 {
+                format!("{steps:.0}")
+            } else {
+                format!("{steps:.1e}")
+            };
+            format!(
+                "at the last step size {h:.3e} the remaining span needs about {steps} more steps: \
+                 the problem is stiff for this method, the tolerance tighter than the model's \
+                 rounding allows, or the solution unbounded ({history})"
+            )
+        }
         (Error::WallClock { .. }, _) => {
             format!("the run was stopped by its wall-clock budget ({history})")
         }
@@ -364,5 +380,5 @@ fn diagnose(e: &Error, sizes: &SizeHistory, t0: f64, tf: f64) -> String {
         }
         _ => history,
     };
-    format!("{what}; the solution up to t = {t_end} is kept (`Error::partial`)")
+    format!("{what}; the solution up to t = {t_end_all} is kept (`Error::partial`)")
 }

@@ -60,6 +60,11 @@ const TI31: f64 = -0.502_872_634_945_786_875_95;
 const TI32: f64 = 2.571_926_949_855_605_429_2;
 const TI33: f64 = -0.596_039_204_828_224_924_97;
 
+/// The shortest step attempted: below it the complex iteration matrix overflows (see its
+/// factorization in `step`). Only near `t = 0`, where the resolution of the time does not
+/// bound the step, can a step get there, after the error test has failed again and again.
+const TINY_STEP: f64 = 1e-150;
+
 /// Whether the increments `dw` of the transformed stage variables, taken back to the stages
 /// (`dZ = T dW`), are all within `level` of the scales `scal`.
 fn stage_increment_within(dw: &[Vec<f64>; 3], scal: &[f64], level: f64) -> bool {
@@ -434,6 +439,13 @@ impl Scheme for Radau5 {
                     continue;
                 }
                 Next::Decompose => {
+                    // Near t = 0 no resolution of the time bounds the step from below, and
+                    // the complex iteration matrix, whose pivots are compared by their
+                    // squared modulus, overflows where `1 / h` is of the order of 1e150: a
+                    // step that short is too small, not a matrix singular.
+                    if h.abs() < TINY_STEP {
+                        return Err(p.too_small(x, h));
+                    }
                     mass.make_current(p, (x, y, h), &mut mcurrent)?;
                     fac1 = k.u1 / h;
                     let alphn = k.alph / h;

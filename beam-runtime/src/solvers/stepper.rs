@@ -27,7 +27,7 @@ use super::problem::Problem;
 use super::radau5::Radau5;
 use super::trapezoidal::Trapezoidal;
 use super::trbdf2::TrBdf2;
-use crate::error::Error;
+use crate::error::{Error, Time};
 use crate::stats::Stats;
 use crate::system::OdeSystem;
 
@@ -426,7 +426,10 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     fn ended_error(&self) -> Error {
         Error::InvalidInput {
             field: "step",
-            reason: format!("a terminal event ended the integration at t = {}", self.t()),
+            reason: format!(
+                "a terminal event ended the integration at t = {}",
+                Time(self.t())
+            ),
         }
     }
 
