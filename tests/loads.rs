@@ -367,12 +367,19 @@ fn a_cantilever_sags_under_its_own_weight_as_the_closed_form_says() {
         // The clamp carries the weight: R_v = w L, R_psi = w L^2 / 2.
         let mut y = eq.q.clone();
         y.extend([0.0; 24]);
-        let r = beam.assembly().root_loads_with(0.0, &y, &[0.0; 24]);
+        let r = beam
+            .assembly()
+            .root_loads_with(0.0, &y, &[0.0; 24])
+            .unwrap();
         let (shear_force, moment) = (w * p.length, w * p.length * p.length / 2.0);
         assert!((r.shear - shear_force).abs() < 1e-9 * shear_force, "{r:?}");
         assert!((r.moment - moment).abs() < 1e-9 * moment, "{r:?}");
         // Through every node the outboard part's weight: w (L - x) and w (L - x)^2 / 2.
-        for s in beam.assembly().section_loads_with(0.0, &y, &[0.0; 24]) {
+        for s in beam
+            .assembly()
+            .section_loads_with(0.0, &y, &[0.0; 24])
+            .unwrap()
+        {
             let arm = p.hub_radius + p.length - s.x;
             assert!((s.shear - w * arm).abs() < 1e-9 * shear_force, "{s:?}");
             assert!(
@@ -467,7 +474,7 @@ fn a_static_tip_load_is_met_at_the_root_and_bends_the_beam() {
     assert!(e < 1e-8, "{} {exact}", eq.q[7]);
     let mut y = eq.q.clone();
     y.extend([0.0; 9]);
-    let r = spin.assembly().root_loads_with(0.0, &y, &[0.0; 9]);
+    let r = spin.assembly().root_loads_with(0.0, &y, &[0.0; 9]).unwrap();
     assert!((r.shear + pload).abs() < 1e-9 * pload, "{r:?}");
     assert!(
         (r.moment + pload * p.length).abs() < 1e-9 * pload * p.length,
@@ -645,6 +652,24 @@ fn a_free_arm_hangs_straight_down_stretched_by_its_weight() {
     assert!(angle < 1e-12 && e < 1e-9, "{:?}", a.q);
     assert!(inf(&a.q[1..]) < 1.01 * stretch, "{:?}", a.q);
     assert!(rel(&a.q, &b.q) < 1e-9);
+}
+
+/// Without gravity or a torque law that reads the angle, a free hub's angle is undetermined:
+/// the static tangent is singular from the unloaded state on, and the error says so (it was
+/// `NoEquilibrium` at load factor 0, which points to an overload or a buckling).
+#[test]
+fn a_free_hub_without_a_restoring_torque_has_no_determined_angle() {
+    let arm = Arm::default();
+    let options = StaticOptions {
+        omega: 6.0,
+        ..StaticOptions::default()
+    };
+    let err = arm.assembly().static_equilibrium(&options).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        matches!(err, Error::Singular { .. }) && message.contains("hub angle is undetermined"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -983,7 +1008,11 @@ fn a_point_mass_weighs_on_the_beam_and_on_the_sections_inboard_of_it() {
     let mut y = eq.q.clone();
     y.extend([0.0; 24]);
     let scale = w * l + load;
-    for s in beam.assembly().section_loads_with(0.0, &y, &[0.0; 24]) {
+    for s in beam
+        .assembly()
+        .section_loads_with(0.0, &y, &[0.0; 24])
+        .unwrap()
+    {
         let arm = l - s.x;
         let outboard = if s.x < a { 1.0 } else { 0.0 };
         let shear = w * arm + outboard * load;
@@ -1221,7 +1250,11 @@ fn distributed_loads_bend_and_stretch_the_cantilever_as_the_closed_forms_say() {
         // axial force n0 (L - x), with the signs of what the inboard part applies.
         let mut y = eq.q.clone();
         y.extend([0.0; 24]);
-        for s in beam.assembly().section_loads_with(0.0, &y, &[0.0; 24]) {
+        for s in beam
+            .assembly()
+            .section_loads_with(0.0, &y, &[0.0; 24])
+            .unwrap()
+        {
             let x = s.x - p.hub_radius;
             let (fv, fm, fa) = (q0 * shear(x, l), q0 * moment(x, l), n0 * (l - x));
             assert!((s.shear + fv).abs() < 1e-9 * q0 * l, "{label} {s:?} {fv}");

@@ -503,3 +503,16 @@ fn linear_tension_gives_the_southwell_coefficient_on_coarse_meshes() {
     assert!(linear.abs() < 1e-6, "{linear:e}");
     assert_relative_eq!(converged, 1.1933, max_relative = 2e-4);
 }
+
+/// The generalized problem of a tiny mass (1e-220: its Cholesky factor's determinant
+/// underflows, which ended in a panic when the factor was inverted through it) gives the
+/// frequencies `sqrt(k / m)`.
+#[test]
+fn a_tiny_mass_gives_its_frequencies() {
+    let k = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 4.0, 9.0]));
+    let m = DMatrix::<f64>::identity(3, 3) * 1e-220;
+    let modes = generalized_modes(&k, &m).unwrap();
+    for (mode, expect) in modes.iter().zip([1e110, 2e110, 3e110]) {
+        assert_relative_eq!(mode.frequency, expect, max_relative = 1e-12);
+    }
+}

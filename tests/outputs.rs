@@ -27,6 +27,9 @@
 //!   prescribed rotation with the hub's angle, rate and acceleration at each instant (1e-9).
 //! - Strain energy (`Assembly::strain_energy`): generated kernels, in the floating and the chord
 //!   frames, against the numeric formalism's along the spin-up, to 1e-12.
+//! - A state of another size (the coordinates alone, a free hub's state, accelerations of
+//!   another mesh) is an error naming both lengths, or for the outputs that return a plain
+//!   value a panic with that message.
 
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::centrifugal_equilibrium;
@@ -80,7 +83,7 @@ fn a_static_tip_load_is_balanced_at_the_root() {
         let y = tip_loaded(&num.tangent_stiffness(&vec![0.0; n]), p);
         let zero = vec![0.0; n];
         let length = num.params().length;
-        let r = num.assembly().root_loads_with(0.0, &y, &zero);
+        let r = num.assembly().root_loads_with(0.0, &y, &zero).unwrap();
         println!(
             "shear {shear}: shear {:.1e}, moment {:.1e} relative",
             (r.shear + p).abs() / p,
@@ -91,18 +94,22 @@ fn a_static_tip_load_is_balanced_at_the_root() {
         assert!(r.axial.abs() <= 1e-8 * p, "{r:?}");
         if shear {
             let generated = Rest::default();
-            let g = generated.assembly().root_loads_with(0.0, &y, &zero);
+            let g = generated
+                .assembly()
+                .root_loads_with(0.0, &y, &zero)
+                .unwrap();
             assert!((g.shear + p).abs() <= 1e-8 * p, "{g:?}");
             assert!((g.moment + p * length).abs() <= 1e-8 * p * length, "{g:?}");
         }
         // Through every node the outboard part carries the tip load P: shear -P, moment
         // -P (L - x).
-        let mut cases = vec![num.assembly().section_loads_with(0.0, &y, &zero)];
+        let mut cases = vec![num.assembly().section_loads_with(0.0, &y, &zero).unwrap()];
         if shear {
             cases.push(
                 Rest::default()
                     .assembly()
-                    .section_loads_with(0.0, &y, &zero),
+                    .section_loads_with(0.0, &y, &zero)
+                    .unwrap(),
             );
         }
         for sections in cases {
@@ -442,4 +449,72 @@ fn a_free_hubs_loads_are_those_of_its_motion() {
         assert!((tip.inertial[0] - (c * x - s * v)).abs() < 1e-12);
         assert!((tip.inertial[1] - (s * x + c * v)).abs() < 1e-12);
     }
+}
+
+/// An output given a slice of another length than it takes is an error naming both lengths:
+/// the coordinates `q` alone where the state `[q, q']` is asked for (`Run::q`), a free hub's
+/// state `[theta, q, w, q']` for a prescribed rotation's assembly, accelerations of another
+/// mesh. (The coordinates alone panicked on an empty slice deep in the assembly, a longer state
+/// gave loads of misaligned coordinates.) The outputs that return a plain value panic with the
+/// same message.
+#[test]
+fn outputs_given_a_state_of_another_size_say_so() {
+    let config = NumericConfig {
+        elements: 4,
+        ..NumericConfig::default()
+    };
+    let beam = NumericBeam::new(config.clone()).unwrap();
+    let free = NumericFreeBeam::new(config, FreeHub::new(1.0, no_torque)).unwrap();
+    let a = beam.assembly();
+    let n = a.dof();
+    let state = vec![0.0; 2 * n];
+    let free_state = vec![0.0; 2 * (n + 1)];
+    let says = |r: Result<(), flexbeam::Error>, field: &str, len: usize, expected: usize| {
+        let message = r.expect_err("a length error").to_string();
+        let expect = format!("invalid input `{field}`: length {len} differs from {expected}");
+        assert!(message.starts_with(&expect), "{message}");
+    };
+    says(a.root_loads(0.0, &state[..n]).map(drop), "y", n, 2 * n);
+    says(
+        a.section_loads(0.0, &free_state).map(drop),
+        "y",
+        2 * n + 2,
+        2 * n,
+    );
+    says(a.drive_torque(0.0, &state[..n]).map(drop), "y", n, 2 * n);
+    let qdd = vec![0.0; n + 3];
+    says(
+        a.root_loads_with(0.0, &state, &qdd).map(drop),
+        "qdd",
+        n + 3,
+        n,
+    );
+    says(
+        a.section_loads_with(0.0, &state, &qdd).map(drop),
+        "qdd",
+        n + 3,
+        n,
+    );
+    let f = free.assembly();
+    says(f.root_loads(0.0, &state).map(drop), "y", 2 * n, 2 * n + 2);
+    says(
+        f.accelerations(0.0, &state).map(drop),
+        "y",
+        2 * n,
+        2 * n + 2,
+    );
+    // The right lengths are served.
+    a.root_loads(0.0, &state).unwrap();
+    f.root_loads(0.0, &free_state).unwrap();
+    let energy = std::panic::AssertUnwindSafe(|| a.kinetic_energy(0.0, &state[..n]));
+    let panic = std::panic::catch_unwind(energy).unwrap_err();
+    let message = panic.downcast_ref::<String>().expect("a formatted message");
+    assert!(message.contains("length 12 differs from 24"), "{message}");
+}
+
+/// A tip that never moves peaks at the start of its history, not at t = 0 outside the span.
+#[test]
+fn a_tip_at_rest_peaks_at_the_start() {
+    let run = Rest::default().simulate(2.0..=3.0).unwrap();
+    assert_eq!(run.tip().peak_uy(), (0.0, 2.0));
 }

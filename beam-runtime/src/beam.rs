@@ -235,6 +235,14 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
                     reason: "gives more than 10,000,000 output points over the span",
                 });
             }
+            if dt <= 4.0 * f64::EPSILON * t0.abs().max(tf.abs()) {
+                return Err(Error::InvalidParameter {
+                    field: "output_step",
+                    value: dt,
+                    reason: "is below the resolution of the time over the span: consecutive \
+                             output times would coincide",
+                });
+            }
             self.options.output_times = Some(uniform_grid(t0, tf, dt));
         }
         let y0 = match self.initial_state.take() {
@@ -316,14 +324,24 @@ fn check_span(span: &RangeInclusive<f64>) -> Result<(f64, f64), Error> {
 /// Largest number of points of a uniform output grid ([`Simulator::output_step`]).
 pub const MAX_OUTPUT_POINTS: usize = 10_000_000;
 
-/// The grid `t0, t0 + dt, ...` up to `tf`, with `tf` itself always included.
+/// The grid `t0, t0 + dt, ...` up to `tf`, with `tf` itself always included: a point within
+/// a billionth of `dt` of `tf` is `tf`, and the points are strictly increasing (a `dt` below
+/// the resolution of the time gives fewer of them; [`Simulator::output_step`] refuses it).
 pub fn uniform_grid(t0: f64, tf: f64, dt: f64) -> Vec<f64> {
     let n = ((tf - t0) / dt + 1e-9).floor() as usize;
-    let mut grid: Vec<f64> = (0..=n).map(|k| t0 + k as f64 * dt).collect();
-    match grid.last() {
-        Some(&last) if (tf - last).abs() <= 1e-9 * dt => *grid.last_mut().unwrap() = tf,
-        _ => grid.push(tf),
+    let mut grid: Vec<f64> = Vec::with_capacity(n + 2);
+    for k in 0..=n {
+        let t = t0 + k as f64 * dt;
+        // The bound on `n` admits one point up to a billionth of `dt` past `tf` (and the sum
+        // rounds by more): those are `tf`, pushed below.
+        if k > 0 && t >= tf - 1e-9 * dt {
+            break;
+        }
+        if grid.last().is_none_or(|&last| t > last) {
+            grid.push(t);
+        }
     }
+    grid.push(tf);
     grid
 }
 
@@ -417,11 +435,14 @@ impl<'a> TipHistory<'a> {
         self.t.iter().zip(self.tip).map(|(&t, &(x, y))| (t, x, y))
     }
 
-    /// The largest |u_y| and the time it occurs.
+    /// The largest |u_y| and the (first) time it occurs: the start of the history if the tip
+    /// never moves.
     pub fn peak_uy(&self) -> (f64, f64) {
+        // A run holds its initial point at least.
         self.iter()
             .map(|(t, _, uy)| (uy.abs(), t))
-            .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a })
+            .reduce(|a, b| if b.0 > a.0 { b } else { a })
+            .unwrap_or((0.0, 0.0))
     }
 
     /// Writes CSV with the header `t,ux,uy`.
@@ -456,5 +477,14 @@ mod tests {
         assert_eq!(*g.last().unwrap(), 15.2);
         let g = uniform_grid(0.0, 1.0, 0.3);
         assert_eq!(g, vec![0.0, 0.3, 0.6, 0.8999999999999999, 1.0]);
+        // 10 * 0.1 rounds to 1.0000000000000000 past the end 0.9999999999: that point is the
+        // end (it was kept, and the end appended after it).
+        let g = uniform_grid(0.0, 0.9999999999, 0.1);
+        assert_eq!((g.len(), g[9], g[10]), (11, 0.9, 0.9999999999));
+        let g = uniform_grid(0.0, 2.9999999997, 0.3);
+        assert_eq!((g.len(), *g.last().unwrap()), (11, 2.9999999997));
+        // A step below the spacing of the floats near 1e9 repeats points: dropped.
+        let g = uniform_grid(1e9, 1e9 + 0.05, 1e-8);
+        assert!(g.windows(2).all(|w| w[1] > w[0]) && *g.last().unwrap() == 1e9 + 0.05);
     }
 }

@@ -216,8 +216,19 @@ impl Sections {
         }
     }
 
-    /// The section at span coordinate `r` (clamped to the stations' range).
-    pub fn at(&self, params: &BeamParams, r: f64) -> Section {
+    /// The section at span coordinate `r` (clamped to the stations' range); an error if the
+    /// sections are not valid for the beam's length (see [`validate`](Self::validate)).
+    pub fn at(&self, params: &BeamParams, r: f64) -> Result<Section, Error> {
+        self.validate(params.length)?;
+        let sec = self.at_valid(params, r);
+        if let Sections::Function(_) = self {
+            sec.validate(&format!("at r = {r} m"))?;
+        }
+        Ok(sec)
+    }
+
+    /// [`at`](Self::at) for sections already validated (a table of two stations at least).
+    fn at_valid(&self, params: &BeamParams, r: f64) -> Section {
         match self {
             Sections::Uniform => Section::of(params),
             Sections::Linear { root, tip } => root.lerp(tip, r / params.length),
@@ -249,7 +260,7 @@ impl Sections {
                 let (a, b) = (k as f64 * l, (k + 1) as f64 * l);
                 let mut sum = [[0.0; 7]; 2];
                 let mut add = |r: f64, w: f64| -> Result<(), Error> {
-                    let sec = self.at(params, r);
+                    let sec = self.at_valid(params, r);
                     if let Sections::Function(_) = self {
                         sec.validate(&format!("at r = {r} m"))?;
                     }
@@ -383,6 +394,24 @@ mod tests {
             assert!(b.ei[1].abs() < 1e-12 * a.ei[0]);
             assert_relative_eq!(a.phi, b.phi, max_relative = 1e-14);
         }
+    }
+
+    #[test]
+    fn a_section_of_an_invalid_description_is_an_error() {
+        let p = params();
+        let sec = Section::of(&p);
+        // One station, no station: the interpolation had no interval (a panic).
+        for table in [vec![(0.0, sec)], vec![]] {
+            let e = Sections::Stations(table).at(&p, 1.0).unwrap_err();
+            assert!(e.to_string().contains("sections"), "{e}");
+        }
+        let half = Sections::Stations(vec![(0.0, sec), (0.5 * p.length, sec)]);
+        assert!(half.at(&p, 1.0).is_err());
+        let full = Sections::Stations(vec![(0.0, sec), (p.length, sec)]);
+        assert_eq!(
+            full.at(&p, 1.0).unwrap().mass_per_length,
+            sec.mass_per_length
+        );
     }
 
     #[test]

@@ -113,6 +113,9 @@ pub struct FreeAssembly<K> {
     scratch: Vec<f64>,
 }
 
+/// What a free hub's state holds, for the errors of its outputs.
+const STATE: &str = "the state [theta, q, w, q'] of this assembly";
+
 impl<K: HubKernel> FreeAssembly<K> {
     /// Assembles the free-hub beam of `kernel` with parameters `params` on `hub`.
     pub fn new(
@@ -244,6 +247,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// `[[J_hub + m_tt, R^T], [R, M]] [alpha, q''] = [tau + g, f]`, solved dense (for outputs,
     /// not the integrators' hot path).
     pub fn accelerations(&self, t: f64, y: &[f64]) -> Result<(f64, Vec<f64>), Error> {
+        super::check_length("y", y, 2 * self.coordinates(), STATE)?;
         let (n, o) = (self.dof(), self.coordinates());
         let (q, w, qd) = (&y[1..o], y[o], &y[o + 1..]);
         let mut f = vec![0.0; n];
@@ -343,7 +347,13 @@ impl<K: HubKernel> FreeAssembly<K> {
 
     /// Angular momentum about the hub axis, `(J_hub + m_tt(q)) w + R(q)^T q'`, of a state
     /// `[theta, q, w, q']` (conserved without torque, damping, gravity, tip or distributed load).
+    ///
+    /// # Panics
+    ///
+    /// If `y` is not such a state (twice [`coordinates`](Self::coordinates)), as the other
+    /// energy outputs below.
     pub fn angular_momentum(&self, y: &[f64]) -> f64 {
+        super::assert_length("y", y, 2 * self.coordinates(), STATE);
         let o = self.coordinates();
         let (q, w, qd) = (&y[1..o], y[o], &y[o + 1..]);
         let mut rq = 0.0;
@@ -354,6 +364,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// The kinetic energy of hub, beam and tip body in the state `y = [theta, q, w, q']`:
     /// `1/2 (J_hub + m_tt(q)) w^2 + w R(q)^T q' + 1/2 q'^T M q'`.
     pub fn kinetic_energy(&self, y: &[f64]) -> f64 {
+        super::assert_length("y", y, 2 * self.coordinates(), STATE);
         let o = self.coordinates();
         let (q, w, qd) = (&y[1..o], y[o], &y[o + 1..]);
         let mut rq = 0.0;
@@ -369,6 +380,12 @@ impl<K: HubKernel> FreeAssembly<K> {
 
     /// The strain energy `U(q)`, if the kernel provides it.
     pub fn strain_energy(&self, q: &[f64]) -> Option<f64> {
+        super::assert_length(
+            "q",
+            q,
+            self.dof(),
+            "the elastic coordinates q of this assembly",
+        );
         (0..self.kernel.elements())
             .map(|k| self.kernel.strain_energy(k, &gather(q, k)))
             .sum()
@@ -376,6 +393,7 @@ impl<K: HubKernel> FreeAssembly<K> {
 
     /// Gravity's potential `V(theta, q)` of beam and tip body in the state `y` (0 without).
     pub fn gravity_potential(&self, y: &[f64]) -> f64 {
+        super::assert_length("y", y, 2 * self.coordinates(), STATE);
         self.attachments.potential(y[0], &y[1..self.coordinates()])
     }
 

@@ -71,11 +71,24 @@ impl SectionLoads {
 impl<K: ElementKernel> Assembly<K> {
     /// The root loads at time `t` in the state `y = [q, q']`.
     pub fn root_loads(&self, t: f64, y: &[f64]) -> Result<RootLoads, Error> {
-        Ok(self.root_loads_with(t, y, &self.accelerations(t, y)?))
+        self.root_loads_with(t, y, &self.accelerations(t, y)?)
+    }
+
+    /// `Ok` when `y` has the length of a state `[q, q']`.
+    fn check_state(&self, y: &[f64]) -> Result<(), Error> {
+        let layout = "the state [q, q'] of this assembly";
+        super::check_length("y", y, 2 * self.dof(), layout)
+    }
+
+    /// `Ok` when `y` is a state `[q, q']` and `qdd` accelerations `q''`.
+    fn check_state_and(&self, y: &[f64], qdd: &[f64]) -> Result<(), Error> {
+        self.check_state(y)?;
+        super::check_length("qdd", qdd, self.dof(), "q'' of this assembly")
     }
 
     /// The accelerations `q''` of the state `y = [q, q']` at time `t`: `M q'' = f`.
     fn accelerations(&self, t: f64, y: &[f64]) -> Result<Vec<f64>, Error> {
+        self.check_state(y)?;
         let (q, qd) = y.split_at(self.dof());
         let mut qdd = vec![0.0; q.len()];
         self.force(t, q, qd, &mut qdd);
@@ -91,9 +104,11 @@ impl<K: ElementKernel> Assembly<K> {
 
     /// The root loads at time `t` in the state `y = [q, q']` with the accelerations `qdd` given
     /// rather than solved for: at a static equilibrium under loads the system does not contain
-    /// (a tip load, say), `qdd = 0` gives the reaction to them.
-    pub fn root_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> RootLoads {
-        self.loads_through(t, y, qdd, 0..=0)[0].at(t)
+    /// (a tip load, say), `qdd = 0` gives the reaction to them. An error if `y` or `qdd` is
+    /// not of this assembly's size.
+    pub fn root_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> Result<RootLoads, Error> {
+        self.check_state_and(y, qdd)?;
+        Ok(self.loads_through(t, y, qdd, 0..=0)[0].at(t))
     }
 
     /// The loads at every node `j = 0 ..= n_e` at time `t` in the state `y = [q, q']`: the
@@ -101,13 +116,19 @@ impl<K: ElementKernel> Assembly<K> {
     /// of it, in floating-frame components. Node 0 is the root ([`root_loads`](Self::root_loads));
     /// at the free tip they vanish (to rounding: they are the tip node's equation).
     pub fn section_loads(&self, t: f64, y: &[f64]) -> Result<Vec<SectionLoads>, Error> {
-        Ok(self.section_loads_with(t, y, &self.accelerations(t, y)?))
+        self.section_loads_with(t, y, &self.accelerations(t, y)?)
     }
 
     /// [`section_loads`](Self::section_loads) with the accelerations `qdd` given (see
     /// [`root_loads_with`](Self::root_loads_with)).
-    pub fn section_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> Vec<SectionLoads> {
-        self.loads_through(t, y, qdd, 0..=self.kernel().elements())
+    pub fn section_loads_with(
+        &self,
+        t: f64,
+        y: &[f64],
+        qdd: &[f64],
+    ) -> Result<Vec<SectionLoads>, Error> {
+        self.check_state_and(y, qdd)?;
+        Ok(self.loads_through(t, y, qdd, 0..=self.kernel().elements()))
     }
 
     /// The loads through the nodes `nodes`, the accelerations `qdd` given.
@@ -176,9 +197,9 @@ impl<K: HubKernel> Assembly<K> {
     /// inertia, and minus the moments of gravity and of the tip load about the hub.
     pub fn drive_torque(&self, t: f64, y: &[f64]) -> Result<f64, Error> {
         let n = self.dof();
+        let qdd = self.accelerations(t, y)?;
         let (q, qd) = y.split_at(n);
         let kin = self.rotation().at(t);
-        let qdd = self.accelerations(t, y)?;
         let mut r = vec![0.0; n];
         let m_tt = self.hub_terms(q, &mut r);
         let g = super::hub_force(
@@ -202,7 +223,12 @@ impl<K: HubKernel> Assembly<K> {
 
     /// The kinetic energy `T = 1/2 q'^T M q' + w R(q)^T q' + 1/2 w^2 m_tt(q)` at time `t` in
     /// state `y` (the beam's and the tip body's; the hub's `1/2 J_hub w^2` not included).
+    ///
+    /// # Panics
+    ///
+    /// If `y` is not a state `[q, q']` of this assembly (twice [`dof`](Self::dof)).
     pub fn kinetic_energy(&self, t: f64, y: &[f64]) -> f64 {
+        super::assert_length("y", y, 2 * self.dof(), "the state [q, q'] of this assembly");
         let n = self.dof();
         let (q, qd) = y.split_at(n);
         let w = self.rotation().at(t).omega;
@@ -264,6 +290,7 @@ impl<K: HubKernel> Assembly<K> {
         let n = self.dof();
         let mut out: Vec<EnergyBalance> = Vec::with_capacity(run.times().len());
         for (&t, y) in run.times().iter().zip(run.states()) {
+            self.check_state(y)?;
             let strain = self.strain_energy(&y[..n]).ok_or(Error::InvalidInput {
                 field: "kernel",
                 reason: "provides no strain energy for the energy balance".into(),

@@ -50,6 +50,37 @@ pub use statics::{Equilibrium, StaticOptions};
 
 use crate::error::Error;
 
+/// `Ok` when `v`, the argument `field` of an output, has the length `expected` of `layout`;
+/// otherwise the error naming both lengths (a state of another mesh or hub, or the coordinates
+/// `q` alone where the state `[q, q']` is asked for).
+pub(crate) fn check_length(
+    field: &'static str,
+    v: &[f64],
+    expected: usize,
+    layout: &str,
+) -> Result<(), Error> {
+    if v.len() == expected {
+        Ok(())
+    } else {
+        Err(Error::InvalidInput {
+            field,
+            reason: format!(
+                "length {} differs from {expected}, the length of {layout}",
+                v.len()
+            ),
+        })
+    }
+}
+
+/// The panic of an output that returns a plain value, for a slice of the wrong length: the
+/// message of [`check_length`].
+#[track_caller]
+pub(crate) fn assert_length(field: &'static str, v: &[f64], expected: usize, layout: &str) {
+    if let Err(e) = check_length(field, v, expected, layout) {
+        panic!("{e}");
+    }
+}
+
 /// A 6 x 6 element block, row-major: `block[a][b]` couples element coordinates `a` and `b`.
 pub type Block6 = [[f64; 6]; 6];
 

@@ -111,12 +111,16 @@ trait StaticProblem {
     /// Solves `dr/dx dx = rhs` in place at `x` (where the residual is `r`); `false` when the
     /// tangent is singular.
     fn solve_tangent(&self, lambda: f64, x: &[f64], r: &[f64], rhs: &mut [f64]) -> bool;
+
+    /// What a tangent that is singular before any load step has converged, down to the
+    /// smallest load step, says of the problem (the `what` of [`Error::Singular`]).
+    const SINGULAR: &'static str;
 }
 
 /// Newton's method with load stepping on `problem` from `x0` (FORMULATION.md §4, "Static
 /// equilibrium").
-fn solve(
-    problem: &impl StaticProblem,
+fn solve<P: StaticProblem>(
+    problem: &P,
     x0: Vec<f64>,
     options: &StaticOptions,
 ) -> Result<Equilibrium, Error> {
@@ -137,9 +141,17 @@ fn solve(
                 out.q = q;
                 lambda = target;
             }
-            Err((iterations, residual)) => {
+            Err((iterations, residual, singular)) => {
                 out.iterations += iterations;
                 step *= 0.5;
+                // Singular from the unloaded state on: the problem, not the load, is at fault.
+                if step < MIN_LOAD_STEP && singular && lambda == 0.0 {
+                    return Err(Error::Singular {
+                        what: P::SINGULAR,
+                        t: options.time,
+                        stats: Default::default(),
+                    });
+                }
                 if step < MIN_LOAD_STEP {
                     return Err(Error::NoEquilibrium {
                         load_factor: lambda,
@@ -161,13 +173,14 @@ fn largest(v: &[f64]) -> f64 {
 }
 
 /// Newton's method at load factor `lambda` from `x0`: the converged state and the iterations,
-/// or the iterations spent and the last residual's largest entry.
+/// or the iterations spent, the last residual's largest entry and whether the tangent was
+/// singular.
 fn newton(
     problem: &impl StaticProblem,
     options: &StaticOptions,
     lambda: f64,
     x0: &[f64],
-) -> Result<(Vec<f64>, usize), (usize, f64)> {
+) -> Result<(Vec<f64>, usize), (usize, f64, bool)> {
     let mut x = x0.to_vec();
     let mut r = vec![0.0; x.len()];
     let mut last = f64::INFINITY;
@@ -175,7 +188,7 @@ fn newton(
         problem.residual(lambda, &x, &mut r);
         last = largest(&r);
         if !last.is_finite() {
-            return Err((it, last));
+            return Err((it, last, false));
         }
         if last == 0.0 {
             return Ok((x, it));
@@ -183,20 +196,20 @@ fn newton(
         // dr/dx dx = -r.
         let mut dx: Vec<f64> = r.iter().map(|v| -v).collect();
         if !problem.solve_tangent(lambda, &x, &r, &mut dx) {
-            return Err((it, last));
+            return Err((it, last, true));
         }
         let (size, change) = (largest(&x), largest(&dx));
         for (a, d) in x.iter_mut().zip(&dx) {
             *a += d;
         }
         if !change.is_finite() {
-            return Err((it, last));
+            return Err((it, last, false));
         }
         if change <= options.tolerance * size {
             return Ok((x, it));
         }
     }
-    Err((options.max_iterations, last))
+    Err((options.max_iterations, last, false))
 }
 
 /// The static problem of a prescribed rotation: `f(q) = 0`.
@@ -206,6 +219,9 @@ struct Prescribed<'a, K> {
 }
 
 impl<K: ElementKernel> StaticProblem for Prescribed<'_, K> {
+    const SINGULAR: &'static str =
+        "static tangent stiffness at zero load (a coordinate without stiffness)";
+
     fn residual(&self, lambda: f64, q: &[f64], r: &mut [f64]) {
         self.assembly.static_residual(self.options, lambda, q, r);
     }
@@ -326,6 +342,9 @@ struct Free<'a, K> {
 }
 
 impl<K: HubKernel> StaticProblem for Free<'_, K> {
+    const SINGULAR: &'static str = "static tangent: the hub angle is undetermined (no torque \
+                                    law that depends on it, no gravity)";
+
     fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]) {
         self.assembly.static_residual(self.options, lambda, x, r);
     }

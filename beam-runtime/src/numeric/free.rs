@@ -68,13 +68,24 @@ impl NumericFreeBeam {
     }
 
     /// Angular momentum about the hub axis: `(J_hub + m_tt) w + R(q)^T q'`.
+    ///
+    /// # Panics
+    ///
+    /// If `y` is not a state `[theta, q, w, q']` of this beam.
     pub fn angular_momentum(&self, y: &[f64]) -> f64 {
         self.assembly.angular_momentum(y)
     }
 
     /// Total mechanical energy: hub, beam and tip-body kinetic energy, strain energy and
     /// gravity's potential.
+    ///
+    /// # Panics
+    ///
+    /// If `y` is not a state `[theta, q, w, q']` of this beam, as
+    /// [`angular_momentum`](Self::angular_momentum).
     pub fn energy(&self, y: &[f64]) -> f64 {
+        let layout = "the state [theta, q, w, q'] of this beam";
+        crate::assembly::assert_length("y", y, 2 * self.assembly.coordinates(), layout);
         let q = &y[1..self.assembly.coordinates()];
         self.assembly.kinetic_energy(y)
             + self.beam.strain_energy(q)

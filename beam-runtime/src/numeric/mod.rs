@@ -26,7 +26,7 @@ pub use shape::{shape_at, ShapeAt};
 use nalgebra::DMatrix;
 
 use crate::assembly::mesh::{for_each_entry, gather, scatter, FULL_BLOCK};
-use crate::assembly::{Assembly, Corotational, ElementKernel};
+use crate::assembly::{assert_length, Assembly, Corotational, ElementKernel};
 use crate::error::Error;
 use crate::params::{validate_elements, BeamParams};
 use crate::rotation::{spin_up, Rotation};
@@ -95,6 +95,9 @@ impl Default for NumericConfig {
         }
     }
 }
+
+/// What a beam's coordinates are, for the panics of its outputs.
+const COORDINATES: &str = "the coordinates q of this beam";
 
 /// The numeric beam formalism: a [`BeamModel`](crate::BeamModel) whose forces are assembled by
 /// quadrature at every evaluation, through the same [`Assembly`] as the generated systems.
@@ -214,7 +217,13 @@ impl NumericBeam {
     }
 
     /// The assembled strain energy `U(q)`.
+    ///
+    /// # Panics
+    ///
+    /// If `q` is not of the beam's size (`assembly().dof()`), as the other outputs below that take
+    /// coordinates or states.
     pub fn strain_energy(&self, q: &[f64]) -> f64 {
+        assert_length("q", q, self.n(), COORDINATES);
         let kernel = self.assembly.kernel();
         (0..self.config.elements)
             .map(|k| {
@@ -226,6 +235,8 @@ impl NumericBeam {
 
     /// The assembled internal force `dU/dq` into `out` (overwritten).
     pub fn internal_force(&self, q: &[f64], out: &mut [f64]) {
+        assert_length("q", q, self.n(), COORDINATES);
+        assert_length("out", out, self.n(), COORDINATES);
         out.fill(0.0);
         for k in 0..self.config.elements {
             let mut fe = [0.0; 6];
@@ -254,6 +265,7 @@ impl NumericBeam {
     /// The Jacobi integral at constant rate `omega`: `1/2 q'^T M q' + U(q) - 1/2 omega^2 ∫rho|s|^2`,
     /// conserved by the undamped beam spinning at constant rate.
     pub fn jacobi_integral(&self, y: &[f64], omega: f64) -> f64 {
+        assert_length("y", y, 2 * self.n(), "the state [q, q'] of this beam");
         let (q, qd) = y.split_at(self.n());
         let v = nalgebra::DVector::from_column_slice(qd);
         0.5 * v.dot(&(self.assembly.mass_matrix() * &v)) + self.strain_energy(q)

@@ -78,11 +78,17 @@ pub fn generalized_modes(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Vec<Mode>
         t: 0.0,
         stats: Default::default(),
     })?;
-    let l = chol.l();
-    let linv = l
-        .clone()
-        .try_inverse()
-        .expect("a Cholesky factor with a positive diagonal is invertible");
+    // L^-1 by triangular solves: `try_inverse` goes through the determinant for sizes up to
+    // 4, which underflows for a tiny mass (a diagonal of 1e-110 gives 1e-330).
+    let size = k.nrows();
+    let linv = chol
+        .l()
+        .solve_lower_triangular(&DMatrix::identity(size, size))
+        .ok_or(Error::Singular {
+            what: "mass matrix (a zero pivot of its Cholesky factor)",
+            t: 0.0,
+            stats: Default::default(),
+        })?;
     let mut c = &linv * k * linv.transpose();
     c = (&c + c.transpose()) * 0.5;
     let eig = c.symmetric_eigen();
