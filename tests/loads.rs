@@ -509,6 +509,20 @@ fn analytic_and_difference_tangents_find_the_same_equilibrium() {
         spin.assembly().static_equilibrium(&bad),
         Err(Error::InvalidParameter { field: "omega", .. })
     ));
+    // More load steps than the smallest one allows are refused: 1e17 of them would stop the
+    // load factor at 0.125, where a step of 1e-17 is below half its spacing, and the solve
+    // would not end.
+    let fine = StaticOptions {
+        load_steps: 100_000_000_000_000_000,
+        ..options
+    };
+    assert!(matches!(
+        spin.assembly().static_equilibrium(&fine),
+        Err(Error::InvalidParameter {
+            field: "load_steps",
+            ..
+        })
+    ));
     let negative = TipBody::point_mass(-1.0);
     assert!(matches!(
         spin.assembly_mut().set_tip_body(negative),

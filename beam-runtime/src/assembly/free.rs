@@ -124,6 +124,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         hub: FreeHub,
         damping: Damping,
     ) -> Result<Self, Error> {
+        params.validate()?;
         hub.validate()?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;

@@ -139,6 +139,7 @@ impl<K: ElementKernel> Assembly<K> {
         rotation: Rotation,
         damping: Damping,
     ) -> Result<Self, Error> {
+        params.validate()?;
         rotation.validate()?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;

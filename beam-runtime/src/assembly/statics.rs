@@ -29,8 +29,8 @@ pub struct StaticOptions {
     pub theta: f64,
     /// The time at which a tip load's time law is evaluated (s).
     pub time: f64,
-    /// Number of equal load steps to start with (at least 1); a step whose Newton iteration
-    /// fails is halved.
+    /// Number of equal load steps to start with (1 to 1,000,000); a step whose Newton
+    /// iteration fails is halved.
     pub load_steps: usize,
     /// Newton's method has converged when its step is at most `tolerance` times the largest
     /// coordinate (or the residual vanishes).
@@ -82,6 +82,15 @@ impl StaticOptions {
                     reason: "must be finite and positive",
                 });
             }
+        }
+        // Steps below the smallest load step would stop the load factor from advancing (a
+        // step below half its spacing leaves it where it is).
+        if self.load_steps as f64 > 1.0 / MIN_LOAD_STEP {
+            return Err(Error::InvalidParameter {
+                field: "load_steps",
+                value: self.load_steps as f64,
+                reason: "must be at most 1,000,000 (the smallest load step is 1e-6)",
+            });
         }
         Ok(())
     }
