@@ -29,7 +29,7 @@
 //!   frames, against the numeric formalism's along the spin-up, to 1e-12.
 //! - A state of another size (the coordinates alone, a free hub's state, accelerations of
 //!   another mesh) is an error naming both lengths, or for the outputs that return a plain
-//!   value a panic with that message.
+//!   value a panic with that message; loads of a state that is not finite are an error.
 
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::centrifugal_equilibrium;
@@ -503,9 +503,23 @@ fn outputs_given_a_state_of_another_size_say_so() {
         2 * n,
         2 * n + 2,
     );
-    // The right lengths are served.
+    // The right lengths are served; a state that is not finite is an error, not NaN loads.
     a.root_loads(0.0, &state).unwrap();
     f.root_loads(0.0, &free_state).unwrap();
+    let mut nan = state.clone();
+    nan[n + 1] = f64::NAN;
+    let mut free_nan = free_state.clone();
+    free_nan[2] = f64::NAN;
+    for message in [
+        a.root_loads(0.0, &nan).unwrap_err().to_string(),
+        a.section_loads_with(0.0, &nan, &vec![0.0; n])
+            .unwrap_err()
+            .to_string(),
+        a.drive_torque(0.0, &nan).unwrap_err().to_string(),
+        f.root_loads(0.0, &free_nan).unwrap_err().to_string(),
+    ] {
+        assert!(message.contains("at t = 0 is not finite"), "{message}");
+    }
     let energy = std::panic::AssertUnwindSafe(|| a.kinetic_energy(0.0, &state[..n]));
     let panic = std::panic::catch_unwind(energy).unwrap_err();
     let message = panic.downcast_ref::<String>().expect("a formatted message");

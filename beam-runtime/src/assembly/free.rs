@@ -270,6 +270,9 @@ impl<K: HubKernel> FreeAssembly<K> {
             t,
             stats: Default::default(),
         })?;
+        if a.iter().any(|v| !v.is_finite()) {
+            return Err(super::loads::not_finite("accelerations", t));
+        }
         Ok((a[0], a.as_slice()[1..].to_vec()))
     }
 
@@ -294,13 +297,16 @@ impl<K: HubKernel> FreeAssembly<K> {
     ) -> Result<Vec<super::SectionLoads>, Error> {
         let o = self.coordinates();
         let (alpha, qdd) = self.accelerations(t, y)?;
-        Ok(super::loads::sections(
-            (&self.kernel, &self.attachments, t, y[0]),
-            |k| self.damping_block(k),
-            &self.params,
-            ((y[o], alpha), (&y[1..o], &y[o + 1..], &qdd)),
-            nodes,
-        ))
+        super::loads::finite(
+            t,
+            super::loads::sections(
+                (&self.kernel, &self.attachments, t, y[0]),
+                |k| self.damping_block(k),
+                &self.params,
+                ((y[o], alpha), (&y[1..o], &y[o + 1..], &qdd)),
+                nodes,
+            ),
+        )
     }
 
     /// Replaces the hub's torque law, keeping its inertia and initial angle and rate: a run-time

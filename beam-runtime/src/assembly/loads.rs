@@ -26,7 +26,7 @@ use super::attachments::Attachments;
 use super::mesh::gather;
 use super::{Assembly, Block6, ElementKernel, HubKernel};
 use crate::beam::{BeamModel, Run};
-use crate::error::Error;
+use crate::error::{Error, Time};
 use crate::params::BeamParams;
 
 /// The generalized forces the hub applies to the beam through the clamp, floating frame.
@@ -65,6 +65,28 @@ impl SectionLoads {
             shear: self.shear,
             moment: self.moment,
         }
+    }
+}
+
+/// The error of an output that came out NaN or infinite at `t`.
+pub(super) fn not_finite(what: &str, t: f64) -> Error {
+    Error::InvalidInput {
+        field: "y",
+        reason: format!(
+            "the {what} at t = {} is not finite: the state, the rotation law or a load law is \
+             not finite there",
+            Time(t)
+        ),
+    }
+}
+
+/// `loads` if all are finite, otherwise the error of [`not_finite`].
+pub(super) fn finite(t: f64, loads: Vec<SectionLoads>) -> Result<Vec<SectionLoads>, Error> {
+    let ok = |v: &SectionLoads| v.axial.is_finite() && v.shear.is_finite() && v.moment.is_finite();
+    if loads.iter().all(ok) {
+        Ok(loads)
+    } else {
+        Err(not_finite("section loads", t))
     }
 }
 
@@ -108,7 +130,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// not of this assembly's size.
     pub fn root_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> Result<RootLoads, Error> {
         self.check_state_and(y, qdd)?;
-        Ok(self.loads_through(t, y, qdd, 0..=0)[0].at(t))
+        Ok(self.loads_through(t, y, qdd, 0..=0)?[0].at(t))
     }
 
     /// The loads at every node `j = 0 ..= n_e` at time `t` in the state `y = [q, q']`: the
@@ -128,7 +150,7 @@ impl<K: ElementKernel> Assembly<K> {
         qdd: &[f64],
     ) -> Result<Vec<SectionLoads>, Error> {
         self.check_state_and(y, qdd)?;
-        Ok(self.loads_through(t, y, qdd, 0..=self.kernel().elements()))
+        self.loads_through(t, y, qdd, 0..=self.kernel().elements())
     }
 
     /// The loads through the nodes `nodes`, the accelerations `qdd` given.
@@ -138,15 +160,18 @@ impl<K: ElementKernel> Assembly<K> {
         y: &[f64],
         qdd: &[f64],
         nodes: std::ops::RangeInclusive<usize>,
-    ) -> Vec<SectionLoads> {
+    ) -> Result<Vec<SectionLoads>, Error> {
         let (q, qd) = y.split_at(self.dof());
         let kin = self.rotation().at(t);
-        sections(
-            (self.kernel(), self.attachments(), t, kin.theta),
-            |k| self.damping_block(k),
-            self.params(),
-            ((kin.omega, kin.alpha), (q, qd, qdd)),
-            nodes,
+        finite(
+            t,
+            sections(
+                (self.kernel(), self.attachments(), t, kin.theta),
+                |k| self.damping_block(k),
+                self.params(),
+                ((kin.omega, kin.alpha), (q, qd, qdd)),
+                nodes,
+            ),
         )
     }
 
@@ -209,7 +234,11 @@ impl<K: HubKernel> Assembly<K> {
             qd,
         );
         let rq: f64 = r.iter().zip(&qdd).map(|(a, b)| a * b).sum();
-        Ok(m_tt * kin.alpha + rq - g)
+        let torque = m_tt * kin.alpha + rq - g;
+        if !torque.is_finite() {
+            return Err(not_finite("drive torque", t));
+        }
+        Ok(torque)
     }
 
     /// [`drive_torque`](Self::drive_torque) at every output of `run`: `(t, torque)`.
