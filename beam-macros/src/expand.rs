@@ -148,7 +148,18 @@ pub fn expand(input: TokenStream) -> TokenStream {
         Err(e) => return e.to_compile_error(),
     };
     let mut out = TokenStream::new();
-    for decl in &input.systems {
+    for (k, decl) in input.systems.iter().enumerate() {
+        // A second declaration of a name would give every generated item twice: one error at
+        // the name instead, and the first declaration stands.
+        if input.systems[..k].iter().any(|d| d.ident == decl.ident) {
+            let message = format!(
+                "`{}` is declared twice in this `beam_system!`; each system needs a name of \
+                 its own",
+                decl.ident
+            );
+            out.extend(syn::Error::new(decl.ident.span(), message).to_compile_error());
+            continue;
+        }
         let result = match &decl.syntax_error {
             Some(e) => Err(e.clone()),
             None => validate(decl).and_then(|cfg| system(&cfg)),

@@ -76,6 +76,22 @@ impl Parse for SystemDecl {
                 "expected the name of the system after `struct`, as in `struct Blade { elements: 4 }`",
             )
         })?;
+        // Only a plain struct with braces declares a system: say so for the other forms.
+        let form = if input.peek(Token![<]) {
+            Some("generics are not supported")
+        } else if input.peek(syn::token::Paren) {
+            Some("a tuple struct does not declare a system")
+        } else if input.peek(Token![;]) {
+            Some("a unit struct does not declare a system")
+        } else {
+            None
+        };
+        if let Some(form) = form {
+            return Err(syn::Error::new(
+                input.span(),
+                format!("{form}: write `struct {ident} {{ elements: 4, .. }}`"),
+            ));
+        }
         let content;
         let brace = braced!(content in input);
         let (settings, syntax_error) =

@@ -441,6 +441,22 @@ fn boolean(v: &Expr, key: &str, errs: &mut Errors) -> Option<bool> {
     }
 }
 
+/// The type suffix of a number literal (`4u8`, `2.0f64`, also after a minus sign), if it has
+/// one.
+fn literal_suffix(v: &Expr) -> Option<String> {
+    match v {
+        Expr::Group(g) => literal_suffix(&g.expr),
+        Expr::Unary(u) => literal_suffix(&u.expr),
+        Expr::Lit(ExprLit {
+            lit: Lit::Int(i), ..
+        }) if !i.suffix().is_empty() => Some(i.suffix().to_string()),
+        Expr::Lit(ExprLit {
+            lit: Lit::Float(f), ..
+        }) if !f.suffix().is_empty() => Some(f.suffix().to_string()),
+        _ => None,
+    }
+}
+
 fn integer(v: &Expr) -> Option<u64> {
     match v {
         Expr::Group(g) => integer(&g.expr),
@@ -508,6 +524,18 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
         }
         seen.push(s);
         let v = &s.value;
+        if let Some(suffix) = literal_suffix(v) {
+            // Given, if not as it should be: no error for a missing `elements` besides.
+            have_elements |= key == "elements";
+            errs.at(
+                v,
+                format!(
+                    "`{key}` takes a literal without a type suffix: `{suffix}` would be ignored \
+                     (the macro reads the number, not its Rust type)"
+                ),
+            );
+            continue;
+        }
         match key.as_str() {
             "elements" => {
                 have_elements = true;
@@ -657,6 +685,14 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
         }
     }
     for attr in &decl.attrs {
+        if attr.path().is_ident("cfg") || attr.path().is_ident("cfg_attr") {
+            errs.at(
+                attr,
+                "a `cfg` attribute here would apply to the struct alone, not to the kernel and \
+                 the impls `beam_system!` generates for it: put it on the `beam_system!` \
+                 invocation instead",
+            );
+        }
         if let Some(default) = derived_default(attr) {
             errs.at(
                 default,
