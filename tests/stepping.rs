@@ -156,6 +156,15 @@ fn stepping_reproduces_every_step_of_a_run() {
     }
 }
 
+/// The default options with the tolerances `rtol` and a scalar `atol`.
+fn tolerances(rtol: f64, atol: f64) -> Options {
+    Options {
+        rtol,
+        atol: AbsTol::Scalar(atol),
+        ..Options::default()
+    }
+}
+
 /// `y' = -a y`, with the rate `a` a parameter changed between steps.
 struct Decay {
     a: f64,
@@ -173,11 +182,7 @@ impl OdeSystem for Decay {
 #[test]
 fn a_parameter_changed_between_steps_takes_effect() {
     // a = 1 up to the end of the step that passes t = 1, then 5.
-    let options = Options {
-        rtol: 1e-8,
-        atol: AbsTol::Scalar(1e-12),
-        ..Options::default()
-    };
+    let options = tolerances(1e-8, 1e-12);
     for method in Method::ALL {
         let mut sys = Decay { a: 1.0 };
         let mut stepper = Stepper::new(method, &mut sys, 0.0, 2.0, &[1.0], &options).unwrap();
@@ -204,11 +209,7 @@ fn a_parameter_changed_between_steps_takes_effect() {
 #[test]
 fn a_change_at_a_stop_applies_from_that_time() {
     // a = 1 up to exactly t = 1 (`stop_at`), then 5: y(2) = exp(-1 - 5).
-    let options = Options {
-        rtol: 1e-8,
-        atol: AbsTol::Scalar(1e-12),
-        ..Options::default()
-    };
+    let options = tolerances(1e-8, 1e-12);
     let exact = (-6.0_f64).exp();
     for method in Method::ALL {
         let mut sys = Decay { a: 1.0 };
@@ -558,11 +559,7 @@ fn sample_times_summed_up_reach_the_end() {
     // the last place up to 10, closer than any step can be (Radau IIA failed there with "step
     // size too small", Dormand-Prince on the step after such a stop), and by 1.4e-12 at 100,
     // four smallest steps: a step of its own.
-    let options = Options {
-        rtol: 1e-6,
-        atol: AbsTol::Scalar(1e-10),
-        ..Options::default()
-    };
+    let options = tolerances(1e-6, 1e-10);
     for tf in [1.0, 5.0, 8.0, 10.0, 100.0] {
         let short = (0..(10.0 * tf) as usize).fold(0.0, |t: f64, _| t + 0.1);
         assert!(short < tf, "{tf}: {short}");
@@ -590,11 +587,7 @@ fn sample_times_summed_up_reach_the_end() {
 fn a_stop_within_the_resolution_of_the_time_takes_no_step() {
     // A stop one unit in the last place after another, then on to the end, against the same
     // stepping without it: the same steps and the same final state, bit for bit.
-    let options = Options {
-        rtol: 1e-6,
-        atol: AbsTol::Scalar(1e-10),
-        ..Options::default()
-    };
+    let options = tolerances(1e-6, 1e-10);
     for method in Method::ALL {
         let mut sys = Decay { a: 1.0 };
         let mut plain = Stepper::new(method, &mut sys, 0.0, 2.0, &[1.0], &options).unwrap();
