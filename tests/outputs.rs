@@ -532,3 +532,32 @@ fn a_tip_at_rest_peaks_at_the_start() {
     let run = Rest::default().simulate(2.0..=3.0).unwrap();
     assert_eq!(run.tip().peak_uy(), (0.0, 2.0));
 }
+
+/// A uniform output grid ends on the span's end even where `k dt` rounds past it, and a step
+/// below the resolution of the time over the span is refused (its points would coincide).
+#[test]
+fn a_uniform_output_grid_ends_on_the_span() {
+    let mut beam = Rest::default();
+    let run = beam
+        .simulator()
+        .output_step(0.1)
+        .run(0.0..=0.9999999999)
+        .unwrap();
+    assert_eq!(run.times().len(), 11);
+    assert_eq!(*run.times().last().unwrap(), 0.9999999999);
+    let e = beam
+        .simulator()
+        .output_step(1e-8)
+        .run(1e9..=1e9 + 0.05)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            flexbeam::Error::InvalidParameter {
+                field: "output_step",
+                ..
+            }
+        ),
+        "{e}"
+    );
+}

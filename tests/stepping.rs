@@ -603,5 +603,17 @@ fn a_stop_within_the_resolution_of_the_time_takes_no_step() {
         stepper.stop_at(2.0).unwrap();
         assert_eq!(stepper.y(), plain.y(), "{method}");
         assert_eq!(stepper.stats(), plain.stats(), "{method}");
+        // Before any step, from t0 = 1: the times between the start and such a stop are the
+        // start's state (there is no interpolant to extrapolate).
+        let mut sys = Decay { a: 1.0 };
+        let mut stepper = Stepper::new(method, &mut sys, 1.0, 2.0, &[1.0], &options).unwrap();
+        stepper.stop_at(1.0 + 4.0 * f64::EPSILON).unwrap();
+        assert_eq!(
+            stepper.advance_to(1.0 + 2.0 * f64::EPSILON).unwrap(),
+            &[1.0]
+        );
+        let mut y = [0.0];
+        stepper.interpolate(1.0 + f64::EPSILON, &mut y).unwrap();
+        assert_eq!(y, [1.0], "{method}");
     }
 }

@@ -26,7 +26,8 @@ mod validate;
 ///
 /// ```ignore
 /// beam_system! {
-///     /// Doc comments and attributes pass through to the generated type.
+///     /// Doc comments and attributes pass through to the generated type (a `cfg` belongs on the
+///     /// invocation: it would reach the struct alone).
 ///     pub struct Blade {
 ///         elements: 4,                  // required, 1..=4096
 ///         shear: true,                  // Timoshenko (true) or Euler-Bernoulli (false); default true

@@ -87,10 +87,38 @@ impl Parse for SystemDecl {
             None
         };
         if let Some(form) = form {
-            return Err(syn::Error::new(
+            let error = syn::Error::new(
                 input.span(),
                 format!("{form}: write `struct {ident} {{ elements: 4, .. }}`"),
-            ));
+            );
+            // The rest of this declaration, up to its braces or its `;`, so that the others
+            // are expanded and this one gets its stand-in, as for an error in the braces.
+            let brace_span = input.step(|cursor| {
+                let mut rest = *cursor;
+                while let Some((tt, next)) = rest.token_tree() {
+                    rest = next;
+                    match &tt {
+                        proc_macro2::TokenTree::Group(g)
+                            if g.delimiter() == proc_macro2::Delimiter::Brace =>
+                        {
+                            return Ok((g.span(), rest));
+                        }
+                        proc_macro2::TokenTree::Punct(p) if p.as_char() == ';' => {
+                            return Ok((p.span(), rest));
+                        }
+                        _ => {}
+                    }
+                }
+                Ok((Span::call_site(), rest))
+            })?;
+            return Ok(SystemDecl {
+                attrs,
+                vis,
+                ident,
+                brace_span,
+                settings: Vec::new(),
+                syntax_error: Some(error),
+            });
         }
         let content;
         let brace = braced!(content in input);

@@ -441,18 +441,26 @@ fn boolean(v: &Expr, key: &str, errs: &mut Errors) -> Option<bool> {
     }
 }
 
-/// The type suffix of a number literal (`4u8`, `2.0f64`, also after a minus sign), if it has
-/// one.
-fn literal_suffix(v: &Expr) -> Option<String> {
+/// The first number literal with a type suffix (`4u8`, `2.0f64`) in a setting's value, with
+/// its suffix: at the top, after a minus sign, in parentheses, or among the arguments of a law
+/// (`spin_up(6.0f32, 15.0)`, `free(hub_inertia = 2.5f32, ..)`).
+fn suffixed_literal(v: &Expr) -> Option<(&Lit, String)> {
     match v {
-        Expr::Group(g) => literal_suffix(&g.expr),
-        Expr::Unary(u) => literal_suffix(&u.expr),
-        Expr::Lit(ExprLit {
-            lit: Lit::Int(i), ..
-        }) if !i.suffix().is_empty() => Some(i.suffix().to_string()),
-        Expr::Lit(ExprLit {
-            lit: Lit::Float(f), ..
-        }) if !f.suffix().is_empty() => Some(f.suffix().to_string()),
+        Expr::Lit(ExprLit { lit, .. }) => {
+            let suffix = match lit {
+                Lit::Int(i) => i.suffix(),
+                Lit::Float(f) => f.suffix(),
+                _ => "",
+            };
+            (!suffix.is_empty()).then(|| (lit, suffix.to_string()))
+        }
+        Expr::Group(g) => suffixed_literal(&g.expr),
+        Expr::Paren(p) => suffixed_literal(&p.expr),
+        Expr::Unary(u) => suffixed_literal(&u.expr),
+        Expr::Assign(a) => suffixed_literal(&a.right),
+        Expr::Call(c) => c.args.iter().find_map(suffixed_literal),
+        Expr::Tuple(t) => t.elems.iter().find_map(suffixed_literal),
+        Expr::Array(a) => a.elems.iter().find_map(suffixed_literal),
         _ => None,
     }
 }
@@ -524,11 +532,12 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
         }
         seen.push(s);
         let v = &s.value;
-        if let Some(suffix) = literal_suffix(v) {
+        // (An unknown key gets its own error below.)
+        if let Some((lit, suffix)) = suffixed_literal(v).filter(|_| KEYS.contains(&key.as_str())) {
             // Given, if not as it should be: no error for a missing `elements` besides.
             have_elements |= key == "elements";
             errs.at(
-                v,
+                lit,
                 format!(
                     "`{key}` takes a literal without a type suffix: `{suffix}` would be ignored \
                      (the macro reads the number, not its Rust type)"
@@ -685,7 +694,7 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
         }
     }
     for attr in &decl.attrs {
-        if attr.path().is_ident("cfg") || attr.path().is_ident("cfg_attr") {
+        if attr.path().is_ident("cfg") || cfg_attr_carries_cfg(attr) {
             errs.at(
                 attr,
                 "a `cfg` attribute here would apply to the struct alone, not to the kernel and \
@@ -726,17 +735,47 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
     }
 }
 
-/// The `Default` path in a `#[derive(..)]` attribute, if it names one.
-fn derived_default(attr: &Attribute) -> Option<syn::Path> {
-    if !attr.path().is_ident("derive") {
-        return None;
+/// The attributes a `#[cfg_attr(predicate, attr, ..)]` applies (none for another attribute).
+fn cfg_attr_metas(attr: &Attribute) -> Vec<syn::Meta> {
+    if !attr.path().is_ident("cfg_attr") {
+        return Vec::new();
     }
-    let paths = attr
-        .parse_args_with(syn::punctuated::Punctuated::<syn::Path, syn::Token![,]>::parse_terminated)
-        .ok()?;
-    paths
-        .into_iter()
-        .find(|p| p.segments.last().is_some_and(|s| s.ident == "Default"))
+    attr.parse_args_with(syn::punctuated::Punctuated::<syn::Meta, syn::Token![,]>::parse_terminated)
+        .map(|metas| metas.into_iter().skip(1).collect())
+        .unwrap_or_default()
+}
+
+/// Whether `attr` is a `cfg_attr` that applies a `cfg`.
+fn cfg_attr_carries_cfg(attr: &Attribute) -> bool {
+    cfg_attr_metas(attr)
+        .iter()
+        .any(|m| m.path().is_ident("cfg"))
+}
+
+/// The `Default` path in a `#[derive(..)]` attribute, or in one a `cfg_attr` applies, if it
+/// names one.
+fn derived_default(attr: &Attribute) -> Option<syn::Path> {
+    let derives: Vec<syn::Meta> = if attr.path().is_ident("derive") {
+        vec![attr.meta.clone()]
+    } else {
+        cfg_attr_metas(attr)
+    };
+    derives.iter().find_map(|m| {
+        let syn::Meta::List(list) = m else {
+            return None;
+        };
+        if !list.path.is_ident("derive") {
+            return None;
+        }
+        let paths = list
+            .parse_args_with(
+                syn::punctuated::Punctuated::<syn::Path, syn::Token![,]>::parse_terminated,
+            )
+            .ok()?;
+        paths
+            .into_iter()
+            .find(|p| p.segments.last().is_some_and(|s| s.ident == "Default"))
+    })
 }
 
 #[cfg(test)]

@@ -326,7 +326,7 @@ pub const MAX_OUTPUT_POINTS: usize = 10_000_000;
 
 /// The grid `t0, t0 + dt, ...` up to `tf`, with `tf` itself always included: a point within
 /// a billionth of `dt` of `tf` is `tf`, and the points are strictly increasing (a `dt` below
-/// the resolution of the time gives fewer of them; [`Simulator::output_step`] refuses it).
+/// the resolution of the time gives fewer of them; [`Simulator::run`] refuses such a step).
 pub fn uniform_grid(t0: f64, tf: f64, dt: f64) -> Vec<f64> {
     let n = ((tf - t0) / dt + 1e-9).floor() as usize;
     let mut grid: Vec<f64> = Vec::with_capacity(n + 2);
@@ -341,7 +341,10 @@ pub fn uniform_grid(t0: f64, tf: f64, dt: f64) -> Vec<f64> {
             grid.push(t);
         }
     }
-    grid.push(tf);
+    // (`tf = t0` gives the one point.)
+    if grid.last().is_none_or(|&last| tf > last) {
+        grid.push(tf);
+    }
     grid
 }
 
@@ -486,5 +489,6 @@ mod tests {
         // A step below the spacing of the floats near 1e9 repeats points: dropped.
         let g = uniform_grid(1e9, 1e9 + 0.05, 1e-8);
         assert!(g.windows(2).all(|w| w[1] > w[0]) && *g.last().unwrap() == 1e9 + 0.05);
+        assert_eq!(uniform_grid(2.0, 2.0, 0.1), vec![2.0]);
     }
 }

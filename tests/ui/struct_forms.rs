@@ -1,22 +1,17 @@
-// Generics, a tuple struct and a unit struct do not declare a system.
-mod generic {
-    flexbeam::beam_system! {
-        struct Blade<T> {
-            elements: 4,
-        }
+// Generics, a tuple struct and a unit struct do not declare a system; the other declarations
+// of the invocation are expanded all the same, and the faulty ones get stand-ins.
+flexbeam::beam_system! {
+    struct Generic<T> {
+        elements: 4,
+    }
+    struct Tuple(f64);
+    struct Unit;
+    struct Fine {
+        elements: 2,
     }
 }
 
-mod tuple {
-    flexbeam::beam_system! {
-        struct Blade(f64);
-    }
+fn main() {
+    let _ = Fine::default();
+    let _ = Unit::default();
 }
-
-mod unit {
-    flexbeam::beam_system! {
-        struct Blade;
-    }
-}
-
-fn main() {}

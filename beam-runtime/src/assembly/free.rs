@@ -407,6 +407,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// Kinetic plus strain energy plus gravity's potential of the state `y`, conserved without
     /// torque, damping, tip or distributed load (`None` when the kernel has no strain energy).
     pub fn energy(&self, y: &[f64]) -> Option<f64> {
+        super::assert_length("y", y, 2 * self.coordinates(), STATE);
         let q = &y[1..self.coordinates()];
         Some(self.kinetic_energy(y) + self.strain_energy(q)? + self.gravity_potential(y))
     }
@@ -473,6 +474,9 @@ impl<K: HubKernel> FreeAssembly<K> {
         qd: &[f64],
     ) -> Result<f64, Error> {
         let n = self.dof();
+        let layout = "the elastic coordinates q of this assembly";
+        super::check_length("q", q, n, layout)?;
+        super::check_length("qd", qd, n, layout)?;
         let mut f = vec![0.0; n];
         let mut r = vec![0.0; n];
         let g = self.elastic_force(t, (kin.theta, kin.omega), q, qd, &mut f);

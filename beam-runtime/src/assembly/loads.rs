@@ -73,8 +73,8 @@ pub(super) fn not_finite(what: &str, t: f64) -> Error {
     Error::InvalidInput {
         field: "y",
         reason: format!(
-            "the {what} at t = {} is not finite: the state, the rotation law or a load law is \
-             not finite there",
+            "the {what} at t = {} is not finite: the state (or the accelerations given), the \
+             rotation law or a load law is not finite there",
             Time(t)
         ),
     }
@@ -188,7 +188,19 @@ impl<K: ElementKernel> Assembly<K> {
 impl<K: ElementKernel> Assembly<K> {
     /// The strain energy `U(q)` of the elastic coordinates `q`, if the kernel provides it
     /// (generated and numeric kernels do).
+    ///
+    /// # Panics
+    ///
+    /// If `q` is not of the assembly's size [`dof`](Self::dof), as
+    /// [`polar_inertia`](Self::polar_inertia), [`gravity_potential`](Self::gravity_potential) and
+    /// [`kinetic_energy`](Self::kinetic_energy) (whose state is `2 dof` long).
     pub fn strain_energy(&self, q: &[f64]) -> Option<f64> {
+        super::assert_length(
+            "q",
+            q,
+            self.dof(),
+            "the elastic coordinates q of this assembly",
+        );
         let kernel = self.kernel();
         (0..kernel.elements())
             .map(|k| kernel.strain_energy(k, &gather(q, k)))
@@ -211,6 +223,12 @@ impl<K: HubKernel> Assembly<K> {
     /// axis, plus, with [`linear_tension`](Self::linear_tension), the elements' `e^T C_e e`
     /// (a small correction of either sign, FORMULATION.md §3).
     pub fn polar_inertia(&self, q: &[f64]) -> f64 {
+        super::assert_length(
+            "q",
+            q,
+            self.dof(),
+            "the elastic coordinates q of this assembly",
+        );
         super::hub_row((self.kernel(), self.attachments()), q, 0.0, |_, _| {})
     }
 
@@ -277,6 +295,12 @@ impl<K: HubKernel> Assembly<K> {
     /// Gravity's potential `V = -int rho g . r dV` of the beam and the tip body at time `t`
     /// (the frame at the law's angle) and coordinates `q`; 0 without gravity.
     pub fn gravity_potential(&self, t: f64, q: &[f64]) -> f64 {
+        super::assert_length(
+            "q",
+            q,
+            self.dof(),
+            "the elastic coordinates q of this assembly",
+        );
         self.attachments().potential(self.rotation().at(t).theta, q)
     }
 }

@@ -249,7 +249,10 @@ impl<K: ElementKernel> Assembly<K> {
     /// The static equilibrium `f(q*) = 0` at the constant rate and the frame angle of
     /// `options`: centrifugal load, gravity, the tip load and the tip body's inertia, against
     /// the strain energy's force. Fails with [`Error::NoEquilibrium`] when Newton's method does
-    /// not converge even at the smallest load step (for instance past a buckling load).
+    /// not converge even at the smallest load step (for instance past a buckling load), and
+    /// with [`Error::Singular`] when the tangent is singular before any load step converged
+    /// (a coordinate without stiffness: the free hub's angle of
+    /// [`FreeAssembly::static_equilibrium`] without a restoring torque).
     pub fn static_equilibrium(&self, options: &StaticOptions) -> Result<Equilibrium, Error> {
         let problem = Prescribed {
             assembly: self,

@@ -220,8 +220,9 @@ impl NumericBeam {
     ///
     /// # Panics
     ///
-    /// If `q` is not of the beam's size (`assembly().dof()`), as the other outputs below that take
-    /// coordinates or states.
+    /// If `q` is not of the beam's size (`assembly().dof()`), as the internal force, the
+    /// tangent stiffness, the polar inertia, the forces and the Jacobi integral below (whose
+    /// state is twice that long).
     pub fn strain_energy(&self, q: &[f64]) -> f64 {
         assert_length("q", q, self.n(), COORDINATES);
         let kernel = self.assembly.kernel();
@@ -249,6 +250,7 @@ impl NumericBeam {
 
     /// The assembled tangent stiffness `d^2 U / dq^2` at `q`.
     pub fn tangent_stiffness(&self, q: &[f64]) -> DMatrix<f64> {
+        assert_length("q", q, self.n(), COORDINATES);
         self.assemble(|k, ke| {
             self.assembly
                 .kernel()
@@ -274,12 +276,18 @@ impl NumericBeam {
 
     /// The generalized force `f(t, q, q')` of `M q'' = f` into `out` (overwritten).
     pub fn acceleration_force(&self, t: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        for (field, v) in [("q", q), ("qd", qd), ("out", &*out)] {
+            assert_length(field, v, self.n(), COORDINATES);
+        }
         self.assembly.force(t, q, qd, out);
     }
 
     /// `w^2 (S0 + M q) - alpha (R0 + Gh q) - 2 w Gh q' - dU/dq - C q'` at frame rate `w` and
     /// acceleration `alpha`, into `out` (overwritten).
     pub fn force_at_rate(&self, w: f64, alpha: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        for (field, v) in [("q", q), ("qd", qd), ("out", &*out)] {
+            assert_length(field, v, self.n(), COORDINATES);
+        }
         self.assembly.force_at_rate(w, alpha, q, qd, out);
     }
 }

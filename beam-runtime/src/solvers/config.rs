@@ -2,7 +2,7 @@
 //! in the form the methods read them.
 
 use super::options::{AbsTol, Options};
-use crate::error::Error;
+use crate::error::{Error, Time};
 
 /// Validated options of one run.
 #[derive(Clone, Debug)]
@@ -68,7 +68,11 @@ pub(crate) fn validate(
     if tf <= t0 {
         return Err(invalid(
             "tf",
-            format!("the span [{t0}, {tf}] is empty or reversed (only forward integration)"),
+            format!(
+                "the span [{}, {}] is empty or reversed (only forward integration)",
+                Time(t0),
+                Time(tf)
+            ),
         ));
     }
     if !(tf - t0).is_finite() {
@@ -157,7 +161,12 @@ pub(crate) fn validate(
             if !t.is_finite() || t < t0 || t > tf {
                 return Err(invalid(
                     "output_times",
-                    format!("time {t} (index {i}) is outside the span [{t0}, {tf}]"),
+                    format!(
+                        "time {} (index {i}) is outside the span [{}, {}]",
+                        Time(t),
+                        Time(t0),
+                        Time(tf)
+                    ),
                 ));
             }
             if i > 0 && t <= ts[i - 1] {

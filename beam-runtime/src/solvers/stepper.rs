@@ -457,16 +457,17 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             return Err(Error::InvalidInput {
                 field: "t",
                 reason: format!(
-                    "{t} is outside [{}, {}] (the start of the last step and the end of the span)",
-                    self.t_start(),
-                    self.cfg.tf
+                    "{} is outside [{}, {}] (the start of the last step and the end of the span)",
+                    Time(t),
+                    Time(self.t_start()),
+                    Time(self.cfg.tf)
                 ),
             });
         }
         while self.t() < t && !self.stopped_by_event() {
             self.step()?;
         }
-        if t >= self.t() {
+        if self.at_current_point(t) {
             // The current point (the step's end, or a terminal event's crossing before `t`).
             let y = match &self.stand {
                 Some((_, y)) => y,
@@ -503,10 +504,10 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             return Err(Error::InvalidInput {
                 field: "t_stop",
                 reason: format!(
-                    "{t_stop} is outside ({}, {}] (after the current time, up to the end of the \
-                     span)",
-                    self.t(),
-                    self.cfg.tf
+                    "{} is outside ({}, {}] (after the current time, up to the end of the span)",
+                    Time(t_stop),
+                    Time(self.t()),
+                    Time(self.cfg.tf)
                 ),
             });
         }
@@ -534,9 +535,10 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             return Err(Error::InvalidInput {
                 field: "t",
                 reason: format!(
-                    "{t} is outside the last step [{}, {}]",
-                    self.t_start(),
-                    self.t()
+                    "{} is outside the last step [{}, {}]",
+                    Time(t),
+                    Time(self.t_start()),
+                    Time(self.t())
                 ),
             });
         }
@@ -550,12 +552,20 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
                 ),
             });
         }
-        if t == self.t() {
+        if self.at_current_point(t) {
             y.copy_from_slice(self.y());
         } else {
             dispatch!(&self.state, s => s.interpolate(t, y));
         }
         Ok(())
+    }
+
+    /// Whether `t` (at most [`t`](Self::t)) is served by the current point: `t` itself, and
+    /// after a stop reached without a step every time from the method's own on (the
+    /// interpolant of the last step would be extrapolated there, and before the first step
+    /// there is none).
+    fn at_current_point(&self, t: f64) -> bool {
+        t >= self.t() || (self.stop.is_some() && t >= dispatch!(&self.state, s => s.time()))
     }
 
     /// The run of [`integrate`](super::integrate): steps to `tf`, recording every step or the
