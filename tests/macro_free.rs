@@ -444,3 +444,35 @@ fn free_linear_tension_model4_3_elements() {
     let (m, f, j) = check(&mut sys, &mut num, FreeLinearTension::jacobian_pattern());
     println!("FreeLinearTension: mass {m:.1e}, rhs {f:.1e}, jacobian {j:.1e}");
 }
+
+/// Laws named as the generated constructor's locals (`kernel`, `params`) are the user's
+/// functions: the macro evaluates a law in a function of its own, where only the declaration's
+/// scope is seen (they resolved to the locals and failed to compile).
+mod laws_named_as_locals {
+    use flexbeam::prelude::*;
+
+    fn kernel(_t: f64, _y: &[f64]) -> f64 {
+        2.5
+    }
+
+    fn params(t: f64) -> Kinematics {
+        Kinematics {
+            theta: 0.5 * t * t,
+            omega: t,
+            alpha: 1.0,
+        }
+    }
+
+    beam_system! {
+        struct Held { elements: 2, rotation: free(hub_inertia = 1.0, torque = kernel) }
+        struct Turned { elements: 2, rotation: prescribed(params) }
+    }
+
+    #[test]
+    fn resolve_to_the_users_functions() {
+        let held = Held::default();
+        assert_eq!(held.torque(0.0, &[0.0; Held::STATE_SIZE]), 2.5);
+        let turned = Turned::default();
+        assert_eq!(turned.assembly().rotation().at(2.0).omega, 2.0);
+    }
+}

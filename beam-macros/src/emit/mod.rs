@@ -104,6 +104,7 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
     let consts = state_constants(cfg);
     let overrides = overrides(cfg);
     let assemble = assemble(cfg);
+    let law_fn = law_fn(cfg);
     // The tension's linear variation is run-time arithmetic of the assembly, nothing derived.
     let tension = if cfg.linear_tension {
         quote!(let assembly = assembly.with_linear_tension(true)?;)
@@ -183,6 +184,8 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
                 #tension
                 ::core::result::Result::Ok(#name { assembly })
             }
+
+            #law_fn
 
             #rotation_api
             #damping_api
@@ -271,6 +274,26 @@ fn overrides(cfg: &Config) -> TokenStream {
         .collect()
 }
 
+/// The declared law (a free hub's torque, a prescribed rotation) as a function of its own, so
+/// that its path resolves where the declaration stands and not among the locals of `build`
+/// (a user's function named `kernel` or `params`); nothing for the other rotations.
+fn law_fn(cfg: &Config) -> TokenStream {
+    let rt = runtime();
+    match &cfg.rotation {
+        RotationSpec::Free { torque, .. } => quote! {
+            fn __law() -> fn(f64, &[f64]) -> f64 {
+                #torque
+            }
+        },
+        RotationSpec::Prescribed(path) => quote! {
+            fn __law() -> fn(f64) -> #rt::Kinematics {
+                #path
+            }
+        },
+        _ => TokenStream::new(),
+    }
+}
+
 /// `let assembly = ...;` from `kernel` and `params`: the declared rotation (or hub) and damping.
 fn assemble(cfg: &Config) -> TokenStream {
     let rt = runtime();
@@ -282,13 +305,10 @@ fn assemble(cfg: &Config) -> TokenStream {
         None => quote!(#rt::Damping::None),
     };
     match &cfg.rotation {
-        RotationSpec::Free {
-            hub_inertia,
-            torque,
-        } => {
+        RotationSpec::Free { hub_inertia, .. } => {
             let j = lit(*hub_inertia);
             quote! {
-                let law: fn(f64, &[f64]) -> f64 = #torque;
+                let law = Self::__law();
                 let hub = #rt::FreeHub {
                     hub_inertia: #j,
                     torque: ::std::sync::Arc::new(law),
@@ -308,10 +328,9 @@ fn assemble(cfg: &Config) -> TokenStream {
                     let omega = lit(*omega);
                     quote!(#rt::Rotation::Constant { omega: #omega })
                 }
-                RotationSpec::Prescribed(path) => quote! {{
-                    let law: fn(f64) -> #rt::Kinematics = #path;
-                    #rt::Rotation::Custom(::std::sync::Arc::new(law))
-                }},
+                RotationSpec::Prescribed(_) => quote! {
+                    #rt::Rotation::Custom(::std::sync::Arc::new(Self::__law()))
+                },
                 RotationSpec::Free { .. } => unreachable!(),
             };
             quote!(let assembly = #rt::Assembly::new(kernel, params, #rotation, #damping)?;)
