@@ -91,19 +91,28 @@ impl Parse for SystemDecl {
                 input.span(),
                 format!("{form}: write `struct {ident} {{ elements: 4, .. }}`"),
             );
-            // The rest of this declaration, up to its braces or its `;`, so that the others
-            // are expanded and this one gets its stand-in, as for an error in the braces.
+            // The rest of this declaration, so that the others are expanded and this one gets
+            // its stand-in, as for an error in the braces: up to its braces (generics), or its
+            // parentheses and a `;` if one follows (a tuple struct), or its `;`.
+            let tuple = input.peek(syn::token::Paren);
             let brace_span = input.step(|cursor| {
+                use proc_macro2::{Delimiter, TokenTree};
                 let mut rest = *cursor;
                 while let Some((tt, next)) = rest.token_tree() {
                     rest = next;
                     match &tt {
-                        proc_macro2::TokenTree::Group(g)
-                            if g.delimiter() == proc_macro2::Delimiter::Brace =>
-                        {
+                        TokenTree::Group(g) if g.delimiter() == Delimiter::Brace => {
                             return Ok((g.span(), rest));
                         }
-                        proc_macro2::TokenTree::Punct(p) if p.as_char() == ';' => {
+                        TokenTree::Group(g) if tuple && g.delimiter() == Delimiter::Parenthesis => {
+                            if let Some((TokenTree::Punct(p), after)) = rest.token_tree() {
+                                if p.as_char() == ';' {
+                                    return Ok((g.span(), after));
+                                }
+                            }
+                            return Ok((g.span(), rest));
+                        }
+                        TokenTree::Punct(p) if p.as_char() == ';' => {
                             return Ok((p.span(), rest));
                         }
                         _ => {}

@@ -735,14 +735,28 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
     }
 }
 
-/// The attributes a `#[cfg_attr(predicate, attr, ..)]` applies (none for another attribute).
+/// The attributes a `#[cfg_attr(predicate, attr, ..)]` applies, those of nested `cfg_attr`s
+/// included (none for another attribute).
 fn cfg_attr_metas(attr: &Attribute) -> Vec<syn::Meta> {
-    if !attr.path().is_ident("cfg_attr") {
+    applied(&attr.meta)
+}
+
+/// The attributes `meta` applies if it is a `cfg_attr`, recursively.
+fn applied(meta: &syn::Meta) -> Vec<syn::Meta> {
+    let syn::Meta::List(list) = meta else {
+        return Vec::new();
+    };
+    if !list.path.is_ident("cfg_attr") {
         return Vec::new();
     }
-    attr.parse_args_with(syn::punctuated::Punctuated::<syn::Meta, syn::Token![,]>::parse_terminated)
-        .map(|metas| metas.into_iter().skip(1).collect())
-        .unwrap_or_default()
+    let metas = list
+        .parse_args_with(syn::punctuated::Punctuated::<syn::Meta, syn::Token![,]>::parse_terminated)
+        .map(|metas| metas.into_iter().skip(1).collect::<Vec<_>>())
+        .unwrap_or_default();
+    metas
+        .iter()
+        .flat_map(|m| std::iter::once(m.clone()).chain(applied(m)))
+        .collect()
 }
 
 /// Whether `attr` is a `cfg_attr` that applies a `cfg`.

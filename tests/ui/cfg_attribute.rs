@@ -17,6 +17,10 @@ flexbeam::beam_system! {
     pub struct Derived {
         elements: 2,
     }
+    #[cfg_attr(all(), cfg_attr(all(), cfg(any())))]
+    pub struct Nested {
+        elements: 2,
+    }
 }
 
 fn main() {

@@ -6,6 +6,7 @@ flexbeam::beam_system! {
     }
     struct Tuple(f64);
     struct Unit;
+    struct NoSemicolon(f64)
     struct Fine {
         elements: 2,
     }
@@ -14,4 +15,5 @@ flexbeam::beam_system! {
 fn main() {
     let _ = Fine::default();
     let _ = Unit::default();
+    let _ = NoSemicolon::default();
 }

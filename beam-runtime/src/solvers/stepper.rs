@@ -371,7 +371,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
                 field: "step",
                 reason: format!(
                     "the integration has reached the end of its span {}",
-                    self.cfg.tf
+                    Time(self.cfg.tf)
                 ),
             });
         }
