@@ -72,10 +72,8 @@ fn grid(t0: f64, tf: f64, n: usize) -> Vec<f64> {
 fn advancing_to_times_equals_a_run_with_those_output_times() {
     let r = Vdpol::reference();
     let options = Options {
-        rtol: 1e-5,
-        atol: AbsTol::Scalar(1e-7),
         max_order: 5,
-        ..Options::default()
+        ..tolerances(1e-5, 1e-7)
     };
     for method in Method::IMPLICIT {
         let make = || Vdpol {
@@ -336,11 +334,7 @@ fn spiral_events<'a>() -> Vec<Event<'a>> {
 }
 
 fn spiral_options() -> Options {
-    Options {
-        rtol: 1e-8,
-        atol: AbsTol::Scalar(1e-10),
-        ..Default::default()
-    }
+    tolerances(1e-8, 1e-10)
 }
 
 #[test]

@@ -77,9 +77,10 @@ impl Parse for SystemDecl {
             )
         })?;
         // Only a plain struct with braces declares a system: say so for the other forms.
+        let tuple = input.peek(syn::token::Paren);
         let form = if input.peek(Token![<]) {
             Some("generics are not supported")
-        } else if input.peek(syn::token::Paren) {
+        } else if tuple {
             Some("a tuple struct does not declare a system")
         } else if input.peek(Token![;]) {
             Some("a unit struct does not declare a system")
@@ -94,7 +95,6 @@ impl Parse for SystemDecl {
             // The rest of this declaration, so that the others are expanded and this one gets
             // its stand-in, as for an error in the braces: up to its braces (generics), or its
             // parentheses and a `;` if one follows (a tuple struct), or its `;`.
-            let tuple = input.peek(syn::token::Paren);
             let brace_span = input.step(|cursor| {
                 use proc_macro2::{Delimiter, TokenTree};
                 let mut rest = *cursor;

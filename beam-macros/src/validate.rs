@@ -735,14 +735,9 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
     }
 }
 
-/// The attributes a `#[cfg_attr(predicate, attr, ..)]` applies, those of nested `cfg_attr`s
-/// included (none for another attribute).
-fn cfg_attr_metas(attr: &Attribute) -> Vec<syn::Meta> {
-    applied(&attr.meta)
-}
-
-/// The attributes `meta` applies if it is a `cfg_attr`, recursively.
-fn applied(meta: &syn::Meta) -> Vec<syn::Meta> {
+/// The attributes `meta` applies if it is a `cfg_attr(predicate, attr, ..)`, those of nested
+/// `cfg_attr`s included (none for another attribute).
+fn cfg_attr_metas(meta: &syn::Meta) -> Vec<syn::Meta> {
     let syn::Meta::List(list) = meta else {
         return Vec::new();
     };
@@ -755,13 +750,13 @@ fn applied(meta: &syn::Meta) -> Vec<syn::Meta> {
         .unwrap_or_default();
     metas
         .iter()
-        .flat_map(|m| std::iter::once(m.clone()).chain(applied(m)))
+        .flat_map(|m| std::iter::once(m.clone()).chain(cfg_attr_metas(m)))
         .collect()
 }
 
 /// Whether `attr` is a `cfg_attr` that applies a `cfg`.
 fn cfg_attr_carries_cfg(attr: &Attribute) -> bool {
-    cfg_attr_metas(attr)
+    cfg_attr_metas(&attr.meta)
         .iter()
         .any(|m| m.path().is_ident("cfg"))
 }
@@ -769,27 +764,25 @@ fn cfg_attr_carries_cfg(attr: &Attribute) -> bool {
 /// The `Default` path in a `#[derive(..)]` attribute, or in one a `cfg_attr` applies, if it
 /// names one.
 fn derived_default(attr: &Attribute) -> Option<syn::Path> {
-    let derives: Vec<syn::Meta> = if attr.path().is_ident("derive") {
-        vec![attr.meta.clone()]
-    } else {
-        cfg_attr_metas(attr)
-    };
-    derives.iter().find_map(|m| {
-        let syn::Meta::List(list) = m else {
-            return None;
-        };
-        if !list.path.is_ident("derive") {
-            return None;
-        }
-        let paths = list
-            .parse_args_with(
-                syn::punctuated::Punctuated::<syn::Path, syn::Token![,]>::parse_terminated,
-            )
-            .ok()?;
-        paths
-            .into_iter()
-            .find(|p| p.segments.last().is_some_and(|s| s.ident == "Default"))
-    })
+    let applied = cfg_attr_metas(&attr.meta);
+    std::iter::once(attr.meta.clone())
+        .chain(applied)
+        .find_map(|m| {
+            let syn::Meta::List(list) = m else {
+                return None;
+            };
+            if !list.path.is_ident("derive") {
+                return None;
+            }
+            let paths = list
+                .parse_args_with(
+                    syn::punctuated::Punctuated::<syn::Path, syn::Token![,]>::parse_terminated,
+                )
+                .ok()?;
+            paths
+                .into_iter()
+                .find(|p| p.segments.last().is_some_and(|s| s.ident == "Default"))
+        })
 }
 
 #[cfg(test)]

@@ -726,10 +726,8 @@ fn a_step_collapse_at_the_resolution_of_the_time_is_named() {
 #[test]
 fn a_tolerance_no_step_can_meet_near_t_0_is_reported_as_such() {
     let options = Options {
-        rtol: 1e-6,
-        atol: AbsTol::Scalar(1e-300),
         max_steps: 20_000,
-        ..Options::default()
+        ..opts(1e-6, 1e-300)
     };
     let y0 = Spiral::exact(0.0);
     let e = integrate(Method::Radau5, &mut Spiral, 0.0, 1.0, &y0, &options).unwrap_err();

@@ -387,12 +387,7 @@ impl<K: HubKernel> FreeAssembly<K> {
 
     /// The strain energy `U(q)`, if the kernel provides it.
     pub fn strain_energy(&self, q: &[f64]) -> Option<f64> {
-        super::assert_length(
-            "q",
-            q,
-            self.dof(),
-            "the elastic coordinates q of this assembly",
-        );
+        super::assert_length("q", q, self.dof(), super::COORDINATES);
         (0..self.kernel.elements())
             .map(|k| self.kernel.strain_energy(k, &gather(q, k)))
             .sum()
@@ -474,9 +469,8 @@ impl<K: HubKernel> FreeAssembly<K> {
         qd: &[f64],
     ) -> Result<f64, Error> {
         let n = self.dof();
-        let layout = "the elastic coordinates q of this assembly";
-        super::check_length("q", q, n, layout)?;
-        super::check_length("qd", qd, n, layout)?;
+        super::check_length("q", q, n, super::COORDINATES)?;
+        super::check_length("qd", qd, n, super::COORDINATES)?;
         let mut f = vec![0.0; n];
         let mut r = vec![0.0; n];
         let g = self.elastic_force(t, (kin.theta, kin.omega), q, qd, &mut f);

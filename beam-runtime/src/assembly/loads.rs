@@ -98,8 +98,7 @@ impl<K: ElementKernel> Assembly<K> {
 
     /// `Ok` when `y` has the length of a state `[q, q']`.
     fn check_state(&self, y: &[f64]) -> Result<(), Error> {
-        let layout = "the state [q, q'] of this assembly";
-        super::check_length("y", y, 2 * self.dof(), layout)
+        super::check_length("y", y, 2 * self.dof(), super::PRESCRIBED_STATE)
     }
 
     /// `Ok` when `y` is a state `[q, q']` and `qdd` accelerations `q''`.
@@ -195,12 +194,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// [`polar_inertia`](Self::polar_inertia), [`gravity_potential`](Self::gravity_potential) and
     /// [`kinetic_energy`](Self::kinetic_energy) (whose state is `2 dof` long).
     pub fn strain_energy(&self, q: &[f64]) -> Option<f64> {
-        super::assert_length(
-            "q",
-            q,
-            self.dof(),
-            "the elastic coordinates q of this assembly",
-        );
+        super::assert_length("q", q, self.dof(), super::COORDINATES);
         let kernel = self.kernel();
         (0..kernel.elements())
             .map(|k| kernel.strain_energy(k, &gather(q, k)))
@@ -223,12 +217,7 @@ impl<K: HubKernel> Assembly<K> {
     /// axis, plus, with [`linear_tension`](Self::linear_tension), the elements' `e^T C_e e`
     /// (a small correction of either sign, FORMULATION.md §3).
     pub fn polar_inertia(&self, q: &[f64]) -> f64 {
-        super::assert_length(
-            "q",
-            q,
-            self.dof(),
-            "the elastic coordinates q of this assembly",
-        );
+        super::assert_length("q", q, self.dof(), super::COORDINATES);
         super::hub_row((self.kernel(), self.attachments()), q, 0.0, |_, _| {})
     }
 
@@ -275,7 +264,7 @@ impl<K: HubKernel> Assembly<K> {
     ///
     /// If `y` is not a state `[q, q']` of this assembly (twice [`dof`](Self::dof)).
     pub fn kinetic_energy(&self, t: f64, y: &[f64]) -> f64 {
-        super::assert_length("y", y, 2 * self.dof(), "the state [q, q'] of this assembly");
+        super::assert_length("y", y, 2 * self.dof(), super::PRESCRIBED_STATE);
         let n = self.dof();
         let (q, qd) = y.split_at(n);
         let w = self.rotation().at(t).omega;
@@ -295,12 +284,7 @@ impl<K: HubKernel> Assembly<K> {
     /// Gravity's potential `V = -int rho g . r dV` of the beam and the tip body at time `t`
     /// (the frame at the law's angle) and coordinates `q`; 0 without gravity.
     pub fn gravity_potential(&self, t: f64, q: &[f64]) -> f64 {
-        super::assert_length(
-            "q",
-            q,
-            self.dof(),
-            "the elastic coordinates q of this assembly",
-        );
+        super::assert_length("q", q, self.dof(), super::COORDINATES);
         self.attachments().potential(self.rotation().at(t).theta, q)
     }
 }

@@ -50,6 +50,12 @@ pub use statics::{Equilibrium, StaticOptions};
 
 use crate::error::Error;
 
+/// What an assembly's elastic coordinates are, for the length errors of its outputs.
+pub(crate) const COORDINATES: &str = "the elastic coordinates q of this assembly";
+
+/// What a prescribed rotation's state is, for the length errors of its outputs.
+pub(crate) const PRESCRIBED_STATE: &str = "the state [q, q'] of this assembly";
+
 /// `Ok` when `v`, the argument `field` of an output, has the length `expected` of `layout`;
 /// otherwise the error naming both lengths (a state of another mesh or hub, or the coordinates
 /// `q` alone where the state `[q, q']` is asked for).

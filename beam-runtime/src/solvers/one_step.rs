@@ -296,10 +296,8 @@ impl OneStep {
         if tr.absh != abshlast {
             self.need_new_lu = true;
         }
-        if tr.absh != tr.zh {
-            rescale(&mut tr.z, tr.absh / tr.zh);
-            tr.zh = tr.absh;
-        }
+        let (_, _, mut z, _, _) = tr.parts();
+        z.scale_to(next.absh);
         next.hmin
     }
 

@@ -491,6 +491,13 @@ impl Scheme for Radau5 {
             }
             let alphn = k.alph / h;
             let betan = k.beta / h;
+            // The stage increments' rounding noise of this step, for the Newton test below
+            // (only where the weights are floored at it).
+            let noise_level = if floored {
+                STAGNATION_MARGIN * noise.increment_in_scales(h, scal)
+            } else {
+                0.0
+            };
             if first {
                 for i in 0..3 {
                     z[i].iter_mut().for_each(|v| *v = 0.0);
@@ -611,10 +618,7 @@ impl Scheme for Radau5 {
                 // converged as far as the arithmetic allows: taken, whatever its contraction.
                 // Under the floor of the velocities' weights it is at most a tenth of the error
                 // test's tolerance.
-                let at_noise = newt > 1 && floored && {
-                    let noise_level = STAGNATION_MARGIN * noise.increment_in_scales(h, scal);
-                    stage_increment_within(dw, scal, noise_level)
-                };
+                let at_noise = newt > 1 && floored && stage_increment_within(dw, scal, noise_level);
                 if newt > 1 && newt < nit && !at_noise {
                     let thq = dyno / dynold;
                     theta = if newt == 2 {
