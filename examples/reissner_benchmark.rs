@@ -79,9 +79,10 @@
 //! The reference is a second-order system with the identity for its mass, and its velocities'
 //! error weights are floored at the rounding noise of its accelerations as the solvers do for
 //! every such system (the `noise` module of `beam_runtime::solvers`). Before the floor reached
-//! identity masses the runs took about twice the steps (benchmark, 128 segments: 693 instead of
-//! 345), the integration error was 5.8e-10 m, and the stubby beam's 128-segment run took about
-//! 900 or about 2,000 steps depending on rounding: in the longer runs, after the spin-up ended,
+//! identity masses (this example at commit 7450dc7) the runs took about twice the steps
+//! (benchmark, 128 segments: 693 instead of 345), the integration error was 5.8e-10 m, and the
+//! stubby beam's 128-segment run took about 900 or about 2,000 steps depending on rounding
+//! (1,955 there): in the longer runs, after the spin-up ended,
 //! Radau IIA's Newton increments stopped shrinking at the noise and about a thousand iterations
 //! failed. It now takes 843 to 845, whatever the rounding.
 //!

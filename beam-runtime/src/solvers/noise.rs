@@ -42,7 +42,7 @@
 //! `radau5` module). The floor costs
 //! that reference some accuracy within the tolerance: on the benchmark with 32 segments at
 //! rtol 1e-9 its peak differs from the run at 1e-10 by 3.3e-9 m (6 rtol of the peak) instead
-//! of 5.8e-10 (see
+//! of 5.8e-10 (the example below at commit 7450dc7; see
 //! `flexbeam_testkit`'s `an_identity_mass_gets_the_rounding_floor`, and `cargo run --release
 //! --example reissner_benchmark` prints the runs).
 

@@ -147,7 +147,8 @@ pub struct Options {
     /// 1e-8 with the floor, and at rtol 1e-8 reaches a 100,000-step cap without it; the tips
     /// stay within 20 rtol of Radau IIA at rtol 1e-10. On the geometrically exact reference of the testkit
     /// (an identity mass) Radau IIA at rtol 1e-9 takes half the steps with the floor, at an
-    /// error of 3.3e-9 m on a 0.57 m peak instead of 5.8e-10 (`examples/reissner_benchmark.rs`).
+    /// error of 3.3e-9 m on a 0.57 m peak instead of 5.8e-10 (`examples/reissner_benchmark.rs`, and
+    /// the same example at commit 7450dc7).
     /// Where the tolerance asks for more than the noise nothing changes, and systems without
     /// second-order structure are never affected. Ignored by Dopri5.
     pub rounding_floor: bool,

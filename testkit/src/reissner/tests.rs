@@ -658,8 +658,9 @@ fn invalid_input_is_refused() {
 /// The reference is a second-order system with the identity for its mass, and its velocities'
 /// error weights are floored at the rounding noise of its accelerations as a generated beam's
 /// are. Without the floor Radau IIA at rtol 1e-9 on the stubby beam with 128 segments took
-/// 1,955 steps, or 1,790 and 2,233 with rtol changed by 1e-15 of itself (901, 2,062 and 2,161
-/// at commit ecc73b9): once its Newton increments stopped shrinking at the noise, after the
+/// 1,955 steps (`cargo run --release --example reissner_benchmark` at commit 7450dc7), and 1,790
+/// and 2,233 with rtol changed by 1e-15 of itself (this test with the identity-mass floor
+/// disabled; 901, 2,062 and 2,161 at commit ecc73b9): once its Newton increments stopped shrinking at the noise, after the
 /// spin-up, about a thousand iterations failed. With it the three runs take 843 to 845 steps,
 /// without a Newton failure (release build, `cargo test --release -p flexbeam-testkit
 /// an_identity_mass -- --nocapture`), and their tips at the end agree with a run at
