@@ -475,6 +475,18 @@ fn integer(v: &Expr) -> Option<u64> {
     }
 }
 
+/// Whether `v` is an integer literal, whatever its size: one too large for `u64` is out of
+/// range, not of the wrong kind.
+fn integer_literal(v: &Expr) -> bool {
+    match v {
+        Expr::Group(g) => integer_literal(&g.expr),
+        Expr::Lit(ExprLit {
+            lit: Lit::Int(_), ..
+        }) => true,
+        _ => false,
+    }
+}
+
 /// Checks an override of a physical parameter, with the run-time rules of `BeamParams::validate`.
 fn parameter(key: &str, v: &Expr, errs: &mut Errors) -> Option<f64> {
     let Some(x) = number(v).filter(|x| x.is_finite()) else {
@@ -555,6 +567,13 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                         format!(
                             "`elements` must be in 1..={MAX_ELEMENTS} (the number of finite \
                              elements), got {n}"
+                        ),
+                    ),
+                    None if integer_literal(v) => errs.at(
+                        v,
+                        format!(
+                            "`elements` must be in 1..={MAX_ELEMENTS} (the number of finite \
+                             elements); this literal is too large"
                         ),
                     ),
                     None => errs.at(

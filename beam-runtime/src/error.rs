@@ -53,7 +53,7 @@ pub enum Error {
         reason: String,
     },
     /// The step size fell below the smallest step resolvable at the current time.
-    #[error("step size {h:e} too small at t = {} (after {} steps)", Time(*t), stats.steps)]
+    #[error("step size {} too small at t = {} (after {} steps)", StepSize(*h), Time(*t), stats.steps)]
     StepSizeTooSmall {
         /// Time reached.
         t: f64,
@@ -63,7 +63,11 @@ pub enum Error {
         stats: Stats,
     },
     /// The Newton iteration failed repeatedly even with a fresh Jacobian and smaller steps.
-    #[error("Newton iteration failed repeatedly at t = {} with step {h:e}", Time(*t))]
+    #[error(
+        "Newton iteration failed repeatedly at t = {} with step {}",
+        Time(*t),
+        StepSize(*h)
+    )]
     NewtonFailure {
         /// Time reached.
         t: f64,
@@ -168,6 +172,20 @@ impl fmt::Display for Time {
             write!(f, "{t}")
         } else {
             write!(f, "{t:e}")
+        }
+    }
+}
+
+/// A step size in messages: scientific notation, and a step that shrank to zero says so, where
+/// `{:e}` would print a bare "0e0".
+pub(crate) struct StepSize(pub f64);
+
+impl fmt::Display for StepSize {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0 == 0.0 {
+            write!(f, "0 (it underflowed)")
+        } else {
+            write!(f, "{:e}", self.0)
         }
     }
 }
@@ -308,5 +326,18 @@ mod tests {
             "{debug}"
         );
         assert!(!debug.contains("StepSizeTooSmall"));
+    }
+
+    #[test]
+    fn a_step_that_underflowed_says_so() {
+        let failed = Error::StepSizeTooSmall {
+            t: 0.0,
+            h: 0.0,
+            stats: Stats::default(),
+        };
+        assert_eq!(
+            failed.to_string(),
+            "step size 0 (it underflowed) too small at t = 0 (after 0 steps)"
+        );
     }
 }
