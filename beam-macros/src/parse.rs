@@ -93,15 +93,27 @@ impl Parse for SystemDecl {
                 format!("{form}: write `struct {ident} {{ elements: 4, .. }}`"),
             );
             // The rest of this declaration, so that the others are expanded and this one gets
-            // its stand-in, as for an error in the braces: up to its braces (generics), or its
-            // parentheses and a `;` if one follows (a tuple struct), or its `;`.
+            // its stand-in, as for an error in the braces: up to its braces outside the angle
+            // brackets (generics, whose defaults may be braced consts), or its parentheses and
+            // a `;` if one follows (a tuple struct), or its `;`.
             let brace_span = input.step(|cursor| {
-                use proc_macro2::{Delimiter, TokenTree};
+                use proc_macro2::{Delimiter, Spacing, TokenTree};
                 let mut rest = *cursor;
+                let mut depth = 0usize;
+                let mut arrow = false;
                 while let Some((tt, next)) = rest.token_tree() {
                     rest = next;
+                    let after_dash = std::mem::take(&mut arrow);
                     match &tt {
-                        TokenTree::Group(g) if g.delimiter() == Delimiter::Brace => {
+                        TokenTree::Punct(p) if p.as_char() == '<' => depth += 1,
+                        // The `>` of `->` closes no bracket.
+                        TokenTree::Punct(p) if p.as_char() == '>' && !after_dash => {
+                            depth = depth.saturating_sub(1)
+                        }
+                        TokenTree::Punct(p) if p.as_char() == '-' => {
+                            arrow = p.spacing() == Spacing::Joint
+                        }
+                        TokenTree::Group(g) if g.delimiter() == Delimiter::Brace && depth == 0 => {
                             return Ok((g.span(), rest));
                         }
                         TokenTree::Group(g) if tuple && g.delimiter() == Delimiter::Parenthesis => {

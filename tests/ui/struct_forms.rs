@@ -4,6 +4,12 @@ flexbeam::beam_system! {
     struct Generic<T> {
         elements: 4,
     }
+    struct Braced<const N: usize = { 3 }> {
+        elements: 4,
+    }
+    struct Arrow<F: Fn() -> u8> {
+        elements: 4,
+    }
     struct Tuple(f64);
     struct Unit;
     struct NoSemicolon(f64)
@@ -14,6 +20,8 @@ flexbeam::beam_system! {
 
 fn main() {
     let _ = Fine::default();
+    let _ = Braced::default();
+    let _ = Arrow::default();
     let _ = Unit::default();
     let _ = NoSemicolon::default();
 }
