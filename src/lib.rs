@@ -172,6 +172,7 @@ pub mod prelude {
 /// those, so that a user's crate needs no dependency but this one. Not part of the public API.
 #[doc(hidden)]
 pub mod __private {
+    pub use beam_runtime::numeric::NumericKernel;
     pub use beam_runtime::{__forward_beam_system, __nalgebra};
     pub use beam_runtime::{
         Assembly, BandMatrix, BeamModel, BeamParams, Corotational, Damping, ElementKernel,

@@ -88,6 +88,13 @@ fn fallback(decl: &crate::parse::SystemDecl) -> TokenStream {
     let rt = quote::quote!(::flexbeam::__private);
     let (vis, name) = (&decl.vis, &decl.ident);
     let result = quote::quote!(::core::result::Result<Self, #rt::Error>);
+    // The assembly of the kind the declaration asks for, so that code configuring it (a tip
+    // body, gravity) type-checks too; its kernel type is the numeric beam's, any would do.
+    let assembly = if declares_free_hub(decl) {
+        quote::quote!(#rt::FreeAssembly<#rt::NumericKernel>)
+    } else {
+        quote::quote!(#rt::Assembly<#rt::NumericKernel>)
+    };
     quote::quote! {
         #vis struct #name;
         #[allow(dead_code, unused_variables, unused_mut)]
@@ -116,6 +123,8 @@ fn fallback(decl: &crate::parse::SystemDecl) -> TokenStream {
             pub fn mass_band(&self) -> &#rt::BandMatrix { ::core::unreachable!() }
             pub fn jacobian_pattern() -> &'static [(usize, usize)] { ::core::unreachable!() }
             pub fn mass_pattern() -> &'static [(usize, usize)] { ::core::unreachable!() }
+            pub fn assembly(&self) -> &#assembly { ::core::unreachable!() }
+            pub fn assembly_mut(&mut self) -> &mut #assembly { ::core::unreachable!() }
         }
         impl ::core::default::Default for #name {
             fn default() -> Self {
@@ -139,6 +148,21 @@ fn fallback(decl: &crate::parse::SystemDecl) -> TokenStream {
             }
         }
     }
+}
+
+/// Whether a declaration's `rotation` setting is a `free(..)` hub, read from its syntax alone
+/// (the declaration failed, so there is no validated configuration).
+fn declares_free_hub(decl: &crate::parse::SystemDecl) -> bool {
+    decl.settings.iter().any(|s| {
+        s.key == "rotation"
+            && match &s.value {
+                syn::Expr::Call(c) => {
+                    matches!(&*c.func, syn::Expr::Path(p) if p.path.is_ident("free"))
+                }
+                syn::Expr::Path(p) => p.path.is_ident("free"),
+                _ => false,
+            }
+    })
 }
 
 /// The macro as a function on token streams.
