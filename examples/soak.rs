@@ -20,10 +20,28 @@
 //!
 //! The drift is reported relative to the vibration's own energy, `J(0) - J_eq` with `J_eq` the
 //! Jacobi integral at rest at the equilibrium (the total, dominated by the centrifugal term, is
-//! printed too).
+//! printed too). The defaults print (release build; rows between 1000 s and 9500 s left out,
+//! wall-clock times vary):
 //!
 //! ```text
+//! first bending mode 4.5527 rad/s; axial tip stretch at equilibrium 5.143e-4 m
+//! soak: 10000 s at 6 rad/s, 20 segments, rtol 1e-6, atol 1e-9
+//! Jacobi integral at t = 0: -7.200546656177e3 J, of which vibration 3.346640e-7 J
+//!     t (s)     steps     tip uy    drift/vib   VmRSS kB   VmHWM kB    wall s
+//!     500.0      6627   6.824e-7    -3.878e-3       3644       3644       0.0
+//!    1000.0     13149  -9.960e-5    -7.753e-3       3644       3644       0.1
+//!    ...
+//!    9500.0    124029  -1.247e-5    -7.213e-2       3656       3656       0.6
+//!   10000.0    130489   9.524e-5    -7.583e-2       3656       3656       0.7
+//! done: 0.7 s wall, 130489 steps, 32 failed, 784088 f-evals, 72560 LUs
+//! Jacobi integral: worst drift 7.583e-2 of the vibration energy over the output times (-3.525e-12 of the total at the end)
+//! memory: VmRSS 3020 kB at start, 3656 kB at end, peak 3656 kB
 //! ```
+//!
+//! The drift of the Jacobi integral grows linearly, to 7.6 % of the vibration's energy (3.5e-12
+//! of the total) over about 7,200 periods of the first mode: the integrator's slow numerical
+//! damping of that mode at this tolerance, not an instability. Memory settles after the first
+//! segments.
 
 use std::time::Instant;
 

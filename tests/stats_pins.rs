@@ -15,7 +15,8 @@
 //!   elements and band matrices at 16.
 //! - The same beam on a free hub (`rotation: free(..)`, state-dependent mass) driven by a torque
 //!   law that reads the hub angle and rate, 4 and 24 elements, `t` in `[0, 3]`, for Radau IIA 5
-//!   and TR-BDF2 (dense reduced Newton matrices).
+//!   and TR-BDF2 (the reduced Newton matrix dense at 4 elements, and at 24 a band bordered by
+//!   the hub's row and column).
 //!
 //! Each beam case also pins the tip deflection `u_y` at the final time to a relative 1e-12, so
 //! that a change of the arithmetic that happens to keep the counts shows too. At t = 15.2 the

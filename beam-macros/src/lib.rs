@@ -90,13 +90,16 @@ mod validate;
 /// straight-line code; the elastic block `M` is constant and evaluated once.
 ///
 /// For each struct the expansion provides:
-/// - `ELEMENTS`, `DOF` (`3 n_e`), `STATE_SIZE` (`6 n_e`);
+/// - `ELEMENTS`, `DOF` (`3 n_e`), `STATE_SIZE` (`6 n_e`),
+///   `DERIVATION_SECONDS` (how long the symbolic derivation took in the compiler);
 /// - `default_params()` (Table I plus the overrides), `new(params) -> Result<Self, Error>`,
-///   `Default`;
-/// - `with_rotation(rotation)` and `rotation()` (not for `prescribed`; a `constant` system
-///   accepts only constant rates), `with_damping(a, b)` (only with `rayleigh`);
+///   `with_sections(params, sections)`, `Default`;
+/// - `with_rotation(rotation)`, `set_rotation(rotation)` and `rotation()` (not for
+///   `prescribed`; a `constant` system accepts only constant rates), `with_damping(a, b)`
+///   (only with `rayleigh`);
 /// - `mass_matrix()` (the constant `n x n` matrix `M`, dense) and `mass_band()` (the same in
-///   band form), `jacobian_pattern()` (the sorted structural non-zeros of `dF/dy`),
+///   band form), `jacobian_pattern()` and `mass_pattern()` (the sorted structural non-zeros of
+///   `dF/dy` and of the mass),
 ///   `assembly()` (the run-time `Assembly` of the generated element kernel) and
 ///   `assembly_mut()` (for what the assembly configures at run time: a tip body, gravity, a
 ///   tip load; FORMULATION.md §4), `assembly().static_equilibrium(..)`;
@@ -111,7 +114,8 @@ mod validate;
 /// A `free` system instead has:
 /// - `COORDINATES` (`DOF + 1`), `STATE_SIZE` (`2 (DOF + 1)`), state `[theta, q, w, q']`;
 /// - `with_hub_inertia(J)`, `hub_inertia()`, `with_initial_rate(theta0, omega0)`,
-///   `initial_rate()` (no `with_rotation`); `torque(t, y)`, `hub_coupling(q, r) -> m_tt(q)`
+///   `initial_rate()` (no `with_rotation`); `set_torque(law)` (a closure in place of the
+///   declared torque), `torque(t, y)`, `hub_coupling(q, r) -> m_tt(q)`
 ///   (writes `R(q)`), `angular_momentum(y)`;
 /// - `OdeSystem` with `MassKind::StateDependent`, `mass(t, y)` =
 ///   `diag(I, [[J_hub + m_tt(q), R(q)^T], [R(q), M]])`,

@@ -77,9 +77,9 @@ fn tip_uy(beam: &NumericBeam, sol: &Solution) -> f64 {
 #[test]
 fn the_propagated_estimate_spares_the_steps_a_fine_mesh_costs_ode15s() {
     // 64 elements, t in [0, 3], order <= 2: ode15s's estimate sees the axial stretch of the
-    // tip only one step late and answers with cascades of order-1 rejections (163 steps
-    // measured), the propagated estimate takes 94; both end on the same tip displacement to
-    // within the tolerance.
+    // tip only one step late and answers with cascades of order-1 rejections (161 steps
+    // measured by `print_the_propagated_estimate`), the propagated estimate takes 94; both end
+    // on the same tip displacement to within the tolerance.
     let cfg = NumericConfig {
         elements: 64,
         ..Default::default()
@@ -158,5 +158,46 @@ fn print_the_table() {
     ] {
         let steps = run(method, max_order, detection, 500_000).map(|s| s.stats.steps);
         println!("| {method}, max order {max_order}, detection {detection} | {steps:?} |");
+    }
+}
+
+/// The figures of `Options::propagated_estimate`: steps and tip error (against Radau IIA at a
+/// tolerance a thousand times tighter) with the propagated estimate and with `ode15s`'s, on
+/// 64 elements over `[0, 3]` at rtol 1e-3 (order <= 2) and on 16 elements over the whole
+/// scene at rtol 1e-6 (order <= 5):
+/// `cargo test --release -p beam-runtime --test solvers_beam -- --ignored --nocapture`.
+#[test]
+#[ignore = "the measurements of the propagated estimate's documentation; run on demand"]
+fn print_the_propagated_estimate() {
+    for (elements, tf, rtol, max_order) in [(64, 3.0, 1e-3, 2), (16, 15.0, 1e-6, 5)] {
+        let cfg = NumericConfig {
+            elements,
+            ..Default::default()
+        };
+        let run = |method: Method, rtol: f64, propagated: bool| {
+            let mut beam = NumericBeam::new(cfg.clone()).unwrap();
+            let y0 = vec![0.0; beam.size()];
+            let o = Options {
+                rtol,
+                atol: AbsTol::Scalar(1e-3 * rtol),
+                max_order,
+                propagated_estimate: propagated,
+                max_steps: 500_000,
+                ..Default::default()
+            };
+            let sol = integrate(method, &mut beam, 0.0, tf, &y0, &o).unwrap();
+            (sol.stats, tip_uy(&beam, &sol))
+        };
+        let (_, reference) = run(Method::Radau5, 1e-3 * rtol, true);
+        for propagated in [true, false] {
+            let (stats, tip) = run(Method::Ndf, rtol, propagated);
+            println!(
+                "{elements} elements, t in [0, {tf}], rtol {rtol:e}, order <= {max_order}, \
+                 propagated {propagated}: {} steps, tip error {:.2e} m (relative {:.2e})",
+                stats.steps,
+                (tip - reference).abs(),
+                ((tip - reference) / reference).abs()
+            );
+        }
     }
 }

@@ -30,9 +30,10 @@
 //! `|h lambda| >= 1/2`; for a large system, Ritz values near the axis on either side of it,
 //! of moduli that the steps judged can make unstable, call for the bound).
 //! Every intervention is counted in [`Stats::order_caps`](crate::Stats::order_caps). Measured
-//! on the paper's spin-up benchmark (4 elements, rtol 1e-3): NDF of maximum order 5 takes 497
-//! steps with detection and 184,132 without (BDF: 599 and 144,126); the order-2 NDF takes 497,
-//! Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES, the heat equation on 200
+//! on the paper's spin-up benchmark in the numeric formalism (4 elements, rtol 1e-3, atol 1e-6,
+//! `t` in `[0, 15]`; `cargo test --release -p beam-runtime --test solvers_beam -- --ignored
+//! --nocapture`): NDF of maximum order 5 takes 497 steps with detection and 184,132 without
+//! (BDF: 599 and 144,126); the order-2 NDF takes 497, Radau IIA 121. Problems without such eigenvalues (ROBER, HIRES, the heat equation on 200
 //! nodes of `tests/solvers.rs`: 95 steps at rtol 1e-7, as without the mechanism) are
 //! unaffected.
 //!
@@ -42,11 +43,13 @@
 //! module: for a system with [`SecondOrder`](crate::SecondOrder) structure (mass `diag(I, M_q)`,
 //! Jacobian `[[0, I], [J_q, J_v]]`, checked on the first Jacobian) the velocity block is
 //! eliminated and only `cm^2 M_q - cm cj J_v - cj^2 J_q` of size `n` is factorized (Radau IIA's
-//! complex system with the complex shift), dense below 18 coordinates and as a band matrix
-//! (band LU with partial pivoting) from there on; the band comes from
-//! [`OdeSystem::jacobian_pattern`] when the system offers it,
-//! otherwise from the non-zeros of `M_q` and of each new Jacobian. A free hub (state-dependent
-//! mass whose angle couples to every coordinate) uses the reduced matrix dense. Statistics count
+//! complex system with the complex shift), dense for small systems and as a band matrix (band
+//! LU with partial pivoting) where that costs less (at the beam's half-bandwidth 5, from 19
+//! coordinates: 7 elements); the band comes from [`OdeSystem::jacobian_pattern`] when the system
+//! offers it, otherwise from the non-zeros of `M_q` and of each new Jacobian. A free hub
+//! (state-dependent mass whose angle couples to every coordinate) has that band bordered by one
+//! dense row and column, factorized by the band LU of the elastic block and the Schur
+//! complement of the hub entry (dense below 7 elements as well). Statistics count
 //! one LU per factorization and one solve per back-substitution as before. After set-up the
 //! integrators allocate nothing per step (`tests/solvers_alloc.rs`), the eigenvalues of the
 //! stability mechanism included.
@@ -56,7 +59,8 @@
 //! [`OdeSystem::mass_pattern`], as generated systems do) gets
 //! matrices that stay zero outside them and writes only the listed entries; set-up, Jacobian
 //! evaluation and the Newton matrix then cost time in proportion to the non-zeros, not to the
-//! square of the state size (256 elements: 34 Jacobians in 2.4 ms instead of 127 ms).
+//! square of the state size (768 coordinates: the reduced Newton matrix factorized in 93 µs
+//! banded against 3.8 ms dense; `cargo bench --bench solvers`, `report/performance.md`).
 //!
 //! # Tolerances of the second-order methods
 //!
@@ -64,8 +68,8 @@
 //! do; their global error then grows like `rtol^(2/3)` and is 10-50 times rtol at 1e-6 on the
 //! stiff test set. With [`Options::proportional_tolerance`] (the default) they control it below
 //! rtol 1e-3 to `10^1.5 rtol^1.5` instead, RADAU5's device for tolerance proportionality, so
-//! that the digits follow `-log10 rtol` (TR-BDF2 at rtol 1e-6: 4.2-5.6 digits on ROBER, HIRES,
-//! VDPOL and OREGO, 3.2-4.6 with MATLAB's control). At rtol 1e-3 and above nothing changes.
+//! that the digits follow `-log10 rtol` (TR-BDF2 at rtol 1e-6: 4.3-5.6 digits on ROBER, HIRES,
+//! VDPOL and OREGO, 3.2-4.6 with MATLAB's control; `tests/stiff_test_set.rs`). At rtol 1e-3 and above nothing changes.
 //!
 //! # Where the methods depart from MATLAB's
 //!
@@ -75,8 +79,9 @@
 //! - NDF/BDF: the propagated error estimate ([`Options::propagated_estimate`], default on),
 //!   the larger of `ode15s`'s and the estimate carried through the iteration matrix; it keeps
 //!   a fine mesh's stiff axial coordinates from driving the order-1 rejection cascades of
-//!   `ode15s` (64 elements: 94 steps instead of 163; the undamped stiff oscillator at rtol
-//!   1e-5: 1,473 steps instead of 13,498, and closer to the exact solution).
+//!   `ode15s` (64 elements: 94 steps instead of 161; the undamped stiff oscillator at rtol
+//!   1e-5, order 2: 1,473 steps instead of 13,697, and closer to the exact solution; printed
+//!   by the ignored tests of `tests/solvers_beam.rs` and `tests/stiff_oscillator.rs`).
 //! - Trapezoidal rule and TR-BDF2: tolerance proportionality (above); Newton increments that
 //!   stop shrinking are accepted as converged within ten times the rounding noise a step
 //!   puts into a second-order system's velocities (the estimate of the `noise` module) or at

@@ -37,10 +37,12 @@
 //! examination of a large system's spectrum applies to the step it is made for: an order it
 //! refuses is capped there, and the iteration matrix factored again. Each intervention is counted in
 //! [`Stats::order_caps`]. On problems without such eigenvalues (chemical kinetics, diffusion)
-//! nothing changes. Measured (`tests/stiff_oscillator.rs`, `tests/solvers_beam.rs`): on the
-//! undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, BDF order 5 takes 118
-//! steps with the caps and 11,915 without (order 2: 668); on the spin-up beam benchmark at
-//! rtol 1e-3, NDF order 5 takes the 497 steps of order 2, against 184,132 without.
+//! nothing changes. Measured (the ignored `print_the_measurements` of
+//! `tests/stiff_oscillator.rs` and `print_the_table` of `tests/solvers_beam.rs`, release
+//! builds): on the undamped stiff oscillator `x'' + 10^6 x = 10^6 sin t` at rtol 1e-4, BDF
+//! order 5 takes 118 steps with the caps and 11,759 without (order 2: 668); on the spin-up
+//! beam benchmark at rtol 1e-3, NDF order 5 takes the 497 steps of order 2, against 184,132
+//! without.
 //!
 //! [`Stats::order_caps`]: crate::stats::Stats::order_caps
 

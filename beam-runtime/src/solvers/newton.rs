@@ -22,8 +22,11 @@
 //!
 //! The layout is chosen at set-up: the full matrix (no second-order structure, or a mass or
 //! Jacobian that does not have the block form above), the reduced matrix dense (small systems,
-//! wide bands, and a free hub: its angle couples to every coordinate, which makes the band full;
-//! the bordered band is not exploited), or the reduced matrix banded. The bandwidth comes from
+//! wide bands), the reduced matrix banded, or, for a free hub, whose angle couples to every
+//! coordinate, the band of the elastic coordinates bordered by the hub's dense row and column
+//! (a band LU of the elastic block and the Schur complement of the hub entry). The band pays
+//! where `3 kl (kl + ku + 1) < m^2 / 2` and `m >= 18`: at the beam's half-bandwidth 5 from 19
+//! coordinates, that is from 7 elements. The bandwidth comes from
 //! the non-zeros of `M_q`, `J_q` and `J_v` and is checked again with every new Jacobian (entries
 //! that vanish at rest may appear later); a wider band re-allocates, the only allocation after
 //! set-up and at most a few times per run.

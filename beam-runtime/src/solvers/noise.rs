@@ -26,11 +26,10 @@
 //! the magnitudes its right-hand side rounds against (`OdeSystem::rounding_scale`; the beam
 //! assemblies give the differences to the neighbouring nodes and the rotations relative to the
 //! chords): the estimate is then `eps (|J| s)` with that scale `s` instead of `|y|`. On the
-//! 16-element scene TR-BDF2 at rtol 1e-6 then takes 9,254 steps with the floor (8,910 without,
-//! 11,005 with the `|y|` estimate), while at rtol 1e-8 the floor still keeps it from crawling
-//! into a 100,000-step cap: 57,434 steps (release build, `cargo test --release --test
-//! rounding_floor -- --nocapture`; the test profile's slightly different counts are given in
-//! `tests/rounding_floor.rs`).
+//! 16-element scene (`t` in `[0, 7.5]`) TR-BDF2 at rtol 1e-6 then takes 10,986 steps with the
+//! floor, while at rtol 1e-8 the floor still keeps it from crawling into a 100,000-step cap:
+//! 57,997 steps (`cargo test --release --test rounding_floor -- --nocapture`; the test profile
+//! gives the same counts).
 //!
 //! A second-order system whose mass is the identity (`M_q = I`, as the geometrically exact
 //! reference of `flexbeam_testkit::reissner`) has the same noise and gets the same floor. It

@@ -125,10 +125,13 @@ pub struct Options {
     /// position error in a stiff coordinate (a beam's axial stretch) is small in `d`, but the
     /// next implicit step turns it into a velocity error about `1/(h gamma_k)` times larger,
     /// which `ode15s`'s estimate only sees a step later, after the step size has grown, and
-    /// answers with cascades of rejected steps at order 1. Measured on the spin-up beam at
-    /// rtol 1e-3 (order <= 2, `t` in `[0, 3]`): 64 elements take 94 steps instead of 163,
-    /// with a tip error of 9.0e-4 instead of 1.2e-3; 16 elements on the whole scene at rtol
-    /// 1e-6 (order <= 5) take 6,843 steps instead of 32,566 at the same error. On the stiff
+    /// answers with cascades of rejected steps at order 1. Measured on the spin-up beam in the
+    /// numeric formalism (atol 1e-3 rtol; `cargo test --release -p beam-runtime --test
+    /// solvers_beam -- --ignored --nocapture`, tip errors against Radau IIA at a thousandth of
+    /// the tolerance): at rtol 1e-3 (order <= 2, `t` in `[0, 3]`) 64 elements take 94 steps
+    /// instead of 161, with a relative tip error of 8.6e-4 instead of 1.2e-3; 16 elements over
+    /// `[0, 15]` at rtol 1e-6 (order <= 5) take 5,821 steps instead of 25,213, at an error of
+    /// 2.3e-3 instead of 2.9e-3. On the stiff
     /// test set the achieved digits stay within half a digit. One more linear solve per
     /// estimate. `false` gives `ode15s`'s estimate, step for step. Ignored by the other
     /// methods.

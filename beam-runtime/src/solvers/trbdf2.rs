@@ -30,7 +30,8 @@
 //!   before the step size is reduced.
 //!
 //! On the 4-element spin-up beam at rtol 1e-5 (atol 1e-3 rtol, `t` in `[0, 15.2]`) the Newton
-//! iterations drop from 25,858 to 18,264 and the Newton failures from 1,286 to 2. The error estimate of Hosea and
+//! iterations dropped from 25,858 to 18,264 and the Newton failures from 1,286 to 2 (counted
+//! in `Stats` when the last of these devices was introduced, commit 5111577). The error estimate of Hosea and
 //! Shampine, `est = (gamma-1)/3 z + 1/3 z2 - gamma/3 znew`, is filtered through the iteration
 //! matrix to behave at infinity (the method is L-stable):
 //! `err = max(||(M - d h J)^-1 M est||, ||est|| / 16)`. With a mass matrix the product
