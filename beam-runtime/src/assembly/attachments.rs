@@ -18,8 +18,11 @@
 //! ```
 //!
 //! the structure of an element's kinetic energy, so its force, Jacobian and hub terms are those
-//! of an element: `f_b = w^2 S_b - alpha R_b - 2 w G_b z'` with `S_b = m B^T s_c` and the skew
-//! `G_b = m B^T J B`.
+//! of an element: `f_b = w^2 S_b - alpha R_b - 2 w G_b z'` with `S_b = 1/2 dm_tt,b/dz` and the
+//! skew `G_b = m B^T J B`. The centrifugal terms `m_tt,b`, `S_b` and gravity take the lever
+//! turned exactly, `s_c + d (cos psi - 1, sin psi - psi)`: its foreshortening gives a spinning
+//! lever the restoring moment of a centrifugal pendulum, which the linear turn reverses
+//! (FORMULATION.md §4; `tests/tip_lever.rs`).
 //!
 //! **Point masses.** A mass `m` on the neutral axis at element coordinate `xi` of its element
 //! moves as `s = (x + Nx0(xi) e, Ny(xi) e)` with the element's shape functions. Its kinetic
@@ -62,8 +65,9 @@ pub struct TipBody {
     pub mass: f64,
     /// Rotary inertia `J_b` about the body's centre (kg m^2), finite and non-negative.
     pub rotary_inertia: f64,
-    /// Distance `d` of the body's centre beyond the tip along the beam axis (m), finite; the
-    /// lever is turned by the tip section's rotation to first order, as the element's sections.
+    /// Distance `d` of the body's centre beyond the tip along the beam axis (m), finite. The
+    /// lever turns with the tip section: to first order in the body's kinetic terms (its
+    /// constant mass matrix), exactly in its centrifugal and gravity terms.
     pub offset: f64,
 }
 
@@ -112,6 +116,7 @@ impl TipBody {
             x0: x_tip + d,
             nx: [0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
             ny: [0.0, 0.0, 0.0, 0.0, 1.0, d],
+            lever: d,
             in_element: false,
         }
     }
@@ -163,6 +168,7 @@ impl PointMass {
             x0: r_hub + self.position,
             nx: s.nx0,
             ny: s.ny,
+            lever: 0.0,
             in_element: true,
         }
     }
@@ -179,6 +185,10 @@ struct Point {
     x0: f64,
     nx: [f64; 6],
     ny: [f64; 6],
+    /// The tip body's lever `d` from the tip node (0 for a point mass): its centrifugal and
+    /// gravity terms see it turned exactly by the tip rotation, entry 5 of the element's
+    /// coordinates (see [`Point::lever_turn`]).
+    lever: f64,
     /// Whether it is part of its element for the section loads (a point mass) or an outboard
     /// body on the tip node (the tip body).
     in_element: bool,
@@ -188,6 +198,82 @@ impl Point {
     /// `s = (x0 + nx . e, ny . e)`.
     fn position(&self, e: &[f64; 6]) -> [f64; 2] {
         [self.x0 + dot6(&self.nx, e), dot6(&self.ny, e)]
+    }
+
+    /// The lever's exact turn less its linearised one, `delta = d (cos psi - 1, sin psi - psi)`,
+    /// with its first and second derivatives in the tip rotation `psi` (all zero without a
+    /// lever). The linear `B z` turns the lever `d` by `(0, d psi)` and misses its
+    /// foreshortening `-d psi^2 / 2`, of the order of the terms geometric stiffening keeps: in
+    /// the centrifugal potential `-w^2 m |s|^2 / 2` it gives the restoring moment
+    /// `w^2 m d (x_tip + u) psi` of a centrifugal pendulum, which the linear turn turns into a
+    /// softening `-w^2 m d^2 psi`. The kinetic terms in `z'` keep the linear turn: their
+    /// difference is of third order.
+    fn lever_turn(&self, e: &[f64; 6]) -> [[f64; 2]; 3] {
+        let d = self.lever;
+        let (sin, cos) = e[5].sin_cos();
+        [
+            [d * (cos - 1.0), d * (sin - e[5])],
+            [-d * sin, d * (cos - 1.0)],
+            [-d * cos, -d * sin],
+        ]
+    }
+
+    /// The centre with the lever turned exactly, `s + delta`: what the centrifugal potential
+    /// and gravity see.
+    fn turned_position(&self, e: &[f64; 6]) -> [f64; 2] {
+        let s = self.position(e);
+        if self.lever == 0.0 {
+            return s;
+        }
+        let [delta, _, _] = self.lever_turn(e);
+        [s[0] + delta[0], s[1] + delta[1]]
+    }
+
+    /// `m (ds/de)^T v` with the lever turned exactly: `m N^T v` plus the lever's part on the
+    /// tip rotation.
+    fn turned_nt(&self, e: &[f64; 6], v: [f64; 2]) -> [f64; 6] {
+        let mut out = self.nt(v);
+        if self.lever != 0.0 {
+            let [_, dd, _] = self.lever_turn(e);
+            out[5] += self.mass * (dd[0] * v[0] + dd[1] * v[1]);
+        }
+        out
+    }
+
+    /// `S = 1/2 d(m |s|^2)/de` at the exactly turned centre, the coefficient of `w^2` in the
+    /// inertial force (`m N^T s` for a point mass).
+    fn centrifugal(&self, e: &[f64; 6]) -> [f64; 6] {
+        self.turned_nt(e, self.turned_position(e))
+    }
+
+    /// `dS/de` (`m N^T N` for a point mass): with a lever, `m (ds/de)^T (ds/de)` plus
+    /// `m s . d^2 delta / dpsi^2` on the tip rotation.
+    fn centrifugal_block(&self, e: &[f64; 6]) -> Block6 {
+        let mut block = self.mass_block();
+        if self.lever != 0.0 {
+            let s = self.turned_position(e);
+            let [_, dd, d2] = self.lever_turn(e);
+            let row = self.nt(dd);
+            for a in 0..6 {
+                block[a][5] += row[a];
+                block[5][a] += row[a];
+            }
+            block[5][5] +=
+                self.mass * (dd[0] * dd[0] + dd[1] * dd[1] + s[0] * d2[0] + s[1] * d2[1]);
+        }
+        block
+    }
+
+    /// The lever's share of gravity `g_f` (floating-frame components): its potential
+    /// `-m g_f . delta`, the generalized force `m g_f . d delta/dpsi` on the tip rotation and
+    /// that force's derivative `m g_f . d^2 delta/dpsi^2` (zeros without a lever).
+    fn lever_gravity(&self, e: &[f64; 6], g: [f64; 2]) -> [f64; 3] {
+        if self.lever == 0.0 {
+            return [0.0; 3];
+        }
+        let [delta, dd, d2] = self.lever_turn(e);
+        let dot = |v: [f64; 2]| self.mass * (g[0] * v[0] + g[1] * v[1]);
+        [-dot(delta), dot(dd), dot(d2)]
     }
 
     /// `N e'`.
@@ -212,9 +298,18 @@ impl Point {
         })
     }
 
-    /// The inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')` at `(e, e')`.
+    /// The inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')` at `(e, e')`, with the
+    /// lever's exact turn in the centrifugal part `w^2 S`.
     fn inertial(&self, (w, alpha): (f64, f64), e: &[f64; 6], d: &[f64; 6]) -> [f64; 6] {
         let (s, v) = (self.position(e), self.velocity(d));
+        if self.lever != 0.0 {
+            let c = self.centrifugal(e);
+            let rest = self.nt([
+                alpha * s[1] + 2.0 * w * v[1],
+                -alpha * s[0] - 2.0 * w * v[0],
+            ]);
+            return std::array::from_fn(|a| w * w * c[a] + rest[a]);
+        }
         self.nt([
             w * w * s[0] + alpha * s[1] + 2.0 * w * v[1],
             w * w * s[1] - alpha * s[0] - 2.0 * w * v[0],
@@ -900,6 +995,9 @@ impl Attachments {
             for ((o, x), y) in out.iter_mut().zip(&self.weight_x).zip(&self.weight_y) {
                 *o += gx * x + gy * y;
             }
+            if let Some((psi, plain, _)) = self.lever_gravity(theta, q) {
+                out[psi] += plain[1];
+            }
         }
         if self.distributed.is_some() {
             for k in 0..self.elements() {
@@ -909,16 +1007,18 @@ impl Attachments {
     }
 
     /// Calls `add(i, j, value)` with the lumped points' `df/dq` (or `df/dq'` when `rates`) at
-    /// rate `w` and acceleration `alpha`, `i`, `j` global elastic coordinates:
-    /// `w^2 m N^T N - alpha G` and `-2 w G`, and the tension blocks' `w^2 C_e`.
+    /// rate `w`, acceleration `alpha` and coordinates `q`, `i`, `j` global elastic coordinates:
+    /// `w^2 dS/de - alpha G` (`dS/de = m N^T N` but for the tip body's lever) and `-2 w G`, and
+    /// the tension blocks' `w^2 C_e`.
     pub(super) fn inertial_jacobian(
         &self,
         (w, alpha): (f64, f64),
+        q: &[f64],
         rates: bool,
         mut add: impl FnMut(usize, usize, f64),
     ) {
         for p in &self.points {
-            let (g, mb) = (p.gyroscopic(), p.mass_block());
+            let (g, mb) = (p.gyroscopic(), p.centrifugal_block(&gather(q, p.element)));
             for_each_entry(p.element, FULL_BLOCK, |i, j, a, b| {
                 let v = if rates {
                     -2.0 * w * g[a][b]
@@ -942,13 +1042,15 @@ impl Attachments {
         let mut m_tt = 0.0;
         for p in &self.points {
             let k = p.element;
-            let s = p.position(&gather(q, k));
+            let e = gather(q, k);
+            let s = p.position(&e);
             for (a, v) in p.nt([-s[1], s[0]]).iter().enumerate() {
                 if let Some(g) = global(k, a) {
                     add(g, *v);
                 }
             }
-            m_tt += p.mass * (s[0] * s[0] + s[1] * s[1]);
+            let c = p.turned_position(&e);
+            m_tt += p.mass * (c[0] * c[0] + c[1] * c[1]);
         }
         if let Some(tip) = &self.tip {
             add(q.len() - 1, tip.rotary_inertia);
@@ -967,8 +1069,13 @@ impl Attachments {
         let mut h = 0.0;
         for p in &self.points {
             let k = p.element;
-            let (s, v) = (p.position(&gather(q, k)), p.velocity(&gather(qd, k)));
-            h -= 2.0 * w * p.mass * (s[0] * v[0] + s[1] * v[1]);
+            let (e, d) = (gather(q, k), gather(qd, k));
+            if p.lever == 0.0 {
+                let (s, v) = (p.position(&e), p.velocity(&d));
+                h -= 2.0 * w * p.mass * (s[0] * v[0] + s[1] * v[1]);
+            } else {
+                h -= 2.0 * w * dot6(&p.centrifugal(&e), &d);
+            }
         }
         for (k, ce) in self.tension_products(q) {
             h -= 2.0 * w * dot6(&ce, &gather(qd, k));
@@ -981,6 +1088,9 @@ impl Attachments {
             let [gx, gy] = gravity.in_frame(theta);
             let (mx, my) = self.moments(q);
             h += gy * (self.first_moment + mx) - gx * my;
+            if let Some((_, _, turned)) = self.lever_gravity(theta, q) {
+                h -= turned[0];
+            }
         }
         h + self.distributed_moment(t, q, |_, _| {})
     }
@@ -1007,14 +1117,15 @@ impl Attachments {
         for p in &self.points {
             let k = p.element;
             let (e, d) = (gather(q, k), gather(qd, k));
-            let (s, v) = (p.position(&e), p.velocity(&d));
-            let ns = p.nt(s);
-            let (g, mb) = (p.gyroscopic(), p.mass_block());
-            add(
-                Slot::Hub,
-                Slot::HubRate,
-                -2.0 * p.mass * (s[0] * v[0] + s[1] * v[1]),
-            );
+            let ns = p.centrifugal(&e);
+            let (g, mb) = (p.gyroscopic(), p.centrifugal_block(&e));
+            let sv = if p.lever == 0.0 {
+                let (s, v) = (p.position(&e), p.velocity(&d));
+                p.mass * (s[0] * v[0] + s[1] * v[1])
+            } else {
+                dot6(&ns, &d)
+            };
+            add(Slot::Hub, Slot::HubRate, -2.0 * sv);
             for a in 0..6 {
                 let Some(ga) = global(k, a) else { continue };
                 let el = Slot::Elastic(ga);
@@ -1074,6 +1185,13 @@ impl Attachments {
                 add(Slot::Elastic(g), Slot::Hub, d);
                 add(Slot::Hub, Slot::Elastic(g), d);
             }
+            // The lever's share, with `dg_f/dtheta = (g_fy, -g_fx)` and its derivative `-g_f`:
+            // the hub's `m g_theta . delta`, the tip rotation's `m g_f . d delta/dpsi`.
+            if let Some((psi, plain, turned)) = self.lever_gravity(theta, q) {
+                add(Slot::Hub, Slot::Hub, plain[0]);
+                add(Slot::Elastic(psi), Slot::Hub, turned[1]);
+                add(Slot::Hub, Slot::Elastic(psi), turned[1]);
+            }
         }
     }
 
@@ -1088,6 +1206,9 @@ impl Attachments {
         q: &[f64],
         mut add: impl FnMut(usize, usize, f64),
     ) {
+        if let Some((psi, plain, _)) = self.lever_gravity(theta, q) {
+            add(psi, psi, plain[2]);
+        }
         let Some(load) = &self.tip_load else { return };
         if load.frame == LoadFrame::Follower {
             let n = q.len();
@@ -1115,7 +1236,25 @@ impl Attachments {
         };
         let [gx, gy] = gravity.in_frame(theta);
         let (mx, my) = self.moments(q);
-        -(gx * (self.first_moment + mx) + gy * my)
+        let lever = self
+            .lever_gravity(theta, q)
+            .map_or(0.0, |(_, plain, _)| plain[0]);
+        lever - (gx * (self.first_moment + mx) + gy * my)
+    }
+
+    /// The tip body's lever under gravity at hub angle `theta` and coordinates `q`: the tip
+    /// rotation's index and [`Point::lever_gravity`] with `g_f` and with its `theta`
+    /// derivative `(g_fy, -g_fx)`; `None` without gravity or a lever.
+    fn lever_gravity(&self, theta: f64, q: &[f64]) -> Option<(usize, [f64; 3], [f64; 3])> {
+        let gravity = self.gravity.as_ref()?;
+        let body = self.points.first().filter(|p| p.lever != 0.0)?;
+        let [gx, gy] = gravity.in_frame(theta);
+        let e = gather(q, body.element);
+        Some((
+            q.len() - 1,
+            body.lever_gravity(&e, [gx, gy]),
+            body.lever_gravity(&e, [gy, -gx]),
+        ))
     }
 
     /// What the attachments inside element `k` add to its residual `M_e e'' - f_e` at time `t`,
@@ -1202,6 +1341,154 @@ mod tests {
                     assert!((qy[a] - ey[a]).abs() < 1e-14, "{rho_a:?} phi {phi} y {a}");
                 }
             }
+        }
+    }
+
+    /// Attachments of a 3-element beam with a tip body on a long lever, point masses and
+    /// gravity, and a state with large tip rotations and rates.
+    fn levered() -> (Attachments, Vec<f64>, Vec<f64>) {
+        let config = crate::numeric::NumericConfig {
+            elements: 3,
+            ..Default::default()
+        };
+        let kernel = crate::numeric::NumericBeam::kernel_of(&config).unwrap();
+        let mut a = Attachments::new(&config.params, &kernel);
+        a.set_tip_body(TipBody {
+            mass: 2.0,
+            rotary_inertia: 0.3,
+            offset: 1.5,
+        })
+        .unwrap();
+        a.set_point_masses(vec![PointMass::new(0.8, 4.0)], &config.params)
+            .unwrap();
+        a.set_gravity(Gravity { x: 6.0, y: -8.0 }).unwrap();
+        let q: Vec<f64> = (0..9).map(|i| 0.3 * ((i as f64) * 1.7).sin()).collect();
+        let qd: Vec<f64> = (0..9).map(|i| 0.5 * ((i as f64) * 0.9).cos()).collect();
+        (a, q, qd)
+    }
+
+    /// Central differences of `f: R^n -> R^m` at `x`, column `j` in `out[j]`.
+    fn differences(x: &[f64], m: usize, f: impl Fn(&[f64]) -> Vec<f64>) -> Vec<Vec<f64>> {
+        (0..x.len())
+            .map(|j| {
+                let h = 1e-6;
+                let (mut up, mut down) = (x.to_vec(), x.to_vec());
+                up[j] += h;
+                down[j] -= h;
+                let (fu, fd) = (f(&up), f(&down));
+                (0..m).map(|i| (fu[i] - fd[i]) / (2.0 * h)).collect()
+            })
+            .collect()
+    }
+
+    /// The largest difference between `exact[i][j]` and the differences' column `j`, relative
+    /// to the largest entry of the differences.
+    fn mismatch(exact: &[Vec<f64>], diff: &[Vec<f64>]) -> f64 {
+        let scale = diff.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+        let mut worst = 0.0f64;
+        for (j, col) in diff.iter().enumerate() {
+            for (i, v) in col.iter().enumerate() {
+                worst = worst.max((exact[i][j] - v).abs() / scale);
+            }
+        }
+        worst
+    }
+
+    /// The lever's terms, not only the beam's, are checked: the differences are of the
+    /// attachments' functions alone, so that the elements' stiffness does not hide them.
+    #[test]
+    fn the_attachments_derivatives_are_those_of_their_functions() {
+        let (a, q, qd) = levered();
+        let (w, alpha, t, theta) = (2.5, 0.7, 0.0, 0.4);
+        let n = q.len();
+        let force = |q: &[f64], qd: &[f64], w: f64, theta: f64| {
+            let mut out = vec![0.0; n];
+            a.add_inertial((w, alpha), q, qd, &mut out);
+            a.add_applied(t, theta, q, &mut out);
+            out
+        };
+        // df/dq and df/dq' against the inertial and applied Jacobians.
+        for rates in [false, true] {
+            let mut exact = vec![vec![0.0; n]; n];
+            a.inertial_jacobian((w, alpha), &q, rates, |i, j, v| exact[i][j] += v);
+            if !rates {
+                a.applied_jacobian(t, theta, &q, |i, j, v| exact[i][j] += v);
+            }
+            let diff = if rates {
+                differences(&qd, n, |x| force(&q, x, w, theta))
+            } else {
+                differences(&q, n, |x| force(x, &qd, w, theta))
+            };
+            let e = mismatch(&exact, &diff);
+            assert!(e < 1e-8, "rates {rates}: {e:e}");
+        }
+        // Gravity's force is minus the potential's gradient, the lever's share included.
+        let gravity_force = |q: &[f64]| {
+            let mut out = vec![0.0; n];
+            a.add_applied(t, theta, q, &mut out);
+            out
+        };
+        let grad = differences(&q, 1, |x| vec![a.potential(theta, x)]);
+        let f = gravity_force(&q);
+        for (j, g) in grad.iter().enumerate() {
+            assert!((f[j] + g[0]).abs() < 1e-8 * f[j].abs().max(1.0), "{j}");
+        }
+        // The centrifugal force at unit rate is half the gradient of the polar inertia (of
+        // about 700 kg m^2, whose differences carry a rounding error of about 1e-7).
+        let grad = differences(&q, 1, |x| vec![a.add_hub_row(x, |_, _| {})]);
+        let mut unit = vec![0.0; n];
+        a.add_inertial((1.0, 0.0), &q, &vec![0.0; n], &mut unit);
+        for (j, g) in grad.iter().enumerate() {
+            assert!(
+                (unit[j] - 0.5 * g[0]).abs() < 1e-6,
+                "{j}: {} {}",
+                unit[j],
+                g[0]
+            );
+        }
+        // The hub equation's terms over (theta, q, w, q') against their differences, and the
+        // elastic rows' hub-angle and rate columns.
+        let mut hub = vec![0.0; 2 * n + 2];
+        let mut rows_theta = vec![0.0; n];
+        let mut rows_w = vec![0.0; n];
+        a.add_hub_jacobian(t, (theta, w), (&q, &qd), |r, c, v| match (r, c) {
+            (Slot::Hub, Slot::Hub) => hub[0] += v,
+            (Slot::Hub, Slot::Elastic(g)) => hub[1 + g] += v,
+            (Slot::Hub, Slot::HubRate) => hub[1 + n] += v,
+            (Slot::Hub, Slot::ElasticRate(g)) => hub[2 + n + g] += v,
+            (Slot::Elastic(g), Slot::Hub) => rows_theta[g] += v,
+            (Slot::Elastic(g), Slot::HubRate) => rows_w[g] += v,
+            _ => {}
+        });
+        let h = |theta: f64, q: &[f64], w: f64, qd: &[f64]| a.hub_force(t, theta, q, qd, w);
+        let step = 1e-6;
+        let mut x: Vec<f64> = [&[theta][..], &q, &[w], &qd].concat();
+        let split = |x: &[f64]| (x[0], x[1..=n].to_vec(), x[n + 1], x[n + 2..].to_vec());
+        for (j, exact) in hub.iter().enumerate() {
+            let x0 = x[j];
+            x[j] = x0 + step;
+            let (th, qq, ww, dd) = split(&x);
+            let up = h(th, &qq, ww, &dd);
+            x[j] = x0 - step;
+            let (th, qq, ww, dd) = split(&x);
+            let down = h(th, &qq, ww, &dd);
+            x[j] = x0;
+            let d = (up - down) / (2.0 * step);
+            assert!(
+                (exact - d).abs() < 1e-7 * d.abs().max(1.0),
+                "hub {j}: {exact} {d}"
+            );
+        }
+        let dtheta = differences(&[theta], n, |x| force(&q, &qd, w, x[0]));
+        let dw = differences(&[w], n, |x| {
+            let mut out = vec![0.0; n];
+            a.add_inertial((x[0], 0.0), &q, &qd, &mut out);
+            out
+        });
+        for g in 0..n {
+            let (et, ew) = (dtheta[0][g], dw[0][g]);
+            assert!((rows_theta[g] - et).abs() < 1e-7 * et.abs().max(1.0), "{g}");
+            assert!((rows_w[g] - ew).abs() < 1e-7 * ew.abs().max(1.0), "{g}");
         }
     }
 

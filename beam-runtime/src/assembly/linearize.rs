@@ -143,9 +143,9 @@ impl<K: ElementKernel> Spinning<'_, K> {
             });
         }
         self.attachments
-            .inertial_jacobian((w, 0.0), false, |i, j, v| jq[(i, j)] += v);
+            .inertial_jacobian((w, 0.0), q, false, |i, j, v| jq[(i, j)] += v);
         self.attachments
-            .inertial_jacobian((w, 0.0), true, |i, j, v| jd[(i, j)] += v);
+            .inertial_jacobian((w, 0.0), q, true, |i, j, v| jd[(i, j)] += v);
         (jq, jd)
     }
 

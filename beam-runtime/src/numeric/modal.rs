@@ -1,7 +1,9 @@
 //! Small-vibration analysis of a beam spinning at a constant rate: the steady centrifugal
 //! equilibrium in the rotating frame and the natural frequencies about it, from the generalized
-//! eigenproblem `(K_t(q*) - omega^2 M) x = lambda M x` with the Coriolis coupling left out, as in
-//! Southwell's analysis (FORMULATION.md §5). [`crate::modal`] has the modes of every beam
+//! eigenproblem `K x = lambda M x`, `K` the stiffness of the linearisation about `q*` (the
+//! tangent stiffness less the centrifugal softening, `K_t(q*) - omega^2 M` for a beam without
+//! attachments), with the Coriolis coupling left out, as in Southwell's analysis
+//! (FORMULATION.md §5). [`crate::modal`] has the modes of every beam
 //! system with the Coriolis coupling kept.
 
 use nalgebra::{DMatrix, DVector};
@@ -33,23 +35,13 @@ pub fn centrifugal_equilibrium(beam: &NumericBeam, omega: f64) -> Result<DVector
 }
 
 /// Natural modes about the centrifugal equilibrium at constant rate `omega`, sorted by signed
-/// squared frequency.
+/// squared frequency: those of the stiffness `K = -df/dq` of
+/// [`Assembly::linearize`](crate::Assembly::linearize) (the tangent stiffness less the
+/// centrifugal softening, with the tension blocks of `linear_tension` and the attachments'
+/// terms) against the mass, without the Coriolis coupling.
 pub fn modes(beam: &NumericBeam, omega: f64) -> Result<Vec<Mode>, Error> {
-    let q = centrifugal_equilibrium(beam, omega)?;
-    let k = centrifugal_tangent(beam, q.as_slice(), omega);
-    generalized_modes(&k, &beam.mass_matrix())
-}
-
-/// `K_t(q) - omega^2 dS/dq`: the stiffness about a state at a constant rate. `dS/dq` is the
-/// mass matrix except for a tip body's rotary inertia, whose polar inertia about the hub does
-/// not depend on its orientation (FORMULATION.md §4).
-fn centrifugal_tangent(beam: &NumericBeam, q: &[f64], omega: f64) -> DMatrix<f64> {
-    let mut k = beam.tangent_stiffness(q) - beam.mass_matrix() * (omega * omega);
-    if let Some(tip) = beam.assembly().tip_body() {
-        let last = q.len() - 1;
-        k[(last, last)] += omega * omega * tip.rotary_inertia;
-    }
-    k
+    let lin = beam.assembly().linearize(omega)?;
+    generalized_modes(&lin.stiffness, &lin.mass)
 }
 
 /// Solves `K x = lambda M x` for symmetric `K` and symmetric positive definite `M`.
