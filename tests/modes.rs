@@ -493,6 +493,11 @@ fn linear_tension_gives_the_southwell_coefficient_on_coarse_meshes() {
         let a = beam.assembly();
         let w0 = first_bending(&a.modes(0.0, SOUTHWELL).unwrap());
         let w = first_bending(&a.modes(omega, SOUTHWELL).unwrap());
+        // `numeric::modal::modes` carries the tension blocks too (it took the mean tension's
+        // stiffness whatever the option: K_1 1.3 % high at 4 elements).
+        let numeric = modes(&beam, omega).unwrap();
+        let bending = numeric.iter().find(|m| m.axial_fraction < 0.5).unwrap();
+        assert_relative_eq!(bending.frequency, w, max_relative = 1e-9);
         (w * w - w0 * w0) / (omega * omega) + 1.0
     };
     let converged = k1(64, true);
