@@ -52,6 +52,12 @@ beam_system! {
         sections: varying,
         rotation: free(hub_inertia = 0.5, torque = no_torque),
     }
+    /// Model 3 with the averaged membrane, Timoshenko.
+    struct TaperedAveraged {
+        elements: 3,
+        membrane: averaged,
+        sections: varying,
+    }
     /// Model 3, Timoshenko, with Rayleigh damping (the linear stiffness of a varying section).
     struct TaperedDamped {
         elements: 3,
@@ -108,6 +114,17 @@ fn generated_and_numeric_tapered_beams_agree() {
         assert!(wm < 1e-12 && wf < 1e-10, "model 4: {wm:e} {wf:e}");
         let wj = jacobian_error(&mut generated, StateLayout::Prescribed);
         assert!(wj < 1e-7, "model 4 Jacobian: {wj:e}");
+
+        let mut averaged = TaperedAveraged::with_sections(p, sections.clone()).unwrap();
+        let mut num = NumericBeam::new(NumericConfig {
+            membrane: Membrane::Averaged,
+            ..numeric(3, true, 2, sections.clone())
+        })
+        .unwrap();
+        let (wm, wf) = agree(&mut averaged, &mut num, StateLayout::Prescribed);
+        assert!(wm < 1e-12 && wf < 1e-10, "averaged model 3: {wm:e} {wf:e}");
+        let wj = jacobian_error(&mut averaged, StateLayout::Prescribed);
+        assert!(wj < 1e-7, "averaged model 3 Jacobian: {wj:e}");
 
         let mut damped = TaperedDamped::with_sections(p, sections.clone()).unwrap();
         let mut num = NumericBeam::new(NumericConfig {

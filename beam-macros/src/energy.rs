@@ -223,7 +223,17 @@ pub fn strain(shape: &Shape, scene: &Scene) -> Poly {
     if scene.geometric_order >= 1 {
         let (a, c, d) = gradients(shape);
         let d2 = &d * &d;
-        u = u + &volume_integral(&(&a * &d2).scale(Rat::new(1, 2)), var::EA, var::EI, v);
+        // With model 3's averaged membrane the mean E A, as in its quartic term below: the
+        // axial energy is then E A l / 2 (u_x,x + mean d^2 / 2)^2, a square. The Gauss point's
+        // E A here with the mean there leaves a varying section's energy unbounded below
+        // (negative and quartic in the slope where E A is larger where the slope is).
+        let averaged = scene.geometric_order >= 2 && scene.averaged;
+        u = u + &volume_integral(
+            &(&a * &d2).scale(Rat::new(1, 2)),
+            var::EA,
+            var::EI,
+            v && !averaged,
+        );
         if scene.shear && scene.shear_geometric {
             let inner = &c * &c + &(&c * &d);
             u = u + &volume_integral(&(&a * &inner), var::KGA, var::KGI, v);

@@ -202,6 +202,22 @@ impl Element {
         }
     }
 
+    /// The `E A` of `U_nl11 = E A / 2 int u_x,x (u_y,x)^2`: the Gauss point's, but with the
+    /// averaged membrane of model 3 the element's mean, as in its quartic term. With the
+    /// pointwise `E A` there and the mean in `E A l / 8 (mean d^2)^2`, the axial energy of a
+    /// varying section is no square: minimised over the constant `u_x,x` it is
+    /// `l / (8 EA_m) (EA_m^2 Y^2 - X^2)` (`X = int E A d^2`, `Y = int d^2`), negative and quartic
+    /// in the slope `d` wherever `E A` is larger where the slope is, so the energy is unbounded
+    /// below. With the mean it is `E A_m l / 2 (u_x,x + Y / 2)^2`.
+    #[inline]
+    fn membrane_ea(&self, pt: &Point) -> f64 {
+        if self.terms.averaged_quartic() {
+            self.e_a
+        } else {
+            pt.e_a
+        }
+    }
+
     /// The strain-energy terms the element keeps.
     pub fn terms(&self) -> Terms {
         self.terms
@@ -282,7 +298,7 @@ impl Element {
                 dens += 0.5 * pt.kg_a * (c + d) * (c + d);
             }
             if order >= 1 {
-                dens += 0.5 * pt.e_a * a * d * d;
+                dens += 0.5 * self.membrane_ea(pt) * a * d * d;
                 if shear && self.terms.shear_geometric {
                     dens += pt.kg_a * a * (c * c + c * d);
                 }
@@ -320,8 +336,9 @@ impl Element {
                 fd += pt.kg_a * (c + d);
             }
             if order >= 1 {
-                fa += 0.5 * pt.e_a * d * d;
-                fd += pt.e_a * a * d;
+                let ea = self.membrane_ea(pt);
+                fa += 0.5 * ea * d * d;
+                fd += ea * a * d;
                 if shear && self.terms.shear_geometric {
                     fa += pt.kg_a * (c * c + c * d);
                     fc += pt.kg_a * a * (2.0 * c + d);
@@ -373,9 +390,10 @@ impl Element {
                 }
             }
             if order >= 1 {
-                h[0][3] += pt.e_a * d;
-                h[3][0] += pt.e_a * d;
-                h[3][3] += pt.e_a * a;
+                let ea = self.membrane_ea(pt);
+                h[0][3] += ea * d;
+                h[3][0] += ea * d;
+                h[3][3] += ea * a;
                 if shear && self.terms.shear_geometric {
                     h[0][2] += pt.kg_a * (2.0 * c + d);
                     h[2][0] += pt.kg_a * (2.0 * c + d);
@@ -619,6 +637,58 @@ fn gauss_xi(s: &ShapeAt) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Model 3 with the averaged membrane on a tapered element (E A twice as large at one end
+    /// as at the other): the axial energy is `E A_m l / 2 (u_x,x + mean d^2 / 2)^2`, so over
+    /// the tip's axial displacement the energy's minimum is the bending energy alone, however
+    /// large the slopes. With the Gauss points' `E A` in `U_nl11` it was unbounded below: for
+    /// the slopes below, growing towards the stiff end, the minimum over `u` was already
+    /// negative at a scale of 0.5 (slopes up to 1 rad): -1.3e5 J, against a bending energy of
+    /// 7e3 J (measured by a scan of `u` with that `E A` restored).
+    #[test]
+    fn the_averaged_membrane_is_bounded_below_on_a_taper() {
+        let p = BeamParams::default();
+        let l = 1.0;
+        let mut sec = ElementSection::uniform(&p, l);
+        let ea = sec.ea[0];
+        sec.ea = [ea, 2.0 * ea / 3.0]; // 2/3 EA_m at xi = 0, 4/3 EA_m at xi = 1
+        let terms = Terms {
+            shear: false,
+            order: 2,
+            membrane: Membrane::Averaged,
+            shear_geometric: true,
+        };
+        let el = Element::with_section(&sec, l, terms);
+        let bending = Element::with_section(&sec, l, Terms { order: 0, ..terms });
+        for scale in [0.5, 1.0, 2.0, 4.0] {
+            // The tip node deflected by `scale` and turned by `2 scale`, the root clamped: the
+            // slope grows from 0 to 2 scale towards the stiff end.
+            let e = [0.0, 0.0, 0.0, 0.0, scale, 2.0 * scale];
+            // The axial displacement that relaxes the membrane: u_x,x = -mean d^2 / 2.
+            let mean_d2: f64 = el
+                .gauss
+                .iter()
+                .map(|(w, s)| {
+                    let d = dot(&s.dny, &e) / l;
+                    w * d * d
+                })
+                .sum();
+            let relaxed = [0.0, 0.0, 0.0, -0.5 * mean_d2 * l, scale, 2.0 * scale];
+            let u_min = el.energy(&relaxed);
+            // Model 1 without axial displacement: the bending energy alone.
+            let u_bend = bending.energy(&e);
+            assert!(
+                (u_min - u_bend).abs() <= 1e-9 * u_bend,
+                "scale {scale}: {u_min} J against the bending energy {u_bend} J"
+            );
+            // And no axial displacement does better.
+            for k in -20..=20 {
+                let mut x = relaxed;
+                x[3] += 0.05 * k as f64 * mean_d2 * l;
+                assert!(el.energy(&x) >= u_bend * (1.0 - 1e-9), "scale {scale}, {k}");
+            }
+        }
+    }
 
     #[test]
     fn chord_relative_strains_are_the_strains() {
