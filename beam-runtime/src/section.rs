@@ -276,7 +276,9 @@ impl Sections {
                         add(lo + x * (hi - lo), w * (hi - lo) / l)?;
                     }
                 }
-                Ok(ElementSection::from_fit(sum, l))
+                let fit = ElementSection::from_fit(sum, l);
+                fit.check_ends(k)?;
+                Ok(fit)
             })
             .collect()
     }
@@ -346,6 +348,35 @@ impl ElementSection {
         }
     }
 
+    /// An error if a linear fit falls to zero or below at an end of element `k` (where a linear
+    /// function has its minimum): the fit of a table that jumps, or of a steep function, inside
+    /// the element. The energies would then have a negative stiffness or mass there.
+    fn check_ends(&self, k: usize) -> Result<(), Error> {
+        let fits = [
+            ("axial_stiffness", self.ea, true),
+            ("bending_stiffness", self.ei, true),
+            ("shear_stiffness", self.kga, true),
+            ("mass_per_length", self.rho_a, true),
+            ("rotary_inertia", self.rho_i, false),
+        ];
+        for (name, pair, strictly) in fits {
+            for (end, xi) in [("root", 0.0), ("tip", 1.0)] {
+                let v = Self::at(pair, xi);
+                if v < 0.0 || (strictly && v == 0.0) {
+                    return Err(Error::InvalidInput {
+                        field: "sections",
+                        reason: format!(
+                            "the linear fit of {name} over element {k} is {v:e} at its {end} \
+                             end: the sections change too abruptly within the element (use \
+                             more elements, or put the change at an element boundary)"
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// `p(xi) = mean + slope (xi - 1/2)` of one of the pairs.
     #[inline]
     pub fn at(pair: [f64; 2], xi: f64) -> f64 {
@@ -394,6 +425,25 @@ mod tests {
             assert!(b.ei[1].abs() < 1e-12 * a.ei[0]);
             assert_relative_eq!(a.phi, b.phi, max_relative = 1e-14);
         }
+    }
+
+    #[test]
+    fn a_fit_that_turns_negative_is_an_error() {
+        // A table that jumps tenfold late in the only element: the least-squares line of the
+        // bending stiffness over it falls below zero at the root end.
+        let p = params();
+        let sec = Section::of(&p);
+        let stiff = sec.scaled(10.0);
+        let table = Sections::Stations(vec![
+            (0.0, sec),
+            (0.9 * p.length, sec),
+            (0.95 * p.length, stiff),
+            (p.length, stiff),
+        ]);
+        let e = table.resolve(&p, 1).unwrap_err().to_string();
+        assert!(e.contains("element 0") && e.contains("root end"), "{e}");
+        // The same table on a mesh that resolves the jump is accepted.
+        assert!(table.resolve(&p, 20).is_ok());
     }
 
     #[test]

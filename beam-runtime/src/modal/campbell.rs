@@ -82,7 +82,11 @@ impl Campbell {
                 let gap = |i: usize| track.frequencies[i] - k * self.rates[i];
                 for i in 1..self.rates.len() {
                     let (g0, g1) = (gap(i - 1), gap(i));
-                    if g0 == 0.0 || g0.signum() != g1.signum() {
+                    // A crossing inside the interval or on its right end; on the left end
+                    // only for the first interval, so that a gap of exactly zero at a sweep
+                    // point counts once.
+                    let opposite = (g0 < 0.0 && g1 > 0.0) || (g0 > 0.0 && g1 < 0.0);
+                    if opposite || g1 == 0.0 || (i == 1 && g0 == 0.0) {
                         let s = if g0 == g1 { 0.0 } else { g0 / (g0 - g1) };
                         let rate = self.rates[i - 1] + s * (self.rates[i] - self.rates[i - 1]);
                         found.push(Crossing {
@@ -213,4 +217,34 @@ fn assign(
         }
     }
     (picked, macs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn diagram(frequencies: Vec<f64>) -> Campbell {
+        let n = frequencies.len();
+        Campbell {
+            rates: (0..n).map(|i| i as f64).collect(),
+            tracks: vec![Track {
+                frequencies,
+                axial_fractions: vec![0.0; n],
+                min_correlation: 1.0,
+            }],
+        }
+    }
+
+    #[test]
+    fn a_crossing_on_a_sweep_point_counts_once() {
+        // 1P: the gap f - Omega is 2, 0, -2 at Omega = 0, 1, 2 (the crossing on the middle
+        // point), then turns back through zero between 2 and 3.
+        let c = diagram(vec![2.0, 1.0, 0.0, 5.0]).crossings(&[1]);
+        let rates: Vec<f64> = c.iter().map(|c| c.rate).collect();
+        assert_eq!(rates, vec![1.0, 2.5]);
+        // A gap of zero at the first point counts there.
+        let c = diagram(vec![0.0, 2.0]).crossings(&[1]);
+        assert_eq!(c.len(), 1);
+        assert_eq!(c[0].rate, 0.0);
+    }
 }
