@@ -13,8 +13,10 @@
 //!   `rho A g L^4 / (8 E I)` (plus `rho A g L^2 / (2 kappa G A)` with shear), for models 1, 3
 //!   and 4, with `g` small enough that the nonlinearity is below 1e-9; the root shear and
 //!   moment balance the weight exactly.
-//! - A spinning tip mass on a stiff beam: the root's axial force is `m w^2 (L + u) +
-//!   rho A w^2 L^2 / 2` (1.7e-8 measured: the beam's own elongation, left out); a motor holding a horizontal arm with a tip mass against gravity needs
+//! - A spinning tip mass on a stiff beam: the root's axial force is `-(m w^2 (L + u) +
+//!   rho A w^2 L^2 / 2)` (the inboard part pulls the outboard one towards the hub; 1.7e-8
+//!   measured: the beam's own elongation, left out); a motor holding a horizontal arm with a
+//!   tip mass against gravity needs
 //!   `g (rho A L^2 / 2 + m L)`; a static tip load is met by `-P` and `-P L` at the root.
 //! - Static equilibrium of a free hub: an arm released at -1 rad under gravity without torque
 //!   hangs straight down, stretched by `(rho A g L^2 / 2 + m g L) / (E A)`; on a torsion spring
