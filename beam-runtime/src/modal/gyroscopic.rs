@@ -86,7 +86,7 @@ pub fn quadratic_modes(
     let pairs = if skew && mu.iter().all(|&v| v > 0.0) {
         hermitian_pairs(&a, n)
     } else {
-        general_pairs(&a, n)?
+        general_pairs(&a, n, &s)?
     };
     let (phi, mass) = (complex(&phi), complex(m));
     let mut modes: Vec<Mode> = pairs
@@ -123,8 +123,9 @@ fn hermitian_pairs(a: &DMatrix<f64>, n: usize) -> Vec<Eigenpair> {
 }
 
 /// Eigenpairs of a general real `a`: one eigenvalue of each conjugate pair (imaginary part
-/// positive), and the real eigenvalues paired by size, the larger real part kept: `n` in all.
-fn general_pairs(a: &DMatrix<f64>, n: usize) -> Result<Vec<Eigenpair>, Error> {
+/// positive), and the real eigenvalues paired by mode, the larger real part kept: `n` in all.
+/// `s` are the scales of the state's first half (`p = diag(s) eta`).
+fn general_pairs(a: &DMatrix<f64>, n: usize, s: &[f64]) -> Result<Vec<Eigenpair>, Error> {
     let mut work = a.as_slice().to_vec();
     let mut scratch = vec![0.0; 4 * n];
     let mut values = Vec::with_capacity(2 * n);
@@ -138,24 +139,61 @@ fn general_pairs(a: &DMatrix<f64>, n: usize) -> Result<Vec<Eigenpair>, Error> {
     }
     let scale = values.iter().fold(0.0f64, |acc, v| acc.max(v.norm()));
     let tol = REAL_TOLERANCE * scale;
-    let mut chosen: Vec<Complex<f64>> = values.iter().copied().filter(|v| v.im > tol).collect();
+    let mut chosen: Vec<Eigenpair> = values
+        .iter()
+        .filter(|v| v.im > tol)
+        .map(|&lambda| Ok((lambda, inverse_iteration(a, lambda, scale)?)))
+        .collect::<Result<_, Error>>()?;
     let mut reals: Vec<f64> = values
         .iter()
         .filter(|v| v.im.abs() <= tol)
         .map(|v| v.re)
         .collect();
     // Undamped divergence gives +-sigma, an overdamped mode two negative roots: either way the
-    // pair's larger real part is the one that governs the response.
-    reals.sort_by(|x, y| y.abs().total_cmp(&x.abs()));
-    for pair in reals.chunks(2) {
-        let re = pair.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        chosen.push(Complex::new(re, 0.0));
+    // pair's larger real part is the one that governs the response. The two roots of a mode
+    // share its shape (exactly without Coriolis coupling), so each root, the largest first,
+    // is paired with the remaining one whose shape `eta = p / s` is the most parallel to its
+    // own; pairing by size instead reported an overdamped mode's fast root where a divergent
+    // mode's negative root lay between its two.
+    reals.sort_by(|x, y| y.total_cmp(x));
+    let real_pairs: Vec<Eigenpair> = reals
+        .iter()
+        .map(|&re| {
+            let lambda = Complex::new(re, 0.0);
+            Ok((lambda, inverse_iteration(a, lambda, scale)?))
+        })
+        .collect::<Result<_, Error>>()?;
+    let shapes: Vec<DVector<Complex<f64>>> = real_pairs
+        .iter()
+        .map(|(_, v)| DVector::from_fn(n, |i, _| v[i] / s[i]))
+        .collect();
+    let mut taken = vec![false; real_pairs.len()];
+    for i in 0..real_pairs.len() {
+        if taken[i] {
+            continue;
+        }
+        taken[i] = true;
+        let partner = (i + 1..real_pairs.len())
+            .filter(|&j| !taken[j])
+            .max_by(|&j, &k| {
+                correlation(&shapes[i], &shapes[j]).total_cmp(&correlation(&shapes[i], &shapes[k]))
+            });
+        if let Some(j) = partner {
+            taken[j] = true;
+        }
+        chosen.push(real_pairs[i].clone());
     }
     chosen.truncate(n);
-    chosen
-        .into_iter()
-        .map(|lambda| Ok((lambda, inverse_iteration(a, lambda, scale)?)))
-        .collect()
+    Ok(chosen)
+}
+
+/// The modal assurance criterion `|x^H y|^2 / (|x|^2 |y|^2)` of two shapes.
+fn correlation(x: &DVector<Complex<f64>>, y: &DVector<Complex<f64>>) -> f64 {
+    let (xx, yy) = (x.norm_squared(), y.norm_squared());
+    if xx == 0.0 || yy == 0.0 {
+        return 0.0;
+    }
+    x.dotc(y).norm_sqr() / (xx * yy)
 }
 
 /// The eigenvector of `a` for the eigenvalue `lambda`, by inverse iteration with a shift
@@ -240,6 +278,33 @@ fn mode_from(
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// An overdamped coordinate (roots -100 and -1) beside a divergent one (10 and -12): each
+    /// mode is reported by its own governing root, -1 and 10. Pairing the real roots by size
+    /// gave -12 for the overdamped mode, the divergent mode's negative root.
+    #[test]
+    fn real_roots_are_paired_by_mode() {
+        let m = DMatrix::identity(2, 2);
+        let g = DMatrix::from_diagonal(&DVector::from_vec(vec![101.0, 2.0]));
+        let k = DMatrix::from_diagonal(&DVector::from_vec(vec![100.0, -120.0]));
+        let modes = quadratic_modes(&m, &g, &k, |_| false).unwrap();
+        let mut roots: Vec<(f64, usize)> = modes
+            .iter()
+            .map(|mode| {
+                let dominant = if mode.shape[0].norm() > mode.shape[1].norm() {
+                    0
+                } else {
+                    1
+                };
+                (mode.eigenvalue.re, dominant)
+            })
+            .collect();
+        roots.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert_relative_eq!(roots[0].0, -1.0, max_relative = 1e-9);
+        assert_eq!(roots[0].1, 0, "the overdamped coordinate's mode");
+        assert_relative_eq!(roots[1].0, 10.0, max_relative = 1e-9);
+        assert_eq!(roots[1].1, 1, "the divergent coordinate's mode");
+    }
 
     /// Two coordinates spinning at rate `w` in a frame: `x'' - 2 w y' + (k1 - w^2) x = 0`,
     /// `y'' + 2 w x' + (k2 - w^2) y = 0` (a point mass on orthotropic springs in a rotating
