@@ -18,9 +18,11 @@
 //! at 1e4 times rounding takes over with 4e-4 on the first mode), hence the tolerance 5e-5.
 
 use flexbeam::modal::ModalOptions;
+use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::modes;
 use flexbeam::numeric::{Membrane, NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
 use flexbeam::prelude::*;
+use nalgebra::{Complex, DMatrix};
 
 /// The body: 3 kg, 1 m beyond the 10 m beam's tip, no rotary inertia of its own.
 const MASS: f64 = 3.0;
@@ -143,5 +145,150 @@ fn a_lever_hanging_in_gravity_has_the_stiff_segments_statics() {
         let (a, b) = (tip_body[i], tip_segment[i]);
         println!("{name}: body {a:.6e} segment {b:.6e}");
         assert!((a - b).abs() < 5e-5 * b.abs(), "{name}: {a} against {b}");
+    }
+}
+
+fn no_torque(_t: f64, _y: &[f64]) -> f64 {
+    0.0
+}
+
+/// The same two beams on a free hub of 0.5 kg m^2.
+fn on_free_hubs() -> (NumericFreeBeam, NumericFreeBeam) {
+    let hub = || FreeHub::new(0.5, no_torque);
+    let mut body = NumericFreeBeam::new(config(LENGTH, 10, Sections::Uniform), hub()).unwrap();
+    body.assembly_mut()
+        .set_tip_body(TipBody {
+            mass: MASS,
+            rotary_inertia: 0.0,
+            offset: LEVER,
+        })
+        .unwrap();
+    let segment = with_segment();
+    let mut on_hub = NumericFreeBeam::new(segment.config().clone(), hub()).unwrap();
+    on_hub
+        .assembly_mut()
+        .set_point_masses(vec![PointMass::new(MASS, LENGTH + LEVER)])
+        .unwrap();
+    (body, on_hub)
+}
+
+#[test]
+fn a_free_hub_spins_the_lever_as_the_stiff_segment() {
+    let (body, segment) = on_free_hubs();
+    let first = |beam: &NumericFreeBeam| {
+        beam.assembly()
+            .modes(6.0, ModalOptions::default())
+            .unwrap()
+            .into_iter()
+            .find(|m| m.axial_fraction < 0.5)
+            .unwrap()
+            .frequency
+    };
+    let (a, b) = (first(&body), first(&segment));
+    assert!((a - b).abs() < 5e-5 * b, "{a} against {b} rad/s");
+}
+
+/// A free hub's mass matrix stays positive definite with the tip turned far: the body's
+/// kinetic energy is a square, so it adds no negative inertia to the hub. With the lever
+/// turned exactly in `m_tt` but linearly in the transport term `R`, the hub's effective
+/// inertia fell by about `m d (x_tip + d) psi^2` (33 psi^2 kg m^2 here, against the hub's 0.5).
+#[test]
+fn a_free_hubs_mass_stays_positive_definite_with_the_tip_turned() {
+    let (mut body, _) = on_free_hubs();
+    let n = body.size();
+    for psi in [0.1, 0.3, 0.6, 1.0] {
+        // A bent shape ending in the tip rotation psi: v = psi x^2 / (2 L), rotation psi x / L.
+        let mut y = vec![0.0; n];
+        for node in 1..=10 {
+            let x = node as f64;
+            y[1 + 3 * (node - 1) + 1] = psi * x * x / (2.0 * LENGTH);
+            y[1 + 3 * (node - 1) + 2] = psi * x / LENGTH;
+        }
+        let mut m = DMatrix::zeros(n, n);
+        body.mass(0.0, &y, &mut m);
+        let chol = m.clone().cholesky();
+        assert!(
+            chol.is_some(),
+            "psi {psi}: the mass matrix is not positive definite"
+        );
+        // The hub's effective inertia, the Schur complement of the elastic block, is at least
+        // the hub's own.
+        let c = n / 2;
+        let elastic = m.view((1, 1), (c - 1, c - 1)).into_owned();
+        let coupling = m.view((1, 0), (c - 1, 1)).into_owned();
+        let solved = elastic.cholesky().unwrap().solve(&coupling);
+        let effective = m[(0, 0)] - (coupling.transpose() * solved)[(0, 0)];
+        assert!(
+            effective >= 0.5 * (1.0 - 1e-9),
+            "psi {psi}: {effective} kg m^2"
+        );
+    }
+}
+
+/// A free hub spinning the lever with the tip turned far conserves its energy and, without
+/// gravity, its angular momentum: the body's transport and centrifugal terms come from one
+/// kinetic energy. The run starts at the centrifugal equilibrium at 3 rad/s with the velocity
+/// of the first mode, of an amplitude that turns the tip by about 0.3 rad, so that the stiff
+/// axial and shear modes stay nearly at rest; with gravity (across the rotor plane) the energy
+/// still holds.
+#[test]
+fn a_free_hub_with_the_lever_conserves_energy_and_angular_momentum() {
+    let omega = 3.0;
+    for gravity in [
+        None,
+        Some(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2)),
+    ] {
+        let (mut body, _) = on_free_hubs();
+        let q = body.assembly().centrifugal_equilibrium(omega).unwrap();
+        let first = body
+            .assembly()
+            .modes(omega, ModalOptions::default())
+            .unwrap()
+            .into_iter()
+            .find(|m| m.axial_fraction < 0.5)
+            .unwrap();
+        if let Some(g) = gravity {
+            body.assembly_mut().set_gravity(g).unwrap();
+        }
+        let n = body.size();
+        let c = n / 2;
+        let scale = 0.3 / first.shape[c - 2].norm();
+        let mut y0 = vec![0.0; n];
+        y0[1..c].copy_from_slice(&q);
+        y0[c] = omega;
+        // The motion `Re(-i a x e^{lambda t})`: at rest in the equilibrium's shape (the shape
+        // is nearly real), moving with `Re(-i a lambda x)`.
+        let turn = Complex::new(0.0, -scale);
+        for (v, x) in y0[c + 1..].iter_mut().zip(first.shape.iter()) {
+            *v = (turn * first.eigenvalue * x).re;
+        }
+        let run = body
+            .simulator()
+            .solver(Method::Radau5)
+            .rtol(1e-7)
+            .atol(1e-9)
+            .output_step(0.005)
+            .initial_state(y0)
+            .run(0.0..=0.25)
+            .unwrap();
+        let a = body.assembly();
+        let energy: Vec<f64> = run.states().iter().map(|y| a.energy(y).unwrap()).collect();
+        let momentum: Vec<f64> = run.states().iter().map(|y| a.angular_momentum(y)).collect();
+        let drift = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max((x - v[0]).abs())) / v[0].abs();
+        let (de, dh) = (drift(&energy), drift(&momentum));
+        let swing = run
+            .states()
+            .iter()
+            .fold(0.0f64, |m, y| m.max(y[c - 1].abs()));
+        println!(
+            "gravity {gravity:?}: tip rotation up to {swing:.3} rad, energy drift {de:.1e}, \
+             angular momentum {dh:.1e}, {} steps",
+            run.stats().steps
+        );
+        assert!(swing > 0.2, "{swing}");
+        assert!(de < 1e-6, "energy drift {de:e}");
+        if gravity.is_none() {
+            assert!(dh < 1e-6, "angular momentum drift {dh:e}");
+        }
     }
 }

@@ -90,7 +90,7 @@ fn fallback(decl: &crate::parse::SystemDecl) -> TokenStream {
     let result = quote::quote!(::core::result::Result<Self, #rt::Error>);
     // The assembly of the kind the declaration asks for, so that code configuring it (a tip
     // body, gravity) type-checks too; its kernel type is the numeric beam's, any would do.
-    let assembly = if declares_free_hub(decl) {
+    let assembly = if decl.free_hub {
         quote::quote!(#rt::FreeAssembly<#rt::NumericKernel>)
     } else {
         quote::quote!(#rt::Assembly<#rt::NumericKernel>)
@@ -148,21 +148,6 @@ fn fallback(decl: &crate::parse::SystemDecl) -> TokenStream {
             }
         }
     }
-}
-
-/// Whether a declaration's `rotation` setting is a `free(..)` hub, read from its syntax alone
-/// (the declaration failed, so there is no validated configuration).
-fn declares_free_hub(decl: &crate::parse::SystemDecl) -> bool {
-    decl.settings.iter().any(|s| {
-        s.key == "rotation"
-            && match &s.value {
-                syn::Expr::Call(c) => {
-                    matches!(&*c.func, syn::Expr::Path(p) if p.path.is_ident("free"))
-                }
-                syn::Expr::Path(p) => p.path.is_ident("free"),
-                _ => false,
-            }
-    })
 }
 
 /// The macro as a function on token streams.

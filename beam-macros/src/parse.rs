@@ -58,6 +58,9 @@ pub struct SystemDecl {
     /// so the expansion still gives it a stand-in type and reports only this error for it,
     /// and the other declarations of the invocation are expanded as usual.
     pub syntax_error: Option<syn::Error>,
+    /// Whether the braces say `rotation: free`, read from the tokens alone, so that a
+    /// declaration whose settings do not parse still gets the free-hub stand-in.
+    pub free_hub: bool,
 }
 
 impl Parse for SystemDecl {
@@ -139,10 +142,12 @@ impl Parse for SystemDecl {
                 brace_span,
                 settings: Vec::new(),
                 syntax_error: Some(error),
+                free_hub: false,
             });
         }
         let content;
         let brace = braced!(content in input);
+        let free_hub = says_free_hub(content.fork().parse()?);
         let (settings, syntax_error) =
             match Punctuated::<Setting, Token![,]>::parse_terminated(&content) {
                 Ok(s) => (s.into_iter().collect(), None),
@@ -166,8 +171,21 @@ impl Parse for SystemDecl {
             brace_span: brace.span.join(),
             settings,
             syntax_error,
+            free_hub,
         })
     }
+}
+
+/// Whether `tokens` hold `rotation : free` in a row.
+fn says_free_hub(tokens: proc_macro2::TokenStream) -> bool {
+    use proc_macro2::TokenTree;
+    let tokens: Vec<TokenTree> = tokens.into_iter().collect();
+    tokens.windows(3).any(|w| match w {
+        [TokenTree::Ident(key), TokenTree::Punct(colon), TokenTree::Ident(law)] => {
+            key == "rotation" && colon.as_char() == ':' && law == "free"
+        }
+        _ => false,
+    })
 }
 
 /// The whole macro input: one or more systems.

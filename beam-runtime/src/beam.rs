@@ -78,7 +78,7 @@ pub trait Simulate: BeamModel + Sized {
     /// Radau5 is the default because the report's error-against-run-time study shows it is the
     /// better choice here than the paper's NDF capped at order 2: at the paper's tolerances on
     /// the 4-element benchmark it costs about the same time (1.4 ms against 1.6 ms) with a tip
-    /// error some 200 times smaller (1e-5 m against 2e-3 m), and on 16 elements 7.3 ms against
+    /// error some 200 times smaller (1e-5 m against 2e-3 m), and on 16 elements 7.2 ms against
     /// 7.0 ms with an error 450 times smaller (4e-6 m against 1.8e-3 m; `cargo run --release
     /// --example paper`, `report/work_precision.csv`). The paper's
     /// Table III setting is `simulator().solver(Method::Ndf)` (the order cap of 2 is the

@@ -283,6 +283,23 @@ impl Sections {
             .collect()
     }
 
+    /// [`resolve`](Self::resolve) for model 4, whose energy also takes `E J4` and `kappa G I`
+    /// from fits of their own (`c E I^2 / E A` and `kappa G A E I / E A`, sampled and fitted
+    /// linearly): an error if either fit falls to zero or below at an element's end, as a
+    /// strong taper on a coarse mesh makes the fit of the convex `E I^2 / E A` do (a negative
+    /// quartic term in the strain energy).
+    pub fn resolve_model_4(
+        &self,
+        params: &BeamParams,
+        elements: usize,
+    ) -> Result<Vec<ElementSection>, Error> {
+        let sections = self.resolve(params, elements)?;
+        for (k, sec) in sections.iter().enumerate() {
+            sec.check_model_4_ends(k)?;
+        }
+        Ok(sections)
+    }
+
     /// `[a, b]` split at the stations inside it (a table's interpolant is linear on each piece,
     /// so Gauss quadrature on the pieces is exact).
     fn pieces(&self, a: f64, b: f64) -> Vec<(f64, f64)> {
@@ -352,14 +369,33 @@ impl ElementSection {
     /// function has its minimum): the fit of a table that jumps, or of a steep function, inside
     /// the element. The energies would then have a negative stiffness or mass there.
     fn check_ends(&self, k: usize) -> Result<(), Error> {
-        let fits = [
-            ("axial_stiffness", self.ea, true),
-            ("bending_stiffness", self.ei, true),
-            ("shear_stiffness", self.kga, true),
-            ("mass_per_length", self.rho_a, true),
-            ("rotary_inertia", self.rho_i, false),
-        ];
-        for (name, pair, strictly) in fits {
+        Self::check_fits(
+            k,
+            &[
+                ("axial_stiffness", self.ea, true),
+                ("bending_stiffness", self.ei, true),
+                ("shear_stiffness", self.kga, true),
+                ("mass_per_length", self.rho_a, true),
+                ("rotary_inertia", self.rho_i, false),
+            ],
+        )
+    }
+
+    /// [`check_ends`](Self::check_ends) for the fits only model 4 uses.
+    fn check_model_4_ends(&self, k: usize) -> Result<(), Error> {
+        Self::check_fits(
+            k,
+            &[
+                ("the fourth moment's E J4", self.ej4, true),
+                ("kappa G I", self.kgi, true),
+            ],
+        )
+    }
+
+    /// An error naming the first of `fits` (name, `[mean, slope]`, whether zero is excluded)
+    /// that is negative, or zero where excluded, at an end of element `k`.
+    fn check_fits(k: usize, fits: &[(&str, [f64; 2], bool)]) -> Result<(), Error> {
+        for &(name, pair, strictly) in fits {
             for (end, xi) in [("root", 0.0), ("tip", 1.0)] {
                 let v = Self::at(pair, xi);
                 if v < 0.0 || (strictly && v == 0.0) {
@@ -444,6 +480,24 @@ mod tests {
         assert!(e.contains("element 0") && e.contains("root end"), "{e}");
         // The same table on a mesh that resolves the jump is accepted.
         assert!(table.resolve(&p, 20).is_ok());
+    }
+
+    #[test]
+    fn model_4_refuses_a_fourth_moment_fit_that_turns_negative() {
+        // E I falling to a tenth along the span, on two elements: E I itself is fitted exactly,
+        // but the fit of c E I^2 / E A over the outer element falls below zero near the tip.
+        let p = params();
+        let root = Section::of(&p);
+        let tip = Section {
+            bending_stiffness: 0.1 * root.bending_stiffness,
+            ..root
+        };
+        let taper = Sections::Linear { root, tip };
+        assert!(taper.resolve(&p, 2).is_ok());
+        let e = taper.resolve_model_4(&p, 2).unwrap_err().to_string();
+        assert!(e.contains("E J4") && e.contains("element 1"), "{e}");
+        // Finer elements follow the convex E I^2 closely enough.
+        assert!(taper.resolve_model_4(&p, 8).is_ok());
     }
 
     #[test]

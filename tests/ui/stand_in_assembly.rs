@@ -1,5 +1,6 @@
 // A failed declaration's stand-in has the assembly of the kind it asks for, so that code
-// configuring it reports nothing beyond the declaration's own error.
+// configuring it reports nothing beyond the declaration's own error, also when its settings
+// do not parse.
 use flexbeam::prelude::*;
 
 fn hub_torque(_t: f64, _y: &[f64]) -> f64 {
@@ -14,6 +15,10 @@ flexbeam::beam_system! {
         elements: 0,
         rotation: free(hub_inertia = 2.0, torque = hub_torque),
     }
+    struct Garbled {
+        elements: 4 4,
+        rotation: free(hub_inertia = 2.0, torque = hub_torque),
+    }
 }
 
 fn main() {
@@ -23,4 +28,6 @@ fn main() {
     let mut hub = Hub::default();
     let _ = hub.assembly_mut().set_gravity(Gravity { x: 0.0, y: -9.81 });
     let _ = hub.assembly().hub();
+    // Settings that do not parse: the tokens still say `rotation: free`.
+    let _ = Garbled::default().assembly().hub();
 }

@@ -115,6 +115,12 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
     let damping_api = damping_api(cfg);
     let patterns = patterns(cfg);
     let traits = trait_impls(name);
+    // Model 4's energy takes E J4 and kappa G I from their own fits, which must stay positive.
+    let resolve = if cfg.geometric_order == crate::validate::FULL {
+        quote!(resolve_model_4)
+    } else {
+        quote!(resolve)
+    };
     let held = held_kernel(cfg, kernel);
     let assembly_ty = if is_free(cfg) {
         quote!(#rt::FreeAssembly<#held>)
@@ -178,7 +184,7 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
                 sections: &#rt::Sections,
             ) -> ::core::result::Result<Self, #rt::Error> {
                 params.validate()?;
-                let sections = sections.resolve(&params, #n_el)?;
+                let sections = sections.#resolve(&params, #n_el)?;
                 #make_kernel
                 #assemble
                 #tension

@@ -19,9 +19,10 @@
 //!
 //! the structure of an element's kinetic energy, so its force, Jacobian and hub terms are those
 //! of an element: `f_b = w^2 S_b - alpha R_b - 2 w G_b z'` with `S_b = 1/2 dm_tt,b/dz` and the
-//! skew `G_b = m B^T J B`. The centrifugal terms `m_tt,b`, `S_b` and gravity take the lever
-//! turned exactly, `s_c + d (cos psi - 1, sin psi - psi)`: its foreshortening gives a spinning
-//! lever the restoring moment of a centrifugal pendulum, which the linear turn reverses
+//! skew `G_b = m B^T J B`. Every undifferentiated occurrence of the centre (`m_tt,b`, `S_b`,
+//! `R_b`, gravity) takes the lever turned exactly, `c = s_c + d (cos psi - 1, sin psi - psi)`,
+//! and only its velocity stays linear: the foreshortening gives a spinning lever the restoring
+//! moment of a centrifugal pendulum, which the linear turn reverses, and `T_b` stays a square
 //! (FORMULATION.md §4; `tests/tip_lever.rs`).
 //!
 //! **Point masses.** A mass `m` on the neutral axis at element coordinate `xi` of its element
@@ -42,9 +43,10 @@
 //!
 //! **Gravity.** A constant acceleration `g` in the inertial plane has the floating-frame
 //! components `g_f(theta) = R(theta)^T g`. Its potential is `V = -int rho g_f . s dV`, linear in
-//! `q`: `V = -g_f . c - g_fx P_x . q - g_fy P_y . q`, with `c` the first moment of the undeformed
-//! mass and `P_x`, `P_y` the consistent loads of a unit acceleration along the frame's axes
-//! (`int rho N^T dV` per element, plus the tip body's `m B^T`). The generalized forces are
+//! `q` but for a tip body's lever: `V = -g_f . c - g_fx P_x . q - g_fy P_y . q - m g_f . delta`,
+//! with `c` the first moment of the undeformed mass, `P_x`, `P_y` the consistent loads of a unit
+//! acceleration along the frame's axes (`int rho N^T dV` per element, plus the tip body's
+//! `m B^T`) and `delta` the lever's exact turn less its linear one. The generalized forces are
 //! `-dV/dq` on the beam and, for a free hub, `-dV/dtheta` on the hub angle.
 
 use std::fmt;
@@ -66,8 +68,9 @@ pub struct TipBody {
     /// Rotary inertia `J_b` about the body's centre (kg m^2), finite and non-negative.
     pub rotary_inertia: f64,
     /// Distance `d` of the body's centre beyond the tip along the beam axis (m), finite. The
-    /// lever turns with the tip section: to first order in the body's kinetic terms (its
-    /// constant mass matrix), exactly in its centrifugal and gravity terms.
+    /// lever turns with the tip section: exactly in the body's position (its centrifugal,
+    /// transport and gravity terms), to first order in its velocity (its constant mass
+    /// matrix).
     pub offset: f64,
 }
 
@@ -206,7 +209,7 @@ impl Point {
     /// foreshortening `-d psi^2 / 2`, of the order of the terms geometric stiffening keeps: in
     /// the centrifugal potential `-w^2 m |s|^2 / 2` it gives the restoring moment
     /// `w^2 m d (x_tip + u) psi` of a centrifugal pendulum, which the linear turn turns into a
-    /// softening `-w^2 m d^2 psi`. The kinetic terms in `z'` keep the linear turn: their
+    /// softening `-w^2 m d^2 psi`. The centre's velocity keeps the linear turn `B z'`: the
     /// difference is of third order.
     fn lever_turn(&self, e: &[f64; 6]) -> [[f64; 2]; 3] {
         let d = self.lever;
@@ -286,7 +289,7 @@ impl Point {
         std::array::from_fn(|a| self.mass * (self.nx[a] * v[0] + self.ny[a] * v[1]))
     }
 
-    /// `m N^T N`: the mass block, also `dS/de`.
+    /// `m N^T N`: the mass block (also `dS/de` of a point without a lever).
     fn mass_block(&self) -> Block6 {
         std::array::from_fn(|a| self.nt([self.nx[a], self.ny[a]]))
     }
@@ -298,22 +301,67 @@ impl Point {
         })
     }
 
-    /// The inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')` at `(e, e')`, with the
-    /// lever's exact turn in the centrifugal part `w^2 S`.
+    /// The transport term with the lever turned exactly: `R_p = m N^T J c` (the coefficient
+    /// of `w` in the kinetic energy `1/2 m |N e' + w J c|^2`, `c` the turned centre), and
+    /// `r = m N^T J delta'` and `dr/dpsi = m N^T J delta''`, the lever's share of
+    /// `dR_p/de = G + r e5^T`. Taking `c` here as in `m_tt` keeps the body's kinetic energy a
+    /// square, so that it adds nothing negative to a free hub's effective inertia; with the
+    /// linear centre here and the turned one in `m_tt` it took about `m d (x_tip + d) psi^2`
+    /// from it.
+    fn transport(&self, e: &[f64; 6]) -> ([f64; 6], [f64; 6], [f64; 6]) {
+        let c = self.turned_position(e);
+        let [_, dd, d2] = self.lever_turn(e);
+        let turn = |v: [f64; 2]| self.nt([-v[1], v[0]]);
+        (turn(c), turn(dd), turn(d2))
+    }
+
+    /// The inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')` at `(e, e')`. With a lever,
+    /// `w^2 S - alpha R_p - 2 w G e' - w (r psi' - e5 r . e')` of the kinetic energy with the
+    /// turned centre (see [`transport`](Self::transport)): the last term is the antisymmetric
+    /// part of `w dR_p/de e'` beyond `G`.
     fn inertial(&self, (w, alpha): (f64, f64), e: &[f64; 6], d: &[f64; 6]) -> [f64; 6] {
         let (s, v) = (self.position(e), self.velocity(d));
         if self.lever != 0.0 {
             let c = self.centrifugal(e);
-            let rest = self.nt([
-                alpha * s[1] + 2.0 * w * v[1],
-                -alpha * s[0] - 2.0 * w * v[0],
-            ]);
-            return std::array::from_fn(|a| w * w * c[a] + rest[a]);
+            let (rp, r) = {
+                let (rp, r, _) = self.transport(e);
+                (rp, r)
+            };
+            let coriolis = self.nt([2.0 * w * v[1], -2.0 * w * v[0]]);
+            let r_dot = dot6(&r, d);
+            return std::array::from_fn(|a| {
+                let twist = r[a] * d[5] - if a == 5 { r_dot } else { 0.0 };
+                w * w * c[a] - alpha * rp[a] + coriolis[a] - w * twist
+            });
         }
         self.nt([
             w * w * s[0] + alpha * s[1] + 2.0 * w * v[1],
             w * w * s[1] - alpha * s[0] - 2.0 * w * v[0],
         ])
+    }
+
+    /// `df/de` and `df/de'` of [`inertial`](Self::inertial) at `(e, e')`.
+    fn inertial_blocks(
+        &self,
+        (w, alpha): (f64, f64),
+        e: &[f64; 6],
+        d: &[f64; 6],
+    ) -> (Block6, Block6) {
+        let (g, mb) = (self.gyroscopic(), self.centrifugal_block(e));
+        let mut dq: Block6 =
+            std::array::from_fn(|a| std::array::from_fn(|b| w * w * mb[a][b] - alpha * g[a][b]));
+        let mut dd: Block6 = std::array::from_fn(|a| std::array::from_fn(|b| -2.0 * w * g[a][b]));
+        if self.lever != 0.0 {
+            let (_, r, r2) = self.transport(e);
+            let r2_dot = dot6(&r2, d);
+            for a in 0..6 {
+                dq[a][5] -= alpha * r[a] + w * r2[a] * d[5];
+                dd[a][5] -= w * r[a];
+                dd[5][a] += w * r[a];
+            }
+            dq[5][5] += w * r2_dot;
+        }
+        (dq, dd)
     }
 }
 
@@ -1007,26 +1055,21 @@ impl Attachments {
     }
 
     /// Calls `add(i, j, value)` with the lumped points' `df/dq` (or `df/dq'` when `rates`) at
-    /// rate `w`, acceleration `alpha` and coordinates `q`, `i`, `j` global elastic coordinates:
-    /// `w^2 dS/de - alpha G` (`dS/de = m N^T N` but for the tip body's lever) and `-2 w G`, and
-    /// the tension blocks' `w^2 C_e`.
+    /// rate `w`, acceleration `alpha` and state `(q, q')`, `i`, `j` global elastic coordinates:
+    /// `w^2 m N^T N - alpha G` and `-2 w G` (with the tip body's lever, the derivatives of its
+    /// exactly turned terms), and the tension blocks' `w^2 C_e`.
     pub(super) fn inertial_jacobian(
         &self,
         (w, alpha): (f64, f64),
-        q: &[f64],
+        (q, qd): (&[f64], &[f64]),
         rates: bool,
         mut add: impl FnMut(usize, usize, f64),
     ) {
         for p in &self.points {
-            let (g, mb) = (p.gyroscopic(), p.centrifugal_block(&gather(q, p.element)));
-            for_each_entry(p.element, FULL_BLOCK, |i, j, a, b| {
-                let v = if rates {
-                    -2.0 * w * g[a][b]
-                } else {
-                    w * w * mb[a][b] - alpha * g[a][b]
-                };
-                add(i, j, v)
-            });
+            let k = p.element;
+            let (dq, dd) = p.inertial_blocks((w, alpha), &gather(q, k), &gather(qd, k));
+            let block = if rates { dd } else { dq };
+            for_each_entry(k, FULL_BLOCK, |i, j, a, b| add(i, j, block[a][b]));
         }
         if !rates {
             for (k, c) in self.tension.iter().enumerate() {
@@ -1043,13 +1086,12 @@ impl Attachments {
         for p in &self.points {
             let k = p.element;
             let e = gather(q, k);
-            let s = p.position(&e);
-            for (a, v) in p.nt([-s[1], s[0]]).iter().enumerate() {
+            let c = p.turned_position(&e);
+            for (a, v) in p.nt([-c[1], c[0]]).iter().enumerate() {
                 if let Some(g) = global(k, a) {
                     add(g, *v);
                 }
             }
-            let c = p.turned_position(&e);
             m_tt += p.mass * (c[0] * c[0] + c[1] * c[1]);
         }
         if let Some(tip) = &self.tip {
@@ -1063,7 +1105,8 @@ impl Attachments {
     }
 
     /// The attachments' share of the hub equation's right-hand side at time `t`: the points'
-    /// `-2 w m s . N e'`, the tension blocks' `-2 w e^T C_e e'`, gravity's `-dV/dtheta` and
+    /// `-2 w S . e'` (`m s . N e'` without a lever; with one, also the transport term's
+    /// `-(r . e') psi'`), the tension blocks' `-2 w e^T C_e e'`, gravity's `-dV/dtheta` and
     /// the moment of the tip load about the hub.
     pub(super) fn hub_force(&self, t: f64, theta: f64, q: &[f64], qd: &[f64], w: f64) -> f64 {
         let mut h = 0.0;
@@ -1074,7 +1117,9 @@ impl Attachments {
                 let (s, v) = (p.position(&e), p.velocity(&d));
                 h -= 2.0 * w * p.mass * (s[0] * v[0] + s[1] * v[1]);
             } else {
-                h -= 2.0 * w * dot6(&p.centrifugal(&e), &d);
+                // `e'^T dR_p/de e' = (r . e') psi'` (the skew `G` gives nothing).
+                let (_, r, _) = p.transport(&e);
+                h -= 2.0 * w * dot6(&p.centrifugal(&e), &d) + dot6(&r, &d) * d[5];
             }
         }
         for (k, ce) in self.tension_products(q) {
@@ -1126,12 +1171,30 @@ impl Attachments {
                 dot6(&ns, &d)
             };
             add(Slot::Hub, Slot::HubRate, -2.0 * sv);
+            // The lever's transport terms: the force's `-w (r psi' - e5 r . e')` and the hub
+            // equation's `-(r . e') psi'` (zero without a lever).
+            let (_, r, r2) = p.transport(&e);
+            let (r_dot, r2_dot) = (dot6(&r, &d), dot6(&r2, &d));
+            let at5 = |a: usize, v: f64| if a == 5 { v } else { 0.0 };
             for a in 0..6 {
                 let Some(ga) = global(k, a) else { continue };
                 let el = Slot::Elastic(ga);
-                add(el, Slot::HubRate, 2.0 * w * ns[a] - 2.0 * dot6(&g[a], &d));
-                add(Slot::Hub, el, -2.0 * w * dot6(&mb[a], &d));
-                add(Slot::Hub, Slot::ElasticRate(ga), -2.0 * w * ns[a]);
+                let twist = r[a] * d[5] - at5(a, r_dot);
+                add(
+                    el,
+                    Slot::HubRate,
+                    2.0 * w * ns[a] - 2.0 * dot6(&g[a], &d) - twist,
+                );
+                add(
+                    Slot::Hub,
+                    el,
+                    -2.0 * w * dot6(&mb[a], &d) - at5(a, r2_dot * d[5]),
+                );
+                add(
+                    Slot::Hub,
+                    Slot::ElasticRate(ga),
+                    -2.0 * w * ns[a] - r[a] * d[5] - at5(a, r_dot),
+                );
             }
         }
         for ((k, ce), (_, cd)) in self.tension_products(q).zip(self.tension_products(qd)) {
@@ -1197,8 +1260,9 @@ impl Attachments {
 
     /// Calls `add(i, j, value)` with the derivatives `d/dq_j` of the applied loads on the
     /// elastic rows `i` at time `t` and hub angle `theta`: a follower tip load's
-    /// `dF/dpsi = J F = (-F_y, F_x)` on the tip's `u` and `v` rows (gravity's and the other
-    /// frames' loads do not depend on `q`).
+    /// `dF/dpsi = J F = (-F_y, F_x)` on the tip's `u` and `v` rows, and gravity's
+    /// `m g_f . delta''` on the tip rotation of a tip body's lever (gravity's other terms and
+    /// the other frames' loads do not depend on `q`).
     pub(super) fn applied_jacobian(
         &self,
         t: f64,
@@ -1229,7 +1293,8 @@ impl Attachments {
         )
     }
 
-    /// Gravity's potential `V(theta, q) = -g_f . (c + [P_x . q, P_y . q])` (0 without gravity).
+    /// Gravity's potential `V(theta, q) = -g_f . (c + [P_x . q, P_y . q])`, less
+    /// `m g_f . delta` for a tip body's lever (0 without gravity).
     pub(super) fn potential(&self, theta: f64, q: &[f64]) -> f64 {
         let Some(gravity) = &self.gravity else {
             return 0.0;
@@ -1410,7 +1475,7 @@ mod tests {
         // df/dq and df/dq' against the inertial and applied Jacobians.
         for rates in [false, true] {
             let mut exact = vec![vec![0.0; n]; n];
-            a.inertial_jacobian((w, alpha), &q, rates, |i, j, v| exact[i][j] += v);
+            a.inertial_jacobian((w, alpha), (&q, &qd), rates, |i, j, v| exact[i][j] += v);
             if !rates {
                 a.applied_jacobian(t, theta, &q, |i, j, v| exact[i][j] += v);
             }
@@ -1433,8 +1498,8 @@ mod tests {
         for (j, g) in grad.iter().enumerate() {
             assert!((f[j] + g[0]).abs() < 1e-8 * f[j].abs().max(1.0), "{j}");
         }
-        // The centrifugal force at unit rate is half the gradient of the polar inertia (of
-        // about 700 kg m^2, whose differences carry a rounding error of about 1e-7).
+        // The centrifugal force at unit rate is half the gradient of the attachments' polar
+        // inertia (about 270 kg m^2, whose differences carry a rounding error of about 1e-7).
         let grad = differences(&q, 1, |x| vec![a.add_hub_row(x, |_, _| {})]);
         let mut unit = vec![0.0; n];
         a.add_inertial((1.0, 0.0), &q, &vec![0.0; n], &mut unit);
@@ -1445,6 +1510,23 @@ mod tests {
                 unit[j],
                 g[0]
             );
+        }
+        // The inertial force is Lagrange's from the kinetic energy's coefficients `m_tt` and
+        // `R` (what the hub row holds): `w^2/2 dm_tt/dq - alpha R - w (dR/dq - dR/dq^T) q'`.
+        let r_of = |x: &[f64]| {
+            let mut r = vec![0.0; n];
+            a.add_hub_row(x, |g, v| r[g] += v);
+            r
+        };
+        let dr = differences(&q, n, r_of);
+        let grad = differences(&q, 1, |x| vec![a.add_hub_row(x, |_, _| {})]);
+        let r0 = r_of(&q);
+        let mut f = vec![0.0; n];
+        a.add_inertial((w, alpha), &q, &qd, &mut f);
+        for i in 0..n {
+            let skew: f64 = (0..n).map(|j| (dr[j][i] - dr[i][j]) * qd[j]).sum();
+            let lagrange = 0.5 * w * w * grad[i][0] - alpha * r0[i] - w * skew;
+            assert!((f[i] - lagrange).abs() < 1e-6, "{i}: {} {lagrange}", f[i]);
         }
         // The hub equation's terms over (theta, q, w, q') against their differences, and the
         // elastic rows' hub-angle and rate columns.

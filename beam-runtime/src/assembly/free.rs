@@ -3,7 +3,8 @@
 //!
 //! With `x = [theta, q]`, `w = theta'`, `R(q) = R0 + Gh q`, `S(q) = S0 + M q`,
 //! `m_tt(q) = ∫rho |s|^2 dV` (plus the lumped points' and, with the linear tension, the
-//! elements' `e^T C_e e`, FORMULATION.md §3):
+//! elements' `e^T C_e e`, FORMULATION.md §3; a tip body's lever adds terms of its exact turn
+//! to `R`, `S` and `m_tt`, FORMULATION.md §4):
 //!
 //! ```text
 //! [ J_hub + m_tt(q)   R(q)^T ] [ theta'' ]   [ tau(t, y) - 2 w S(q)^T q'          ]

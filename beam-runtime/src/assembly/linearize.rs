@@ -143,9 +143,9 @@ impl<K: ElementKernel> Spinning<'_, K> {
             });
         }
         self.attachments
-            .inertial_jacobian((w, 0.0), q, false, |i, j, v| jq[(i, j)] += v);
+            .inertial_jacobian((w, 0.0), (q, qd), false, |i, j, v| jq[(i, j)] += v);
         self.attachments
-            .inertial_jacobian((w, 0.0), q, true, |i, j, v| jd[(i, j)] += v);
+            .inertial_jacobian((w, 0.0), (q, qd), true, |i, j, v| jd[(i, j)] += v);
         (jq, jd)
     }
 
@@ -345,8 +345,8 @@ impl<K: HubKernel> FreeAssembly<K> {
         let kernel = self.kernel();
         let mut r = vec![0.0; n];
         let j_t = self.hub().hub_inertia + self.hub_coupling(&q, &mut r);
-        // S(q) = S0 + M q, the centrifugal force at unit rate (the inertial force at rest),
-        // the tip body's included.
+        // S(q), the centrifugal force at unit rate (the inertial force at rest): S0 + M q for
+        // the beam, the tip body's exactly turned lever included.
         let mut s = vec![0.0; n];
         for k in 0..kernel.elements() {
             let mut se = [0.0; 6];

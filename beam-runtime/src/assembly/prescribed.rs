@@ -378,7 +378,7 @@ impl<K: ElementKernel> Assembly<K> {
             }
         }
         for (rates, col) in [(false, col_q), (true, col_qd)] {
-            attachments.inertial_jacobian((w, alpha), q, rates, |i, j, v| {
+            attachments.inertial_jacobian((w, alpha), (q, qd), rates, |i, j, v| {
                 jac[(row0 + i, col + j)] += v
             });
         }
@@ -521,8 +521,10 @@ pub(super) fn add_force_bands<K: ElementKernel>(
         jv.add_block(r0, skip, &bd);
     }
     let o = offset;
-    attachments.inertial_jacobian((w, alpha), q, false, |i, j, v| jq.add(o + i, o + j, v));
-    attachments.inertial_jacobian((w, alpha), q, true, |i, j, v| jv.add(o + i, o + j, v));
+    attachments.inertial_jacobian((w, alpha), (q, qd), false, |i, j, v| {
+        jq.add(o + i, o + j, v)
+    });
+    attachments.inertial_jacobian((w, alpha), (q, qd), true, |i, j, v| jv.add(o + i, o + j, v));
 }
 
 impl<K: ElementKernel> BeamModel for Assembly<K> {

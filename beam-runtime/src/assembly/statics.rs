@@ -462,7 +462,10 @@ impl<K: HubKernel> FreeAssembly<K> {
             });
         }
         let attachments = self.attachments();
-        attachments.inertial_jacobian((w, 0.0), q, false, |a, b, v| j[(1 + a, 1 + b)] += v);
+        let zero = vec![0.0; q.len()];
+        attachments.inertial_jacobian((w, 0.0), (q, &zero), false, |a, b, v| {
+            j[(1 + a, 1 + b)] += v
+        });
         let index = |s: Slot| match s {
             Slot::Hub => Some(0),
             Slot::Elastic(g) => Some(1 + g),

@@ -80,21 +80,27 @@ impl Campbell {
             let k = f64::from(order);
             for (mode, track) in self.tracks.iter().enumerate() {
                 let gap = |i: usize| track.frequencies[i] - k * self.rates[i];
+                // Each sweep point where the gap is exactly zero counts once, and each sign
+                // change strictly inside an interval once, where the linear interpolant of the
+                // gap vanishes.
+                let mut at = |rate: f64| {
+                    found.push(Crossing {
+                        order,
+                        mode,
+                        rate,
+                        frequency: k * rate,
+                    })
+                };
                 for i in 1..self.rates.len() {
                     let (g0, g1) = (gap(i - 1), gap(i));
-                    // A crossing inside the interval or on its right end; on the left end
-                    // only for the first interval, so that a gap of exactly zero at a sweep
-                    // point counts once.
-                    let opposite = (g0 < 0.0 && g1 > 0.0) || (g0 > 0.0 && g1 < 0.0);
-                    if opposite || g1 == 0.0 || (i == 1 && g0 == 0.0) {
-                        let s = if g0 == g1 { 0.0 } else { g0 / (g0 - g1) };
-                        let rate = self.rates[i - 1] + s * (self.rates[i] - self.rates[i - 1]);
-                        found.push(Crossing {
-                            order,
-                            mode,
-                            rate,
-                            frequency: k * rate,
-                        });
+                    let (r0, r1) = (self.rates[i - 1], self.rates[i]);
+                    if i == 1 && g0 == 0.0 {
+                        at(r0);
+                    }
+                    if g1 == 0.0 {
+                        at(r1);
+                    } else if (g0 < 0.0 && g1 > 0.0) || (g0 > 0.0 && g1 < 0.0) {
+                        at(r0 + g0 / (g0 - g1) * (r1 - r0));
                     }
                 }
             }
@@ -246,5 +252,9 @@ mod tests {
         let c = diagram(vec![0.0, 2.0]).crossings(&[1]);
         assert_eq!(c.len(), 1);
         assert_eq!(c[0].rate, 0.0);
+        // Two consecutive points on the order line: each once.
+        let c = diagram(vec![1.0, 1.0, 2.0, 4.0]).crossings(&[1]);
+        let rates: Vec<f64> = c.iter().map(|c| c.rate).collect();
+        assert_eq!(rates, vec![1.0, 2.0]);
     }
 }

@@ -3,7 +3,8 @@
 //! FORMULATION.md §4).
 //!
 //! With `x = [theta, q]`, `w = theta'`, `R(q) = R0 + Gh q`, `S(q) = S0 + M q` and
-//! `m_tt(q) = ∫rho |s|^2 dV`:
+//! `m_tt(q) = ∫rho |s|^2 dV` (a tip body's lever adds the terms of its exact turn,
+//! FORMULATION.md §4):
 //!
 //! ```text
 //! [ J_hub + m_tt(q)   R(q)^T ] [ theta'' ]   [ tau(t, y) - 2 w S(q)^T q'               ]

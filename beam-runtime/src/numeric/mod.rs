@@ -148,7 +148,13 @@ impl NumericBeam {
             membrane: config.membrane,
             shear_geometric: config.shear_geometric,
         };
-        let sections = config.sections.resolve(&config.params, config.elements)?;
+        let sections = if config.geometric_order == GEOMETRIC_ORDER_FULL {
+            config
+                .sections
+                .resolve_model_4(&config.params, config.elements)?
+        } else {
+            config.sections.resolve(&config.params, config.elements)?
+        };
         // A uniform beam shares one element (and one model-1 element) between all.
         let distinct = if config.sections.is_uniform() {
             &sections[..1]

@@ -24,7 +24,8 @@ pub struct Mode {
     pub shape: DVector<f64>,
 }
 
-/// The centrifugal equilibrium `dU/dq = omega^2 (S0 + M q)` at constant rate `omega`
+/// The centrifugal equilibrium `dU/dq = omega^2 S(q)` (`S0 + M q` for the beam alone) at
+/// constant rate `omega`
 /// ([`Assembly::centrifugal_equilibrium`](crate::Assembly::centrifugal_equilibrium), which every
 /// beam system has; with a tip body, its centrifugal force too; gravity and a tip load are left
 /// out: see [`Assembly::static_equilibrium`](crate::Assembly::static_equilibrium) for them).
