@@ -314,7 +314,9 @@ pub enum Damping {
     /// No damping (the paper's benchmark).
     #[default]
     None,
-    /// Rayleigh damping `C = a M + b K0`, `K0` the linear (model 1) stiffness.
+    /// Rayleigh damping `C = a M + b K0`, `K0` the linear (model 1) stiffness of the floating
+    /// frame, constant also for chord-frame kernels, where `b K0` also damps the elements'
+    /// rigid rotation (FORMULATION.md §3, "Rayleigh damping").
     Rayleigh {
         /// Mass-proportional coefficient (1/s).
         a: f64,
