@@ -21,8 +21,9 @@
 //!   moment about the root exactly.
 //!
 //! And agreement: generated kernels against the numeric formalism's on tapered beams (mass,
-//! right-hand side, analytic Jacobian against differences), prescribed and free hub, model 3 and
-//! model 4, damped, for a linear taper and for a table of stations with a kink inside an element.
+//! right-hand side, analytic Jacobian against differences), prescribed and free hub, model 3
+//! (with either membrane) and model 4, in the floating frame and in the chord frames, damped,
+//! for a linear taper and for a table of stations with a kink inside an element.
 
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::{Membrane, NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
@@ -57,6 +58,24 @@ beam_system! {
         elements: 3,
         membrane: averaged,
         sections: varying,
+    }
+    /// Model 4 in the chord frames, Timoshenko, averaged membrane.
+    struct TaperedChord {
+        elements: 3,
+        geometric_order: full,
+        membrane: averaged,
+        corotational: true,
+        sections: varying,
+    }
+    /// Model 4 in the chord frames on a free hub, Euler-Bernoulli.
+    struct TaperedChordArm {
+        elements: 3,
+        shear: false,
+        geometric_order: full,
+        membrane: averaged,
+        corotational: true,
+        sections: varying,
+        rotation: free(hub_inertia = 0.5, torque = no_torque),
     }
     /// Model 3, Timoshenko, with Rayleigh damping (the linear stiffness of a varying section).
     struct TaperedDamped {
@@ -136,6 +155,42 @@ fn generated_and_numeric_tapered_beams_agree() {
         assert!(wm < 1e-12 && wf < 1e-10, "damped model 3: {wm:e} {wf:e}");
         let wj = jacobian_error(&mut damped, StateLayout::Prescribed);
         assert!(wj < 1e-7, "damped model 3 Jacobian: {wj:e}");
+
+        let mut chord = TaperedChord::with_sections(p, sections.clone()).unwrap();
+        let config = NumericConfig {
+            membrane: Membrane::Averaged,
+            corotational: true,
+            ..numeric(3, true, GEOMETRIC_ORDER_FULL, sections.clone())
+        };
+        let mut num = NumericBeam::new(config).unwrap();
+        let (wm, wf) = agree(&mut chord, &mut num, StateLayout::Prescribed);
+        assert!(
+            wm < 1e-12 && wf < 1e-10,
+            "chord-frame model 4: {wm:e} {wf:e}"
+        );
+        let wj = jacobian_error(&mut chord, StateLayout::Prescribed);
+        assert!(wj < 1e-7, "chord-frame model 4 Jacobian: {wj:e}");
+
+        let mut chord_arm = TaperedChordArm::with_sections(p, sections.clone()).unwrap();
+        let hub = FreeHub {
+            hub_inertia: 0.5,
+            torque: std::sync::Arc::new(no_torque),
+            theta0: 0.0,
+            omega0: 0.0,
+        };
+        let config = NumericConfig {
+            membrane: Membrane::Averaged,
+            corotational: true,
+            ..numeric(3, false, GEOMETRIC_ORDER_FULL, sections.clone())
+        };
+        let mut num = NumericFreeBeam::new(config, hub).unwrap();
+        let (wm, wf) = agree(&mut chord_arm, &mut num, StateLayout::FreeHub);
+        assert!(
+            wm < 1e-12 && wf < 1e-10,
+            "chord-frame free hub: {wm:e} {wf:e}"
+        );
+        let wj = jacobian_error(&mut chord_arm, StateLayout::FreeHub);
+        assert!(wj < 1e-7, "chord-frame free hub Jacobian: {wj:e}");
 
         let mut arm = TaperedArm::with_sections(p, sections.clone()).unwrap();
         let hub = FreeHub {
