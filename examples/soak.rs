@@ -28,14 +28,14 @@
 //! soak: 10000 s at 6 rad/s, 20 segments, rtol 1e-6, atol 1e-9
 //! Jacobi integral at t = 0: -7.200546656177e3 J, of which vibration 3.346640e-7 J
 //!     t (s)     steps     tip uy    drift/vib   VmRSS kB   VmHWM kB    wall s
-//!     500.0      6627   6.824e-7    -3.878e-3       3644       3644       0.0
-//!    1000.0     13149  -9.960e-5    -7.753e-3       3644       3644       0.1
+//!     500.0      6629   6.829e-7    -3.881e-3       3448       3448       0.0
+//!    1000.0     13150  -9.960e-5    -7.756e-3       3452       3452       0.1
 //!    ...
-//!    9500.0    124029  -1.247e-5    -7.213e-2       3656       3656       0.6
-//!   10000.0    130489   9.524e-5    -7.583e-2       3656       3656       0.7
-//! done: 0.7 s wall, 130489 steps, 32 failed, 784088 f-evals, 72560 LUs
-//! Jacobi integral: worst drift 7.583e-2 of the vibration energy over the output times (-3.525e-12 of the total at the end)
-//! memory: VmRSS 3020 kB at start, 3656 kB at end, peak 3656 kB
+//!    9500.0    124030  -1.247e-5    -7.214e-2       3460       3460       0.7
+//!   10000.0    130490   9.524e-5    -7.584e-2       3460       3460       0.8
+//! done: 0.8 s wall, 130490 steps, 33 failed, 784006 f-evals, 72570 LUs
+//! Jacobi integral: worst drift 7.584e-2 of the vibration energy over the output times (-3.525e-12 of the total at the end)
+//! memory: VmRSS 2916 kB at start, 3460 kB at end, peak 3460 kB
 //! ```
 //!
 //! The drift of the Jacobi integral grows linearly, to 7.6 % of the vibration's energy (3.5e-12
@@ -92,7 +92,7 @@ fn main() -> Result<(), Error> {
         ..NumericConfig::default()
     })?;
 
-    // Equilibrium plus the first bending mode, scaled to a 0.1 m tip deflection.
+    // Equilibrium plus the first bending mode, scaled to the tip deflection `tip`.
     let n = Spinning::DOF;
     let q_eq = centrifugal_equilibrium(&reference, OMEGA)?;
     let all = modes(&reference, OMEGA)?;
