@@ -211,24 +211,24 @@ fn a_free_hubs_mass_stays_positive_definite_with_the_tip_turned() {
             chol.is_some(),
             "psi {psi}: the mass matrix is not positive definite"
         );
-        // The hub's effective inertia, the Schur complement of the elastic block, is at least
-        // the hub's own.
+        // The hub's effective inertia, the Schur complement of the elastic block in the mass of
+        // `[w, q']` (rows from `c` on, the hub's first), is at least the hub's own: the rest of
+        // the kinetic energy is a square. The subtraction cancels about 760 kg m^2, so 1e-6
+        // kg m^2 is left for rounding.
         let c = n / 2;
-        let elastic = m.view((1, 1), (c - 1, c - 1)).into_owned();
-        let coupling = m.view((1, 0), (c - 1, 1)).into_owned();
+        let elastic = m.view((c + 1, c + 1), (c - 1, c - 1)).into_owned();
+        let coupling = m.view((c + 1, c), (c - 1, 1)).into_owned();
         let solved = elastic.cholesky().unwrap().solve(&coupling);
-        let effective = m[(0, 0)] - (coupling.transpose() * solved)[(0, 0)];
-        assert!(
-            effective >= 0.5 * (1.0 - 1e-9),
-            "psi {psi}: {effective} kg m^2"
-        );
+        let effective = m[(c, c)] - (coupling.transpose() * solved)[(0, 0)];
+        println!("psi {psi}: effective hub inertia {effective:.6} kg m^2");
+        assert!(effective >= 0.5 - 1e-6, "psi {psi}: {effective} kg m^2");
     }
 }
 
 /// A free hub spinning the lever with the tip turned far conserves its energy and, without
 /// gravity, its angular momentum: the body's transport and centrifugal terms come from one
 /// kinetic energy. The run starts at the centrifugal equilibrium at 3 rad/s with the velocity
-/// of the first mode, of an amplitude that turns the tip by about 0.3 rad, so that the stiff
+/// of the first mode, of an amplitude that turns the tip by about 0.25 rad, so that the stiff
 /// axial and shear modes stay nearly at rest; with gravity (across the rotor plane) the energy
 /// still holds.
 #[test]

@@ -283,19 +283,21 @@ impl Sections {
             .collect()
     }
 
-    /// [`resolve`](Self::resolve) for model 4, whose energy also takes `E J4` and `kappa G I`
-    /// from fits of their own (`c E I^2 / E A` and `kappa G A E I / E A`, sampled and fitted
-    /// linearly): an error if either fit falls to zero or below at an element's end, as a
-    /// strong taper on a coarse mesh makes the fit of the convex `E I^2 / E A` do (a negative
-    /// quartic term in the strain energy).
+    /// [`resolve`](Self::resolve) for model 4, whose energy also takes `E J4` and, with the
+    /// shear strain's geometric part (`shear_geometric`: Timoshenko elements keeping it),
+    /// `kappa G I` from fits of their own (`c E I^2 / E A` and `kappa G A E I / E A`, sampled
+    /// and fitted linearly): an error if such a fit falls to zero or below at an element's
+    /// end, as a strong taper on a coarse mesh makes the fit of the convex `E I^2 / E A` do (a
+    /// negative quartic term in the strain energy).
     pub fn resolve_model_4(
         &self,
         params: &BeamParams,
         elements: usize,
+        shear_geometric: bool,
     ) -> Result<Vec<ElementSection>, Error> {
         let sections = self.resolve(params, elements)?;
         for (k, sec) in sections.iter().enumerate() {
-            sec.check_model_4_ends(k)?;
+            sec.check_model_4_ends(k, shear_geometric)?;
         }
         Ok(sections)
     }
@@ -381,15 +383,14 @@ impl ElementSection {
         )
     }
 
-    /// [`check_ends`](Self::check_ends) for the fits only model 4 uses.
-    fn check_model_4_ends(&self, k: usize) -> Result<(), Error> {
-        Self::check_fits(
-            k,
-            &[
-                ("the fourth moment's E J4", self.ej4, true),
-                ("kappa G I", self.kgi, true),
-            ],
-        )
+    /// [`check_ends`](Self::check_ends) for the fits only model 4 uses: `E J4`, and
+    /// `kappa G I` where the shear strain's geometric part needs it.
+    fn check_model_4_ends(&self, k: usize, shear_geometric: bool) -> Result<(), Error> {
+        Self::check_fits(k, &[("the fourth moment's E J4", self.ej4, true)])?;
+        if shear_geometric {
+            Self::check_fits(k, &[("kappa G I", self.kgi, true)])?;
+        }
+        Ok(())
     }
 
     /// An error naming the first of `fits` (name, `[mean, slope]`, whether zero is excluded)
@@ -494,10 +495,22 @@ mod tests {
         };
         let taper = Sections::Linear { root, tip };
         assert!(taper.resolve(&p, 2).is_ok());
-        let e = taper.resolve_model_4(&p, 2).unwrap_err().to_string();
+        let e = taper.resolve_model_4(&p, 2, true).unwrap_err().to_string();
         assert!(e.contains("E J4") && e.contains("element 1"), "{e}");
         // Finer elements follow the convex E I^2 closely enough.
-        assert!(taper.resolve_model_4(&p, 8).is_ok());
+        assert!(taper.resolve_model_4(&p, 8, true).is_ok());
+        // kappa G I (the product kappa G A E I / E A, falling from 1 to 0.015) turns negative
+        // on the outer of two elements, while E J4 stays positive: an error only where the
+        // shear strain's geometric part uses it.
+        let tip = Section {
+            bending_stiffness: 0.3 * root.bending_stiffness,
+            shear_stiffness: 0.05 * root.shear_stiffness,
+            ..root
+        };
+        let taper = Sections::Linear { root, tip };
+        assert!(taper.resolve_model_4(&p, 2, false).is_ok());
+        let e = taper.resolve_model_4(&p, 2, true).unwrap_err().to_string();
+        assert!(e.contains("kappa G I") && e.contains("element 1"), "{e}");
     }
 
     #[test]

@@ -117,9 +117,10 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
     let traits = trait_impls(name);
     // Model 4's energy takes E J4 and kappa G I from their own fits, which must stay positive.
     let resolve = if cfg.geometric_order == crate::validate::FULL {
-        quote!(resolve_model_4)
+        let shear_geometric = cfg.shear && cfg.shear_geometric;
+        quote!(resolve_model_4(&params, #n_el, #shear_geometric))
     } else {
-        quote!(resolve)
+        quote!(resolve(&params, #n_el))
     };
     let held = held_kernel(cfg, kernel);
     let assembly_ty = if is_free(cfg) {
@@ -184,7 +185,7 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
                 sections: &#rt::Sections,
             ) -> ::core::result::Result<Self, #rt::Error> {
                 params.validate()?;
-                let sections = sections.#resolve(&params, #n_el)?;
+                let sections = sections.#resolve?;
                 #make_kernel
                 #assemble
                 #tension

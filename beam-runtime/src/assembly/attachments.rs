@@ -23,7 +23,9 @@
 //! `R_b`, gravity) takes the lever turned exactly, `c = s_c + d (cos psi - 1, sin psi - psi)`,
 //! and only its velocity stays linear: the foreshortening gives a spinning lever the restoring
 //! moment of a centrifugal pendulum, which the linear turn reverses, and `T_b` stays a square
-//! (FORMULATION.md §4; `tests/tip_lever.rs`).
+//! (FORMULATION.md §4; `tests/tip_lever.rs`). `R_b` then depends on `psi` beyond `G_b z`,
+//! which adds `-w (r psi' - e3 r . z')` to the force and `-(r . z') psi'` to the hub equation,
+//! `r = m B^T J delta'`.
 //!
 //! **Point masses.** A mass `m` on the neutral axis at element coordinate `xi` of its element
 //! moves as `s = (x + Nx0(xi) e, Ny(xi) e)` with the element's shape functions. Its kinetic
@@ -188,9 +190,9 @@ struct Point {
     x0: f64,
     nx: [f64; 6],
     ny: [f64; 6],
-    /// The tip body's lever `d` from the tip node (0 for a point mass): its centrifugal and
-    /// gravity terms see it turned exactly by the tip rotation, entry 5 of the element's
-    /// coordinates (see [`Point::lever_turn`]).
+    /// The tip body's lever `d` from the tip node (0 for a point mass): its centrifugal,
+    /// transport and gravity terms see it turned exactly by the tip rotation, entry 5 of the
+    /// element's coordinates (see [`Point::lever_turn`]).
     lever: f64,
     /// Whether it is part of its element for the section loads (a point mass) or an outboard
     /// body on the tip node (the tip body).
@@ -1080,7 +1082,8 @@ impl Attachments {
 
     /// The attachments' part of the hub row of the mass: `m_tt` of the points, the tip
     /// body's `J_b` and the tension blocks' `e^T C_e e` (returned), and the entries of
-    /// `R = m N^T J s (+ J_b e3)` handed to `add(g, value)` (`g` the elastic coordinate).
+    /// `R = m N^T J c (+ J_b e3)` handed to `add(g, value)` (`g` the elastic coordinate; `c`
+    /// the point, with a tip body's lever turned exactly).
     pub(super) fn add_hub_row(&self, q: &[f64], mut add: impl FnMut(usize, f64)) -> f64 {
         let mut m_tt = 0.0;
         for p in &self.points {
@@ -1432,6 +1435,10 @@ mod tests {
         (a, q, qd)
     }
 
+    fn dot_n(a: &[f64], b: &[f64]) -> f64 {
+        a.iter().zip(b).map(|(x, y)| x * y).sum()
+    }
+
     /// Central differences of `f: R^n -> R^m` at `x`, column `j` in `out[j]`.
     fn differences(x: &[f64], m: usize, f: impl Fn(&[f64]) -> Vec<f64>) -> Vec<Vec<f64>> {
         (0..x.len())
@@ -1528,6 +1535,16 @@ mod tests {
             let lagrange = 0.5 * w * w * grad[i][0] - alpha * r0[i] - w * skew;
             assert!((f[i] - lagrange).abs() < 1e-6, "{i}: {} {lagrange}", f[i]);
         }
+        // And the hub equation's velocity terms are Lagrange's: `-d(w m_tt + R . q')/dt` less
+        // `w' (..)` and `R . q''`, that is `-2 w S . q' - q'^T dR/dq q'` (`S` the unit-rate
+        // centrifugal force; gravity's share does not depend on `q'`).
+        let moving =
+            a.hub_force(t, theta, &q, &qd, w) - a.hub_force(t, theta, &q, &vec![0.0; n], w);
+        let quadratic: f64 = (0..n)
+            .map(|i| (0..n).map(|j| qd[i] * dr[j][i] * qd[j]).sum::<f64>())
+            .sum();
+        let lagrange = -2.0 * w * dot_n(&unit, &qd) - quadratic;
+        assert!((moving - lagrange).abs() < 1e-6, "{moving} {lagrange}");
         // The hub equation's terms over (theta, q, w, q') against their differences, and the
         // elastic rows' hub-angle and rate columns.
         let mut hub = vec![0.0; 2 * n + 2];

@@ -341,7 +341,8 @@ impl<K: HubKernel> FreeAssembly<K> {
 
     /// The hub's share `m_tt(q)` of the mass (returned): the polar moment of inertia
     /// `∫rho |s|^2 dV` of the deformed beam about the hub axis with the attachments' share (see
-    /// [`Assembly::polar_inertia`]), writing `R(q) = R0 + Gh q` into `r` (length `n`).
+    /// [`Assembly::polar_inertia`]), writing `R(q)` (`R0 + Gh q` for the beam and point
+    /// masses) into `r` (length `n`).
     pub fn hub_coupling(&self, q: &[f64], r: &mut [f64]) -> f64 {
         r.fill(0.0);
         self.hub_row(q, 0.0, |g, x| r[g] += x)

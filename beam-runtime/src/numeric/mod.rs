@@ -149,9 +149,11 @@ impl NumericBeam {
             shear_geometric: config.shear_geometric,
         };
         let sections = if config.geometric_order == GEOMETRIC_ORDER_FULL {
-            config
-                .sections
-                .resolve_model_4(&config.params, config.elements)?
+            config.sections.resolve_model_4(
+                &config.params,
+                config.elements,
+                config.shear && config.shear_geometric,
+            )?
         } else {
             config.sections.resolve(&config.params, config.elements)?
         };
