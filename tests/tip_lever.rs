@@ -17,7 +17,7 @@
 //! stiffness leave gaps of at most 1.3e-5 (printed with `--nocapture`; 8e-5 at 1e2 times, and
 //! at 1e4 times rounding takes over with 4e-4 on the first mode), hence the tolerance 5e-5.
 
-use flexbeam::modal::ModalOptions;
+use flexbeam::modal::{ModalOptions, Mode};
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::modes;
 use flexbeam::numeric::{Membrane, NumericBeam, NumericConfig, GEOMETRIC_ORDER_FULL};
@@ -79,6 +79,29 @@ fn with_segment() -> NumericBeam {
     beam
 }
 
+/// The modes with the Coriolis coupling.
+const CORIOLIS: ModalOptions = ModalOptions {
+    coriolis: true,
+    damping: true,
+};
+
+/// The first bending (transverse-dominated) mode of a modal analysis.
+fn first_bending(modes: Result<Vec<Mode>, Error>) -> Mode {
+    modes
+        .unwrap()
+        .into_iter()
+        .find(|m| m.axial_fraction < 0.5)
+        .unwrap()
+}
+
+/// Two frequencies within the tolerance the stiff segment's compliance leaves.
+fn assert_agree(body: f64, segment: f64) {
+    assert!(
+        (body - segment).abs() < 5e-5 * segment,
+        "{body} against {segment} rad/s"
+    );
+}
+
 /// The first three bending frequencies (rad/s) at the constant rate `omega`, without Coriolis.
 fn bending(beam: &NumericBeam, omega: f64) -> Vec<f64> {
     modes(beam, omega)
@@ -106,17 +129,8 @@ fn a_spinning_lever_has_the_stiff_segments_frequencies() {
 #[test]
 fn the_coriolis_modes_agree_too() {
     let (body, segment) = (with_body(), with_segment());
-    let first = |beam: &NumericBeam| {
-        beam.assembly()
-            .modes(6.0, ModalOptions::default())
-            .unwrap()
-            .into_iter()
-            .find(|m| m.axial_fraction < 0.5)
-            .unwrap()
-            .frequency
-    };
-    let (a, b) = (first(&body), first(&segment));
-    assert!((a - b).abs() < 5e-5 * b, "{a} against {b} rad/s");
+    let at = |beam: &NumericBeam| first_bending(beam.assembly().modes(6.0, CORIOLIS)).frequency;
+    assert_agree(at(&body), at(&segment));
 }
 
 #[test]
@@ -175,17 +189,8 @@ fn on_free_hubs() -> (NumericFreeBeam, NumericFreeBeam) {
 #[test]
 fn a_free_hub_spins_the_lever_as_the_stiff_segment() {
     let (body, segment) = on_free_hubs();
-    let first = |beam: &NumericFreeBeam| {
-        beam.assembly()
-            .modes(6.0, ModalOptions::default())
-            .unwrap()
-            .into_iter()
-            .find(|m| m.axial_fraction < 0.5)
-            .unwrap()
-            .frequency
-    };
-    let (a, b) = (first(&body), first(&segment));
-    assert!((a - b).abs() < 5e-5 * b, "{a} against {b} rad/s");
+    let at = |beam: &NumericFreeBeam| first_bending(beam.assembly().modes(6.0, CORIOLIS)).frequency;
+    assert_agree(at(&body), at(&segment));
 }
 
 /// A free hub's mass matrix stays positive definite with the tip turned far: the body's
@@ -240,13 +245,7 @@ fn a_free_hub_with_the_lever_conserves_energy_and_angular_momentum() {
     ] {
         let (mut body, _) = on_free_hubs();
         let q = body.assembly().centrifugal_equilibrium(omega).unwrap();
-        let first = body
-            .assembly()
-            .modes(omega, ModalOptions::default())
-            .unwrap()
-            .into_iter()
-            .find(|m| m.axial_fraction < 0.5)
-            .unwrap();
+        let first = first_bending(body.assembly().modes(omega, CORIOLIS));
         if let Some(g) = gravity {
             body.assembly_mut().set_gravity(g).unwrap();
         }
