@@ -36,6 +36,9 @@
 //!   1 on; a load fixed in the inertial frame turns with `-theta` in the floating frame, and a
 //!   free arm hangs along it stretched by `P L / E A`; every frame's analytic Jacobian against
 //!   differences, prescribed and free hub.
+//! - An end moment rolls a cantilever into an arc of radius `E I / M`, up to a full circle:
+//!   chord-frame model 4 through the chord angles' branch cut at half a turn, converging at
+//!   second order (2.9 % high in the tip rotation at a full turn on 16 elements).
 //! - Distributed loads: a uniform, a rising and a falling load per unit length with an axial
 //!   part, against the closed-form tip sags `q L^4 / 8 EI`, `11 q L^4 / 120 EI`, `q L^4 / 30 EI`,
 //!   the stretch `n L^2 / 2 EA` and the outboard load through every section (nodally exact:
@@ -868,6 +871,67 @@ fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
             }
         }
     }
+}
+
+/// A cantilever under an end moment `M` bends into an arc of radius `E I / M` (the exact
+/// solution of the inextensible elastica); `M = 2 pi E I / L` rolls it into a full circle with
+/// the tip back at the root, turned by 2 pi. Chord-frame model 4 follows it through the chord
+/// angles' branch cut at half a turn, where `atan2` jumps by 2 pi (before, the relative
+/// rotations jumped with it, and the load stepping stalled at 0.68 of three quarters of a
+/// turn). Its error is the elements' discretisation, second order in the angle `h kappa` an
+/// element turns through: measured on 16 elements, the tip rotation +0.67 %, +1.6 % and +2.9 %
+/// high and the tip 0.8 %, 1.9 % and 2.8 % of `L` off the circle's at half, three quarters and
+/// a full turn; at half a turn 8 elements give 4.17 times the rotation error of 16 (5.7 times
+/// at a full turn, where an element of the 8 turns through 0.79 rad).
+#[test]
+fn an_end_moment_rolls_the_cantilever_into_a_circle() {
+    let solve = |elements: usize, turn: f64| {
+        let mut beam = NumericBeam::new(NumericConfig {
+            elements,
+            ..elastica_beam(GEOMETRIC_ORDER_FULL, true).config().clone()
+        })
+        .unwrap();
+        let p = *beam.params();
+        let (l, ei) = (p.length, p.youngs_modulus * p.second_moment);
+        let angle = std::f64::consts::TAU * turn;
+        beam.assembly_mut()
+            .set_tip_load(Some(TipLoad::constant(0.0, 0.0, angle * ei / l)))
+            .unwrap();
+        let options = StaticOptions {
+            load_steps: 16,
+            max_iterations: 50,
+            ..StaticOptions::default()
+        };
+        let q = beam.assembly().static_equilibrium(&options).unwrap().q;
+        let tip = 3 * elements - 3;
+        let (u, v, psi) = (q[tip], q[tip + 1], q[tip + 2]);
+        // The arc of radius rho = L / angle: the tip at (rho sin angle, rho (1 - cos angle)).
+        let rho = l / angle;
+        let (x, y) = (rho * angle.sin(), rho * (1.0 - angle.cos()));
+        let miss = ((l + u - x).powi(2) + (v - y).powi(2)).sqrt() / l;
+        let error = psi / angle - 1.0;
+        println!(
+            "{elements} elements, M L / E I = {angle:.4}: tip {miss:.1e} L off the circle's, \
+             rotation {psi:.6} against {angle:.6} ({error:+.2e})"
+        );
+        (miss, error)
+    };
+    for turn in [0.5, 0.75, 1.0] {
+        let (miss, error) = solve(16, turn);
+        assert!(
+            error > 0.0 && error < 0.035 * turn * turn,
+            "{turn}: {error}"
+        );
+        assert!(miss < 0.04 * turn * turn, "{turn}: {miss}");
+    }
+    // Second order where the elements' turn is moderate (0.2 rad on 16 elements at half a
+    // turn; measured 4.17 from 8 elements).
+    let (_, coarse) = solve(8, 0.5);
+    let (_, fine) = solve(16, 0.5);
+    assert!(
+        coarse / fine > 3.5 && coarse / fine < 4.5,
+        "{coarse} {fine}"
+    );
 }
 
 /// A point mass at `L` against the tip body `TipBody::point_mass` of the same mass, on the

@@ -81,7 +81,15 @@ impl Chord {
         let s = s2.sqrt();
         // l_c / l - 1 without cancellation: (s^2 - 1) / (s + 1), s^2 - 1 = 2 du/l + (du^2 + dv^2)/l^2.
         let stretch = (2.0 * du * l + du * du + dv * dv) / (l * l) / (s + 1.0);
-        let phi = dv.atan2(l + du);
+        // The chord's angle on the branch nearest the sections' mean rotation: `atan2` jumps
+        // by 2 pi where the chord turns through pi, and the nodal rotations, being coordinates,
+        // do not, so a beam rolled up beyond half a turn would see a jump of 2 pi in its
+        // relative rotations.
+        let mut phi = dv.atan2(l + du);
+        let turns = ((0.5 * (e[2] + e[5]) - phi) / std::f64::consts::TAU).round();
+        if turns != 0.0 {
+            phi += turns * std::f64::consts::TAU;
+        }
         Chord {
             local: [stretch, 0.0, e[2] - phi, e[5] - phi],
             x,

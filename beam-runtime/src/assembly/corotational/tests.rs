@@ -44,13 +44,24 @@ fn a_rigid_motion_costs_no_strain_energy() {
         let k = kernel(order, shear, true);
         let u = energy(&k, &STATE);
         assert!(u > 0.0);
-        for angle in [-1.2, 0.4, 2.5] {
+        // Beyond half a turn and a whole one too: the chord's angle follows the sections'
+        // rotations past the branch cut of `atan2`, where it jumped by 2 pi (a beam rolled up
+        // by an end moment passes it).
+        for angle in [-1.2, 0.4, 2.5, 3.0, -3.6, 6.5, -9.0] {
             let v = energy(&k, &moved(&STATE, 2.5, angle, 0.3, -0.7));
-            assert!((u - v).abs() <= 1e-12 * u, "order {order}: {u} {v}");
+            // The turn's rounding (angles up to 9 rad against relative rotations of 0.02 rad)
+            // leaves 1e-12 relative in the energy (measured at 3 rad).
+            assert!(
+                (u - v).abs() <= 1e-11 * u,
+                "order {order}, {angle} rad: {u} {v}"
+            );
         }
         // A purely rigid motion of the undeformed element.
+        for angle in [0.9, 3.5, -4.0, 7.0] {
+            let rigid = moved(&[0.0; 6], 2.5, angle, 0.2, 0.1);
+            assert!(energy(&k, &rigid).abs() < 1e-20, "{angle} rad");
+        }
         let rigid = moved(&[0.0; 6], 2.5, 0.9, 0.2, 0.1);
-        assert!(energy(&k, &rigid).abs() < 1e-20);
         // The floating-frame strains charge a turned element for it.
         let floating = kernel(order, shear, false);
         assert!(energy(&floating, &rigid) > 1.0);
