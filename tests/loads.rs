@@ -881,8 +881,10 @@ fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
 /// turn). Its error is the elements' discretisation, second order in the angle `h kappa` an
 /// element turns through: measured on 16 elements, the tip rotation +0.67 %, +1.6 % and +2.9 %
 /// high and the tip 0.8 %, 1.9 % and 2.8 % of `L` off the circle's at half, three quarters and
-/// a full turn; at half a turn 8 elements give 4.17 times the rotation error of 16 (5.7 times
-/// at a full turn, where an element of the 8 turns through 0.79 rad).
+/// a full turn; at half a turn 8 elements give 4.17 times the rotation error of 16, and 16
+/// give 3.76 times that of 32 (at a full turn 8 give 5.7 times 16's: an element of the 8 turns
+/// through 0.79 rad). On 32 elements the static tangent's forward differences stalled Newton's
+/// method at two thirds of half a turn; the elements' exact stiffness carries it through.
 #[test]
 fn an_end_moment_rolls_the_cantilever_into_a_circle() {
     let solve = |elements: usize, turn: f64| {
@@ -925,13 +927,20 @@ fn an_end_moment_rolls_the_cantilever_into_a_circle() {
         assert!(miss < 0.04 * turn * turn, "{turn}: {miss}");
     }
     // Second order where the elements' turn is moderate (0.2 rad on 16 elements at half a
-    // turn; measured 4.17 from 8 elements).
+    // turn).
     let (_, coarse) = solve(8, 0.5);
     let (_, fine) = solve(16, 0.5);
+    let (_, finer) = solve(32, 0.5);
+    println!(
+        "half a turn: error ratios {:.3} and {:.3}",
+        coarse / fine,
+        fine / finer
+    );
     assert!(
         coarse / fine > 3.5 && coarse / fine < 4.5,
         "{coarse} {fine}"
     );
+    assert!(fine / finer > 3.5 && fine / finer < 4.5, "{fine} {finer}");
 }
 
 /// A point mass at `L` against the tip body `TipBody::point_mass` of the same mass, on the

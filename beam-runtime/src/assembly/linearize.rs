@@ -153,7 +153,13 @@ impl<K: ElementKernel> Spinning<'_, K> {
     /// analytic blocks if it has them; else its exact stiffness where it provides one with
     /// central differences of the inertial force (linear in `e` and `e'` at a given rate, so the
     /// differences are exact up to rounding), or central differences of the whole force.
-    fn element_jacobians(&self, k: usize, w: f64, e: &[f64; 6], d: &[f64; 6]) -> (Block6, Block6) {
+    pub(super) fn element_jacobians(
+        &self,
+        k: usize,
+        w: f64,
+        e: &[f64; 6],
+        d: &[f64; 6],
+    ) -> (Block6, Block6) {
         let kernel = self.kernel;
         let (mut jq, mut jd) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
         if kernel.has_jacobian() {

@@ -211,11 +211,6 @@ impl<K: ElementKernel> Assembly<K> {
         &self.attachments
     }
 
-    /// The physical parameters.
-    pub(super) fn beam_params(&self) -> &BeamParams {
-        &self.params
-    }
-
     /// The element kernel.
     pub fn kernel(&self) -> &K {
         &self.kernel

@@ -235,8 +235,8 @@ impl<K: ElementKernel> StaticProblem for Prescribed<'_, K> {
         self.assembly.static_residual(self.options, lambda, q, r);
     }
 
-    fn solve_tangent(&self, lambda: f64, q: &[f64], r: &[f64], rhs: &mut [f64]) -> bool {
-        let mut lu = self.assembly.static_tangent(self.options, lambda, q, r);
+    fn solve_tangent(&self, lambda: f64, q: &[f64], _r: &[f64], rhs: &mut [f64]) -> bool {
+        let mut lu = self.assembly.static_tangent(self.options, lambda, q);
         let ok = lu.factor();
         if ok {
             lu.solve(rhs);
@@ -274,14 +274,8 @@ impl<K: ElementKernel> Assembly<K> {
         }
     }
 
-    /// The band LU storage of `df/dq` at `q` (residual `r` there), unfactorized.
-    fn static_tangent(
-        &self,
-        options: &StaticOptions,
-        lambda: f64,
-        q: &[f64],
-        r: &[f64],
-    ) -> BandLu<f64> {
+    /// The band LU storage of `df/dq` at `q`, unfactorized.
+    fn static_tangent(&self, options: &StaticOptions, lambda: f64, q: &[f64]) -> BandLu<f64> {
         let n = q.len();
         let mut lu = BandLu::new(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
         if self.kernel().has_jacobian() {
@@ -308,41 +302,34 @@ impl<K: ElementKernel> Assembly<K> {
                 }
             }
         } else {
-            self.difference_tangent(options, lambda, q, r, &mut lu);
+            // The kernel's exact stiffness where it has one, with central differences of its
+            // inertial force (linear in the coordinates at a given rate), else five-point
+            // central differences of its whole force, element by element: forward differences
+            // of the assembled force lose the bending stiffness's digits to the axial one's
+            // rounding, and Newton's method then stalls on fine meshes (32 elements rolled up
+            // by an end moment stalled at two thirds of half a turn).
+            let spinning = self.spinning();
+            let w = options.omega * lambda.sqrt();
+            let mut jq = BandMatrix::zeros(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
+            for k in 0..self.kernel().elements() {
+                let (block, _) = spinning.element_jacobians(k, w, &gather(q, k), &[0.0; 6]);
+                let (r0, skip) = if k == 0 { (0, 3) } else { (3 * k - 3, 0) };
+                jq.add_block(r0, skip, &block);
+            }
+            let zero = vec![0.0; n];
+            self.attachments()
+                .inertial_jacobian((w, 0.0), (q, &zero), false, |i, j, v| jq.add(i, j, v));
+            self.attachments()
+                .applied_jacobian(options.time, options.theta, q, |i, j, v| {
+                    jq.add(i, j, lambda * v)
+                });
+            for i in 0..n {
+                for j in jq.row_columns(i) {
+                    lu.set(i, j, jq.get(i, j));
+                }
+            }
         }
         lu
-    }
-
-    /// `df/dq` by forward differences, columns `2 HALF_BANDWIDTH + 1` apart perturbed together
-    /// (their bands do not overlap).
-    fn difference_tangent(
-        &self,
-        options: &StaticOptions,
-        lambda: f64,
-        q: &[f64],
-        r: &[f64],
-        lu: &mut BandLu<f64>,
-    ) {
-        let n = q.len();
-        let stride = 2 * HALF_BANDWIDTH + 1;
-        let l = self.beam_params().length / self.kernel().elements() as f64;
-        let (mut qp, mut rp) = (q.to_vec(), vec![0.0; n]);
-        for first in 0..stride.min(n) {
-            for j in (first..n).step_by(stride) {
-                // Displacements scale with the element length, rotations are dimensionless.
-                let unit = if j % 3 < 2 { l } else { 1.0 };
-                qp[j] = q[j] + 1e-7 * q[j].abs().max(1e-2 * unit);
-            }
-            self.static_residual(options, lambda, &qp, &mut rp);
-            for j in (first..n).step_by(stride) {
-                let h = qp[j] - q[j];
-                let rows = j.saturating_sub(HALF_BANDWIDTH)..(j + HALF_BANDWIDTH + 1).min(n);
-                for i in rows {
-                    lu.set(i, j, (rp[i] - r[i]) / h);
-                }
-                qp[j] = q[j];
-            }
-        }
     }
 }
 
