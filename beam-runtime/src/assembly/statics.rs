@@ -117,9 +117,9 @@ trait StaticProblem {
     /// `r(lambda, x)` into `r`.
     fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]);
 
-    /// Solves `dr/dx dx = rhs` in place at `x` (where the residual is `r`); `false` when the
+    /// Solves `dr/dx dx = rhs` in place at `x`; `false` when the
     /// tangent is singular.
-    fn solve_tangent(&self, lambda: f64, x: &[f64], r: &[f64], rhs: &mut [f64]) -> bool;
+    fn solve_tangent(&self, lambda: f64, x: &[f64], rhs: &mut [f64]) -> bool;
 
     /// What a tangent that is singular before any load step has converged, down to the
     /// smallest load step, says of the problem (the `what` of [`Error::Singular`]).
@@ -204,7 +204,7 @@ fn newton(
         }
         // dr/dx dx = -r.
         let mut dx: Vec<f64> = r.iter().map(|v| -v).collect();
-        if !problem.solve_tangent(lambda, &x, &r, &mut dx) {
+        if !problem.solve_tangent(lambda, &x, &mut dx) {
             return Err((it, last, true));
         }
         let (size, change) = (largest(&x), largest(&dx));
@@ -235,7 +235,7 @@ impl<K: ElementKernel> StaticProblem for Prescribed<'_, K> {
         self.assembly.static_residual(self.options, lambda, q, r);
     }
 
-    fn solve_tangent(&self, lambda: f64, q: &[f64], _r: &[f64], rhs: &mut [f64]) -> bool {
+    fn solve_tangent(&self, lambda: f64, q: &[f64], rhs: &mut [f64]) -> bool {
         let mut lu = self.assembly.static_tangent(self.options, lambda, q);
         let ok = lu.factor();
         if ok {
@@ -348,8 +348,8 @@ impl<K: HubKernel> StaticProblem for Free<'_, K> {
         self.assembly.static_residual(self.options, lambda, x, r);
     }
 
-    fn solve_tangent(&self, lambda: f64, x: &[f64], r: &[f64], rhs: &mut [f64]) -> bool {
-        let j = self.assembly.static_tangent(self.options, lambda, x, r);
+    fn solve_tangent(&self, lambda: f64, x: &[f64], rhs: &mut [f64]) -> bool {
+        let j = self.assembly.static_tangent(self.options, lambda, x);
         match j.lu().solve(&DVector::from_column_slice(rhs)) {
             Some(dx) => {
                 rhs.copy_from_slice(dx.as_slice());
@@ -414,36 +414,19 @@ impl<K: HubKernel> FreeAssembly<K> {
         r[0] = self.torque(options.time, &y) + lambda * moments;
     }
 
-    /// `d[hub equation, f]/dx` at `x`, dense: the kernel's blocks when it has them, else
-    /// forward differences of the residual `r`.
-    fn static_tangent(
-        &self,
-        options: &StaticOptions,
-        lambda: f64,
-        x: &[f64],
-        r: &[f64],
-    ) -> DMatrix<f64> {
+    /// `d[hub equation, f]/dx` at `x`, dense: the elements' blocks (the kernel's analytic
+    /// ones, or its exact stiffness with differences of its inertial force), the
+    /// attachments' and applied loads' terms, and the torque law's central differences.
+    fn static_tangent(&self, options: &StaticOptions, lambda: f64, x: &[f64]) -> DMatrix<f64> {
         let o = x.len();
         let mut j = DMatrix::zeros(o, o);
-        if !self.kernel().has_jacobian() {
-            let (mut xp, mut rp) = (x.to_vec(), vec![0.0; o]);
-            for c in 0..o {
-                let h = 1e-7 * x[c].abs().max(1e-2);
-                xp[c] = x[c] + h;
-                self.static_residual(options, lambda, &xp, &mut rp);
-                for i in 0..o {
-                    j[(i, c)] = (rp[i] - r[i]) / h;
-                }
-                xp[c] = x[c];
-            }
-            return j;
-        }
         let (theta, q) = (x[0], &x[1..]);
         let w = options.omega * lambda.sqrt();
-        let kernel = self.kernel();
-        for k in 0..kernel.elements() {
-            let (mut jq, mut jd) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
-            kernel.jacobian(k, &gather(q, k), &[0.0; 6], w, 0.0, &mut jq, &mut jd);
+        // The elements' blocks: analytic where the kernel has them, else from its exact
+        // stiffness and central differences of its inertial force (see the prescribed case).
+        let spinning = self.spinning();
+        for k in 0..self.kernel().elements() {
+            let (jq, _) = spinning.element_jacobians(k, w, &gather(q, k), &[0.0; 6]);
             for_each_entry(k, FULL_BLOCK, |gi, gj, a, b| {
                 j[(1 + gi, 1 + gj)] += jq[a][b]
             });
