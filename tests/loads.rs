@@ -876,7 +876,8 @@ fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
 /// A cantilever under an end moment `M` bends into an arc of radius `E I / M` (the exact
 /// solution of the inextensible elastica); `M = 2 pi E I / L` rolls it into a full circle with
 /// the tip back at the root, turned by 2 pi. Chord-frame model 4 follows it through the chord
-/// angles' branch cut at half a turn, where `atan2` jumps by 2 pi (before, the relative
+/// angles' branch cut just past half a turn (the outer elements' chords turn through pi at
+/// three quarters and a full turn), where `atan2` jumps by 2 pi (before, the relative
 /// rotations jumped with it, and the load stepping stalled at 0.68 of three quarters of a
 /// turn). Its error is the elements' discretisation, second order in the angle `h kappa` an
 /// element turns through: measured on 16 elements, the tip rotation +0.67 %, +1.6 % and +2.9 %
@@ -918,8 +919,12 @@ fn an_end_moment_rolls_the_cantilever_into_a_circle() {
         );
         (miss, error)
     };
+    let mut half = 0.0;
     for turn in [0.5, 0.75, 1.0] {
         let (miss, error) = solve(16, turn);
+        if turn == 0.5 {
+            half = error;
+        }
         assert!(
             error > 0.0 && error < 0.035 * turn * turn,
             "{turn}: {error}"
@@ -929,7 +934,7 @@ fn an_end_moment_rolls_the_cantilever_into_a_circle() {
     // Second order where the elements' turn is moderate (0.2 rad on 16 elements at half a
     // turn).
     let (_, coarse) = solve(8, 0.5);
-    let (_, fine) = solve(16, 0.5);
+    let fine = half;
     let (_, finer) = solve(32, 0.5);
     println!(
         "half a turn: error ratios {:.3} and {:.3}",

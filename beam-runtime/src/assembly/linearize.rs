@@ -129,7 +129,7 @@ impl<K: ElementKernel> Spinning<'_, K> {
         let mut jq = DMatrix::zeros(n, n);
         let mut jd = DMatrix::zeros(n, n);
         for k in 0..self.kernel.elements() {
-            let (bq, mut bd) = self.element_jacobians(k, w, &gather(q, k), &gather(qd, k));
+            let (bq, mut bd) = self.element_jacobians(k, w, (&gather(q, k), &gather(qd, k)), true);
             if let Some(c) = self.damping.get(k) {
                 for (row, c_row) in bd.iter_mut().zip(c) {
                     for (x, c) in row.iter_mut().zip(c_row) {
@@ -149,16 +149,17 @@ impl<K: ElementKernel> Spinning<'_, K> {
         (jq, jd)
     }
 
-    /// `df_e/de` and `df_e/de'` of element `k` at rate `w` without damping: the kernel's
-    /// analytic blocks if it has them; else its exact stiffness where it provides one with
-    /// central differences of the inertial force (linear in `e` and `e'` at a given rate, so the
-    /// differences are exact up to rounding), or central differences of the whole force.
+    /// `df_e/de` and, with `rates`, `df_e/de'` (else zeros) of element `k` at rate `w`
+    /// without damping: the kernel's analytic blocks if it has them; else its exact stiffness
+    /// where it provides one with central differences of the inertial force (linear in `e` and
+    /// `e'` at a given rate, so the differences are exact up to rounding), or central
+    /// differences of the whole force.
     pub(super) fn element_jacobians(
         &self,
         k: usize,
         w: f64,
-        e: &[f64; 6],
-        d: &[f64; 6],
+        (e, d): (&[f64; 6], &[f64; 6]),
+        rates: bool,
     ) -> (Block6, Block6) {
         let kernel = self.kernel;
         let (mut jq, mut jd) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
@@ -179,8 +180,10 @@ impl<K: ElementKernel> Spinning<'_, K> {
         // energy (models 1-4), so the step can be large enough for rounding not to matter.
         // Three points would leave a truncation error `h^2 f'''(e) / 6` that, the axial
         // stiffness being 1e7 times the bending stiffness, costs the lowest frequencies six
-        // digits at any usable step. Steps are relative to the element length for positions,
-        // to one radian for section rotations, to `(|w| + 1) l` for rates.
+        // digits at any usable step. Steps are the element length for positions and one radian
+        // for section rotations (a thousandth of them: the forces do not change under a
+        // translation, so a displacement's size says nothing of their scale), and relative to
+        // `(|w| + 1) l` for rates.
         let l = self.params.length / kernel.elements() as f64;
         let unit = |a: usize| if a % 3 == 2 { 1.0 } else { l };
         let column = |x: &[f64; 6], b: usize, h: f64, f: &dyn Fn(&[f64; 6], &mut [f64; 6])| {
@@ -197,10 +200,14 @@ impl<K: ElementKernel> Spinning<'_, K> {
             sum.map(|s| s / (12.0 * h))
         };
         for b in 0..6 {
-            let h = 1e-3 * e[b].abs().max(unit(b));
+            let h = 1e-3 * unit(b);
             let dq = column(e, b, h, &|x, out| force(x, d, out));
-            let h = 1e-3 * d[b].abs().max(unit(b) * (w.abs() + 1.0));
-            let dd = column(d, b, h, &|x, out| force(e, x, out));
+            let dd = if rates {
+                let h = 1e-3 * d[b].abs().max(unit(b) * (w.abs() + 1.0));
+                column(d, b, h, &|x, out| force(e, x, out))
+            } else {
+                [0.0; 6]
+            };
             for a in 0..6 {
                 jq[a][b] = dq[a] - stiffness[a][b];
                 jd[a][b] = dd[a];

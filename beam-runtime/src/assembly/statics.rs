@@ -5,8 +5,9 @@
 //! equilibrium").
 //!
 //! Newton's method on `f(q) = 0` with the tangent `df/dq` from the kernel's analytic Jacobian
-//! blocks (the tip body's `w^2 m B^T B` added), or from banded finite differences of `f` for a
-//! kernel without them; the loads are applied in steps of a load factor `lambda` from 0 to 1
+//! blocks, or for a kernel without them from its exact stiffness and central differences of
+//! its inertial force element by element, with the attachments' and applied loads' terms
+//! added; the loads are applied in steps of a load factor `lambda` from 0 to 1
 //! (`w^2`, gravity and the tip load scaled by `lambda`), each step started from the last
 //! converged shape, and halved when Newton's method does not converge.
 
@@ -312,7 +313,8 @@ impl<K: ElementKernel> Assembly<K> {
             let w = options.omega * lambda.sqrt();
             let mut jq = BandMatrix::zeros(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
             for k in 0..self.kernel().elements() {
-                let (block, _) = spinning.element_jacobians(k, w, &gather(q, k), &[0.0; 6]);
+                let (block, _) =
+                    spinning.element_jacobians(k, w, (&gather(q, k), &[0.0; 6]), false);
                 let (r0, skip) = if k == 0 { (0, 3) } else { (3 * k - 3, 0) };
                 jq.add_block(r0, skip, &block);
             }
@@ -426,7 +428,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         // stiffness and central differences of its inertial force (see the prescribed case).
         let spinning = self.spinning();
         for k in 0..self.kernel().elements() {
-            let (jq, _) = spinning.element_jacobians(k, w, &gather(q, k), &[0.0; 6]);
+            let (jq, _) = spinning.element_jacobians(k, w, (&gather(q, k), &[0.0; 6]), false);
             for_each_entry(k, FULL_BLOCK, |gi, gj, a, b| {
                 j[(1 + gi, 1 + gj)] += jq[a][b]
             });
