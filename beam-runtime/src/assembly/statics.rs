@@ -278,12 +278,11 @@ impl<K: ElementKernel> Assembly<K> {
     /// The band LU storage of `df/dq` at `q`, unfactorized.
     fn static_tangent(&self, options: &StaticOptions, lambda: f64, q: &[f64]) -> BandLu<f64> {
         let n = q.len();
-        let mut lu = BandLu::new(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
+        let zero = vec![0.0; n];
+        let w = options.omega * lambda.sqrt();
+        let mut jq = BandMatrix::zeros(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
         if self.kernel().has_jacobian() {
-            let mut jq = BandMatrix::zeros(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
             let mut jv = jq.clone();
-            let zero = vec![0.0; n];
-            let w = options.omega * lambda.sqrt();
             add_force_bands(
                 self.kernel(),
                 (&[], self.attachments()),
@@ -293,15 +292,6 @@ impl<K: ElementKernel> Assembly<K> {
                 &mut jq,
                 &mut jv,
             );
-            self.attachments()
-                .applied_jacobian(options.time, options.theta, q, |i, j, v| {
-                    jq.add(i, j, lambda * v)
-                });
-            for i in 0..n {
-                for j in jq.row_columns(i) {
-                    lu.set(i, j, jq.get(i, j));
-                }
-            }
         } else {
             // The kernel's exact stiffness where it has one, with central differences of its
             // inertial force (linear in the coordinates at a given rate), else five-point
@@ -310,25 +300,23 @@ impl<K: ElementKernel> Assembly<K> {
             // rounding, and Newton's method then stalls on fine meshes (32 elements rolled up
             // by an end moment stalled at two thirds of half a turn).
             let spinning = self.spinning();
-            let w = options.omega * lambda.sqrt();
-            let mut jq = BandMatrix::zeros(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
             for k in 0..self.kernel().elements() {
                 let (block, _) =
                     spinning.element_jacobians(k, w, (&gather(q, k), &[0.0; 6]), false);
                 let (r0, skip) = if k == 0 { (0, 3) } else { (3 * k - 3, 0) };
                 jq.add_block(r0, skip, &block);
             }
-            let zero = vec![0.0; n];
             self.attachments()
                 .inertial_jacobian((w, 0.0), (q, &zero), false, |i, j, v| jq.add(i, j, v));
-            self.attachments()
-                .applied_jacobian(options.time, options.theta, q, |i, j, v| {
-                    jq.add(i, j, lambda * v)
-                });
-            for i in 0..n {
-                for j in jq.row_columns(i) {
-                    lu.set(i, j, jq.get(i, j));
-                }
+        }
+        self.attachments()
+            .applied_jacobian(options.time, options.theta, q, |i, j, v| {
+                jq.add(i, j, lambda * v)
+            });
+        let mut lu = BandLu::new(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
+        for i in 0..n {
+            for j in jq.row_columns(i) {
+                lu.set(i, j, jq.get(i, j));
             }
         }
         lu
