@@ -215,6 +215,9 @@ impl Point {
     /// difference is of third order.
     fn lever_turn(&self, e: &[f64; 6]) -> [[f64; 2]; 3] {
         let d = self.lever;
+        if d == 0.0 {
+            return [[0.0; 2]; 3];
+        }
         let (sin, cos) = e[5].sin_cos();
         [
             [d * (cos - 1.0), d * (sin - e[5])],
@@ -325,10 +328,7 @@ impl Point {
         let (s, v) = (self.position(e), self.velocity(d));
         if self.lever != 0.0 {
             let c = self.centrifugal(e);
-            let (rp, r) = {
-                let (rp, r, _) = self.transport(e);
-                (rp, r)
-            };
+            let (rp, r, _) = self.transport(e);
             let coriolis = self.nt([2.0 * w * v[1], -2.0 * w * v[0]]);
             let r_dot = dot6(&r, d);
             return std::array::from_fn(|a| {
@@ -1116,14 +1116,10 @@ impl Attachments {
         for p in &self.points {
             let k = p.element;
             let (e, d) = (gather(q, k), gather(qd, k));
-            if p.lever == 0.0 {
-                let (s, v) = (p.position(&e), p.velocity(&d));
-                h -= 2.0 * w * p.mass * (s[0] * v[0] + s[1] * v[1]);
-            } else {
-                // `e'^T dR_p/de e' = (r . e') psi'` (the skew `G` gives nothing).
-                let (_, r, _) = p.transport(&e);
-                h -= 2.0 * w * dot6(&p.centrifugal(&e), &d) + dot6(&r, &d) * d[5];
-            }
+            // `-2 w S . e' - e'^T dR_p/de e'`, the latter `(r . e') psi'` (the skew `G` gives
+            // nothing; `r` vanishes without a lever).
+            let (_, r, _) = p.transport(&e);
+            h -= 2.0 * w * dot6(&p.centrifugal(&e), &d) + dot6(&r, &d) * d[5];
         }
         for (k, ce) in self.tension_products(q) {
             h -= 2.0 * w * dot6(&ce, &gather(qd, k));
@@ -1167,13 +1163,7 @@ impl Attachments {
             let (e, d) = (gather(q, k), gather(qd, k));
             let ns = p.centrifugal(&e);
             let (g, mb) = (p.gyroscopic(), p.centrifugal_block(&e));
-            let sv = if p.lever == 0.0 {
-                let (s, v) = (p.position(&e), p.velocity(&d));
-                p.mass * (s[0] * v[0] + s[1] * v[1])
-            } else {
-                dot6(&ns, &d)
-            };
-            add(Slot::Hub, Slot::HubRate, -2.0 * sv);
+            add(Slot::Hub, Slot::HubRate, -2.0 * dot6(&ns, &d));
             // The lever's transport terms: the force's `-w (r psi' - e5 r . e')` and the hub
             // equation's `-(r . e') psi'` (zero without a lever).
             let (_, r, r2) = p.transport(&e);
@@ -1526,7 +1516,6 @@ mod tests {
             r
         };
         let dr = differences(&q, n, r_of);
-        let grad = differences(&q, 1, |x| vec![a.add_hub_row(x, |_, _| {})]);
         let r0 = r_of(&q);
         let mut f = vec![0.0; n];
         a.add_inertial((w, alpha), &q, &qd, &mut f);

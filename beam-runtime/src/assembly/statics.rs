@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::attachments::Slot;
 use super::mesh::{for_each_entry, gather, scatter, FULL_BLOCK};
-use super::prescribed::{add_force_bands, HALF_BANDWIDTH};
+use super::prescribed::HALF_BANDWIDTH;
 use super::{Assembly, ElementKernel, FreeAssembly, HubKernel};
 use crate::band::BandMatrix;
 use crate::error::Error;
@@ -281,34 +281,20 @@ impl<K: ElementKernel> Assembly<K> {
         let zero = vec![0.0; n];
         let w = options.omega * lambda.sqrt();
         let mut jq = BandMatrix::zeros(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
-        if self.kernel().has_jacobian() {
-            let mut jv = jq.clone();
-            add_force_bands(
-                self.kernel(),
-                (&[], self.attachments()),
-                (w, 0.0),
-                (q, &zero),
-                0,
-                &mut jq,
-                &mut jv,
-            );
-        } else {
-            // The kernel's exact stiffness where it has one, with central differences of its
-            // inertial force (linear in the coordinates at a given rate), else five-point
-            // central differences of its whole force, element by element: forward differences
-            // of the assembled force lose the bending stiffness's digits to the axial one's
-            // rounding, and Newton's method then stalls on fine meshes (32 elements rolled up
-            // by an end moment stalled at two thirds of half a turn).
-            let spinning = self.spinning();
-            for k in 0..self.kernel().elements() {
-                let (block, _) =
-                    spinning.element_jacobians(k, w, (&gather(q, k), &[0.0; 6]), false);
-                let (r0, skip) = if k == 0 { (0, 3) } else { (3 * k - 3, 0) };
-                jq.add_block(r0, skip, &block);
-            }
-            self.attachments()
-                .inertial_jacobian((w, 0.0), (q, &zero), false, |i, j, v| jq.add(i, j, v));
+        // Element by element: the kernel's analytic blocks where it has them, else its exact
+        // stiffness with central differences of its inertial force (linear in the coordinates
+        // at a given rate), or five-point central differences of its whole force. Forward
+        // differences of the assembled force lost the bending stiffness's digits to the axial
+        // one's rounding, and Newton's method stalled on fine meshes (32 elements rolled up by
+        // an end moment stalled at two thirds of half a turn).
+        let spinning = self.spinning();
+        for k in 0..self.kernel().elements() {
+            let (block, _) = spinning.element_jacobians(k, w, (&gather(q, k), &[0.0; 6]), false);
+            let (r0, skip) = if k == 0 { (0, 3) } else { (3 * k - 3, 0) };
+            jq.add_block(r0, skip, &block);
         }
+        self.attachments()
+            .inertial_jacobian((w, 0.0), (q, &zero), false, |i, j, v| jq.add(i, j, v));
         self.attachments()
             .applied_jacobian(options.time, options.theta, q, |i, j, v| {
                 jq.add(i, j, lambda * v)
