@@ -8,54 +8,101 @@
 //! finite differences, as MATLAB's default; pass `--analytic` to use the problems' own.
 //! Dormand-Prince is listed only where it finishes within 200,000 steps.
 //!
-//! Run with `cargo run --release --example stiff_test_set`.
+//! `--sweep` shows how much one figure of `scd` means: for each of the three tolerances it runs
+//! the 21 tolerances `rtol 10^(j/100)`, `j = -10..=10` (a tenth of a decade either side), and
+//! prints `problem,solver,rtol,scd_mean,scd_min,scd_max,runs` (`runs`: how many of the 21
+//! finished within the step cap). A variable-order code's digits at one tolerance move by
+//! several tenths under such changes (its order and step sequence change): on OREGO at rtol
+//! 1e-6, NDF ranges over 3.93-4.63 and BDF over 4.08-5.29, against 4.13-4.38 for TR-BDF2. A
+//! figure at one tolerance is read against that spread.
+//!
+//! Run with `cargo run --release --example stiff_test_set [-- --analytic] [-- --sweep]`.
 
 use std::time::Instant;
 
-use beam_runtime::solvers::test_problems::{stiff_test_set, test_set_atol};
-use beam_runtime::{integrate, Method, Options};
+use beam_runtime::solvers::test_problems::{stiff_test_set, test_set_atol, Reference};
+use beam_runtime::{integrate, Method, OdeSystem, Options, Stats};
+
+/// One run: the digits at the final time, the statistics and the wall-clock seconds.
+fn run(
+    method: Method,
+    system: &mut dyn OdeSystem,
+    reference: &Reference,
+    rtol: f64,
+) -> Result<(f64, Stats, f64), String> {
+    let options = Options {
+        rtol,
+        atol: test_set_atol(reference.name, rtol),
+        max_steps: 200_000,
+        ..Default::default()
+    };
+    let start = Instant::now();
+    let mut system = system;
+    let solution = integrate(
+        method,
+        &mut system,
+        reference.t0,
+        reference.tf,
+        &reference.y0,
+        &options,
+    )
+    .map_err(|e| e.to_string())?;
+    let seconds = start.elapsed().as_secs_f64();
+    let scd = reference.scd(solution.y.last().expect("final state"));
+    Ok((scd, solution.stats, seconds))
+}
 
 fn main() {
     let analytic = std::env::args().any(|a| a == "--analytic");
-    println!("problem,solver,rtol,scd,steps,failed,fevals,jacobians,lus,solves,seconds");
+    let sweep = std::env::args().any(|a| a == "--sweep");
+    if sweep {
+        println!("problem,solver,rtol,scd_mean,scd_min,scd_max,runs");
+    } else {
+        println!("problem,solver,rtol,scd,steps,failed,fevals,jacobians,lus,solves,seconds");
+    }
     for (mut system, reference) in stiff_test_set(analytic) {
         for method in Method::ALL {
             for rtol in [1e-4, 1e-6, 1e-8] {
-                let options = Options {
-                    rtol,
-                    atol: test_set_atol(reference.name, rtol),
-                    max_steps: 200_000,
-                    ..Default::default()
-                };
-                let start = Instant::now();
-                let result = integrate(
-                    method,
-                    &mut &mut *system,
-                    reference.t0,
-                    reference.tf,
-                    &reference.y0,
-                    &options,
-                );
-                let seconds = start.elapsed().as_secs_f64();
-                match result {
-                    Ok(solution) => {
-                        let s = solution.stats;
-                        let scd = reference.scd(solution.y.last().expect("final state"));
-                        println!(
-                            "{},{},{:e},{:.2},{},{},{},{},{},{},{:.4}",
-                            reference.name,
-                            method,
-                            rtol,
-                            scd,
-                            s.steps,
-                            s.failed,
-                            s.fevals,
-                            s.jacobians,
-                            s.lus,
-                            s.solves,
-                            seconds
-                        );
+                if sweep {
+                    let digits: Vec<f64> = (-10..=10)
+                        .filter_map(|j| {
+                            let r = rtol * 10f64.powf(f64::from(j) / 100.0);
+                            run(method, &mut *system, &reference, r).ok().map(|d| d.0)
+                        })
+                        .collect();
+                    if digits.is_empty() {
+                        continue;
                     }
+                    let mean = digits.iter().sum::<f64>() / digits.len() as f64;
+                    let min = digits.iter().copied().fold(f64::INFINITY, f64::min);
+                    let max = digits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    println!(
+                        "{},{},{:e},{:.2},{:.2},{:.2},{}",
+                        reference.name,
+                        method,
+                        rtol,
+                        mean,
+                        min,
+                        max,
+                        digits.len()
+                    );
+                    continue;
+                }
+                match run(method, &mut *system, &reference, rtol) {
+                    Ok((scd, s, seconds)) => println!(
+                        "{},{},{:e},{:.2},{},{},{},{},{},{},{:.4}",
+                        reference.name,
+                        method,
+                        rtol,
+                        scd,
+                        s.steps,
+                        s.failed,
+                        s.fevals,
+                        s.jacobians,
+                        s.lus,
+                        s.solves,
+                        seconds
+                    ),
                     Err(e) => eprintln!("{},{},{:e}: {}", reference.name, method, rtol, e),
                 }
             }
