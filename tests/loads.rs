@@ -78,6 +78,14 @@ beam_system! {
         elements: 3,
         rotation: free(hub_inertia = 0.5, torque = no_torque),
     }
+    struct Slewing {
+        elements: 4,
+        rotation: free(hub_inertia = 2.0, torque = no_torque),
+    }
+    struct Steady {
+        elements: 3,
+        rotation: constant(6.0),
+    }
 }
 
 /// A tip body with every term: mass, rotary inertia and offset.
@@ -245,6 +253,83 @@ fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
     let wb = band_error(&mut arm, StateLayout::FreeHub);
     println!("free hub: Jacobian against differences {wj:.1e}, band against dense {wb:.1e}");
     assert!(wj < 1e-7 && wb < 1e-15, "{wj:e} {wb:e}");
+    // The loads at a state where the hub accelerates: the generated kernel has no alpha terms
+    // of its own, the numeric one has.
+    let y = random_state(StateLayout::FreeHub, 20, &mut Lcg(11));
+    let t = 0.3;
+    let (ga, na) = (arm.assembly(), num.assembly());
+    let (alpha, _) = na.accelerations(t, &y).unwrap();
+    assert!(alpha.abs() > 1.0, "{alpha}");
+    let (sg, sn) = (
+        ga.section_loads(t, &y).unwrap(),
+        na.section_loads(t, &y).unwrap(),
+    );
+    let flat = |s: &[flexbeam::assembly::SectionLoads]| -> Vec<f64> {
+        s.iter()
+            .flat_map(|l| [l.axial, l.shear, l.moment])
+            .collect()
+    };
+    let e = rel(&flat(&sg), &flat(&sn));
+    println!("free hub: section loads {e:.1e} at alpha = {alpha:.2}");
+    assert!(e < 1e-10, "{sg:?} {sn:?}");
+}
+
+/// A free hub's section loads are the equations of motion element by element, so at the free
+/// tip of a beam without a tip body or load they vanish whatever the state: the hub's
+/// angular acceleration, an unknown of the mass matrix, enters them through the Euler forces
+/// `-alpha R_e(e)`, for the generated kernel (which has no alpha terms) and the numeric one.
+#[test]
+fn a_free_hubs_tip_section_carries_no_load() {
+    let numeric = NumericFreeBeam::new(
+        NumericConfig {
+            elements: 4,
+            ..NumericConfig::default()
+        },
+        FreeHub::new(2.0, no_torque),
+    )
+    .unwrap();
+    let slewing = Slewing::default();
+    let mut rng = Lcg(5);
+    for _ in 0..4 {
+        let y = random_state(StateLayout::FreeHub, 26, &mut rng);
+        for (name, assembly_loads) in [
+            ("generated", slewing.assembly().section_loads(0.2, &y)),
+            ("numeric", numeric.assembly().section_loads(0.2, &y)),
+        ] {
+            let loads = assembly_loads.unwrap();
+            let (root, tip) = (loads[0], loads[4]);
+            let scale = root
+                .axial
+                .abs()
+                .max(root.shear.abs())
+                .max(root.moment.abs());
+            let largest = tip.axial.abs().max(tip.shear.abs()).max(tip.moment.abs());
+            assert!(largest < 1e-11 * scale, "{name}: tip {tip:?} root {root:?}");
+        }
+    }
+}
+
+/// A kernel generated for a constant rate has no angular acceleration terms: its assembly
+/// takes another constant rate, and refuses a varying law instead of dropping the Euler forces.
+#[test]
+fn a_constant_rate_kernel_refuses_a_varying_law() {
+    let mut steady = Steady::default();
+    steady.assembly_mut().set_rotation(constant(3.0)).unwrap();
+    assert_eq!(steady.assembly().rotation().at(1.0).omega, 3.0);
+    let err = steady
+        .assembly_mut()
+        .set_rotation(Rotation::SpinUp { ws: 6.0, ts: 15.0 })
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("constant rate") && err.contains("spin_up"),
+        "{err}"
+    );
+    let err = steady
+        .set_rotation(Rotation::SpinUp { ws: 6.0, ts: 15.0 })
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("constant rate"), "{err}");
 }
 
 /// The roots of the tip-mass cantilever's frequency equation in `(0, 12)`, by bisection.
@@ -485,6 +570,44 @@ fn a_static_tip_load_is_met_at_the_root_and_bends_the_beam() {
         (r.moment + pload * p.length).abs() < 1e-9 * pload * p.length,
         "{r:?}"
     );
+}
+
+/// The loads of a static equilibrium are those of its options' rate, not of the rotation
+/// law's at the options' time (the spin-up turns at 0.03 rad/s at t = 1, the equilibrium at
+/// 3 rad/s): the clamp holds the centrifugal pull `rho A w^2 (r L + L^2 / 2)` (on the
+/// undeformed radius, within the stretch `u / L`), and the free tip carries nothing.
+#[test]
+fn a_static_equilibriums_loads_are_those_of_its_rate() {
+    let spin = Spin::default();
+    let options = spinning_static();
+    let eq = spin.assembly().static_equilibrium(&options).unwrap();
+    let loads = spin
+        .assembly()
+        .static_section_loads(&eq.q, &options)
+        .unwrap();
+    let p = *spin.params();
+    let (w, l) = (options.omega, p.length);
+    let pull = p.mass_per_length * w * w * (p.hub_radius * l + l * l / 2.0);
+    let stretch = eq.q[6] / l;
+    let (root, tip) = (loads[0], loads[3]);
+    println!(
+        "static root axial {:.6e} N against {:.6e} N, stretch {stretch:.1e}",
+        root.axial, -pull
+    );
+    assert!(
+        (root.axial + pull).abs() < 2.0 * stretch * pull,
+        "{root:?} {pull}"
+    );
+    assert!(
+        root.shear.abs() < 1e-9 * pull && root.moment.abs() < 1e-9 * pull * l,
+        "{root:?}"
+    );
+    let largest = tip.axial.abs().max(tip.shear.abs()).max(tip.moment.abs());
+    assert!(largest < 1e-9 * pull, "{tip:?}");
+    assert!(spin
+        .assembly()
+        .static_section_loads(&eq.q[1..], &options)
+        .is_err());
 }
 
 #[test]

@@ -22,11 +22,7 @@ pub fn scene(cfg: &Config) -> Scene {
         geometric_order: cfg.geometric_order,
         shear_geometric: cfg.shear_geometric,
         corotational: cfg.corotational,
-        // With a free hub, alpha is an unknown: it goes to the mass matrix, not the force.
-        accelerating: !matches!(
-            cfg.rotation,
-            RotationSpec::Constant { .. } | RotationSpec::Free { .. }
-        ),
+        accelerating: cfg.accelerating(),
         damping: cfg.damping.is_some(),
         averaged: cfg.membrane == MembraneKind::Averaged,
         varying: cfg.varying_sections,

@@ -128,6 +128,15 @@ impl Config {
     pub fn one_axial_force(&self) -> bool {
         self.geometric_order >= 2 && self.membrane == MembraneKind::Averaged
     }
+
+    /// Whether the element forces carry the frame's angular acceleration `alpha`: not for a
+    /// constant rate, nor on a free hub, where `alpha` is an unknown of the mass matrix.
+    pub fn accelerating(&self) -> bool {
+        !matches!(
+            self.rotation,
+            RotationSpec::Constant { .. } | RotationSpec::Free { .. }
+        )
+    }
 }
 
 /// Collected errors.

@@ -191,6 +191,7 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
         )
     });
     let one_axial_force = cfg.one_axial_force();
+    let accelerating = cfg.accelerating();
     quote! {
         impl #rt::ElementKernel for #kernel {
             #[inline]
@@ -206,6 +207,11 @@ pub fn element_kernel_impl(cfg: &Config, prog: &Program, k: &KernelNames) -> Tok
             #[inline]
             fn one_axial_force(&self) -> bool {
                 #one_axial_force
+            }
+
+            #[inline]
+            fn accelerating(&self) -> bool {
+                #accelerating
             }
 
             #[inline]

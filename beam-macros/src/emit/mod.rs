@@ -348,8 +348,8 @@ fn assemble(cfg: &Config) -> TokenStream {
 /// The run-time setters of the rotation (or the hub) the declaration allows.
 fn rotation_api(cfg: &Config) -> TokenStream {
     match &cfg.rotation {
-        RotationSpec::SpinUp { .. } => spin_up_api(),
-        RotationSpec::Constant { .. } => constant_rate_api(&cfg.ident),
+        RotationSpec::SpinUp { .. } => rate_api(false),
+        RotationSpec::Constant { .. } => rate_api(true),
         RotationSpec::Prescribed(_) => TokenStream::new(),
         RotationSpec::Free { .. } => free_hub_api(),
     }
@@ -366,13 +366,20 @@ fn rotation_getter() -> TokenStream {
     }
 }
 
-/// `with_rotation` of a spin-up declaration: any law.
-fn spin_up_api() -> TokenStream {
+/// `with_rotation` of a spin-up or constant-rate declaration (the assembly refuses a varying
+/// law for a kernel generated without angular acceleration terms).
+fn rate_api(constant: bool) -> TokenStream {
     let rt = runtime();
     let getter = rotation_getter();
+    let doc = if constant {
+        " Replaces the constant rate. Only `Rotation::Constant` is accepted: this system was \
+         generated without angular acceleration terms."
+    } else {
+        " Replaces the rotation law (any law: the generated equations keep the angular \
+         acceleration terms). The default is the macro's `spin_up(ws, ts)`."
+    };
     quote! {
-        /// Replaces the rotation law (any law: the generated equations keep the angular
-        /// acceleration terms). The default is the macro's `spin_up(ws, ts)`.
+        #[doc = #doc]
         pub fn with_rotation(mut self, rotation: #rt::Rotation) -> ::core::result::Result<Self, #rt::Error> {
             self.set_rotation(rotation)?;
             ::core::result::Result::Ok(self)
@@ -380,36 +387,6 @@ fn spin_up_api() -> TokenStream {
         /// `with_rotation` in place, e.g. between the steps of a `Stepper` (through its
         /// `system_mut`).
         pub fn set_rotation(&mut self, rotation: #rt::Rotation) -> ::core::result::Result<(), #rt::Error> {
-            self.assembly.set_rotation(rotation)
-        }
-        #getter
-    }
-}
-
-/// `with_rotation` of a constant-rate declaration: constant rates only.
-fn constant_rate_api(name: &Ident) -> TokenStream {
-    let rt = runtime();
-    let getter = rotation_getter();
-    quote! {
-        /// Replaces the constant rate. Only `Rotation::Constant` is accepted: this system was
-        /// generated without angular acceleration terms.
-        pub fn with_rotation(mut self, rotation: #rt::Rotation) -> ::core::result::Result<Self, #rt::Error> {
-            self.set_rotation(rotation)?;
-            ::core::result::Result::Ok(self)
-        }
-        /// `with_rotation` in place, e.g. between the steps of a `Stepper` (through its
-        /// `system_mut`).
-        pub fn set_rotation(&mut self, rotation: #rt::Rotation) -> ::core::result::Result<(), #rt::Error> {
-            rotation.validate()?;
-            if !::core::matches!(rotation, #rt::Rotation::Constant { .. }) {
-                return ::core::result::Result::Err(#rt::Error::InvalidInput {
-                    field: "rotation",
-                    reason: ::std::format!(
-                        "{} was generated for a constant rate; got {:?} (declare `rotation: spin_up(..)` or `prescribed(..)` for other laws)",
-                        ::core::stringify!(#name), rotation
-                    ),
-                });
-            }
             self.assembly.set_rotation(rotation)
         }
         #getter

@@ -163,8 +163,15 @@ impl PointMass {
         let elements = shear.len();
         let l = length / elements as f64;
         // The element whose span (x_k, x_k+1] holds the station: a mass on a node belongs to
-        // the element inboard of it.
-        let k = ((self.position / l).ceil() as usize).clamp(1, elements) - 1;
+        // the element inboard of it. A station within rounding of a node is on it (4.2 / 1.4
+        // is 3.0000000000000004).
+        let s = self.position / l;
+        let s = if (s - s.round()).abs() <= 8.0 * f64::EPSILON * s {
+            s.round()
+        } else {
+            s
+        };
+        let k = (s.ceil() as usize).clamp(1, elements) - 1;
         let xi = ((self.position - k as f64 * l) / l).clamp(0.0, 1.0);
         let s = shape_at(xi, l, shear[k]);
         Point {
@@ -1376,6 +1383,21 @@ pub(super) enum Slot {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A point mass on a node belongs to the element inboard of it, also where the station over
+    /// the element length rounds above the node's index (4.2 / 1.4 = 3.0000000000000004).
+    #[test]
+    fn a_point_mass_on_a_node_belongs_to_the_inboard_element() {
+        let shear = [0.0; 5];
+        let on_node = PointMass::new(1.0, 4.2).point(0.0, 7.0, &shear);
+        assert_eq!(on_node.element, 2);
+        // At xi = 1 of element 2 the shape puts the whole mass on node 3.
+        assert!((on_node.nx[3] - 1.0).abs() < 1e-12 && on_node.nx[0].abs() < 1e-12);
+        let inside = PointMass::new(1.0, 4.2 + 1e-9).point(0.0, 7.0, &shear);
+        assert_eq!(inside.element, 3);
+        let tip = PointMass::new(1.0, 7.0).point(0.0, 7.0, &shear);
+        assert_eq!(tip.element, 4);
+    }
 
     /// The closed-form consistent loads against five-point quadrature of the shape functions,
     /// for a uniform and a linearly varying mass per length.

@@ -304,6 +304,10 @@ impl<K: ElementKernel> ElementKernel for Corotational<K> {
         self.inner.has_jacobian()
     }
 
+    fn accelerating(&self) -> bool {
+        self.inner.accelerating()
+    }
+
     fn jacobian(
         &self,
         k: usize,

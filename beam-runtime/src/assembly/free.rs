@@ -298,10 +298,23 @@ impl<K: HubKernel> FreeAssembly<K> {
     ) -> Result<Vec<super::SectionLoads>, Error> {
         let o = self.coordinates();
         let (alpha, qdd) = self.accelerations(t, y)?;
+        let (kernel, w) = (&self.kernel, y[o]);
+        // The element forces at alpha = 0, as in the equations of motion, plus the Euler
+        // forces -alpha R_e(e) of the hub's coupling row: a kernel derived for a free hub has
+        // no alpha terms of its own.
+        let force = |k: usize, e: &[f64; 6], d: &[f64; 6], out: &mut [f64; 6]| {
+            kernel.force(k, e, d, w, 0.0, out);
+            let mut r = [0.0; 6];
+            kernel.hub_mass(k, e, &mut r);
+            for (f, r) in out.iter_mut().zip(r) {
+                *f -= alpha * r;
+            }
+        };
         super::loads::finite(
             t,
             super::loads::sections(
-                (&self.kernel, &self.attachments, t, y[0]),
+                (kernel, &self.attachments, t, y[0]),
+                force,
                 |k| self.damping_block(k),
                 &self.params,
                 ((y[o], alpha), (&y[1..o], &y[o + 1..], &qdd)),

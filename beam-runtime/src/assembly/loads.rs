@@ -24,10 +24,11 @@
 
 use super::attachments::Attachments;
 use super::mesh::gather;
-use super::{Assembly, Block6, ElementKernel, HubKernel};
+use super::{Assembly, Block6, ElementKernel, HubKernel, StaticOptions};
 use crate::beam::{BeamModel, Run};
 use crate::error::{Error, Time};
 use crate::params::BeamParams;
+use crate::rotation::Kinematics;
 
 /// The generalized forces the hub applies to the beam through the clamp, floating frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -125,17 +126,21 @@ impl<K: ElementKernel> Assembly<K> {
 
     /// The root loads at time `t` in the state `y = [q, q']` with the accelerations `qdd` given
     /// rather than solved for: at a static equilibrium under loads the system does not contain
-    /// (a tip load, say), `qdd = 0` gives the reaction to them. An error if `y` or `qdd` is
-    /// not of this assembly's size.
+    /// (a tip load, say), `qdd = 0` gives the reaction to them. The frame's rate and angle are
+    /// the rotation law's at `t`; for an equilibrium found at another rate
+    /// ([`StaticOptions::omega`]) take [`static_section_loads`](Self::static_section_loads).
+    /// An error if `y` or `qdd` is not of this assembly's size.
     pub fn root_loads_with(&self, t: f64, y: &[f64], qdd: &[f64]) -> Result<RootLoads, Error> {
         self.check_state_and(y, qdd)?;
-        Ok(self.loads_through(t, y, qdd, 0..=0)?[0].at(t))
+        let kin = self.rotation().at(t);
+        Ok(self.loads_through((t, kin), y, qdd, 0..=0)?[0].at(t))
     }
 
     /// The loads at every node `j = 0 ..= n_e` at time `t` in the state `y = [q, q']`: the
     /// generalized forces the part of the beam inboard of the node applies to the part outboard
     /// of it, in floating-frame components. Node 0 is the root ([`root_loads`](Self::root_loads));
-    /// at the free tip they vanish (to rounding: they are the tip node's equation).
+    /// at the free tip they vanish (to rounding: they are the tip node's equation) unless a tip
+    /// body or tip load acts there, whose inertia, weight and load they then balance.
     pub fn section_loads(&self, t: f64, y: &[f64]) -> Result<Vec<SectionLoads>, Error> {
         self.section_loads_with(t, y, &self.accelerations(t, y)?)
     }
@@ -149,23 +154,48 @@ impl<K: ElementKernel> Assembly<K> {
         qdd: &[f64],
     ) -> Result<Vec<SectionLoads>, Error> {
         self.check_state_and(y, qdd)?;
-        self.loads_through(t, y, qdd, 0..=self.kernel().elements())
+        let kin = self.rotation().at(t);
+        self.loads_through((t, kin), y, qdd, 0..=self.kernel().elements())
+    }
+
+    /// The loads at every node of the static equilibrium `q` found with `options`
+    /// ([`static_equilibrium`](Self::static_equilibrium)): at the options' constant rate,
+    /// frame angle and time, with `q' = q'' = 0`. Node 0 is the root. (The other outputs take
+    /// the frame's rate and angle from the rotation law at their time, which need not be the
+    /// options'.) An error if `q` is not of this assembly's size.
+    pub fn static_section_loads(
+        &self,
+        q: &[f64],
+        options: &StaticOptions,
+    ) -> Result<Vec<SectionLoads>, Error> {
+        let n = self.dof();
+        super::check_length("q", q, n, "q of this assembly")?;
+        let mut y = q.to_vec();
+        y.resize(2 * n, 0.0);
+        let qdd = vec![0.0; n];
+        let kin = Kinematics {
+            theta: options.theta,
+            omega: options.omega,
+            alpha: 0.0,
+        };
+        self.loads_through((options.time, kin), &y, &qdd, 0..=self.kernel().elements())
     }
 
     /// The loads through the nodes `nodes`, the accelerations `qdd` given.
     fn loads_through(
         &self,
-        t: f64,
+        (t, kin): (f64, Kinematics),
         y: &[f64],
         qdd: &[f64],
         nodes: std::ops::RangeInclusive<usize>,
     ) -> Result<Vec<SectionLoads>, Error> {
         let (q, qd) = y.split_at(self.dof());
-        let kin = self.rotation().at(t);
+        let kernel = self.kernel();
         finite(
             t,
             sections(
-                (self.kernel(), self.attachments(), t, kin.theta),
+                (kernel, self.attachments(), t, kin.theta),
+                |k, e, d, out| kernel.force(k, e, d, kin.omega, kin.alpha, out),
                 |k| self.damping_block(k),
                 self.params(),
                 ((kin.omega, kin.alpha), (q, qd, qdd)),
@@ -400,20 +430,22 @@ impl<K: HubKernel> Assembly<K> {
 }
 
 /// The residual `M_e e'' - f_e(e, e', w, alpha) + C_e e'` of element `k`'s six equations: the
-/// generalized forces its nodes receive from the rest of the beam.
+/// generalized forces its nodes receive from the rest of the beam. `force` writes `f_e` at the
+/// frame's rates (its Euler forces included).
 fn element_residual<K: ElementKernel>(
     (kernel, damping, attachments): (&K, Option<&Block6>, &Attachments),
+    force: &impl Fn(usize, &[f64; 6], &[f64; 6], &mut [f64; 6]),
     (t, theta): (f64, f64),
     k: usize,
-    (w, alpha): (f64, f64),
-    (q, qd, qdd): (&[f64], &[f64], &[f64]),
+    rates: Rates,
+    (q, qd, qdd): States<'_>,
 ) -> [f64; 6] {
     let (e, d, a) = (gather(q, k), gather(qd, k), gather(qdd, k));
     let mut me = [[0.0; 6]; 6];
     kernel.mass(k, &mut me);
     let mut fe = [0.0; 6];
-    kernel.force(k, &e, &d, w, alpha, &mut fe);
-    let attached = attachments.element_residual((k, t, theta), (w, alpha), (&e, &d, &a));
+    force(k, &e, &d, &mut fe);
+    let attached = attachments.element_residual((k, t, theta), rates, (&e, &d, &a));
     std::array::from_fn(|i| {
         let mut v = attached[i] - fe[i];
         for j in 0..6 {
@@ -432,9 +464,11 @@ type States<'a> = (&'a [f64], &'a [f64], &'a [f64]);
 /// The loads through the nodes `nodes` (within `0 ..= n_e`) of a beam whose frame turns at `w`
 /// with acceleration `alpha`, at angle `theta`, each element with what its attachments add
 /// (gravity's consistent load, its point masses): element `k`'s node-a equations for node `k`,
-/// minus the last element's node-b equations at the tip.
+/// minus the last element's node-b equations at the tip. `force` writes element `k`'s force
+/// `f_e(e, e')` at these rates, its Euler forces included.
 pub(super) fn sections<'a, K: ElementKernel>(
     (kernel, attachments, t, theta): (&K, &Attachments, f64, f64),
+    force: impl Fn(usize, &[f64; 6], &[f64; 6], &mut [f64; 6]),
     damping: impl Fn(usize) -> Option<&'a Block6>,
     params: &BeamParams,
     (rates, states): (Rates, States<'_>),
@@ -452,6 +486,7 @@ pub(super) fn sections<'a, K: ElementKernel>(
             };
             let r = element_residual(
                 (kernel, damping(k), attachments),
+                &force,
                 (t, theta),
                 k,
                 rates,

@@ -115,6 +115,15 @@ pub trait ElementKernel {
         false
     }
 
+    /// Whether [`force`](Self::force) and [`jacobian`](Self::jacobian) apply the frame's angular
+    /// acceleration `alpha`. A kernel derived for a constant rate, or for a free hub (whose
+    /// `alpha` is an unknown of the mass matrix), has no such terms and returns `false`: an
+    /// [`Assembly`] then refuses a law of varying rate, and a [`FreeAssembly`]'s loads add the
+    /// Euler forces `-alpha R_e(e)` from [`HubKernel::hub_mass`]. The default is `true`.
+    fn accelerating(&self) -> bool {
+        true
+    }
+
     /// The section properties of element `k` (its linear fit of a varying section; see
     /// [`Sections`](crate::section::Sections)), for what the assembly adds to the kernel's
     /// equations: the weight under gravity and the mass distribution.
@@ -125,7 +134,8 @@ pub trait ElementKernel {
 
     /// Writes the element force `f_e(e, e', w, alpha)` of `M_e e'' = f_e` of element `k`
     /// without damping: centrifugal, Euler and Coriolis forces minus the internal force
-    /// `dU_e/de`. A kernel declared for a constant rate may ignore `alpha`.
+    /// `dU_e/de`. A kernel whose [`accelerating`](Self::accelerating) is `false` ignores
+    /// `alpha`.
     fn force(&self, k: usize, e: &[f64; 6], d: &[f64; 6], w: f64, alpha: f64, out: &mut [f64; 6]);
 
     /// Whether [`jacobian`](Self::jacobian) is implemented (else the integrators use finite
@@ -213,7 +223,8 @@ pub trait ElementKernel {
 
     /// Writes the tangent stiffness `d^2 U_e / de^2` of element `k` at `e`; returns `false`
     /// when the kernel cannot (the default without [`jacobian`](Self::jacobian): the Jacobian
-    /// at rest is minus the stiffness).
+    /// at rest is minus the stiffness). A kernel with a Jacobian must return `true`: the chord
+    /// frame builds its analytic Jacobian from this stiffness.
     fn elastic_stiffness(&self, k: usize, e: &[f64; 6], out: &mut Block6) -> bool {
         if !self.has_jacobian() {
             return false;
@@ -314,7 +325,8 @@ pub enum Damping {
     /// No damping (the paper's benchmark).
     #[default]
     None,
-    /// Rayleigh damping `C = a M + b K0`, `K0` the linear (model 1) stiffness of the floating
+    /// Rayleigh damping `C = a M + b K0`, `M` the beam's own mass (the tip body and point
+    /// masses are undamped), `K0` the linear (model 1) stiffness of the floating
     /// frame, constant also for chord-frame kernels, where `b K0` also damps the elements'
     /// rigid rotation (FORMULATION.md §3, "Rayleigh damping").
     Rayleigh {

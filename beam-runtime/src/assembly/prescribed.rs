@@ -130,6 +130,23 @@ pub struct Assembly<K> {
     mass_pattern: Vec<(usize, usize)>,
 }
 
+/// Validates `rotation` and checks that `kernel` can follow it: a kernel without angular
+/// acceleration terms takes constant rates only.
+fn check_rotation<K: ElementKernel>(kernel: &K, rotation: &Rotation) -> Result<(), Error> {
+    rotation.validate()?;
+    if !kernel.accelerating() && !matches!(rotation, Rotation::Constant { .. }) {
+        return Err(Error::InvalidInput {
+            field: "rotation",
+            reason: format!(
+                "the element kernel was derived for a constant rate, without angular \
+                 acceleration terms; got {rotation:?} (declare `rotation: spin_up(..)` or \
+                 `prescribed(..)` for other laws)"
+            ),
+        });
+    }
+    Ok(())
+}
+
 impl<K: ElementKernel> Assembly<K> {
     /// Assembles the beam of `kernel` with physical parameters `params` (those the kernel was
     /// built from), driven by `rotation`, with `damping`.
@@ -140,7 +157,7 @@ impl<K: ElementKernel> Assembly<K> {
         damping: Damping,
     ) -> Result<Self, Error> {
         params.validate()?;
-        rotation.validate()?;
+        check_rotation(&kernel, &rotation)?;
         damping.validate()?;
         let damping_blocks = damping_blocks(&kernel, damping)?;
         let attachments = Attachments::new(&params, &kernel);
@@ -256,7 +273,7 @@ impl<K: ElementKernel> Assembly<K> {
 
     /// Replaces the rotation law (validated).
     pub fn set_rotation(&mut self, rotation: Rotation) -> Result<(), Error> {
-        rotation.validate()?;
+        check_rotation(&self.kernel, &rotation)?;
         self.rotation = rotation;
         Ok(())
     }
