@@ -98,6 +98,7 @@
 //!     let (theta, rate) = (stepper.y()[0], stepper.y()[w]);
 //!     let tau = 60.0 * (2.0 - theta) - 25.0 * rate;
 //!     stepper.system_mut().set_torque(move |_t, _y| tau); // held for the next 0.1 s
+//!     stepper.restart(); // the torque jumps: the method starts afresh from here
 //!     t = (t + 0.1_f64).min(4.0);
 //!     stepper.stop_at(t)?; // or the event's crossing, where the stepping ends
 //! }

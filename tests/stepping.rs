@@ -180,8 +180,12 @@ impl OdeSystem for Decay {
 #[test]
 fn a_parameter_changed_between_steps_takes_effect() {
     // a = 1 up to the end of the step that passes t = 1, then 5.
+    // With the history kept across the jump (`system_mut` alone) and with a restart there.
     let options = tolerances(1e-8, 1e-12);
-    for method in Method::ALL {
+    for (method, restart) in Method::ALL
+        .into_iter()
+        .flat_map(|m| [(m, false), (m, true)])
+    {
         let mut sys = Decay { a: 1.0 };
         let mut stepper = Stepper::new(method, &mut sys, 0.0, 2.0, &[1.0], &options).unwrap();
         while stepper.t() < 1.0 {
@@ -190,11 +194,21 @@ fn a_parameter_changed_between_steps_takes_effect() {
         let (ts, ys) = (stepper.t(), stepper.y()[0]);
         let rel = (ys - (-ts).exp()).abs() / ys;
         assert!(rel < 1e-6, "{method}: y({ts}) = {ys} ({rel:.1e})");
+        let before = *stepper.stats();
         stepper.system_mut().a = 5.0;
+        if restart {
+            stepper.restart();
+        }
         let y2 = stepper.advance_to(2.0).unwrap()[0];
         let expect = ys * (-5.0 * (2.0 - ts)).exp();
         let rel = (y2 - expect).abs() / expect;
-        println!("after a step: {method} relative error at t = 2: {rel:.1e}");
+        let after = *stepper.stats();
+        println!(
+            "after a step: {method} (restart {restart}) relative error at t = 2: {rel:.1e}, \
+             {} steps ({} failed) after the jump",
+            after.steps - before.steps,
+            after.failed - before.failed
+        );
         // Without the change y(2) would be exp(4 (2 - ts)) times larger.
         assert!(
             rel < 1e-5,
@@ -217,6 +231,7 @@ fn a_change_at_a_stop_applies_from_that_time() {
         let rel = (y1 - (-1.0_f64).exp()).abs() / y1;
         assert!(rel < 1e-6, "{method}: y(1) = {y1} ({rel:.1e})");
         stepper.system_mut().a = 5.0;
+        stepper.restart();
         let y2 = stepper.stop_at(2.0).unwrap()[0];
         assert!(stepper.finished(), "{method}");
         let rel = (y2 - exact).abs() / exact;
@@ -224,6 +239,47 @@ fn a_change_at_a_stop_applies_from_that_time() {
         assert!(
             rel < 1e-5,
             "{method}: y(2) = {y2}, expected {exact} ({rel:.1e})"
+        );
+    }
+}
+
+/// Handing the system out before every step (`system_mut`) without changing it refreshes the
+/// mass, `F`, the Jacobian and the iteration matrices, and keeps the method's history: the
+/// run takes about the steps of one without the refresh (NDF/BDF keep their order and step
+/// size), and is as accurate. (A restart at every step would start each one with the initial
+/// step size: 151,737 steps for NDF here against 259.)
+#[test]
+fn a_refresh_between_steps_keeps_the_methods_history() {
+    let options = tolerances(1e-8, 1e-10);
+    let y0 = Spiral::exact(0.0);
+    let exact = Spiral::exact(10.0);
+    let error = |y: &[f64]| (y[0] - exact[0]).hypot(y[1] - exact[1]);
+    for method in Method::ALL {
+        let plain = integrate(method, &mut Spiral, 0.0, 10.0, &y0, &options).unwrap();
+        let mut sys = Spiral;
+        let mut stepper = Stepper::new(method, &mut sys, 0.0, 10.0, &y0, &options).unwrap();
+        while !stepper.finished() {
+            stepper.system_mut();
+            stepper.step().unwrap();
+        }
+        let (s0, s1) = (plain.stats, *stepper.stats());
+        let (e0, e1) = (error(plain.y.last().unwrap()), error(stepper.y()));
+        println!(
+            "{method}: steps (failed) plain {} ({}), refreshed {} ({}); errors {e0:.1e}, {e1:.1e}",
+            s0.steps, s0.failed, s1.steps, s1.failed
+        );
+        let slack = s0.steps / 20 + 2;
+        assert!(
+            s1.steps <= s0.steps + slack,
+            "{method}: {s1:?} against {s0:?}"
+        );
+        assert!(
+            s1.failed <= s0.failed + slack,
+            "{method}: {s1:?} against {s0:?}"
+        );
+        assert!(
+            e1 <= 10.0 * e0 + 1e-9,
+            "{method}: error {e1:e} against {e0:e}"
         );
     }
 }
@@ -266,6 +322,7 @@ fn a_hub_torque_changed_between_steps_drives_the_free_hub() {
             "{method}: L = {l_switch} at {t_switch}"
         );
         stepper.system_mut().set_torque(|_t, _y| -10.0);
+        stepper.restart();
         let y = stepper.advance_to(1.0).unwrap().to_vec();
         let l = stepper.system().angular_momentum(&y);
         let expect = 20.0 * t_switch - 10.0 * (1.0 - t_switch);
@@ -356,6 +413,51 @@ fn events_watched_while_stepping_are_those_of_a_run() {
         assert_eq!(stepper.events(), &run.events[..], "{method}");
         assert_eq!(*stepper.stats(), run.stats, "{method}");
         assert!(!stepper.stopped_by_event());
+    }
+}
+
+/// Three crossings of `g = (t - 0.2)(t - 0.3)(t - 0.95)` within the first step `[0, 1]` of
+/// a constant solution: all three are reported in order, and a terminal event in the rising
+/// direction stops at the first rising one, 0.2, not at 0.95 where a bracket over the whole
+/// step can converge.
+#[test]
+fn of_several_crossings_within_a_step_the_first_is_found() {
+    let g = |t: f64, _y: &[f64]| (t - 0.2) * (t - 0.3) * (t - 0.95);
+    let options = Options {
+        initial_step: Some(1.0),
+        max_step: Some(1.0),
+        ..Options::default()
+    };
+    for method in Method::ALL {
+        let run = integrate_with_events(
+            method,
+            &mut Decay { a: 0.0 },
+            0.0,
+            10.0,
+            &[1.0],
+            &options,
+            vec![Event::new(g)],
+        )
+        .unwrap();
+        assert_eq!(run.t[1], 1.0, "{method}: the first step is [0, 1]");
+        let ts: Vec<f64> = run.events.iter().map(|e| e.t).collect();
+        assert_eq!(ts.len(), 3, "{method}: {ts:?}");
+        for (t, exact) in ts.iter().zip([0.2, 0.3, 0.95]) {
+            assert!((t - exact).abs() < 1e-12, "{method}: {ts:?}");
+        }
+        let stop = Event::new(g).direction(Direction::Rising).terminal();
+        let run = integrate_with_events(
+            method,
+            &mut Decay { a: 0.0 },
+            0.0,
+            10.0,
+            &[1.0],
+            &options,
+            vec![stop],
+        )
+        .unwrap();
+        let end = *run.t.last().unwrap();
+        assert!((end - 0.2).abs() < 1e-12, "{method}: stopped at {end}");
     }
 }
 

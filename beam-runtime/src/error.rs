@@ -3,8 +3,9 @@
 //!
 //! `Debug` prints the same readable message as `Display` (followed, for a failed integration, by
 //! its statistics), because that is what a `main` returning `Result<(), flexbeam::Error>`
-//! shows the user. An integration that fails after its start returns [`Error::Stopped`]: the
-//! failure (its `cause`), a diagnosis from the state history, and the solution up to the failure
+//! shows the user. A run (`integrate`, the beam simulator's `simulate`) that fails after its
+//! start returns [`Error::Stopped`]: the failure (its `cause`), a diagnosis from the state
+//! history, and the solution up to the failure
 //! ([`Error::partial`]; from the beam simulator also the partial run, [`Error::partial_run`],
 //! with its tip history). Model 2 on the paper's benchmark scene, whose strain energy is
 //! unbounded below, ends with (`cargo test --test failures a_failed_run_keeps_its_history --
@@ -142,8 +143,10 @@ pub enum Error {
     Io(#[from] std::io::Error),
     /// An integration that stopped before the end of its span (`cause` says why), with what it
     /// computed up to there: [`partial`](Self::partial) and, from the beam simulator,
-    /// [`partial_run`](Self::partial_run). Every integrator failure after the start comes
-    /// wrapped this way; [`cause`](Self::cause) gives the failure itself to match on.
+    /// [`partial_run`](Self::partial_run). Every failure of a run after its start comes
+    /// wrapped this way; [`cause`](Self::cause) gives the failure itself to match on. A
+    /// [`Stepper`](crate::Stepper)'s `step` returns the failure itself: the stepper keeps the
+    /// last point reached, and the caller what it collected.
     #[error("{cause}; {diagnosis}")]
     Stopped {
         /// The failure.

@@ -534,6 +534,40 @@ fn invalid_input_is_reported_not_panicked() {
     }
 }
 
+/// Far from the origin of time a step must be at least `16 eps |t|` (3.6e-6 at 1e9) to move
+/// the time: a largest step below that, or a span shorter than it, is refused at the start
+/// instead of taking steps of length zero until the step cap; a span of a few such steps
+/// with the default largest step (a tenth of the span, here below the resolution) is
+/// integrated.
+#[test]
+fn steps_the_time_cannot_resolve_are_refused() {
+    let t0 = 1e9;
+    for method in Method::ALL {
+        let d = Options {
+            max_steps: 1000,
+            ..Options::default()
+        };
+        let y0 = Spiral::exact(0.0);
+        let run = |o: &Options, tf: f64| integrate(method, &mut Spiral, t0, tf, &y0, o);
+        let o = Options {
+            max_step: Some(1e-8),
+            ..d.clone()
+        };
+        let e = run(&o, t0 + 1.0).unwrap_err();
+        assert!(e.to_string().contains("16 eps |t|"), "{method}: {e}");
+        assert_eq!(invalid_field(e), "max_step", "{method}");
+        assert_eq!(
+            invalid_field(run(&d, t0 + 1e-7).unwrap_err()),
+            "tf",
+            "{method}"
+        );
+        let tf = t0 + 2e-5;
+        let solution = run(&d, tf).unwrap_or_else(|e| panic!("{method}: {e}"));
+        assert_eq!(*solution.t.last().unwrap(), tf, "{method}");
+        assert!(solution.stats.steps < 20, "{method}: {:?}", solution.stats);
+    }
+}
+
 #[test]
 fn non_finite_right_hand_side_is_a_typed_error() {
     for method in Method::ALL {

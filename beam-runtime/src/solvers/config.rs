@@ -1,6 +1,7 @@
 //! The validated configuration of a run: the options checked against the system and the span,
 //! in the form the methods read them.
 
+use super::control::smallest_step;
 use super::options::{AbsTol, Options};
 use crate::error::{Error, Time};
 
@@ -81,6 +82,18 @@ pub(crate) fn validate(
             format!("the length of the span [{t0:?}, {tf:?}] overflows"),
         ));
     }
+    // The smallest step the time resolves anywhere on the span, at its end of larger size:
+    // a shorter largest step would leave the time where it is.
+    let resolution = smallest_step(t0).max(smallest_step(tf));
+    if tf - t0 < resolution {
+        return Err(invalid(
+            "tf",
+            format!(
+                "the span [{t0:?}, {tf:?}] is shorter than the smallest step the time resolves \
+                 there, {resolution:e} (16 eps |t|)"
+            ),
+        ));
+    }
     if n == 0 {
         return Err(invalid("y0", "the system has no state"));
     }
@@ -125,7 +138,16 @@ pub(crate) fn validate(
     }
     let span = tf - t0;
     let hmax = match options.max_step {
-        None => 0.1 * span,
+        None => (0.1 * span).max(resolution).min(span),
+        Some(h) if h.is_finite() && h > 0.0 && h < resolution => {
+            return Err(invalid(
+                "max_step",
+                format!(
+                    "{h:e} is below the smallest step the time resolves on the span [{t0:?}, \
+                     {tf:?}], {resolution:e} (16 eps |t|): no step could move the time"
+                ),
+            ))
+        }
         Some(h) if h.is_finite() && h > 0.0 => h.min(span),
         Some(h) => {
             return Err(invalid(

@@ -16,7 +16,7 @@ use super::config::Config;
 use super::control::smallest_step;
 use super::mass::Mass;
 use super::problem::Problem;
-use super::stepper::{current_point, Scheme};
+use super::stepper::{current_point, Change, Scheme};
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -119,8 +119,8 @@ pub(crate) struct Dopri5 {
     facold: f64,
     reject: bool,
     last: bool,
-    /// Whether the system changed since the last step.
-    restart: bool,
+    /// How the system changed since the last step.
+    change: Change,
 }
 
 impl Dopri5 {
@@ -204,7 +204,7 @@ impl Dopri5 {
             facold: 1e-4,
             reject: false,
             last: false,
-            restart: false,
+            change: Change::None,
         })
     }
 }
@@ -222,9 +222,8 @@ impl Scheme for Dopri5 {
             rc,
             ..
         } = self;
-        if self.restart {
+        if std::mem::take(&mut self.change) != Change::None {
             // The system changed: its mass and the first stage at the current point.
-            self.restart = false;
             mass.refresh(p, self.x, y)?;
             deriv(p, mass, (self.x, y, 0.0), &mut k[0], false)?;
         }

@@ -13,10 +13,13 @@
 //! [`Stepper`](super::Stepper) ([`Stepper::add_event`](super::Stepper::add_event)), whose run
 //! is the same loop.
 //!
-//! Only the signs at the ends of a step are compared, as in MATLAB and CVODE: an event
-//! function that crosses zero twice within one step (out and back) shows no sign change and is
-//! not reported; a [`max_step`](super::Options::max_step) below the shortest excursion expected
-//! rules that out. A value that is not finite (NaN, infinite) at the initial point, at a step's
+//! The signs at the ends of a step are compared, as in MATLAB and CVODE: an event function
+//! that crosses zero twice within one step (out and back) shows no sign change and is not
+//! reported; a [`max_step`](super::Options::max_step) below the shortest excursion expected
+//! rules that out. A step whose ends do show a change is sampled in eight equal parts on its
+//! interpolant and every part with a crossing is located, so that of three crossings within
+//! one step the first is found, not whichever the bracket converges to (and the others, where
+//! they lie in other parts). A value that is not finite (NaN, infinite) at the initial point, at a step's
 //! end or during the location is an error ([`Error::InvalidInput`] naming the event), not a
 //! crossing that never happens.
 
@@ -79,8 +82,7 @@ impl<'a> Event<'a> {
 
     /// Whether the change from `a` to `b` is a crossing of this event.
     fn crosses(&self, a: f64, b: f64) -> bool {
-        let rising = a < 0.0 && b >= 0.0;
-        let falling = a > 0.0 && b <= 0.0;
+        let (rising, falling) = sign_change(a, b);
         match self.direction {
             Direction::Rising => rising,
             Direction::Falling => falling,
@@ -150,9 +152,26 @@ impl<'a> Events<'a> {
             let g_new = finite((e.g)(t_new, y_new), i, t_new)?;
             let g_old = e.last;
             e.last = g_new;
-            if e.crosses(g_old, g_new) {
-                let t = locate(e, i, interp, &mut self.buf, (t_old, g_old), (t_new, g_new))?;
-                self.found.push((t, i));
+            let (rising, falling) = sign_change(g_old, g_new);
+            if !(rising || falling) {
+                continue;
+            }
+            // A change of sign over the step: each part of the step with a crossing in the
+            // event's direction is located, in time order.
+            let (mut a, mut ga) = (t_old, g_old);
+            for j in 1..=SAMPLES {
+                let (b, gb) = if j == SAMPLES {
+                    (t_new, g_new)
+                } else {
+                    let b = t_old + (t_new - t_old) * j as f64 / SAMPLES as f64;
+                    interp(b, &mut self.buf);
+                    (b, finite((e.g)(b, &self.buf), i, b)?)
+                };
+                if e.crosses(ga, gb) {
+                    let t = locate(e, i, interp, &mut self.buf, (a, ga), (b, gb))?;
+                    self.found.push((t, i));
+                }
+                (a, ga) = (b, gb);
             }
         }
         self.found
@@ -171,6 +190,17 @@ impl<'a> Events<'a> {
         Ok(None)
     }
 }
+
+/// Whether `g` goes from `a` to `b` from negative to non-negative, and from positive to
+/// non-positive.
+fn sign_change(a: f64, b: f64) -> (bool, bool) {
+    (a < 0.0 && b >= 0.0, a > 0.0 && b <= 0.0)
+}
+
+/// The equal parts a step whose ends show a sign change is sampled in on its interpolant, so
+/// that of an odd number of crossings within it the first is found (and every one at least
+/// this fraction of the step from the next).
+const SAMPLES: usize = 8;
 
 /// `g`, the value of event `index` at `t`, when it is finite.
 fn finite(g: f64, index: usize, t: f64) -> Result<f64, Error> {

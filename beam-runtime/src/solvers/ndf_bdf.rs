@@ -57,7 +57,7 @@ use super::noise::AccelNoise;
 use super::norms::{mat_vec, norm_inf_div, norm_inf_mul};
 use super::problem::Problem;
 use super::stability::{Examination, Spectrum, G, KAPPA};
-use super::stepper::{deferred_point, Scheme};
+use super::stepper::{deferred_point, Change, Scheme};
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -290,8 +290,8 @@ pub(crate) struct Ndf {
     /// Whether the order and step selection after the last accepted step is still to be made
     /// (it is made at the start of the next step, so that a run that ends does not make it).
     pending: bool,
-    /// Whether the system changed since the last step: the next one restarts at order 1.
-    restart: bool,
+    /// How the system changed since the last step.
+    change: Change,
 }
 
 impl Ndf {
@@ -349,32 +349,10 @@ impl Ndf {
             update_spectrum(&mut spec, &jac, &mut mass);
         }
 
-        let hmin = smallest_step(t);
-        let span = tf - t0;
-        let absh = if let Some(h) = fixed {
-            h
-        } else if let Some(h0) = cfg.h0 {
-            hmax.min(hmin.max(h0))
-        } else {
-            let wt: Vec<f64> = (0..n).map(|i| y[i].abs().max(threshold[i])).collect();
-            let rh = 1.25 * norm_inf_div(&yp, &wt) / rtol.sqrt();
-            let mut absh = hmax.min(span);
-            if absh * rh > 1.0 {
-                absh = 1.0 / rh;
-            }
-            absh = absh.max(hmin);
-            let tdel = (t + (f64::EPSILON.sqrt() * t.abs().max((t + absh).abs())).min(absh)) - t;
-            let mut f1 = vec![0.0; n];
-            p.rhs(t + tdel, &y, &mut f1, absh)?;
-            let mut v: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / tdel).collect();
-            p.jac_mul_add(&jac, &yp, &mut v);
-            mass.solve(p, &mut v);
-            let rh = 1.25 * (0.5 * norm_inf_div(&v, &wt) / rtol).sqrt();
-            absh = hmax.min(span);
-            if absh * rh > 1.0 {
-                absh = 1.0 / rh;
-            }
-            absh.max(hmin)
+        let absh = match (fixed, cfg.h0) {
+            (Some(h), _) => h,
+            (None, Some(h0)) => hmax.min(smallest_step(t).max(h0)),
+            (None, None) => initial_step(p, cfg, &mass, (t, &y), (&f0, &yp), &jac)?,
         };
         let h = absh;
 
@@ -442,9 +420,44 @@ impl Ndf {
             tnew: t0,
             err: 0.0,
             pending: false,
-            restart: false,
+            change: Change::None,
         })
     }
+}
+
+/// `ode15s`'s initial step size at `(t, y)` with `F = f0` and `y' = yp` (for the span left
+/// to `tf`): from the sizes of `y'` and of `y''` (a difference of `F` in `t` plus `J y'`)
+/// for the first-order error `h^2 |y''| / 2 = rtol`.
+fn initial_step<S: OdeSystem>(
+    p: &mut Problem<'_, S>,
+    cfg: &Config,
+    mass: &Mass,
+    (t, y): (f64, &[f64]),
+    (f0, yp): (&[f64], &[f64]),
+    jac: &Jacobian,
+) -> Result<f64, Error> {
+    let (n, rtol, hmax) = (y.len(), cfg.rtol, cfg.hmax);
+    let hmin = smallest_step(t);
+    let span = cfg.tf - t;
+    let wt: Vec<f64> = (0..n).map(|i| y[i].abs().max(cfg.atol[i] / rtol)).collect();
+    let rh = 1.25 * norm_inf_div(yp, &wt) / rtol.sqrt();
+    let mut absh = hmax.min(span);
+    if absh * rh > 1.0 {
+        absh = 1.0 / rh;
+    }
+    absh = absh.max(hmin);
+    let tdel = (t + (f64::EPSILON.sqrt() * t.abs().max((t + absh).abs())).min(absh)) - t;
+    let mut f1 = vec![0.0; n];
+    p.rhs(t + tdel, y, &mut f1, absh)?;
+    let mut v: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / tdel).collect();
+    p.jac_mul_add(jac, yp, &mut v);
+    mass.solve(p, &mut v);
+    let rh = 1.25 * (0.5 * norm_inf_div(&v, &wt) / rtol).sqrt();
+    absh = hmax.min(span);
+    if absh * rh > 1.0 {
+        absh = 1.0 / rh;
+    }
+    Ok(absh.max(hmin))
 }
 
 impl Scheme for Ndf {
@@ -648,22 +661,28 @@ impl Scheme for Ndf {
             mcurrent = false;
             self.pending = false;
         }
-        if self.restart {
-            // The system changed: its mass, derivative and Jacobian at the current point, and
-            // a restart at order 1 from there, as at the initial point (the backward
-            // differences describe the solution of the former system).
-            self.restart = false;
+        let change = std::mem::take(&mut self.change);
+        if change != Change::None {
+            // The system changed: its mass, derivative and Jacobian at the current point.
             spec.forget_examination();
             mass.refresh(p, t, y)?;
             mcurrent = true;
             p.rhs(t, y, f0, 0.0)?;
-            tmp.copy_from_slice(f0);
-            mass.solve(p, tmp);
             p.jacobian(t, y, f0, jac, absh)?;
             noise.update(p, jac, y, mass);
             jcurrent = true;
             if use_stability {
                 update_spectrum(spec, jac, mass);
+            }
+            force_lu = true;
+        }
+        if change == Change::Restart {
+            // A restart at order 1 from the current point, as at the initial point (the
+            // backward differences describe the solution before the jump).
+            tmp.copy_from_slice(f0);
+            mass.solve(p, tmp);
+            if fixed.is_none() {
+                absh = initial_step(p, cfg, mass, (t, y), (f0, tmp), jac)?;
             }
             k = 1;
             klast = 1;
@@ -673,7 +692,6 @@ impl Scheme for Ndf {
             }
             hdif = absh;
             nconhk = 0;
-            force_lu = true;
         }
 
         let next = attempt(t, tf, absh, hmax, fixed);
@@ -682,10 +700,13 @@ impl Scheme for Ndf {
         cap_order!();
         // The order's count of constant steps and the iteration matrix follow a change of the
         // step size, not the rounding of a step the time took; the differences are scaled to
-        // the step taken, below.
+        // the step taken, below. A refresh of the system forms the iteration matrix anew but
+        // is not a change of the step.
+        if absh != abshlast || k != klast {
+            nconhk = 0;
+        }
         if absh != abshlast || k != klast || force_lu {
             hinvgak = h * invga[k - 1];
-            nconhk = 0;
             form_lu!();
         }
 

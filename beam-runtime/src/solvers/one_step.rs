@@ -16,6 +16,7 @@ use super::noise::AccelNoise;
 use super::norms::norm_inf_div;
 use super::problem::Problem;
 use super::stage_newton::IterBufs;
+use super::stepper::Change;
 use crate::error::Error;
 use crate::system::OdeSystem;
 
@@ -42,8 +43,8 @@ pub(crate) struct Track {
     /// Whether the update after the last accepted step is still to be made (at the start of
     /// the next step).
     pub pending: bool,
-    /// Whether the system changed since the last step.
-    pub restart: bool,
+    /// How the system changed since the last step.
+    pub change: Change,
 }
 
 impl Track {
@@ -215,7 +216,7 @@ impl OneStep {
             err: 0.0,
             nofailed: true,
             pending: false,
-            restart: false,
+            change: Change::None,
             cfg,
         };
         Ok((s, track))
@@ -314,43 +315,46 @@ impl OneStep {
         }
     }
 
-    /// When the system changed since the last step (`tr.restart`, cleared here): its mass,
-    /// `F` and Jacobian at the current point, and `tr.z` of the changed system, as
-    /// [`restart`](Self::restart). Whether it changed.
-    pub(crate) fn restart_if_changed<S: OdeSystem>(
+    /// When the system changed since the last step (`tr.change`, cleared here): its mass,
+    /// `F` and Jacobian at the current point, and `tr.z` of the changed system; after a
+    /// [`Change::Restart`] also a new step size, chosen as at the initial point for a method
+    /// of order `1/pow - 1`. The change (`Change::None` if none).
+    pub(crate) fn refresh_if_changed<S: OdeSystem>(
         &mut self,
         p: &mut Problem<'_, S>,
         tr: &mut Track,
-    ) -> Result<bool, Error> {
-        if std::mem::take(&mut tr.restart) {
-            self.restart(p, tr)?;
-            return Ok(true);
+        pow: f64,
+    ) -> Result<Change, Error> {
+        let change = std::mem::take(&mut tr.change);
+        if change == Change::None {
+            return Ok(change);
         }
-        Ok(false)
-    }
-
-    /// After a change of the system: its mass, `F` and Jacobian at the current point of `tr`,
-    /// and the scaled derivative `tr.z = tr.absh y'` of the changed system; the iteration
-    /// matrix is flagged.
-    pub(crate) fn restart<S: OdeSystem>(
-        &mut self,
-        p: &mut Problem<'_, S>,
-        tr: &mut Track,
-    ) -> Result<(), Error> {
-        let (t, y, absh, z) = (tr.t, &tr.y, tr.absh, &mut tr.z);
-        tr.zh = absh;
+        let (t, y) = (tr.t, &tr.y);
         self.mass.refresh(p, t, y)?;
         self.mcurrent = true;
         p.rhs(t, y, &mut self.f0, 0.0)?;
+        let z = &mut tr.z;
         z.copy_from_slice(&self.f0);
         self.mass.solve(p, z);
-        z.iter_mut().for_each(|v| *v *= absh);
-        p.jacobian(t, y, &self.f0, &mut self.jac, absh)?;
+        p.jacobian(t, y, &self.f0, &mut self.jac, tr.absh)?;
         self.noise.update(p, &self.jac, y, &self.mass);
         self.jcurrent = true;
         self.need_new_j = false;
         self.need_new_lu = true;
-        Ok(())
+        if change == Change::Restart && tr.cfg.fixed_step.is_none() {
+            let wt: Vec<f64> = (0..y.len())
+                .map(|i| y[i].abs().max(self.threshold[i]))
+                .collect();
+            let (cfg, yp) = (&tr.cfg, &*z);
+            tr.absh = initial_step(
+                p, cfg, &self.mass, t, y, &self.f0, yp, &self.jac, &wt, pow, pow,
+            )?;
+            tr.h = tr.absh;
+        }
+        // z = absh y' of the changed system.
+        tr.zh = tr.absh;
+        tr.z.iter_mut().for_each(|v| *v *= tr.zh);
+        Ok(change)
     }
 
     /// Before an attempt from `(t, y)` with step `h` at tolerance `rtol`: the weights (with the
@@ -388,7 +392,8 @@ impl OneStep {
     }
 }
 
-/// Initial step of `ode23t`/`ode23tb` for a method of order `1/pow - 1`.
+/// Initial step of `ode23t`/`ode23tb` for a method of order `1/pow - 1` at `(t, y)` (for the
+/// span left to `tf`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn initial_step<S: OdeSystem>(
     p: &mut Problem<'_, S>,
@@ -405,7 +410,7 @@ pub(crate) fn initial_step<S: OdeSystem>(
 ) -> Result<f64, Error> {
     let n = y.len();
     let hmin = smallest_step(t);
-    let span = cfg.tf - cfg.t0;
+    let span = cfg.tf - t;
     if let Some(h) = cfg.fixed_step {
         return Ok(h);
     }

@@ -39,7 +39,7 @@ use super::mass::{Mass, MassStore};
 use super::newton::{ComplexNewton, NewtonMatrix};
 use super::noise::{AccelNoise, STAGNATION_MARGIN};
 use super::problem::Problem;
-use super::stepper::{current_point, Scheme};
+use super::stepper::{current_point, Change, Scheme};
 use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
@@ -184,8 +184,8 @@ pub(crate) struct Radau5 {
     /// Whether the step-size decision after the last accepted step is still to be made (at the
     /// start of the next step, with `F` at the new point).
     pending: bool,
-    /// Whether the system changed since the last step.
-    restart: bool,
+    /// How the system changed since the last step.
+    change: Change,
 }
 
 const THET: f64 = 0.001;
@@ -311,7 +311,7 @@ impl Radau5 {
             hnew: h,
             next: Next::Decompose,
             pending: false,
-            restart: false,
+            change: Change::None,
         })
     }
 }
@@ -418,10 +418,12 @@ impl Scheme for Radau5 {
                 }
             }
         }
-        if self.restart {
+        let change = std::mem::take(&mut self.change);
+        if change != Change::None {
             // The system changed: its mass, F and Jacobian at the current point, and new
-            // iteration matrices.
-            self.restart = false;
+            // iteration matrices; after a jump, no extrapolation of the last collocation
+            // polynomial (the former system's) and the first step's error estimate.
+            first |= change == Change::Restart;
             mass.refresh(p, x, y)?;
             mcurrent = true;
             p.rhs(x, y, fx, h)?;
@@ -473,7 +475,8 @@ impl Scheme for Radau5 {
 
             // One step attempt.
             p.check_budget(cfg, x, h)?;
-            if 0.1 * h.abs() <= x.abs() * eps {
+            // The last step ends on `tf` exactly, however short the remainder.
+            if !last && 0.1 * h.abs() <= x.abs() * eps {
                 return Err(p.too_small(x, h));
             }
             // Scales of this attempt: the velocities' floored at the rounding noise of a step h

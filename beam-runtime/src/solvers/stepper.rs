@@ -44,16 +44,33 @@ pub(crate) trait Scheme {
     /// The method's interpolant of the last accepted step at `t` into `y`.
     fn interpolate(&self, t: f64, y: &mut [f64]);
     /// The system changed: the next step re-evaluates what depends on it (mass, `F` and
-    /// Jacobian at the current point, iteration matrices) and restarts a method's history.
-    fn system_changed(&mut self);
+    /// Jacobian at the current point, iteration matrices), and after a
+    /// [`Change::Restart`] starts the method afresh from the current point.
+    fn system_changed(&mut self, change: Change);
     /// Moves the end the steps stop at to `tf` (after the current point): the step that
     /// reaches it is shortened or stretched to end there, as at the end of the span.
     fn set_end(&mut self, tf: f64);
 }
 
+/// A change of the system between steps, as the next step must take it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum Change {
+    /// None since the last step.
+    #[default]
+    None,
+    /// The equations changed at the current point but the solution stays smooth there (a
+    /// parameter or an input that varies continuously): what depends on the system is
+    /// re-evaluated, and the method's history (order, step size, differences) is kept.
+    Refresh,
+    /// The equations changed discontinuously (a switched input, a jump of a law): the method
+    /// also starts afresh from the current point as from an initial one, at order 1 with an
+    /// initial step size chosen there.
+    Restart,
+}
+
 /// [`Scheme`]'s accessors for a method that keeps the last step's start in `t` and its end in
 /// `tnew` and `ynew` (the move to the new point made at the start of the next step, while
-/// `pending`), and notes a change of the system in `restart`.
+/// `pending`), and notes a change of the system in `change`.
 /// `deferred_point!(f)`: the same fields in the method's field `f`.
 macro_rules! deferred_point {
     ($($f:ident)?) => {
@@ -73,8 +90,8 @@ macro_rules! deferred_point {
             }
         }
 
-        fn system_changed(&mut self) {
-            self$(.$f)?.restart = true;
+        fn system_changed(&mut self, change: $crate::solvers::stepper::Change) {
+            self$(.$f)?.change = self$(.$f)?.change.max(change);
         }
     };
 }
@@ -82,7 +99,7 @@ pub(crate) use deferred_point;
 
 /// [`Scheme`]'s accessors for a method that moves to the new point at the end of each step:
 /// the current time in the field `$t`, the state in `$y`, the last step's start in `$start`,
-/// and a change of the system noted in `restart`.
+/// and a change of the system noted in `change`.
 macro_rules! current_point {
     ($t:ident, $y:ident, $start:ident) => {
         fn time(&self) -> f64 {
@@ -97,8 +114,8 @@ macro_rules! current_point {
             self.$start
         }
 
-        fn system_changed(&mut self) {
-            self.restart = true;
+        fn system_changed(&mut self, change: $crate::solvers::stepper::Change) {
+            self.change = self.change.max(change);
         }
     };
 }
@@ -137,9 +154,10 @@ macro_rules! dispatch {
 /// [`system_mut`](Self::system_mut) gives access to it, to change parameters or inputs (a
 /// controller's torque, a rotation law): the next step then re-evaluates the mass, the
 /// right-hand side and the Jacobian at the current point and refactorizes the iteration
-/// matrices, and the multistep and predictor histories restart from there (NDF/BDF at order
-/// 1, the trapezoidal rule with a backward Euler step, TR-BDF2 without its predictor from the
-/// previous step). Without a change, stepping takes exactly the steps of
+/// matrices, keeping the method's history. After a discontinuous change
+/// [`restart`](Self::restart) also starts the method afresh there (NDF/BDF at order 1, the
+/// trapezoidal rule with a backward Euler step, TR-BDF2 without its predictor from the
+/// previous step, a new initial step size). Without a change, stepping takes exactly the steps of
 /// [`integrate`](super::integrate) with the same arguments, with the same statistics:
 /// `integrate` is this stepper driven to `tf`.
 ///
@@ -172,8 +190,8 @@ pub struct Stepper<'a, S: OdeSystem> {
     buf: Vec<f64>,
     /// Why the stepper cannot go on (a failed step leaves a method's state undefined).
     failed: Option<String>,
-    /// Whether the system was handed out by `system_mut` since the last step.
-    changed: bool,
+    /// How the system changed since the last step (`system_mut`, `restart`).
+    changed: Change,
     /// The event functions watched after every step, and their crossings so far.
     events: Events<'a>,
     /// Where the stepper stands when the method's own state no longer says: the crossing of
@@ -253,7 +271,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             cfg,
             state,
             failed: None,
-            changed: false,
+            changed: Change::None,
             events: Events::none(y0.len()),
             stand: None,
             start: (cfg_t0, y0.to_vec()),
@@ -342,11 +360,28 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     /// The system, to change between steps (parameters, inputs, laws). Its size, the kind of
     /// its mass and whether it has an analytic Jacobian must stay as they are (checked at the
     /// next step). The next step re-evaluates everything that depends on it at the current
-    /// point (see [`Stepper`]); a change that does not alter the equations only costs that
-    /// refresh.
+    /// point (mass, right-hand side, Jacobian, iteration matrices) and keeps the method's
+    /// history (order, step size, differences): right for a change under which the solution
+    /// stays smooth, and a change that does not alter the equations only costs that refresh.
+    /// After a discontinuous change call [`restart`](Self::restart) as well.
     pub fn system_mut(&mut self) -> &mut S {
-        self.changed = true;
+        self.changed = self.changed.max(Change::Refresh);
         self.p.sys
+    }
+
+    /// Restarts the method at the next step from the current point as from an initial one,
+    /// after a discontinuous change of the system (through [`system_mut`](Self::system_mut)):
+    /// a switched input, a jump of a law. Besides the refresh of `system_mut` the history
+    /// goes (NDF/BDF start at order 1, the trapezoidal rule with a backward Euler step,
+    /// TR-BDF2 without its predictor, Radau IIA without extrapolating its last collocation
+    /// polynomial) and NDF/BDF, the trapezoidal rule and TR-BDF2 choose their step size afresh
+    /// at the current point, as at `t0` (Radau IIA and Dormand-Prince keep theirs). The error
+    /// control would find the kink of a history carried across the jump too, at the price of
+    /// rejected steps: `y' = -a y` with `a` from 1 to 5 at t = 1 costs NDF 20 failed steps
+    /// without the restart and 2 with it (rtol 1e-8; `tests/stepping.rs`,
+    /// `a_parameter_changed_between_steps_takes_effect`).
+    pub fn restart(&mut self) {
+        self.changed = Change::Restart;
     }
 
     /// Takes one step and returns the time reached: the step's end, or the crossing of a
@@ -380,7 +415,8 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
         self.start.0 = self.t();
         let y = dispatch!(&self.state, s => s.state());
         self.start.1.copy_from_slice(y);
-        if std::mem::take(&mut self.changed) {
+        let change = std::mem::take(&mut self.changed);
+        if change != Change::None {
             let p = &self.p;
             if p.sys.size() != p.n
                 || p.sys.mass_kind() != p.mass_kind
@@ -393,7 +429,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
                     reason,
                 });
             }
-            dispatch!(&mut self.state, s => s.system_changed());
+            dispatch!(&mut self.state, s => s.system_changed(change));
         }
         let mut result = dispatch!(&mut self.state, s => s.step(&mut self.p));
         if result.is_ok() && !self.events.is_empty() {

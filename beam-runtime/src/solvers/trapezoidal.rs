@@ -17,7 +17,7 @@
 use super::one_step::{end_of_step, OneStep, Track};
 use super::problem::Problem;
 use super::stage_newton::itsolve;
-use super::stepper::{deferred_point, Scheme};
+use super::stepper::{deferred_point, Change, Scheme};
 use crate::error::Error;
 use crate::system::OdeSystem;
 
@@ -110,9 +110,13 @@ impl Scheme for Trapezoidal {
         if std::mem::take(&mut self.tr.pending) {
             self.advance();
         }
-        if self.s.restart_if_changed(p, &mut self.tr)? {
+        if self
+            .s
+            .refresh_if_changed(p, &mut self.tr, Self::START_POW)?
+            == Change::Restart
+        {
             // A restart with backward Euler from the current point (the predictor's history
-            // is the former system's solution).
+            // is the solution before the jump).
             self.start = true;
             self.pow = 0.5;
             self.gamma = 1.0;

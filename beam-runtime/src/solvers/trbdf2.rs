@@ -69,7 +69,7 @@ use super::norms::norm_inf_div;
 use super::one_step::{end_of_step, OneStep, Track};
 use super::problem::Problem;
 use super::stage_newton::itsolve;
-use super::stepper::{deferred_point, Scheme};
+use super::stepper::{deferred_point, Change, Scheme};
 use crate::error::Error;
 use crate::system::OdeSystem;
 
@@ -167,8 +167,12 @@ impl Scheme for TrBdf2 {
         if std::mem::take(&mut self.tr.pending) {
             self.advance();
         }
-        if self.s.restart_if_changed(p, &mut self.tr)? {
-            // No predictor from the former system's derivatives.
+        if self
+            .s
+            .refresh_if_changed(p, &mut self.tr, Self::START_POW)?
+            == Change::Restart
+        {
+            // No predictor from the derivatives before the jump.
             self.hprev = 0.0;
         }
         let n = self.n;
