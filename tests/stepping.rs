@@ -180,8 +180,10 @@ impl OdeSystem for Decay {
 #[test]
 fn a_parameter_changed_between_steps_takes_effect() {
     // a = 1 up to the end of the step that passes t = 1, then 5.
-    // With the history kept across the jump (`system_mut` alone) and with a restart there.
+    // With the history kept across the jump (`system_mut` alone) and with a restart there,
+    // which spares the multistep methods the rejections of a history across the kink.
     let options = tolerances(1e-8, 1e-12);
+    let mut failed_after_jump = Vec::new();
     for (method, restart) in Method::ALL
         .into_iter()
         .flat_map(|m| [(m, false), (m, true)])
@@ -215,6 +217,18 @@ fn a_parameter_changed_between_steps_takes_effect() {
             "{method}: y(2) = {y2}, expected {expect} ({rel:.1e})"
         );
         assert_eq!(stepper.system().a, 5.0);
+        failed_after_jump.push(after.failed - before.failed);
+    }
+    for (method, failed) in Method::ALL.iter().zip(failed_after_jump.chunks(2)) {
+        let (kept, restarted) = (failed[0], failed[1]);
+        assert!(restarted <= kept, "{method}: {restarted} against {kept}");
+        if matches!(method, Method::Ndf | Method::Bdf) {
+            // Measured 20 and 2 (NDF), 20 and 2 (BDF).
+            assert!(
+                restarted <= 4 && kept >= 10,
+                "{method}: {restarted}, {kept}"
+            );
+        }
     }
 }
 

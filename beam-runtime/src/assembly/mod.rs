@@ -118,7 +118,8 @@ pub trait ElementKernel {
     /// Whether [`force`](Self::force) and [`jacobian`](Self::jacobian) apply the frame's angular
     /// acceleration `alpha`. A kernel derived for a constant rate, or for a free hub (whose
     /// `alpha` is an unknown of the mass matrix), has no such terms and returns `false`: an
-    /// [`Assembly`] then refuses a law of varying rate, and a [`FreeAssembly`]'s loads add the
+    /// [`Assembly`] then takes [`Rotation::Constant`](crate::Rotation::Constant) laws only,
+    /// and a [`FreeAssembly`]'s loads add the
     /// Euler forces `-alpha R_e(e)` from [`HubKernel::hub_mass`]. The default is `true`.
     fn accelerating(&self) -> bool {
         true

@@ -89,8 +89,8 @@ pub(crate) fn validate(
         return Err(invalid(
             "tf",
             format!(
-                "the span [{t0:?}, {tf:?}] is shorter than the smallest step the time resolves \
-                 there, {resolution:e} (16 eps |t|)"
+                "the span [{t0:?}, {tf:?}] is shorter than the smallest step the methods take \
+                 there, {resolution:e} (16 eps |t|, the resolution of the time)"
             ),
         ));
     }
@@ -143,8 +143,8 @@ pub(crate) fn validate(
             return Err(invalid(
                 "max_step",
                 format!(
-                    "{h:e} is below the smallest step the time resolves on the span [{t0:?}, \
-                     {tf:?}], {resolution:e} (16 eps |t|): no step could move the time"
+                    "{h:e} is below the smallest step the methods take on the span [{t0:?}, \
+                     {tf:?}], {resolution:e} (16 eps |t|, the resolution of the time there)"
                 ),
             ))
         }

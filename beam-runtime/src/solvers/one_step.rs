@@ -345,9 +345,14 @@ impl OneStep {
             let wt: Vec<f64> = (0..y.len())
                 .map(|i| y[i].abs().max(self.threshold[i]))
                 .collect();
-            let (cfg, yp) = (&tr.cfg, &*z);
+            // The estimate, not the run's first step `h0`.
+            let cfg = Config {
+                h0: None,
+                ..tr.cfg.clone()
+            };
+            let yp = &*z;
             tr.absh = initial_step(
-                p, cfg, &self.mass, t, y, &self.f0, yp, &self.jac, &wt, pow, pow,
+                p, &cfg, &self.mass, t, y, &self.f0, yp, &self.jac, &wt, pow, pow,
             )?;
             tr.h = tr.absh;
         }

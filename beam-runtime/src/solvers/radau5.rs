@@ -421,9 +421,13 @@ impl Scheme for Radau5 {
         let change = std::mem::take(&mut self.change);
         if change != Change::None {
             // The system changed: its mass, F and Jacobian at the current point, and new
-            // iteration matrices; after a jump, no extrapolation of the last collocation
-            // polynomial (the former system's) and the first step's error estimate.
-            first |= change == Change::Restart;
+            // iteration matrices. After a jump the next step is a first one: no extrapolation
+            // of the last collocation polynomial (the former system's), the first step's error
+            // estimate and rejection, and no predictive control from the errors before it.
+            if change == Change::Restart {
+                first = true;
+                naccpt = 0;
+            }
             mass.refresh(p, x, y)?;
             mcurrent = true;
             p.rhs(x, y, fx, h)?;

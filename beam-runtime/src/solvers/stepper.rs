@@ -157,7 +157,8 @@ macro_rules! dispatch {
 /// matrices, keeping the method's history. After a discontinuous change
 /// [`restart`](Self::restart) also starts the method afresh there (NDF/BDF at order 1, the
 /// trapezoidal rule with a backward Euler step, TR-BDF2 without its predictor from the
-/// previous step, a new initial step size). Without a change, stepping takes exactly the steps of
+/// previous step, each with a new initial step size). Without a change, stepping takes exactly
+/// the steps of
 /// [`integrate`](super::integrate) with the same arguments, with the same statistics:
 /// `integrate` is this stepper driven to `tf`.
 ///
@@ -372,10 +373,13 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     /// Restarts the method at the next step from the current point as from an initial one,
     /// after a discontinuous change of the system (through [`system_mut`](Self::system_mut)):
     /// a switched input, a jump of a law. Besides the refresh of `system_mut` the history
-    /// goes (NDF/BDF start at order 1, the trapezoidal rule with a backward Euler step,
-    /// TR-BDF2 without its predictor, Radau IIA without extrapolating its last collocation
-    /// polynomial) and NDF/BDF, the trapezoidal rule and TR-BDF2 choose their step size afresh
-    /// at the current point, as at `t0` (Radau IIA and Dormand-Prince keep theirs). The error
+    /// goes: NDF/BDF start at order 1, the trapezoidal rule with a backward Euler step and
+    /// TR-BDF2 without its predictor, each with a step size estimated at the current point as
+    /// at `t0` (not [`Options::initial_step`](super::Options::initial_step), which is the
+    /// run's first); Radau IIA keeps its step size and takes the next step as a first one (no
+    /// extrapolation of its last collocation polynomial, no predictive control from the errors
+    /// before the jump, a rejection cutting the step tenfold); Dormand-Prince only needs the
+    /// refresh of its first stage. The error
     /// control would find the kink of a history carried across the jump too, at the price of
     /// rejected steps: `y' = -a y` with `a` from 1 to 5 at t = 1 costs NDF 20 failed steps
     /// without the restart and 2 with it (rtol 1e-8; `tests/stepping.rs`,
