@@ -7,11 +7,12 @@
 //! momentum returns to zero after the manoeuvre and stays there; without damping, the energy
 //! stored in the vibration stays constant from then on (both printed as a check).
 //!
-//! Output of `cargo run --release --example free_hub`: 48110 steps (NDF order <= 2 at rtol 1e-6),
-//! theta = 45.02 deg at mid-manoeuvre (45 for the rigid body), a peak tip deflection of 0.195 m
-//! (lagging at -0.148 m at t = 1.5 s, leading at +0.148 m at 4.5 s), then theta within
-//! 90 +- 0.04 deg, |u_y| <= 0.0094 m at 8.00 rad/s (the linearised system's first flexible mode
-//! is 7.999 rad/s), angular momentum below 1e-6 N m s and the energy 0.00187 J constant to 6e-8.
+//! Output of `cargo run --release --example free_hub`: 2937 steps (Radau IIA, the builder's
+//! default, at rtol 1e-6), theta = 45.02 deg at mid-manoeuvre (45 for the rigid body), a peak
+//! tip deflection of 0.195 m (lagging at -0.148 m at t = 1.5 s, leading at +0.148 m at 4.5 s),
+//! then theta within 90 +- 0.04 deg, |u_y| <= 0.0094 m at 8.001 rad/s (the linearised system's
+//! first flexible mode is 7.999 rad/s), angular momentum below 1e-6 N m s and the energy
+//! 0.00187 J constant to a relative 1.2e-6.
 //!
 //! Prints the run statistics, theta/omega at a few times, the tip response, and writes the tip
 //! history to `target/free_hub/tip.csv`.
@@ -96,7 +97,8 @@ fn main() -> Result<(), Error> {
         antenna.hub_inertia()
     );
     println!(
-        "NDF (order <= 2), rtol 1e-6, atol 1e-9, t in [0, {t_end}]: {:.3} s wall time",
+        "{}, rtol 1e-6, atol 1e-9, t in [0, {t_end}]: {:.3} s wall time",
+        run.method(),
         elapsed
     );
     println!("{}", run.stats());

@@ -330,6 +330,13 @@ fn the_inertial_shape_is_the_floating_one_turned_by_the_hub_angle() {
         assert!((pt.inertial[1] - (s * x + c * y)).abs() < 1e-12);
     }
     assert!(blade.assembly().deformed_shape(t, y, 0).is_err());
+    // The coordinates alone give the same shape; a state of another length (a free hub's,
+    // one entry longer) is an error, not a shape shifted by one coordinate.
+    let q = &y[..blade.dof()];
+    assert_eq!(blade.assembly().deformed_shape(t, q, 4).unwrap(), shape);
+    let mut longer = vec![0.0];
+    longer.extend_from_slice(y);
+    assert!(blade.assembly().deformed_shape(t, &longer, 4).is_err());
 }
 
 #[test]

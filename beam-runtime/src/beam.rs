@@ -77,10 +77,11 @@ pub trait Simulate: BeamModel + Sized {
     ///
     /// Radau5 is the default because the report's error-against-run-time study shows it is the
     /// better choice here than the paper's NDF capped at order 2: at the paper's tolerances on
-    /// the 4-element benchmark it costs about the same time (1.4 ms against 1.6 ms) with a tip
-    /// error some 200 times smaller (1e-5 m against 2e-3 m), and on 16 elements 7.2 ms against
-    /// 7.0 ms with an error 450 times smaller (4e-6 m against 1.8e-3 m; `cargo run --release
-    /// --example paper`, `report/work_precision.csv`). The paper's
+    /// the 4-element benchmark it costs about the same time (1.5 ms against 1.6 ms) with a tip
+    /// error some 180 times smaller (9.6e-6 m against 1.7e-3 m), and on 16 elements 8.0 ms
+    /// against 7.7 ms with an error 450 times smaller (4.0e-6 m against 1.8e-3 m; one run of
+    /// `cargo run --release --example paper`, `report/work_precision.csv`, whose timings move by
+    /// some 10 % from run to run). The paper's
     /// Table III setting is `simulator().solver(Method::Ndf)` (the order cap of 2 is the
     /// builder's default).
     fn simulate(&mut self, span: RangeInclusive<f64>) -> Result<Run, Error> {
@@ -208,7 +209,10 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
-    /// All options at once (replaces tolerances, order, steps and output times).
+    /// All options at once (replaces tolerances, order, steps and output times). The
+    /// builder's own defaults go too: output comes at every step unless
+    /// `options.output_times` says otherwise (not on the 0.05 s grid), and NDF's order cap is
+    /// `options.max_order` (5 by default, not the builder's 2).
     pub fn options(mut self, options: Options) -> Self {
         self.output_step = None;
         self.options = options;
@@ -326,16 +330,18 @@ fn check_span(span: &RangeInclusive<f64>) -> Result<(f64, f64), Error> {
 pub const MAX_OUTPUT_POINTS: usize = 10_000_000;
 
 /// The grid `t0, t0 + dt, ...` up to `tf`, with `tf` itself always included: a point within
-/// a billionth of `dt` of `tf` is `tf`, and the points are strictly increasing (a `dt` below
-/// the resolution of the time gives fewer of them; [`Simulator::run`] refuses such a step).
+/// a millionth of `dt` of `tf` is `tf` (a span that misses a multiple of `dt` by rounding
+/// gives no last interval of a fraction of a nanosecond), and the points are strictly
+/// increasing (a `dt` below the resolution of the time gives fewer of them;
+/// [`Simulator::run`] refuses such a step).
 pub fn uniform_grid(t0: f64, tf: f64, dt: f64) -> Vec<f64> {
-    let n = ((tf - t0) / dt + 1e-9).floor() as usize;
+    let n = ((tf - t0) / dt + 1e-6).floor() as usize;
     let mut grid: Vec<f64> = Vec::with_capacity(n + 2);
     for k in 0..=n {
         let t = t0 + k as f64 * dt;
-        // The bound on `n` admits one point up to a billionth of `dt` past `tf` (and the sum
+        // The bound on `n` admits one point up to a millionth of `dt` past `tf` (and the sum
         // rounds by more): those are `tf`, pushed below.
-        if k > 0 && t >= tf - 1e-9 * dt {
+        if k > 0 && t >= tf - 1e-6 * dt {
             break;
         }
         if grid.last().is_none_or(|&last| t > last) {
@@ -350,6 +356,13 @@ pub fn uniform_grid(t0: f64, tf: f64, dt: f64) -> Vec<f64> {
 }
 
 /// The outcome of a simulation: states at the output times, statistics, the tip history.
+///
+/// A run keeps the solution, not the model's settings: what is computed from it afterwards
+/// (root and section loads, drive torque, energy balance, deformed shapes) takes the model's
+/// rotation law, hub torque, gravity and loads as they are at that call. Compute those
+/// outputs before changing the model; after a [`Stepper`](crate::Stepper) loop that changed
+/// an input between steps, compute each output inside the loop, where the input in use is
+/// the one the step took.
 #[derive(Clone, Debug)]
 pub struct Run {
     method: Method,
@@ -491,5 +504,8 @@ mod tests {
         let g = uniform_grid(1e9, 1e9 + 0.05, 1e-8);
         assert!(g.windows(2).all(|w| w[1] > w[0]) && *g.last().unwrap() == 1e9 + 0.05);
         assert_eq!(uniform_grid(2.0, 2.0, 0.1), vec![2.0]);
+        // A span 5e-10 past a multiple of the step ends on it, not half a nanosecond later.
+        let g = uniform_grid(0.0, 0.3 + 5e-10, 0.1);
+        assert_eq!(g, vec![0.0, 0.1, 0.2, 0.3 + 5e-10]);
     }
 }

@@ -82,7 +82,9 @@ pub enum Error {
     NonFinite {
         /// Which quantity was non-finite (`"state"`, `"right-hand side"`, `"Jacobian"`, ...).
         what: &'static str,
-        /// Time reached.
+        /// Where it was: for a right-hand side evaluated at a trial point of a step, that
+        /// point's time, which can lie past the last accepted point (the end of the partial
+        /// solution).
         t: f64,
         /// Step size at failure.
         h: f64,
@@ -265,7 +267,9 @@ impl Error {
     }
 
     /// The time reached, for solver errors and for any integration that stopped (the end of
-    /// the partial solution when the cause has no time of its own).
+    /// the partial solution when the cause has no time of its own). For
+    /// [`Error::NonFinite`] it is where the value was found, possibly a trial point past the
+    /// partial solution's end.
     pub fn time(&self) -> Option<f64> {
         match self.cause() {
             Error::StepSizeTooSmall { t, .. }

@@ -86,17 +86,35 @@ pub(super) fn axis<K: ElementKernel>(
     Ok(points)
 }
 
+/// The number of coordinates `n` of `y` when it is a state of `2 n` entries or the `n`
+/// coordinates alone; an error naming both lengths otherwise.
+fn coordinates_of(y: &[f64], n: usize) -> Result<usize, Error> {
+    if y.len() == n || y.len() == 2 * n {
+        Ok(n)
+    } else {
+        Err(Error::InvalidInput {
+            field: "y",
+            reason: format!(
+                "has {} entries: a state of this assembly has {} (its coordinates alone {n})",
+                y.len(),
+                2 * n
+            ),
+        })
+    }
+}
+
 impl<K: ElementKernel> Assembly<K> {
-    /// The deformed centroidal axis at time `t` in the state `y = [q, q']`: `per_element`
-    /// intervals in every element (at least 1), from the root to the tip, with the hub angle
-    /// of the prescribed rotation for the inertial positions.
+    /// The deformed centroidal axis at time `t` in the state `y = [q, q']` (or of the
+    /// coordinates `q` alone): `per_element` intervals in every element (at least 1), from the
+    /// root to the tip, with the hub angle of the prescribed rotation for the inertial
+    /// positions. An error if `y` has another length.
     pub fn deformed_shape(
         &self,
         t: f64,
         y: &[f64],
         per_element: usize,
     ) -> Result<Vec<ShapePoint>, Error> {
-        let q = &y[..self.dof().min(y.len())];
+        let q = &y[..coordinates_of(y, self.dof())?];
         axis(
             self.kernel(),
             self.params(),
@@ -108,16 +126,11 @@ impl<K: ElementKernel> Assembly<K> {
 }
 
 impl<K: HubKernel> FreeAssembly<K> {
-    /// The deformed centroidal axis in the state `y = [theta, q, w, q']` (see
-    /// [`Assembly::deformed_shape`]); the hub angle is the state's.
+    /// The deformed centroidal axis in the state `y = [theta, q, w, q']` (or of the
+    /// coordinates `[theta, q]` alone; see [`Assembly::deformed_shape`]); the hub angle is
+    /// the state's.
     pub fn deformed_shape(&self, y: &[f64], per_element: usize) -> Result<Vec<ShapePoint>, Error> {
-        let o = self.coordinates();
-        if y.len() < o {
-            return Err(Error::InvalidInput {
-                field: "y",
-                reason: format!("has {} entries for {o} coordinates", y.len()),
-            });
-        }
+        let o = coordinates_of(y, self.coordinates())?;
         axis(self.kernel(), self.params(), y[0], &y[1..o], per_element)
     }
 }
