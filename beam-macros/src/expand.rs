@@ -11,7 +11,7 @@ use crate::cse::Program;
 use crate::emit::emit;
 use crate::energy::Scene;
 use crate::lagrange::{element_equations, free_equations, free_jacobian, jacobian};
-use crate::parse::Input;
+use crate::parse::{Input, SystemDecl};
 use crate::rational::panic_message;
 use crate::validate::{validate, Config, JacobianKind, MembraneKind, RotationSpec};
 
@@ -156,11 +156,12 @@ pub fn expand(input: TokenStream) -> TokenStream {
     for (k, decl) in input.systems.iter().enumerate() {
         // A second declaration of a name would give every generated item twice: one error at
         // the name instead, and the first declaration stands.
-        if input.systems[..k].iter().any(|d| d.ident == decl.ident) {
+        let name = |d: &SystemDecl| syn::ext::IdentExt::unraw(&d.ident);
+        if input.systems[..k].iter().any(|d| name(d) == name(decl)) {
             let message = format!(
                 "`{}` is declared twice in this `beam_system!`; each system needs a name of \
                  its own",
-                decl.ident
+                name(decl)
             );
             out.extend(syn::Error::new(decl.ident.span(), message).to_compile_error());
             continue;
@@ -173,7 +174,10 @@ pub fn expand(input: TokenStream) -> TokenStream {
             Ok(ts) => out.extend(ts),
             Err(e) => {
                 out.extend(e.to_compile_error());
-                out.extend(fallback(decl));
+                // (A stand-in named like a primitive type would shadow it for the others.)
+                if !crate::validate::is_primitive(&decl.ident) {
+                    out.extend(fallback(decl));
+                }
             }
         }
     }

@@ -93,7 +93,7 @@ mod validate;
 /// - `ELEMENTS`, `DOF` (`3 n_e`), `STATE_SIZE` (`6 n_e`),
 ///   `DERIVATION_SECONDS` (how long the symbolic derivation took in the compiler);
 /// - `default_params()` (Table I plus the overrides), `new(params) -> Result<Self, Error>`,
-///   `with_sections(params, sections)`, `Default`;
+///   `with_sections(params, sections)` (only with `sections: varying`), `Default`;
 /// - `with_rotation(rotation)`, `set_rotation(rotation)` and `rotation()` (not for
 ///   `prescribed`; a `constant` system accepts only constant rates), `with_damping(a, b)`
 ///   (only with `rayleigh`);

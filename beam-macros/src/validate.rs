@@ -14,6 +14,31 @@ pub const FULL: u8 = 3;
 /// Largest number of elements a generated system may have.
 pub const MAX_ELEMENTS: usize = 4096;
 
+/// The primitive types' names, which a system may not take.
+const PRIMITIVES: [&str; 17] = [
+    "bool", "char", "f32", "f64", "i8", "i16", "i32", "i64", "i128", "isize", "str", "u8", "u16",
+    "u32", "u64", "u128", "usize",
+];
+
+/// Whether `ident` is a primitive type's name (`f64`, `r#usize`).
+pub fn is_primitive(ident: &Ident) -> bool {
+    let name = syn::ext::IdentExt::unraw(ident).to_string();
+    PRIMITIVES.contains(&name.as_str())
+}
+
+/// The physical parameters a system may override.
+const PARAMETERS: [&str; 9] = [
+    "length",
+    "youngs_modulus",
+    "poisson_ratio",
+    "shear_modulus",
+    "shear_correction",
+    "area",
+    "second_moment",
+    "mass_per_length",
+    "hub_radius",
+];
+
 /// The settings a system accepts, in the order the docs list them.
 pub const KEYS: [&str; 20] = [
     "elements",
@@ -27,15 +52,15 @@ pub const KEYS: [&str; 20] = [
     "rotation",
     "jacobian",
     "damping",
-    "length",
-    "youngs_modulus",
-    "poisson_ratio",
-    "shear_modulus",
-    "shear_correction",
-    "area",
-    "second_moment",
-    "mass_per_length",
-    "hub_radius",
+    PARAMETERS[0],
+    PARAMETERS[1],
+    PARAMETERS[2],
+    PARAMETERS[3],
+    PARAMETERS[4],
+    PARAMETERS[5],
+    PARAMETERS[6],
+    PARAMETERS[7],
+    PARAMETERS[8],
 ];
 
 /// The prescribed rotation law of the floating frame.
@@ -154,6 +179,11 @@ impl Errors {
         self.0.push(syn::Error::new(span, msg));
     }
 
+    /// How many errors are recorded.
+    pub fn count(&self) -> usize {
+        self.0.len()
+    }
+
     /// All errors combined into one, if any.
     pub fn combine(self) -> Option<syn::Error> {
         let mut it = self.0.into_iter();
@@ -214,6 +244,35 @@ fn number(e: &Expr) -> Option<f64> {
     }
 }
 
+/// The decimal digits of a number literal, possibly negated or in parentheses.
+fn literal_digits(e: &Expr) -> Option<String> {
+    match e {
+        Expr::Lit(ExprLit {
+            lit: Lit::Float(f), ..
+        }) => Some(f.base10_digits().to_string()),
+        Expr::Lit(ExprLit {
+            lit: Lit::Int(i), ..
+        }) => Some(i.base10_digits().to_string()),
+        Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => literal_digits(&u.expr),
+        Expr::Paren(p) => literal_digits(&p.expr),
+        Expr::Group(g) => literal_digits(&g.expr),
+        _ => None,
+    }
+}
+
+/// Why a number literal has no faithful `f64`: beyond its range (`1e400`), or not zero but
+/// rounding to zero (`1e-400`).
+fn out_of_range(e: &Expr) -> Option<&'static str> {
+    let x = number(e)?;
+    if x.is_infinite() {
+        return Some("is beyond the range of f64");
+    }
+    let digits = literal_digits(e)?;
+    let mantissa = digits.split(['e', 'E']).next().unwrap_or("");
+    (x == 0.0 && mantissa.chars().any(|c| ('1'..='9').contains(&c)))
+        .then_some("is not zero but rounds to zero in f64")
+}
+
 fn word(e: &Expr) -> Option<&Ident> {
     match e {
         Expr::Group(g) => word(&g.expr),
@@ -270,6 +329,10 @@ fn numbers(c: &ExprCall, errs: &mut Errors, names: &[&str], what: &str) -> Optio
     }
     let mut out = Vec::new();
     for (a, n) in c.args.iter().zip(names) {
+        if let Some(why) = out_of_range(a) {
+            errs.at(a, format!("`{n}` {why}"));
+            return None;
+        }
         match number(a) {
             Some(v) if v.is_finite() => out.push(v),
             _ => {
@@ -314,6 +377,11 @@ fn free(c: &ExprCall, errs: &mut Errors) -> Option<RotationSpec> {
             "hub_inertia" => {
                 if hub_inertia.is_some() {
                     twice(errs);
+                    ok = false;
+                    continue;
+                }
+                if let Some(why) = out_of_range(&asg.right) {
+                    errs.at(&asg.right, format!("`hub_inertia` {why}"));
                     ok = false;
                     continue;
                 }
@@ -474,6 +542,18 @@ fn suffixed_literal(v: &Expr) -> Option<(&Lit, String)> {
     }
 }
 
+/// Whether the setting `key` takes a number literal in the value `v`: `elements`,
+/// `geometric_order` and the physical parameters, or the arguments of a law (`rotation`,
+/// `damping`) written as a call. (A suffix elsewhere is a value of the wrong kind, which the
+/// setting's own check names.)
+fn takes_numbers(key: &str, v: &Expr) -> bool {
+    match key {
+        "elements" | "geometric_order" => true,
+        "rotation" | "damping" => call(v).is_some(),
+        _ => PARAMETERS.contains(&key),
+    }
+}
+
 fn integer(v: &Expr) -> Option<u64> {
     match v {
         Expr::Group(g) => integer(&g.expr),
@@ -498,6 +578,10 @@ fn integer_literal(v: &Expr) -> bool {
 
 /// Checks an override of a physical parameter, with the run-time rules of `BeamParams::validate`.
 fn parameter(key: &str, v: &Expr, errs: &mut Errors) -> Option<f64> {
+    if let Some(why) = out_of_range(v) {
+        errs.at(v, format!("`{key}` {why}"));
+        return None;
+    }
     let Some(x) = number(v).filter(|x| x.is_finite()) else {
         errs.at(v, format!("`{key}` must be a finite number literal"));
         return None;
@@ -540,10 +624,28 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
         damping: None,
         overrides: Vec::new(),
     };
+    // The generated code names the primitive types bare: a struct of that name would stand
+    // for them.
+    if is_primitive(&decl.ident) {
+        let name = syn::ext::IdentExt::unraw(&decl.ident);
+        errs.at(
+            &decl.ident,
+            format!("`{name}` is a primitive type's name; give the system a name of its own"),
+        );
+    }
     let mut have_elements = false;
     let mut tension_value = None;
+    // The settings whose value was refused, and the one being read with the error count before
+    // it: a check across settings says nothing about one that was refused.
+    let mut refused: Vec<String> = Vec::new();
+    let mut reading: Option<(String, usize)> = None;
     for s in &decl.settings {
         let key = s.key.to_string();
+        if let Some((k, before)) = reading.replace((key.clone(), errs.count())) {
+            if errs.count() > before {
+                refused.push(k);
+            }
+        }
         if seen.iter().any(|f| f.key == s.key) {
             errs.at(
                 &s.key,
@@ -554,7 +656,7 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
         seen.push(s);
         let v = &s.value;
         // (An unknown key gets its own error below.)
-        if let Some((lit, suffix)) = suffixed_literal(v).filter(|_| KEYS.contains(&key.as_str())) {
+        if let Some((lit, suffix)) = suffixed_literal(v).filter(|_| takes_numbers(&key, v)) {
             // Given, if not as it should be: no error for a missing `elements` besides.
             have_elements |= key == "elements";
             errs.at(
@@ -705,8 +807,7 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                     );
                 }
             }
-            "length" | "youngs_modulus" | "poisson_ratio" | "shear_modulus"
-            | "shear_correction" | "area" | "second_moment" | "mass_per_length" | "hub_radius" => {
+            k if PARAMETERS.contains(&k) => {
                 if let Some(x) = parameter(&key, v, &mut errs) {
                     cfg.overrides.push((key, x));
                 }
@@ -721,6 +822,12 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
             }
         }
     }
+    if let Some((k, before)) = reading {
+        if errs.count() > before {
+            refused.push(k);
+        }
+    }
+    let refused = |k: &str| refused.iter().any(|r| r == k);
     for attr in &decl.attrs {
         if attr.path().is_ident("cfg") || cfg_attr_carries_cfg(attr) {
             errs.at(
@@ -730,16 +837,29 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                  invocation instead",
             );
         }
-        if let Some(default) = derived_default(attr) {
-            errs.at(
-                default,
-                "`Default` is implemented by `beam_system!` (the declared parameters, validated); \
-                 remove it from the derive",
-            );
+        for path in derived(attr) {
+            let Some(name) = path.segments.last().map(|s| s.ident.to_string()) else {
+                continue;
+            };
+            match name.as_str() {
+                "Clone" | "Debug" => {}
+                "Default" => errs.at(
+                    path,
+                    "`Default` is implemented by `beam_system!` (the declared parameters, \
+                     validated); remove it from the derive",
+                ),
+                _ => errs.at(
+                    &path,
+                    format!(
+                        "`{name}` cannot be derived here: the struct holds the assembled beam, \
+                         which implements `Clone` and `Debug` only"
+                    ),
+                ),
+            }
         }
     }
     if let Some(v) = tension_value {
-        if !cfg.one_axial_force() {
+        if !cfg.one_axial_force() && !refused("membrane") && !refused("geometric_order") {
             errs.at(
                 v,
                 "`tension: linear` needs the averaged membrane of models 3 and 4 \
@@ -789,28 +909,25 @@ fn cfg_attr_carries_cfg(attr: &Attribute) -> bool {
         .any(|m| m.path().is_ident("cfg"))
 }
 
-/// The `Default` path in a `#[derive(..)]` attribute, or in one a `cfg_attr` applies, if it
-/// names one.
-fn derived_default(attr: &Attribute) -> Option<syn::Path> {
+/// The paths a `#[derive(..)]` attribute names, or one a `cfg_attr` applies.
+fn derived(attr: &Attribute) -> Vec<syn::Path> {
     let applied = cfg_attr_metas(&attr.meta);
     std::iter::once(attr.meta.clone())
         .chain(applied)
-        .find_map(|m| {
+        .filter_map(|m| {
             let syn::Meta::List(list) = m else {
                 return None;
             };
             if !list.path.is_ident("derive") {
                 return None;
             }
-            let paths = list
-                .parse_args_with(
-                    syn::punctuated::Punctuated::<syn::Path, syn::Token![,]>::parse_terminated,
-                )
-                .ok()?;
-            paths
-                .into_iter()
-                .find(|p| p.segments.last().is_some_and(|s| s.ident == "Default"))
+            list.parse_args_with(
+                syn::punctuated::Punctuated::<syn::Path, syn::Token![,]>::parse_terminated,
+            )
+            .ok()
         })
+        .flatten()
+        .collect()
 }
 
 #[cfg(test)]
@@ -986,6 +1103,102 @@ mod tests {
             .err()
             .unwrap()
             .contains("free(hub_inertia = J, torque = path::to::torque_law)"));
+    }
+
+    /// Suffixes are named only where a number belongs; elsewhere the setting's own check says
+    /// what it takes.
+    #[test]
+    fn suffixes_only_where_numbers_belong() {
+        for (value, want) in [
+            (quote!(shear: 1u8), "`shear` must be `true` or `false`"),
+            (quote!(jacobian: 2u8), "`jacobian` must be"),
+            (quote!(damping: 0.01f64), "`damping` must be"),
+            (
+                quote!(length: 10.0f64),
+                "`length` takes a literal without a type suffix",
+            ),
+            (
+                quote!(rotation: spin_up(6.0f32, 15.0)),
+                "`rotation` takes a literal without a type suffix",
+            ),
+        ] {
+            let e = check(quote! { struct A { elements: 1, #value } })
+                .err()
+                .unwrap();
+            assert!(e.contains(want), "{value}: {e}");
+        }
+    }
+
+    /// Literals beyond the range of `f64`, or non-zero ones that round to zero, are named as
+    /// such, not as missing numbers or zeros.
+    #[test]
+    fn literals_out_of_the_f64_range() {
+        for (value, want) in [
+            (
+                quote!(rotation: spin_up(1e400, 15.0)),
+                "`ws` is beyond the range of f64",
+            ),
+            (
+                quote!(rotation: spin_up(6.0, 1e-400)),
+                "`ts` is not zero but rounds to zero",
+            ),
+            (
+                quote!(damping: rayleigh(1e400, 0.0)),
+                "`a` is beyond the range of f64",
+            ),
+            (
+                quote!(length: 1e-400),
+                "`length` is not zero but rounds to zero",
+            ),
+            (
+                quote!(rotation: free(hub_inertia = 1e-400, torque = tau)),
+                "`hub_inertia` is not zero but rounds to zero",
+            ),
+        ] {
+            let e = check(quote! { struct A { elements: 1, #value } })
+                .err()
+                .unwrap();
+            assert!(e.contains(want), "{value}: {e}");
+            assert_eq!(e.lines().count(), 1, "{value}: {e}");
+        }
+        // Zero itself is zero.
+        let c = check(quote! { struct A { elements: 1, hub_radius: 0.0e5 } });
+        assert!(c.is_ok());
+    }
+
+    /// A misspelt membrane gives its error alone, not also the tension's check against the
+    /// membrane the misspelling left in place.
+    #[test]
+    fn a_refused_setting_is_not_checked_again_across_settings() {
+        let e = check(quote! { struct A { elements: 4, geometric_order: full,
+        membrane: averagd, tension: linear } })
+        .err()
+        .unwrap();
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains("did you mean `averaged`?"), "{e}");
+        // Without the misspelling the check stands.
+        let e = check(quote! { struct A { elements: 4, tension: linear } })
+            .err()
+            .unwrap();
+        assert!(e.contains("needs the averaged membrane"), "{e}");
+    }
+
+    /// Derives the assembly does not implement, and names of primitive types, are refused at
+    /// their token.
+    #[test]
+    fn derives_and_names_the_struct_cannot_take() {
+        let e = check(quote! { #[derive(Clone, Debug, PartialEq, Hash)] struct A { elements: 1 } })
+            .err()
+            .unwrap();
+        assert_eq!(e.lines().count(), 2, "{e}");
+        assert!(e.contains("`PartialEq` cannot be derived here") && e.contains("`Hash`"));
+        assert!(check(quote! { #[derive(Clone, Debug)] struct A { elements: 1 } }).is_ok());
+        for name in [quote!(f64), quote!(r#usize), quote!(bool)] {
+            let e = check(quote! { struct #name { elements: 1 } })
+                .err()
+                .unwrap();
+            assert!(e.contains("is a primitive type's name"), "{e}");
+        }
     }
 
     #[test]

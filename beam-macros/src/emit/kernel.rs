@@ -76,7 +76,7 @@ pub fn kernel_struct(cfg: &Config, prog: &Program, k: &KernelNames) -> TokenStre
     );
     quote! {
         #[doc(hidden)]
-        #[derive(Clone, Debug)]
+        #[derive(::core::clone::Clone, ::core::fmt::Debug)]
         #vis struct #kernel {
             coef: ::std::vec::Vec<[f64; #nc]>,
             phi: ::std::vec::Vec<f64>,

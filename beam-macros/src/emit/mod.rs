@@ -148,7 +148,7 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
                 params: #rt::BeamParams,
                 sections: #rt::Sections,
             ) -> ::core::result::Result<Self, #rt::Error> {
-                Self::build(params, &sections)
+                Self::__build(params, &sections)
             }
         }
     } else {
@@ -162,7 +162,7 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
             pub const DOF: usize = 3 * #n_el;
             #consts
             #[doc(hidden)]
-            pub const COEFFICIENTS: usize = #nc;
+            pub const __COEFFICIENTS: usize = #nc;
 
             /// The paper's Table I values with this system's overrides.
             pub fn default_params() -> #rt::BeamParams {
@@ -175,12 +175,12 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
             /// A system with these physical parameters (validated); evaluates the coefficient
             /// table and the mass matrix once.
             pub fn new(params: #rt::BeamParams) -> ::core::result::Result<Self, #rt::Error> {
-                Self::build(params, &#rt::Sections::Uniform)
+                Self::__build(params, &#rt::Sections::Uniform)
             }
 
             #sections_api
 
-            fn build(
+            fn __build(
                 params: #rt::BeamParams,
                 sections: &#rt::Sections,
             ) -> ::core::result::Result<Self, #rt::Error> {
