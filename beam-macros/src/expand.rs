@@ -153,6 +153,9 @@ pub fn expand(input: TokenStream) -> TokenStream {
         Err(e) => return e.to_compile_error(),
     };
     let mut out = TokenStream::new();
+    for e in &input.errors {
+        out.extend(e.to_compile_error());
+    }
     for (k, decl) in input.systems.iter().enumerate() {
         // A second declaration of a name would give every generated item twice: one error at
         // the name instead, and the first declaration stands.

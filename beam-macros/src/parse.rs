@@ -99,7 +99,7 @@ impl Parse for SystemDecl {
             // its stand-in, as for an error in the braces: up to its braces outside the angle
             // brackets (generics, whose defaults may be braced consts), or its parentheses and
             // a `;` if one follows (a tuple struct), or its `;`.
-            let brace_span = input.step(|cursor| {
+            let (brace_span, free_hub) = input.step(|cursor| {
                 use proc_macro2::{Delimiter, Spacing, TokenTree};
                 let mut rest = *cursor;
                 let mut depth = 0usize;
@@ -117,23 +117,23 @@ impl Parse for SystemDecl {
                             arrow = p.spacing() == Spacing::Joint
                         }
                         TokenTree::Group(g) if g.delimiter() == Delimiter::Brace && depth == 0 => {
-                            return Ok((g.span(), rest));
+                            return Ok(((g.span(), says_free_hub(g.stream())), rest));
                         }
                         TokenTree::Group(g) if tuple && g.delimiter() == Delimiter::Parenthesis => {
                             if let Some((TokenTree::Punct(p), after)) = rest.token_tree() {
                                 if p.as_char() == ';' {
-                                    return Ok((g.span(), after));
+                                    return Ok(((g.span(), false), after));
                                 }
                             }
-                            return Ok((g.span(), rest));
+                            return Ok(((g.span(), false), rest));
                         }
                         TokenTree::Punct(p) if p.as_char() == ';' => {
-                            return Ok((p.span(), rest));
+                            return Ok(((p.span(), false), rest));
                         }
                         _ => {}
                     }
                 }
-                Ok((Span::call_site(), rest))
+                Ok(((Span::call_site(), false), rest))
             })?;
             return Ok(SystemDecl {
                 attrs,
@@ -142,7 +142,7 @@ impl Parse for SystemDecl {
                 brace_span,
                 settings: Vec::new(),
                 syntax_error: Some(error),
-                free_hub: false,
+                free_hub,
             });
         }
         let content;
@@ -192,22 +192,66 @@ fn says_free_hub(tokens: proc_macro2::TokenStream) -> bool {
 pub struct Input {
     /// The systems in order.
     pub systems: Vec<SystemDecl>,
+    /// What could not be read as a declaration between them (a stray `;`, an `enum`): one
+    /// error each, the declarations around them kept.
+    pub errors: Vec<syn::Error>,
 }
 
 impl Parse for Input {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let mut systems = Vec::new();
+        let mut errors = Vec::new();
         while !input.is_empty() {
-            systems.push(input.parse()?);
+            let fork = input.fork();
+            match fork.parse::<SystemDecl>() {
+                Ok(decl) => {
+                    syn::parse::discouraged::Speculative::advance_to(input, &fork);
+                    systems.push(decl);
+                }
+                Err(e) => {
+                    errors.push(e);
+                    skip_to_next_declaration(input)?;
+                }
+            }
         }
         if systems.is_empty() {
-            return Err(syn::Error::new(
+            let mut error = syn::Error::new(
                 Span::call_site(),
                 "beam_system! expects at least one `struct Name { elements: .. }`",
-            ));
+            );
+            if let Some(first) = errors.into_iter().reduce(|mut a, b| {
+                a.combine(b);
+                a
+            }) {
+                error = first;
+            }
+            return Err(error);
         }
-        Ok(Input { systems })
+        Ok(Input { systems, errors })
     }
+}
+
+/// Skips at least one token, then up to the start of what may be the next declaration: an
+/// attribute's `#`, a visibility's `pub` or `struct`.
+fn skip_to_next_declaration(input: ParseStream) -> syn::Result<()> {
+    use proc_macro2::TokenTree;
+    input.step(|cursor| {
+        let mut rest = *cursor;
+        let mut first = true;
+        while let Some((tt, next)) = rest.token_tree() {
+            let starts = match &tt {
+                TokenTree::Punct(p) => p.as_char() == '#',
+                TokenTree::Ident(i) => i == "pub" || i == "struct",
+                _ => false,
+            };
+            if starts && !first {
+                break;
+            }
+            first = false;
+            rest = next;
+        }
+        Ok(((), rest))
+    })
 }
 
 #[cfg(test)]
@@ -227,6 +271,20 @@ mod tests {
         assert_eq!(input.systems[0].attrs.len(), 1);
         assert_eq!(input.systems[0].settings.len(), 2);
         assert_eq!(input.systems[1].ident, "B");
+    }
+
+    #[test]
+    fn tokens_between_declarations_leave_them_whole() {
+        let input: Input = syn::parse2(quote! {
+            struct A { elements: 4 };
+            pub enum E { elements: 1 }
+            #[doc = "B"] struct B { elements: 2 },
+        })
+        .unwrap();
+        let names: Vec<String> = input.systems.iter().map(|d| d.ident.to_string()).collect();
+        assert_eq!(names, ["A", "B"]);
+        assert_eq!(input.systems[1].attrs.len(), 1);
+        assert_eq!(input.errors.len(), 3, "`;`, the enum and the trailing `,`");
     }
 
     #[test]

@@ -5,6 +5,10 @@ flexbeam::beam_system! {
     struct Blade {
         elements: 2,
     }
+    // A raw identifier names the same type.
+    struct r#Blade {
+        elements: 3,
+    }
 }
 
 fn main() {

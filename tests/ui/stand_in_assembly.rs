@@ -19,6 +19,11 @@ flexbeam::beam_system! {
         elements: 4 4,
         rotation: free(hub_inertia = 2.0, torque = hub_torque),
     }
+    // A form the macro does not read (generics): the braces still say `rotation: free`.
+    struct Generic<T> {
+        elements: 2,
+        rotation: free(hub_inertia = 2.0, torque = hub_torque),
+    }
 }
 
 fn main() {
@@ -30,4 +35,5 @@ fn main() {
     let _ = hub.assembly().hub();
     // Settings that do not parse: the tokens still say `rotation: free`.
     let _ = Garbled::default().assembly().hub();
+    let _ = Generic::default().assembly().hub();
 }
