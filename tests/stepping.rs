@@ -443,33 +443,27 @@ fn of_several_crossings_within_a_step_the_first_is_found() {
         ..Options::default()
     };
     for method in Method::ALL {
-        let run = integrate_with_events(
-            method,
-            &mut Decay { a: 0.0 },
-            0.0,
-            10.0,
-            &[1.0],
-            &options,
-            vec![Event::new(g)],
-        )
-        .unwrap();
-        assert_eq!(run.t[1], 1.0, "{method}: the first step is [0, 1]");
-        let ts: Vec<f64> = run.events.iter().map(|e| e.t).collect();
+        let run = |event: Event<'static>| {
+            let mut constant = Decay { a: 0.0 };
+            integrate_with_events(
+                method,
+                &mut constant,
+                0.0,
+                10.0,
+                &[1.0],
+                &options,
+                vec![event],
+            )
+            .unwrap()
+        };
+        let every = run(Event::new(g));
+        assert_eq!(every.t[1], 1.0, "{method}: the first step is [0, 1]");
+        let ts: Vec<f64> = every.events.iter().map(|e| e.t).collect();
         assert_eq!(ts.len(), 3, "{method}: {ts:?}");
         for (t, exact) in ts.iter().zip([0.2, 0.3, 0.95]) {
             assert!((t - exact).abs() < 1e-12, "{method}: {ts:?}");
         }
-        let stop = Event::new(g).direction(Direction::Rising).terminal();
-        let run = integrate_with_events(
-            method,
-            &mut Decay { a: 0.0 },
-            0.0,
-            10.0,
-            &[1.0],
-            &options,
-            vec![stop],
-        )
-        .unwrap();
+        let run = run(Event::new(g).direction(Direction::Rising).terminal());
         let end = *run.t.last().unwrap();
         assert!((end - 0.2).abs() < 1e-12, "{method}: stopped at {end}");
     }

@@ -360,7 +360,7 @@ pub fn uniform_grid(t0: f64, tf: f64, dt: f64) -> Vec<f64> {
 /// A run keeps the solution, not the model's settings: what is computed from it afterwards
 /// (root and section loads, drive torque, energy balance, deformed shapes) takes the model's
 /// rotation law, hub torque, gravity and loads as they are at that call. Compute those
-/// outputs before changing the model; after a [`Stepper`](crate::Stepper) loop that changed
+/// outputs before changing the model; after a [`Stepper`] loop that changed
 /// an input between steps, compute each output inside the loop, where the input in use is
 /// the one the step took.
 #[derive(Clone, Debug)]

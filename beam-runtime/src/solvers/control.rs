@@ -3,9 +3,34 @@
 //! rule and TR-BDF2 the step changes after an error-test failure and after a success, as
 //! `ode23t`/`ode23tb` make them.
 
+use super::jacobian::Jacobian;
+use super::mass::Mass;
+use super::norms::norm_inf_div;
 use super::problem::Problem;
 use crate::error::Error;
 use crate::system::OdeSystem;
+
+/// `||y''||` in the weights `wt` at `(t, y)` with `F = f0` and `y' = yp`, for the initial step
+/// sizes of `ode15s`, `ode23t` and `ode23tb`: a difference of `F` in `t` over a step of about
+/// `sqrt(eps) |t|` (at most `absh`, the first estimate) plus `J y'`, through the mass.
+pub(crate) fn second_derivative_norm<S: OdeSystem>(
+    p: &mut Problem<'_, S>,
+    mass: &Mass,
+    jac: &Jacobian,
+    (t, y): (f64, &[f64]),
+    (f0, yp): (&[f64], &[f64]),
+    wt: &[f64],
+    absh: f64,
+) -> Result<f64, Error> {
+    let n = y.len();
+    let tdel = (t + (f64::EPSILON.sqrt() * t.abs().max((t + absh).abs())).min(absh)) - t;
+    let mut f1 = vec![0.0; n];
+    p.rhs(t + tdel, y, &mut f1, absh)?;
+    let mut v: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / tdel).collect();
+    p.jac_mul_add(jac, yp, &mut v);
+    mass.solve(p, &mut v);
+    Ok(norm_inf_div(&v, wt))
+}
 
 /// The next attempt from a time `t`.
 pub(crate) struct Attempt {

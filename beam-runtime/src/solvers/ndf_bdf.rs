@@ -49,7 +49,7 @@
 use nalgebra::DMatrix;
 
 use super::config::Config;
-use super::control::{attempt, smallest_step};
+use super::control::{attempt, second_derivative_norm, smallest_step};
 use super::jacobian::Jacobian;
 use super::mass::{Mass, MassStore};
 use super::newton::{jacobian_bandwidth, NewtonMatrix};
@@ -446,13 +446,8 @@ fn initial_step<S: OdeSystem>(
         absh = 1.0 / rh;
     }
     absh = absh.max(hmin);
-    let tdel = (t + (f64::EPSILON.sqrt() * t.abs().max((t + absh).abs())).min(absh)) - t;
-    let mut f1 = vec![0.0; n];
-    p.rhs(t + tdel, y, &mut f1, absh)?;
-    let mut v: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / tdel).collect();
-    p.jac_mul_add(jac, yp, &mut v);
-    mass.solve(p, &mut v);
-    let rh = 1.25 * (0.5 * norm_inf_div(&v, &wt) / rtol).sqrt();
+    let ypp = second_derivative_norm(p, mass, jac, (t, y), (f0, yp), &wt, absh)?;
+    let rh = 1.25 * (0.5 * ypp / rtol).sqrt();
     absh = hmax.min(span);
     if absh * rh > 1.0 {
         absh = 1.0 / rh;

@@ -8,7 +8,9 @@
 //! step size or Jacobian), with a state-dependent mass evaluated at the step's start first.
 
 use super::config::Config;
-use super::control::{after_rejection, after_success, attempt, rescale, smallest_step};
+use super::control::{
+    after_rejection, after_success, attempt, rescale, second_derivative_norm, smallest_step,
+};
 use super::jacobian::Jacobian;
 use super::mass::Mass;
 use super::newton::NewtonMatrix;
@@ -413,7 +415,6 @@ pub(crate) fn initial_step<S: OdeSystem>(
     pow_first: f64,
     pow_second: f64,
 ) -> Result<f64, Error> {
-    let n = y.len();
     let hmin = smallest_step(t);
     let span = cfg.tf - t;
     if let Some(h) = cfg.fixed_step {
@@ -429,13 +430,8 @@ pub(crate) fn initial_step<S: OdeSystem>(
         absh = 1.0 / rh;
     }
     absh = absh.max(hmin);
-    let tdel = (t + (f64::EPSILON.sqrt() * t.abs().max((t + absh).abs())).min(absh)) - t;
-    let mut f1 = vec![0.0; n];
-    p.rhs(t + tdel, y, &mut f1, absh)?;
-    let mut v: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / tdel).collect();
-    p.jac_mul_add(jac, yp, &mut v);
-    mass.solve(p, &mut v);
-    let rh = 1.43 * (0.5 * norm_inf_div(&v, wt)).sqrt() / rtol.powf(pow_second);
+    let ypp = second_derivative_norm(p, mass, jac, (t, y), (f0, yp), wt, absh)?;
+    let rh = 1.43 * (0.5 * ypp).sqrt() / rtol.powf(pow_second);
     let mut absh = cfg.hmax.min(span);
     if absh * rh > 1.0 {
         absh = 1.0 / rh;
