@@ -1,6 +1,6 @@
 //! Run health (`Run::warnings`): a result that integrated but cannot be the motion of an elastic
 //! beam says so. Model 1 on the paper's spin-up has no geometric stiffening, turns unstable once
-//! the rate exceeds its first bending frequency, and its tip leaves for 1e11 m; model 3 on the
+//! the rate exceeds its first bending frequency, and its tip leaves for 2e11 m; model 3 on the
 //! same scene is plausible.
 
 use flexbeam::prelude::*;

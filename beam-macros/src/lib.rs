@@ -27,7 +27,8 @@ mod validate;
 /// ```ignore
 /// beam_system! {
 ///     /// Doc comments and attributes pass through to the generated type (a `cfg` belongs on the
-///     /// invocation: it would reach the struct alone).
+///     /// invocation: it would reach the struct alone; of the standard derives the struct takes
+///     /// `Clone` and `Debug`, and `Default` comes with it).
 ///     pub struct Blade {
 ///         elements: 4,                  // required, 1..=4096
 ///         shear: true,                  // Timoshenko (true) or Euler-Bernoulli (false); default true

@@ -231,12 +231,40 @@ impl Parse for Input {
     }
 }
 
-/// Skips at least one token, then up to the start of what may be the next declaration: an
-/// attribute's `#`, a visibility's `pub` or `struct`.
+/// Skips the item that failed to parse, its own attributes and visibility first, then at
+/// least one token, up to the start of what may be the next declaration: an attribute's `#`,
+/// a visibility's `pub` or `struct`.
 fn skip_to_next_declaration(input: ParseStream) -> syn::Result<()> {
-    use proc_macro2::TokenTree;
+    use proc_macro2::{Delimiter, TokenTree};
     input.step(|cursor| {
         let mut rest = *cursor;
+        // The item's outer attributes, `#[..]`, and its visibility, `pub` or `pub(..)`.
+        loop {
+            match rest.token_tree() {
+                Some((TokenTree::Punct(p), next)) if p.as_char() == '#' => {
+                    match next.token_tree() {
+                        Some((TokenTree::Group(g), after))
+                            if g.delimiter() == Delimiter::Bracket =>
+                        {
+                            rest = after
+                        }
+                        _ => break,
+                    }
+                }
+                Some((TokenTree::Ident(i), next)) if i == "pub" => {
+                    rest = match next.token_tree() {
+                        Some((TokenTree::Group(g), after))
+                            if g.delimiter() == Delimiter::Parenthesis =>
+                        {
+                            after
+                        }
+                        _ => next,
+                    };
+                    break;
+                }
+                _ => break,
+            }
+        }
         let mut first = true;
         while let Some((tt, next)) = rest.token_tree() {
             let starts = match &tt {
@@ -277,7 +305,9 @@ mod tests {
     fn tokens_between_declarations_leave_them_whole() {
         let input: Input = syn::parse2(quote! {
             struct A { elements: 4 };
-            pub enum E { elements: 1 }
+            /// An enum with attributes,
+            #[doc = "one error"]
+            pub(crate) enum E { elements: 1 }
             #[doc = "B"] struct B { elements: 2 },
         })
         .unwrap();

@@ -542,15 +542,28 @@ fn suffixed_literal(v: &Expr) -> Option<(&Lit, String)> {
     }
 }
 
-/// Whether the setting `key` takes a number literal in the value `v`: `elements`,
-/// `geometric_order` and the physical parameters, or the arguments of a law (`rotation`,
-/// `damping`) written as a call. (A suffix elsewhere is a value of the wrong kind, which the
-/// setting's own check names.)
-fn takes_numbers(key: &str, v: &Expr) -> bool {
+/// The first number literal with a type suffix where the setting `key` takes a number in the
+/// value `v`: `elements`, `geometric_order` and the physical parameters, the arguments of
+/// `spin_up`, `constant` and `rayleigh`, a free hub's `hub_inertia`. (A suffix elsewhere is a
+/// value of the wrong kind, which the setting's own check names.)
+fn number_suffix<'v>(key: &str, v: &'v Expr) -> Option<(&'v Lit, String)> {
     match key {
-        "elements" | "geometric_order" => true,
-        "rotation" | "damping" => call(v).is_some(),
-        _ => PARAMETERS.contains(&key),
+        "elements" | "geometric_order" => suffixed_literal(v),
+        "rotation" | "damping" => {
+            let (law, c) = call(v)?;
+            match law.to_string().as_str() {
+                "spin_up" | "constant" | "rayleigh" => suffixed_literal(v),
+                "free" => c.args.iter().find_map(|a| match a {
+                    Expr::Assign(asg) if word(&asg.left).is_some_and(|k| k == "hub_inertia") => {
+                        suffixed_literal(&asg.right)
+                    }
+                    _ => None,
+                }),
+                _ => None,
+            }
+        }
+        _ if PARAMETERS.contains(&key) => suffixed_literal(v),
+        _ => None,
     }
 }
 
@@ -651,12 +664,14 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                 &s.key,
                 format!("`{key}` is set twice; each setting may appear once"),
             );
+            // The first value stands: the setting is not refused.
+            reading = None;
             continue;
         }
         seen.push(s);
         let v = &s.value;
         // (An unknown key gets its own error below.)
-        if let Some((lit, suffix)) = suffixed_literal(v).filter(|_| takes_numbers(&key, v)) {
+        if let Some((lit, suffix)) = number_suffix(&key, v) {
             // Given, if not as it should be: no error for a missing `elements` besides.
             have_elements |= key == "elements";
             errs.at(
@@ -815,7 +830,11 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
             _ => {
                 // The nearest key when there is one, else the whole list.
                 let help = match suggest(&key, &KEYS) {
-                    Some(near) => format!("did you mean `{near}`?"),
+                    Some(near) => {
+                        // The setting meant is as good as refused.
+                        refused.push(near.to_string());
+                        format!("did you mean `{near}`?")
+                    }
                     None => format!("allowed are {}", KEYS.join(", ")),
                 };
                 errs.at(&s.key, format!("unknown setting `{key}`: {help}"));
@@ -842,24 +861,31 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                 continue;
             };
             match name.as_str() {
-                "Clone" | "Debug" => {}
                 "Default" => errs.at(
                     path,
                     "`Default` is implemented by `beam_system!` (the declared parameters, \
                      validated); remove it from the derive",
                 ),
-                _ => errs.at(
+                "PartialEq" | "Eq" | "PartialOrd" | "Ord" | "Hash" | "Copy" => errs.at(
                     &path,
                     format!(
                         "`{name}` cannot be derived here: the struct holds the assembled beam, \
-                         which implements `Clone` and `Debug` only"
+                         which implements `Clone` and `Debug` of the standard derives"
                     ),
                 ),
+                _ => {}
             }
         }
     }
+    // Whether a refused membrane or order could have been one that takes the tension.
+    let could_take_tension = match (refused("membrane"), refused("geometric_order")) {
+        (false, false) => false,
+        (true, false) => cfg.geometric_order >= 2,
+        (false, true) => cfg.membrane == MembraneKind::Averaged,
+        (true, true) => true,
+    };
     if let Some(v) = tension_value {
-        if !cfg.one_axial_force() && !refused("membrane") && !refused("geometric_order") {
+        if !cfg.one_axial_force() && !could_take_tension {
             errs.at(
                 v,
                 "`tension: linear` needs the averaged membrane of models 3 and 4 \
@@ -1114,6 +1140,22 @@ mod tests {
             (quote!(jacobian: 2u8), "`jacobian` must be"),
             (quote!(damping: 0.01f64), "`damping` must be"),
             (
+                quote!(rotation: spn_up(6.0f32, 15.0)),
+                "did you mean `spin_up`?",
+            ),
+            (
+                quote!(damping: raleigh(0.1f32, 0.0)),
+                "`damping` must be `none` or `rayleigh(a, b)`",
+            ),
+            (
+                quote!(rotation: prescribed(1u8)),
+                "`prescribed` takes the path",
+            ),
+            (
+                quote!(rotation: free(hub_inertia = 2.0f32, torque = tau)),
+                "`rotation` takes a literal without a type suffix",
+            ),
+            (
                 quote!(length: 10.0f64),
                 "`length` takes a literal without a type suffix",
             ),
@@ -1176,11 +1218,24 @@ mod tests {
         .unwrap();
         assert_eq!(e.lines().count(), 1, "{e}");
         assert!(e.contains("did you mean `averaged`?"), "{e}");
-        // Without the misspelling the check stands.
-        let e = check(quote! { struct A { elements: 4, tension: linear } })
-            .err()
-            .unwrap();
-        assert!(e.contains("needs the averaged membrane"), "{e}");
+        // So does a misspelt key.
+        let e = check(quote! { struct A { elements: 4, geometric_order: full,
+        membrn: averaged, tension: linear } })
+        .err()
+        .unwrap();
+        assert_eq!(e.lines().count(), 1, "{e}");
+        // Without the misspelling the check stands, and also where no membrane could make
+        // the tension valid (order 1), or where the first of two values stands.
+        for settings in [
+            quote!(tension: linear),
+            quote!(geometric_order: 1, membrane: averagd, tension: linear),
+            quote!(membrane: paper, membrane: averaged, tension: linear),
+        ] {
+            let e = check(quote! { struct A { elements: 4, #settings } })
+                .err()
+                .unwrap();
+            assert!(e.contains("needs the averaged membrane"), "{settings}: {e}");
+        }
     }
 
     /// Derives the assembly does not implement, and names of primitive types, are refused at
@@ -1192,7 +1247,9 @@ mod tests {
             .unwrap();
         assert_eq!(e.lines().count(), 2, "{e}");
         assert!(e.contains("`PartialEq` cannot be derived here") && e.contains("`Hash`"));
-        assert!(check(quote! { #[derive(Clone, Debug)] struct A { elements: 1 } }).is_ok());
+        // Others' derives are theirs to judge.
+        let c = check(quote! { #[derive(Clone, Debug, Component)] struct A { elements: 1 } });
+        assert!(c.is_ok());
         for name in [quote!(f64), quote!(r#usize), quote!(bool)] {
             let e = check(quote! { struct #name { elements: 1 } })
                 .err()

@@ -9,10 +9,13 @@
 //!
 //! - the tip is farther from the root than the beam stretched by [`STRETCH_LIMIT`] could reach:
 //!   a mean strain beyond the small-strain range every model assumes and beyond the elastic
-//!   range of structural materials;
+//!   range of structural materials (model 1's tip does not shorten as the beam bends, so there
+//!   it also flags a deflection beyond about a third of the length, outside the linear
+//!   model's range);
 //! - the tip is farther from the root than twice the length: not the motion of an elastic
-//!   beam at all (model 1 on the paper's spin-up reaches 1e11 m: without geometric stiffening
-//!   the centrifugal load makes it unstable above the first bending frequency).
+//!   beam at all (model 1 on the paper's spin-up reaches 2e11 m, `cargo test --test
+//!   run_health -- --nocapture`: without geometric stiffening the centrifugal load makes it
+//!   unstable above the first bending frequency).
 
 use std::fmt;
 
@@ -51,13 +54,21 @@ impl fmt::Display for Warning {
                  model without geometric stiffening, geometric_order 0, for example, loses its \
                  stability under centrifugal load)"
             ),
-            Warning::Overstretched { t, largest } => write!(
-                f,
-                "the tip is farther from the root than the beam stretched by {:.0} % could reach \
-                 from t = {t:.3} s on (up to {:.1} %): beyond the small strains the models assume",
-                STRETCH_LIMIT * 100.0,
-                largest * 100.0
-            ),
+            Warning::Overstretched { t, largest } => {
+                let reach = if largest < 1.0 {
+                    format!("up to {:.1} %", largest * 100.0)
+                } else {
+                    format!("up to a chord of {:.3e} times the length", 1.0 + largest)
+                };
+                write!(
+                    f,
+                    "the tip is farther from the root than the beam stretched by {:.0} % could \
+                     reach from t = {t:.3} s on ({reach}): beyond the small strains the models \
+                     assume (for model 1, whose tip does not shorten as it bends, a deflection \
+                     beyond its small-deflection range)",
+                    STRETCH_LIMIT * 100.0
+                )
+            }
         }
     }
 }
@@ -133,5 +144,8 @@ mod tests {
         assert!(w[0]
             .to_string()
             .contains("farther than twice the beam's length from the root from t = 3.000 s"));
+        assert!(w[1]
+            .to_string()
+            .contains("a chord of 3.000e2 times the length"));
     }
 }

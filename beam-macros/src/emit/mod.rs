@@ -282,7 +282,7 @@ fn overrides(cfg: &Config) -> TokenStream {
 }
 
 /// The declared law (a free hub's torque, a prescribed rotation) as a function of its own, so
-/// that its path resolves where the declaration stands and not among the locals of `build`
+/// that its path resolves where the declaration stands and not among the locals of `__build`
 /// (a user's function named `kernel` or `params`); nothing for the other rotations.
 fn law_fn(cfg: &Config) -> TokenStream {
     let rt = runtime();
