@@ -274,6 +274,59 @@ fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
     assert!(e < 1e-10, "{sg:?} {sn:?}");
 }
 
+/// Mass-proportional damping acts on the tip body as on the beam: the tip section passes the
+/// body its inertia and its damping, `M_b (q''_tip + a q'_tip)` (non-rotating frame, no
+/// gravity, a deformed and moving state), with `M_b` the body's mass matrix on the tip node's
+/// `(u, v, psi)`.
+#[test]
+fn the_tip_section_passes_the_tip_body_its_inertia_and_its_damping() {
+    let a_coef = 0.3;
+    let mut beam = NumericBeam::new(NumericConfig {
+        elements: 3,
+        rotation: constant(0.0),
+        damping: flexbeam::Damping::Rayleigh { a: a_coef, b: 0.0 },
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    beam.assembly_mut().set_tip_body(BODY).unwrap();
+    let n = beam.size();
+    // Deformed (so that the accelerations are not just -a q') and moving.
+    let y: Vec<f64> = (0..n)
+        .map(|i| {
+            let x = i as f64;
+            if i < n / 2 {
+                1e-3 * x.cos()
+            } else {
+                0.1 * x.sin()
+            }
+        })
+        .collect();
+    let (mut m, mut f) = (DMatrix::zeros(n, n), vec![0.0; n]);
+    beam.mass(0.0, &y, &mut m);
+    beam.rhs(0.0, &y, &mut f);
+    let yd = m.lu().solve(&nalgebra::DVector::from_vec(f)).unwrap();
+    let tip = *beam
+        .assembly()
+        .section_loads(0.0, &y)
+        .unwrap()
+        .last()
+        .unwrap();
+    let mb = BODY.mass_matrix();
+    let o = n / 2 + n / 2 - 3;
+    let passed: Vec<f64> = (0..3)
+        .map(|i| {
+            (0..3)
+                .map(|j| mb[i][j] * (yd[o + j] + a_coef * y[o + j]))
+                .sum()
+        })
+        .collect();
+    let got = [tip.axial, tip.shear, tip.moment];
+    let scale = passed.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    for (g, p) in got.iter().zip(&passed) {
+        assert!((g - p).abs() < 1e-9 * scale, "{got:?} {passed:?}");
+    }
+}
+
 /// A free hub's section loads are the equations of motion element by element, so at the free
 /// tip of a beam without a tip body or load they vanish whatever the state: the hub's
 /// angular acceleration, an unknown of the mass matrix, enters them through the Euler forces

@@ -216,6 +216,58 @@ fn mass_proportional_damping_shifts_the_eigenvalue_as_in_closed_form() {
     }
 }
 
+/// `C = a M` with the whole mass: the tip body (mass, rotary inertia, offset) and a point
+/// mass are damped like the beam, so every mode still decays at `a / 2` and rings at
+/// `sqrt(w0^2 - a^2 / 4)` (the beam's share alone of `a M` gave the modes in which the
+/// heavy lumped masses move a slower decay). The damping changed after the lumped masses
+/// were set takes them in too.
+#[test]
+fn mass_proportional_damping_damps_the_lumped_masses_too() {
+    let a_coef = 0.4;
+    let body = TipBody {
+        mass: 3.0,
+        rotary_inertia: 0.4,
+        offset: 0.3,
+    };
+    let config = |damping| NumericConfig {
+        elements: 6,
+        damping,
+        rotation: constant(0.0),
+        ..NumericConfig::default()
+    };
+    let attach = |beam: &mut NumericBeam| {
+        beam.assembly_mut().set_tip_body(body).unwrap();
+        beam.assembly_mut()
+            .set_point_masses(vec![PointMass::new(2.0, 4.0)])
+            .unwrap();
+    };
+    let mut undamped = NumericBeam::new(config(Damping::None)).unwrap();
+    attach(&mut undamped);
+    let mut damped = NumericBeam::new(config(Damping::Rayleigh { a: a_coef, b: 0.0 })).unwrap();
+    attach(&mut damped);
+    let free = undamped.assembly().modes(3.0, SOUTHWELL).unwrap();
+    let decaying = damped.assembly().modes(3.0, SOUTHWELL).unwrap();
+    for (w, d) in free.iter().zip(&decaying).take(6) {
+        let w0 = w.frequency;
+        assert_relative_eq!(d.eigenvalue.re, -a_coef / 2.0, max_relative = 1e-8);
+        assert_relative_eq!(
+            d.frequency,
+            (w0 * w0 - a_coef * a_coef / 4.0).sqrt(),
+            max_relative = 1e-9
+        );
+    }
+    let mut later = NumericBeam::new(config(Damping::Rayleigh { a: 0.1, b: 0.0 })).unwrap();
+    attach(&mut later);
+    later
+        .assembly_mut()
+        .set_damping(Damping::Rayleigh { a: a_coef, b: 0.0 })
+        .unwrap();
+    let relaid = later.assembly().modes(3.0, SOUTHWELL).unwrap();
+    for (d, r) in decaying.iter().zip(&relaid).take(6) {
+        assert_relative_eq!(d.eigenvalue.re, r.eigenvalue.re, max_relative = 1e-12);
+    }
+}
+
 #[test]
 fn finite_difference_kernels_give_the_analytic_frequencies() {
     let analytic = Spinning::default()

@@ -998,6 +998,34 @@ impl Attachments {
             .chain(0..self.tension.len())
     }
 
+    /// The lumped masses' share of element `k`'s constant mass block: the point masses' `m N^T
+    /// N` and, with `tip_body`, the tip body's (its centre's `m N^T N` and its rotary inertia on
+    /// the tip rotation). Rayleigh damping's `a M` includes them all; the section loads, whose
+    /// element equations leave the tip body out, only the point masses'.
+    pub(super) fn element_mass(&self, k: usize, tip_body: bool) -> Block6 {
+        let mut m = [[0.0; 6]; 6];
+        for p in self
+            .points
+            .iter()
+            .filter(|p| p.element == k && (p.in_element || tip_body))
+        {
+            let mb = p.mass_block();
+            for (row, add) in m.iter_mut().zip(&mb) {
+                for (v, a) in row.iter_mut().zip(add) {
+                    *v += a;
+                }
+            }
+        }
+        if let Some(tip) = self
+            .tip
+            .as_ref()
+            .filter(|_| tip_body && k + 1 == self.elements())
+        {
+            m[5][5] += tip.rotary_inertia;
+        }
+        m
+    }
+
     /// Adds the lumped points' mass `m N^T N` and the tip body's rotary inertia to the elastic
     /// block `mass` (rows from `offset` on).
     pub(super) fn add_mass(&self, mass: &mut BandMatrix, offset: usize) {

@@ -128,8 +128,8 @@ impl<K: HubKernel> FreeAssembly<K> {
         params.validate()?;
         hub.validate()?;
         damping.validate()?;
-        let damping_blocks = damping_blocks(&kernel, damping)?;
         let attachments = Attachments::new(&params, &kernel);
+        let damping_blocks = damping_blocks(&kernel, &attachments, damping)?;
         let mut assembly = FreeAssembly {
             mass: assemble_mass(&kernel, &attachments),
             mass_pattern: mesh::free_mass_pattern(kernel.elements()),
@@ -177,9 +177,17 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// the mass and the Jacobian pattern: set it before an integration, not during one.
     pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
         self.attachments.set_tip_body(tip)?;
-        self.mass = assemble_mass(&self.kernel, &self.attachments);
-        self.lay_out_jacobian();
+        self.relayout();
         Ok(())
+    }
+
+    /// The mass, its damping and the Jacobian pattern assembled again after a change of the
+    /// lumped masses.
+    fn relayout(&mut self) {
+        self.mass = assemble_mass(&self.kernel, &self.attachments);
+        self.damping_blocks = damping_blocks(&self.kernel, &self.attachments, self.damping)
+            .expect("the damping was accepted for this kernel");
+        self.lay_out_jacobian();
     }
 
     /// Places `masses` on the beam's axis, replacing those set before (see
@@ -187,8 +195,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// an integration, not during one.
     pub fn set_point_masses(&mut self, masses: Vec<PointMass>) -> Result<(), Error> {
         self.attachments.set_point_masses(masses, &self.params)?;
-        self.mass = assemble_mass(&self.kernel, &self.attachments);
-        self.lay_out_jacobian();
+        self.relayout();
         Ok(())
     }
 
@@ -315,7 +322,14 @@ impl<K: HubKernel> FreeAssembly<K> {
             super::loads::sections(
                 (kernel, &self.attachments, t, y[0]),
                 force,
-                |k| self.damping_block(k),
+                |k| {
+                    super::loads::tip_free_damping(
+                        self.damping_block(k),
+                        self.damping,
+                        &self.attachments,
+                        k,
+                    )
+                },
                 &self.params,
                 ((y[o], alpha), (&y[1..o], &y[o + 1..], &qdd)),
                 nodes,

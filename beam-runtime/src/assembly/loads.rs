@@ -24,7 +24,7 @@
 
 use super::attachments::Attachments;
 use super::mesh::gather;
-use super::{Assembly, Block6, ElementKernel, HubKernel, StaticOptions};
+use super::{Assembly, Block6, Damping, ElementKernel, HubKernel, StaticOptions};
 use crate::beam::{BeamModel, Run};
 use crate::error::{Error, Time};
 use crate::params::BeamParams;
@@ -196,7 +196,7 @@ impl<K: ElementKernel> Assembly<K> {
             sections(
                 (kernel, self.attachments(), t, kin.theta),
                 |k, e, d, out| kernel.force(k, e, d, kin.omega, kin.alpha, out),
-                |k| self.damping_block(k),
+                |k| tip_free_damping(self.damping_block(k), self.damping(), self.attachments(), k),
                 self.params(),
                 ((kin.omega, kin.alpha), (q, qd, qdd)),
                 nodes,
@@ -429,11 +429,35 @@ impl<K: HubKernel> Assembly<K> {
     }
 }
 
+/// Element `k`'s damping block `block` as its section loads take it: without the tip body's
+/// share of `a M`, which damps the tip body, outboard of the tip section (the element's
+/// equations leave the body's inertia out too).
+pub(super) fn tip_free_damping(
+    block: Option<&Block6>,
+    damping: Damping,
+    attachments: &Attachments,
+    k: usize,
+) -> Option<Block6> {
+    let mut c = *block?;
+    if let Damping::Rayleigh { a, .. } = damping {
+        let (all, own) = (
+            attachments.element_mass(k, true),
+            attachments.element_mass(k, false),
+        );
+        for i in 0..6 {
+            for j in 0..6 {
+                c[i][j] -= a * (all[i][j] - own[i][j]);
+            }
+        }
+    }
+    Some(c)
+}
+
 /// The residual `M_e e'' - f_e(e, e', w, alpha) + C_e e'` of element `k`'s six equations: the
 /// generalized forces its nodes receive from the rest of the beam. `force` writes `f_e` at the
 /// frame's rates (its Euler forces included).
 fn element_residual<K: ElementKernel>(
-    (kernel, damping, attachments): (&K, Option<&Block6>, &Attachments),
+    (kernel, damping, attachments): (&K, Option<Block6>, &Attachments),
     force: &impl Fn(usize, &[f64; 6], &[f64; 6], &mut [f64; 6]),
     (t, theta): (f64, f64),
     k: usize,
@@ -466,10 +490,10 @@ type States<'a> = (&'a [f64], &'a [f64], &'a [f64]);
 /// (gravity's consistent load, its point masses): element `k`'s node-a equations for node `k`,
 /// minus the last element's node-b equations at the tip. `force` writes element `k`'s force
 /// `f_e(e, e')` at these rates, its Euler forces included.
-pub(super) fn sections<'a, K: ElementKernel>(
+pub(super) fn sections<K: ElementKernel>(
     (kernel, attachments, t, theta): (&K, &Attachments, f64, f64),
     force: impl Fn(usize, &[f64; 6], &[f64; 6], &mut [f64; 6]),
-    damping: impl Fn(usize) -> Option<&'a Block6>,
+    damping: impl Fn(usize) -> Option<Block6>,
     params: &BeamParams,
     (rates, states): (Rates, States<'_>),
     nodes: std::ops::RangeInclusive<usize>,

@@ -326,8 +326,8 @@ pub enum Damping {
     /// No damping (the paper's benchmark).
     #[default]
     None,
-    /// Rayleigh damping `C = a M + b K0`, `M` the beam's own mass (the tip body and point
-    /// masses are undamped), `K0` the linear (model 1) stiffness of the floating
+    /// Rayleigh damping `C = a M + b K0`, `M` the mass with the tip body's and the point
+    /// masses', `K0` the linear (model 1) stiffness of the floating
     /// frame, constant also for chord-frame kernels, where `b K0` also damps the elements'
     /// rigid rotation (FORMULATION.md §3, "Rayleigh damping").
     Rayleigh {

@@ -17,9 +17,11 @@ use crate::rotation::Rotation;
 use crate::solvers::BandLu;
 use crate::system::{MassKind, OdeSystem, SecondOrder};
 
-/// The element damping matrices `C_e = a M_e + b K0_e`, one per element (none undamped).
+/// The element damping matrices `C_e = a M_e + b K0_e`, one per element (none undamped),
+/// `M_e` with the lumped masses' share (the point masses and the tip body).
 pub(super) fn damping_blocks<K: ElementKernel>(
     kernel: &K,
+    attachments: &Attachments,
     damping: Damping,
 ) -> Result<Vec<Block6>, Error> {
     let Damping::Rayleigh { a, b } = damping else {
@@ -29,6 +31,12 @@ pub(super) fn damping_blocks<K: ElementKernel>(
         .map(|k| {
             let (mut m, mut k0) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
             kernel.mass(k, &mut m);
+            let lumped = attachments.element_mass(k, true);
+            for (row, add) in m.iter_mut().zip(&lumped) {
+                for (v, l) in row.iter_mut().zip(add) {
+                    *v += l;
+                }
+            }
             if !kernel.linear_stiffness(k, &mut k0) && b != 0.0 {
                 return Err(Error::InvalidInput {
                     field: "damping",
@@ -159,8 +167,8 @@ impl<K: ElementKernel> Assembly<K> {
         params.validate()?;
         check_rotation(&kernel, &rotation)?;
         damping.validate()?;
-        let damping_blocks = damping_blocks(&kernel, damping)?;
         let attachments = Attachments::new(&params, &kernel);
+        let damping_blocks = damping_blocks(&kernel, &attachments, damping)?;
         let mut assembly = Assembly {
             mass: assemble_mass(&kernel, &attachments),
             mass_lu: OnceLock::new(),
@@ -210,10 +218,13 @@ impl<K: ElementKernel> Assembly<K> {
         Ok(())
     }
 
-    /// The mass and the Jacobian pattern assembled again after a change of the lumped masses.
+    /// The mass, its damping and the Jacobian pattern assembled again after a change of the
+    /// lumped masses.
     fn relayout(&mut self) {
         self.mass = assemble_mass(&self.kernel, &self.attachments);
         self.mass_lu = OnceLock::new();
+        self.damping_blocks = damping_blocks(&self.kernel, &self.attachments, self.damping)
+            .expect("the damping was accepted for this kernel");
         self.lay_out_jacobian();
     }
 
@@ -288,7 +299,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// damping is also none).
     pub fn set_damping(&mut self, damping: Damping) -> Result<(), Error> {
         damping.validate()?;
-        let blocks = damping_blocks(&self.kernel, damping)?;
+        let blocks = damping_blocks(&self.kernel, &self.attachments, damping)?;
         if blocks.is_empty() != self.damping_blocks.is_empty() {
             return Err(Error::InvalidInput {
                 field: "damping",
