@@ -476,3 +476,51 @@ mod laws_named_as_locals {
         assert_eq!(turned.assembly().rotation().at(2.0).omega, 2.0);
     }
 }
+
+beam_system! {
+    /// A damped free hub: the generated `with_damping` reaches the free assembly's.
+    struct DampedHub {
+        elements: 3,
+        geometric_order: 2,
+        rotation: free(hub_inertia = 2.5, torque = feedback),
+        damping: rayleigh(0.05, 2e-4),
+    }
+}
+
+/// Rayleigh damping on a free hub, declared and changed at run time, against the numeric
+/// formalism with the same factors.
+#[test]
+fn a_damped_free_hub_and_its_run_time_damping() {
+    let numeric_with = |a: f64, b: f64| {
+        let cfg = NumericConfig {
+            elements: 3,
+            geometric_order: 2,
+            damping: flexbeam::Damping::Rayleigh { a, b },
+            ..NumericConfig::default()
+        };
+        NumericFreeBeam::new(cfg, FreeHub::new(2.5, feedback)).unwrap()
+    };
+    let mut sys = DampedHub::default();
+    let (wm, wf, wj) = check(
+        &mut sys,
+        &mut numeric_with(0.05, 2e-4),
+        DampedHub::jacobian_pattern(),
+    );
+    println!("damped free hub: mass {wm:.1e}, rhs {wf:.1e}, Jacobian {wj:.1e}");
+    let mut sys = DampedHub::default().with_damping(0.3, 1e-3).unwrap();
+    assert_eq!(
+        sys.assembly().damping(),
+        flexbeam::Damping::Rayleigh { a: 0.3, b: 1e-3 }
+    );
+    let (_, wf, _) = check(
+        &mut sys,
+        &mut numeric_with(0.3, 1e-3),
+        DampedHub::jacobian_pattern(),
+    );
+    assert!(wf < 1e-10, "{wf:e}");
+    // Damping can be changed, not switched off.
+    assert!(DampedHub::default()
+        .assembly_mut()
+        .set_damping(flexbeam::Damping::None)
+        .is_err());
+}

@@ -349,6 +349,18 @@ impl<K: HubKernel> FreeAssembly<K> {
         self.damping
     }
 
+    /// Replaces the damping (validated; as [`Assembly::set_damping`], it can be changed at run
+    /// time, not switched on or off).
+    pub fn set_damping(&mut self, damping: Damping) -> Result<(), Error> {
+        self.damping_blocks = super::prescribed::replaced_damping(
+            (&self.kernel, &self.attachments),
+            &self.damping_blocks,
+            damping,
+        )?;
+        self.damping = damping;
+        Ok(())
+    }
+
     /// The constant elastic block `M` of the mass matrix (`n x n`), dense: `O(n^2)` memory, for
     /// analysis of small systems (see [`mass_band`](Self::mass_band)).
     pub fn mass_matrix(&self) -> DMatrix<f64> {

@@ -140,7 +140,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// generalized forces the part of the beam inboard of the node applies to the part outboard
     /// of it, in floating-frame components. Node 0 is the root ([`root_loads`](Self::root_loads));
     /// at the free tip they vanish (to rounding: they are the tip node's equation) unless a tip
-    /// body or tip load acts there, whose inertia, weight and load they then balance.
+    /// body or tip load acts there, whose inertia, damping, weight and load they then balance.
     pub fn section_loads(&self, t: f64, y: &[f64]) -> Result<Vec<SectionLoads>, Error> {
         self.section_loads_with(t, y, &self.accelerations(t, y)?)
     }

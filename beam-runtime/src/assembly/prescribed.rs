@@ -57,6 +57,26 @@ pub(super) fn damping_blocks<K: ElementKernel>(
         .collect()
 }
 
+/// The damping blocks of `damping` (validated) in place of `current`: an error if it would
+/// switch damping on or off, for which the Jacobian pattern was not laid out.
+pub(super) fn replaced_damping<K: ElementKernel>(
+    (kernel, attachments): (&K, &Attachments),
+    current: &[Block6],
+    damping: Damping,
+) -> Result<Vec<Block6>, Error> {
+    damping.validate()?;
+    let blocks = damping_blocks(kernel, attachments, damping)?;
+    if blocks.is_empty() != current.is_empty() {
+        return Err(Error::InvalidInput {
+            field: "damping",
+            reason: "damping can be changed at run time, not switched on or off: the Jacobian \
+                     pattern was laid out for the declared damping"
+                .into(),
+        });
+    }
+    Ok(blocks)
+}
+
 /// `sum_e f_e(e, e', w, alpha) - C q'` into `out` (overwritten): the assembled force of `M q'' =
 /// f` at frame rate `w` and acceleration `alpha`.
 pub(super) fn assemble_force<K: ElementKernel>(
@@ -298,18 +318,12 @@ impl<K: ElementKernel> Assembly<K> {
     /// so a beam assembled without damping keeps zero damping blocks' pattern only if the new
     /// damping is also none).
     pub fn set_damping(&mut self, damping: Damping) -> Result<(), Error> {
-        damping.validate()?;
-        let blocks = damping_blocks(&self.kernel, &self.attachments, damping)?;
-        if blocks.is_empty() != self.damping_blocks.is_empty() {
-            return Err(Error::InvalidInput {
-                field: "damping",
-                reason: "damping can be changed at run time, not switched on or off: \
-                         the Jacobian pattern was laid out for the declared damping"
-                    .into(),
-            });
-        }
+        self.damping_blocks = replaced_damping(
+            (&self.kernel, &self.attachments),
+            &self.damping_blocks,
+            damping,
+        )?;
         self.damping = damping;
-        self.damping_blocks = blocks;
         Ok(())
     }
 
