@@ -367,6 +367,44 @@ fn the_energy_balance_closes_with_damping() {
     assert!(worst <= 1e-7 * last.drive_work, "{worst} {last:?}");
 }
 
+/// The same account with a tip body and a point mass, which Rayleigh damping's `a M` damps too:
+/// the dissipated power `q'^T C q'` is that of the damping force, lumped masses included.
+#[test]
+fn the_energy_balance_closes_with_damped_lumped_masses() {
+    let mut beam = NumericBeam::new(NumericConfig {
+        membrane: flexbeam::numeric::Membrane::Averaged,
+        damping: flexbeam::Damping::Rayleigh { a: 0.05, b: 1e-3 },
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    beam.assembly_mut()
+        .set_tip_body(TipBody {
+            mass: 0.5,
+            rotary_inertia: 0.02,
+            offset: 0.1,
+        })
+        .unwrap();
+    beam.assembly_mut()
+        .set_point_masses(vec![PointMass::new(1.0, 6.0)])
+        .unwrap();
+    let run = beam
+        .simulator()
+        .rtol(1e-9)
+        .atol(1e-11)
+        .output_step(0.002)
+        .run(0.0..=8.0)
+        .unwrap();
+    let balance = beam.assembly().energy_balance(&run).unwrap();
+    let last = balance.last().unwrap();
+    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
+    println!("{last:?}, worst residual {worst:e}");
+    // Measured: 2828.6 J of work, 0.553 J dissipated, residual 1.2e-4 J (the trapezoidal
+    // rule's error over 2 ms outputs, as without the lumped masses).
+    assert!(last.dissipated > 1e-4 * last.drive_work, "{last:?}");
+    assert!(worst <= 1e-3 * last.dissipated, "{worst} {last:?}");
+    assert!(worst <= 1e-7 * last.drive_work, "{worst} {last:?}");
+}
+
 #[test]
 fn the_energy_balance_counts_gravity_and_the_tip_load() {
     let mut beam = NumericBeam::new(NumericConfig {
