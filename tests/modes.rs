@@ -27,7 +27,7 @@
 //!   characters exchanged smoothly).
 
 use approx::assert_relative_eq;
-use flexbeam::modal::{ModalOptions, ModeKind};
+use flexbeam::modal::{ModalOptions, Mode, ModeKind};
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::{generalized_modes, modes};
 use flexbeam::numeric::{NumericBeam, NumericConfig};
@@ -192,6 +192,20 @@ fn the_coriolis_frequency_is_the_one_the_integrator_sees() {
     assert_relative_eq!(measured, mode.frequency, max_relative = 1e-7);
 }
 
+/// The first six of `decaying` are those of `free` under `C = a M`: the decay rate `a / 2`
+/// and the frequency `sqrt(w0^2 - a^2 / 4)`.
+fn assert_mass_proportional_decay(free: &[Mode], decaying: &[Mode], a: f64) {
+    for (w, d) in free.iter().zip(decaying).take(6) {
+        let w0 = w.frequency;
+        assert_relative_eq!(d.eigenvalue.re, -a / 2.0, max_relative = 1e-8);
+        assert_relative_eq!(
+            d.frequency,
+            (w0 * w0 - a * a / 4.0).sqrt(),
+            max_relative = 1e-9
+        );
+    }
+}
+
 #[test]
 fn mass_proportional_damping_shifts_the_eigenvalue_as_in_closed_form() {
     let a_coef = 0.4;
@@ -205,15 +219,7 @@ fn mass_proportional_damping_shifts_the_eigenvalue_as_in_closed_form() {
     let undamped = numeric(8, 2);
     let free = undamped.assembly().modes(3.0, SOUTHWELL).unwrap();
     let decaying = damped.assembly().modes(3.0, SOUTHWELL).unwrap();
-    for (w, d) in free.iter().zip(&decaying).take(6) {
-        let w0 = w.frequency;
-        assert_relative_eq!(d.eigenvalue.re, -a_coef / 2.0, max_relative = 1e-8);
-        assert_relative_eq!(
-            d.frequency,
-            (w0 * w0 - a_coef * a_coef / 4.0).sqrt(),
-            max_relative = 1e-9
-        );
-    }
+    assert_mass_proportional_decay(&free, &decaying, a_coef);
 }
 
 /// `C = a M` with the whole mass: the tip body (mass, rotary inertia, offset) and a point
@@ -247,15 +253,7 @@ fn mass_proportional_damping_damps_the_lumped_masses_too() {
     attach(&mut damped);
     let free = undamped.assembly().modes(3.0, SOUTHWELL).unwrap();
     let decaying = damped.assembly().modes(3.0, SOUTHWELL).unwrap();
-    for (w, d) in free.iter().zip(&decaying).take(6) {
-        let w0 = w.frequency;
-        assert_relative_eq!(d.eigenvalue.re, -a_coef / 2.0, max_relative = 1e-8);
-        assert_relative_eq!(
-            d.frequency,
-            (w0 * w0 - a_coef * a_coef / 4.0).sqrt(),
-            max_relative = 1e-9
-        );
-    }
+    assert_mass_proportional_decay(&free, &decaying, a_coef);
     let mut later = NumericBeam::new(config(Damping::Rayleigh { a: 0.1, b: 0.0 })).unwrap();
     attach(&mut later);
     later

@@ -339,14 +339,9 @@ fn the_inertial_shape_is_the_floating_one_turned_by_the_hub_angle() {
     assert!(blade.assembly().deformed_shape(t, &longer, 4).is_err());
 }
 
-#[test]
-fn the_energy_balance_closes_with_damping() {
-    let mut beam = NumericBeam::new(NumericConfig {
-        membrane: flexbeam::numeric::Membrane::Averaged,
-        damping: flexbeam::Damping::Rayleigh { a: 0.05, b: 1e-3 },
-        ..NumericConfig::default()
-    })
-    .unwrap();
+/// The energy account of `beam` over the spin-up's first 8 s at rtol 1e-9, outputs every
+/// 2 ms: its last entry and its largest residual.
+fn damped_account(beam: &mut NumericBeam) -> (flexbeam::assembly::EnergyBalance, f64) {
     let run = beam
         .simulator()
         .rtol(1e-9)
@@ -355,10 +350,21 @@ fn the_energy_balance_closes_with_damping() {
         .run(0.0..=8.0)
         .unwrap();
     let balance = beam.assembly().energy_balance(&run).unwrap();
-    let last = balance.last().unwrap();
+    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
+    (*balance.last().unwrap(), worst)
+}
+
+#[test]
+fn the_energy_balance_closes_with_damping() {
+    let mut beam = NumericBeam::new(NumericConfig {
+        membrane: flexbeam::numeric::Membrane::Averaged,
+        damping: flexbeam::Damping::Rayleigh { a: 0.05, b: 1e-3 },
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let (last, worst) = damped_account(&mut beam);
     println!("{last:?}");
     assert!(last.dissipated > 1e-4 * last.drive_work, "{last:?}");
-    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
     // Measured: 2321.19 J of work, 0.268 J dissipated, residual 6.8e-5 J (the trapezoidal rule
     // over 2 ms outputs, of order dt^2 / 12 of the power's second derivative over the run):
     // the account closes to well within the dissipated energy, so leaving the damping out of it
@@ -387,16 +393,7 @@ fn the_energy_balance_closes_with_damped_lumped_masses() {
     beam.assembly_mut()
         .set_point_masses(vec![PointMass::new(1.0, 6.0)])
         .unwrap();
-    let run = beam
-        .simulator()
-        .rtol(1e-9)
-        .atol(1e-11)
-        .output_step(0.002)
-        .run(0.0..=8.0)
-        .unwrap();
-    let balance = beam.assembly().energy_balance(&run).unwrap();
-    let last = balance.last().unwrap();
-    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
+    let (last, worst) = damped_account(&mut beam);
     println!("{last:?}, worst residual {worst:e}");
     // Measured: 2828.6 J of work, 0.553 J dissipated, residual 1.2e-4 J (the trapezoidal
     // rule's error over 2 ms outputs, as without the lumped masses).

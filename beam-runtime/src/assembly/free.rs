@@ -344,22 +344,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         self.hub.torque = Arc::new(torque);
     }
 
-    /// The damping in use.
-    pub fn damping(&self) -> Damping {
-        self.damping
-    }
-
-    /// Replaces the damping (validated; as [`Assembly::set_damping`], it can be changed at run
-    /// time, not switched on or off).
-    pub fn set_damping(&mut self, damping: Damping) -> Result<(), Error> {
-        self.damping_blocks = super::prescribed::replaced_damping(
-            (&self.kernel, &self.attachments),
-            &self.damping_blocks,
-            damping,
-        )?;
-        self.damping = damping;
-        Ok(())
-    }
+    super::prescribed::damping_api!();
 
     /// The constant elastic block `M` of the mass matrix (`n x n`), dense: `O(n^2)` memory, for
     /// analysis of small systems (see [`mass_band`](Self::mass_band)).

@@ -57,6 +57,30 @@ pub(super) fn damping_blocks<K: ElementKernel>(
         .collect()
 }
 
+/// The damping's getter and setter, the same for both assemblies (fields `damping`,
+/// `damping_blocks`, `kernel` and `attachments`).
+macro_rules! damping_api {
+    () => {
+        /// The damping in use.
+        pub fn damping(&self) -> Damping {
+            self.damping
+        }
+
+        /// Replaces the damping (validated): it can be changed at run time, not switched on or
+        /// off, for which the Jacobian pattern was not laid out.
+        pub fn set_damping(&mut self, damping: Damping) -> Result<(), Error> {
+            self.damping_blocks = super::prescribed::replaced_damping(
+                (&self.kernel, &self.attachments),
+                &self.damping_blocks,
+                damping,
+            )?;
+            self.damping = damping;
+            Ok(())
+        }
+    };
+}
+pub(super) use damping_api;
+
 /// The damping blocks of `damping` (validated) in place of `current`: an error if it would
 /// switch damping on or off, for which the Jacobian pattern was not laid out.
 pub(super) fn replaced_damping<K: ElementKernel>(
@@ -309,23 +333,7 @@ impl<K: ElementKernel> Assembly<K> {
         Ok(())
     }
 
-    /// The damping in use.
-    pub fn damping(&self) -> Damping {
-        self.damping
-    }
-
-    /// Replaces the damping (validated; the structure of the Jacobian pattern must not change,
-    /// so a beam assembled without damping keeps zero damping blocks' pattern only if the new
-    /// damping is also none).
-    pub fn set_damping(&mut self, damping: Damping) -> Result<(), Error> {
-        self.damping_blocks = replaced_damping(
-            (&self.kernel, &self.attachments),
-            &self.damping_blocks,
-            damping,
-        )?;
-        self.damping = damping;
-        Ok(())
-    }
+    damping_api!();
 
     /// The constant mass matrix `M` of the elastic coordinates (`n x n`), dense: `O(n^2)`
     /// memory, for analysis of small systems (see [`mass_band`](Self::mass_band)).
