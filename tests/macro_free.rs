@@ -524,3 +524,31 @@ fn a_damped_free_hub_and_its_run_time_damping() {
         .set_damping(flexbeam::Damping::None)
         .is_err());
 }
+
+/// A hub torque law as a trait's associated function.
+trait HubLaw {
+    fn torque(t: f64, y: &[f64]) -> f64;
+}
+
+struct Pd;
+
+impl HubLaw for Pd {
+    fn torque(t: f64, y: &[f64]) -> f64 {
+        feedback(t, y)
+    }
+}
+
+beam_system! {
+    /// The torque named by a qualified path.
+    struct TraitHub {
+        elements: 2,
+        rotation: free(hub_inertia = 2.5, torque = <Pd as HubLaw>::torque),
+    }
+}
+
+#[test]
+fn a_torque_law_by_a_qualified_path() {
+    let hub = TraitHub::default();
+    let y: Vec<f64> = (0..TraitHub::STATE_SIZE).map(|i| 0.1 * i as f64).collect();
+    assert_eq!(hub.torque(0.7, &y), feedback(0.7, &y));
+}

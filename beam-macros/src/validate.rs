@@ -3,7 +3,7 @@
 //! together (as serde's `Ctxt` does).
 
 use proc_macro2::Span;
-use syn::{Attribute, Expr, ExprCall, ExprLit, ExprPath, Ident, Lit, Path, UnOp, Visibility};
+use syn::{Attribute, Expr, ExprCall, ExprLit, ExprPath, Ident, Lit, UnOp, Visibility};
 
 use crate::parse::{Setting, SystemDecl};
 
@@ -78,14 +78,15 @@ pub enum RotationSpec {
         /// The rate (rad/s).
         omega: f64,
     },
-    /// A user function `fn(f64) -> Kinematics` at this path.
-    Prescribed(Path),
+    /// A user function `fn(f64) -> Kinematics` at this path (qualified paths included:
+    /// `<Spin as Law>::law`).
+    Prescribed(ExprPath),
     /// Free rotation: the hub angle is a coordinate driven by a hub torque (FORMULATION.md §4).
     Free {
         /// Default hub inertia `J_hub` (kg m^2), finite and non-negative.
         hub_inertia: f64,
         /// A user function `fn(f64, &[f64]) -> f64`, the torque `tau(t, y)`.
-        torque: Path,
+        torque: ExprPath,
     },
 }
 
@@ -353,7 +354,7 @@ const FREE_USAGE: &str = "free(hub_inertia = J, torque = path::to::torque_law)";
 /// (kg m^2, finite, non-negative) 0 unless given.
 fn free(c: &ExprCall, errs: &mut Errors) -> Option<RotationSpec> {
     let mut hub_inertia: Option<f64> = None;
-    let mut torque: Option<Path> = None;
+    let mut torque: Option<ExprPath> = None;
     let mut ok = true;
     for a in &c.args {
         let Expr::Assign(asg) = ungroup(a) else {
@@ -410,7 +411,7 @@ fn free(c: &ExprCall, errs: &mut Errors) -> Option<RotationSpec> {
                     continue;
                 }
                 match ungroup(&asg.right) {
-                    Expr::Path(p) if p.qself.is_none() => torque = Some(p.path.clone()),
+                    Expr::Path(p) => torque = Some(p.clone()),
                     _ => {
                         errs.at(
                             &asg.right,
@@ -477,9 +478,7 @@ fn rotation(v: &Expr, errs: &mut Errors) -> Option<RotationSpec> {
             Some(RotationSpec::Constant { omega: a[0] })
         }
         "prescribed" => match c.args.first().map(ungroup) {
-            Some(Expr::Path(p)) if c.args.len() == 1 && p.qself.is_none() => {
-                Some(RotationSpec::Prescribed(p.path.clone()))
-            }
+            Some(Expr::Path(p)) if c.args.len() == 1 => Some(RotationSpec::Prescribed(p.clone())),
             _ => {
                 let msg =
                     "`prescribed` takes the path of a `fn(f64) -> Kinematics`: prescribed(my_law)";
@@ -1065,6 +1064,19 @@ mod tests {
             }
             r => panic!("{r:?}"),
         }
+        // A qualified path names a function too.
+        let c = check(quote! { struct A { elements: 1,
+        rotation: free(torque = <Pd as Law>::torque) } });
+        assert!(matches!(
+            c.ok().unwrap().rotation,
+            RotationSpec::Free { .. }
+        ));
+        let c = check(quote! { struct A { elements: 1,
+        rotation: prescribed(<Spin as Law>::law) } });
+        assert!(matches!(
+            c.ok().unwrap().rotation,
+            RotationSpec::Prescribed(_)
+        ));
         // Order is free; the hub inertia defaults to 0 (a massless hub).
         let c = check(quote! { struct A { elements: 1, rotation: free(torque = tau) } });
         assert!(
