@@ -847,6 +847,20 @@ fn a_free_arm_hangs_straight_down_stretched_by_its_weight() {
     assert!(angle < 1e-12 && e < 1e-9, "{:?}", a.q);
     assert!(inf(&a.q[1..]) < 1.01 * stretch, "{:?}", a.q);
     assert!(rel(&a.q, &b.q) < 1e-9);
+    // Released horizontal, where the weight's moment is largest and its derivative in the
+    // angle zero: Newton's first step in the angle is capped (uncapped it was 305,792 rad),
+    // and the solve reaches a vertical equilibrium within a turn (the inverted one, +pi/2:
+    // Newton does not tell stable from unstable).
+    let level = arm
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    let off = (level.q[0].abs() - std::f64::consts::FRAC_PI_2).abs();
+    println!(
+        "released horizontal: theta = {:.12} rad after {} iterations",
+        level.q[0], level.iterations
+    );
+    assert!(off < 1e-12, "{:?}", level.q);
 }
 
 /// Without gravity or a torque law that reads the angle, a free hub's angle is undetermined:

@@ -278,7 +278,10 @@ impl<K: ElementKernel> Assembly<K> {
 
     /// The beam linearised about its centrifugal equilibrium at the constant rate `omega`
     /// (rad/s): `M`, `K`, the Coriolis `G` and the damping `C`. The rotation law the beam was
-    /// built with plays no part.
+    /// built with plays no part, nor do the applied loads (gravity, tip and distributed
+    /// loads): their prestress and load stiffness are not in `K` (the first mode of a beam
+    /// hanging under its weight is stiffer, of one under an axial compression softer, than
+    /// these modes say).
     pub fn linearize(&self, omega: f64) -> Result<Linearization, Error> {
         let q = self.centrifugal_equilibrium(omega)?;
         Ok(self.spinning().linearize_at(omega, q))

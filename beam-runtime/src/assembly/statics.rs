@@ -125,7 +125,18 @@ trait StaticProblem {
     /// What a tangent that is singular before any load step has converged, down to the
     /// smallest load step, says of the problem (the `what` of [`Error::Singular`]).
     const SINGULAR: &'static str;
+
+    /// Shortens a Newton step `dx` where one of its coordinates must not move far at once
+    /// (the default leaves it).
+    fn limit(&self, dx: &mut [f64]) {
+        let _ = dx;
+    }
 }
+
+/// The largest change of a free hub's angle in one Newton step (rad): the weight's moment is
+/// periodic in the angle, and where its derivative vanishes (an arm released level) the
+/// linearised step is unbounded.
+const MAX_ANGLE_STEP: f64 = 0.5;
 
 /// Newton's method with load stepping on `problem` from `x0` (FORMULATION.md §4, "Static
 /// equilibrium").
@@ -208,6 +219,7 @@ fn newton(
         if !problem.solve_tangent(lambda, &x, &mut dx) {
             return Err((it, last, true));
         }
+        problem.limit(&mut dx);
         let (size, change) = (largest(&x), largest(&dx));
         for (a, d) in x.iter_mut().zip(&dx) {
             *a += d;
@@ -250,10 +262,13 @@ impl<K: ElementKernel> Assembly<K> {
     /// The static equilibrium `f(q*) = 0` at the constant rate and the frame angle of
     /// `options`: centrifugal load, gravity, the tip load and the tip body's inertia, against
     /// the strain energy's force. Fails with [`Error::NoEquilibrium`] when Newton's method does
-    /// not converge even at the smallest load step (for instance past a buckling load), and
-    /// with [`Error::Singular`] when the tangent is singular before any load step converged
-    /// (a coordinate without stiffness: the free hub's angle of
-    /// [`FreeAssembly::static_equilibrium`] without a restoring torque).
+    /// not converge even at the smallest load step, and with [`Error::Singular`] when the
+    /// tangent is singular before any load step converged (a coordinate without stiffness: the
+    /// free hub's angle of [`FreeAssembly::static_equilibrium`] without a restoring torque).
+    ///
+    /// Newton's method finds an equilibrium near its start, stable or not: past a buckling
+    /// load a perfectly straight beam stays straight (the unstable branch, returned as `Ok`),
+    /// and a small imperfection (a transverse tip load) selects a buckled one.
     pub fn static_equilibrium(&self, options: &StaticOptions) -> Result<Equilibrium, Error> {
         let problem = Prescribed {
             assembly: self,
@@ -334,6 +349,14 @@ impl<K: HubKernel> StaticProblem for Free<'_, K> {
             None => false,
         }
     }
+
+    fn limit(&self, dx: &mut [f64]) {
+        let turn = dx[0].abs();
+        if turn > MAX_ANGLE_STEP {
+            let scale = MAX_ANGLE_STEP / turn;
+            dx.iter_mut().for_each(|d| *d *= scale);
+        }
+    }
 }
 
 impl<K: HubKernel> FreeAssembly<K> {
@@ -344,7 +367,10 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// against a torque law that reads the angle. The loads (`w^2`, gravity, the tip load) are
     /// stepped, the torque law is not. The tangent is dense (size `n + 1`); without a torque
     /// that depends on the angle, or gravity, the hub angle is undetermined and the tangent
-    /// singular.
+    /// singular. A Newton step turns the hub by at most half a radian (released level, where
+    /// the weight's moment has no slope in the angle, the linearised step is unbounded), and
+    /// the equilibrium found is the one nearest the start, stable or not: an arm released
+    /// level may settle inverted.
     pub fn static_equilibrium(&self, options: &StaticOptions) -> Result<Equilibrium, Error> {
         let problem = Free {
             assembly: self,

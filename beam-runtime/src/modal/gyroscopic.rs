@@ -138,17 +138,17 @@ fn general_pairs(a: &DMatrix<f64>, n: usize, s: &[f64]) -> Result<Vec<Eigenpair>
         });
     }
     let scale = values.iter().fold(0.0f64, |acc, v| acc.max(v.norm()));
-    let tol = REAL_TOLERANCE * scale;
+    // Real within its own size (as `mode_from` judges), or within the rounding of the largest
+    // root: a tolerance relative to the largest root alone made slow vibrations beside fast
+    // overdamped roots (stiffness-proportional damping on a fine mesh) real.
+    let real =
+        |v: &Complex<f64>| v.im.abs() <= REAL_TOLERANCE * v.norm() + 64.0 * f64::EPSILON * scale;
     let mut chosen: Vec<Eigenpair> = values
         .iter()
-        .filter(|v| v.im > tol)
+        .filter(|v| v.im > 0.0 && !real(v))
         .map(|&lambda| Ok((lambda, inverse_iteration(a, lambda, scale)?)))
         .collect::<Result<_, Error>>()?;
-    let mut reals: Vec<f64> = values
-        .iter()
-        .filter(|v| v.im.abs() <= tol)
-        .map(|v| v.re)
-        .collect();
+    let mut reals: Vec<f64> = values.iter().filter(|v| real(v)).map(|v| v.re).collect();
     // Undamped divergence gives +-sigma, an overdamped mode two negative roots: either way the
     // pair's larger real part is the one that governs the response. The two roots of a mode
     // share its shape (exactly without Coriolis coupling), so each root, the largest first,
@@ -278,6 +278,27 @@ fn mode_from(
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// A slow vibration (0.01 rad/s) beside a coordinate so heavily damped that its fast root
+    /// is -1e8: the vibration is still one, its frequency that of `l^2 + 2 z w l + w^2 = 0`.
+    #[test]
+    fn a_slow_vibration_beside_a_fast_overdamped_root_stays_one() {
+        let m = DMatrix::identity(2, 2);
+        let (w, z) = (0.01, 0.05);
+        let g = DMatrix::from_diagonal(&DVector::from_vec(vec![1e8, 2.0 * z * w]));
+        let k = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, w * w]));
+        let modes = quadratic_modes(&m, &g, &k, |_| false).unwrap();
+        let slow = modes
+            .iter()
+            .find(|mode| mode.kind == ModeKind::Oscillating)
+            .expect("the slow vibration");
+        assert_relative_eq!(
+            slow.frequency,
+            w * (1.0 - z * z).sqrt(),
+            max_relative = 1e-6
+        );
+        assert!(modes.iter().any(|mode| mode.kind == ModeKind::Overdamped));
+    }
 
     /// An overdamped coordinate (roots -100 and -1) beside a divergent one (10 and -12): each
     /// mode is reported by its own governing root, -1 and 10. Pairing the real roots by size

@@ -55,9 +55,15 @@ pub struct Mode {
 }
 
 impl Mode {
-    /// The damping ratio `-Re lambda / |lambda|` (zero for an undamped vibration).
+    /// The damping ratio `-Re lambda / |lambda|` (zero for an undamped vibration, and for a
+    /// zero root, a rigid-body mode).
     pub fn damping_ratio(&self) -> f64 {
-        -self.eigenvalue.re / self.eigenvalue.norm()
+        let size = self.eigenvalue.norm();
+        if size == 0.0 {
+            0.0
+        } else {
+            -self.eigenvalue.re / size
+        }
     }
 }
 
