@@ -172,12 +172,7 @@ fn generated_and_numeric_tapered_beams_agree() {
         assert!(wj < 1e-7, "chord-frame model 4 Jacobian: {wj:e}");
 
         let mut chord_arm = TaperedChordArm::with_sections(p, sections.clone()).unwrap();
-        let hub = FreeHub {
-            hub_inertia: 0.5,
-            torque: std::sync::Arc::new(no_torque),
-            theta0: 0.0,
-            omega0: 0.0,
-        };
+        let hub = FreeHub::new(0.5, no_torque);
         let config = NumericConfig {
             membrane: Membrane::Averaged,
             corotational: true,
@@ -193,12 +188,7 @@ fn generated_and_numeric_tapered_beams_agree() {
         assert!(wj < 1e-7, "chord-frame free hub Jacobian: {wj:e}");
 
         let mut arm = TaperedArm::with_sections(p, sections.clone()).unwrap();
-        let hub = FreeHub {
-            hub_inertia: 0.5,
-            torque: std::sync::Arc::new(no_torque),
-            theta0: 0.0,
-            omega0: 0.0,
-        };
+        let hub = FreeHub::new(0.5, no_torque);
         let mut num = NumericFreeBeam::new(numeric(3, false, 2, sections), hub).unwrap();
         let (wm, wf) = agree(&mut arm, &mut num, StateLayout::FreeHub);
         assert!(wm < 1e-12 && wf < 1e-10, "free hub: {wm:e} {wf:e}");

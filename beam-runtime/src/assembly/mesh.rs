@@ -21,6 +21,17 @@ pub fn global(k: usize, a: usize) -> Option<usize> {
     (3 * k + a).checked_sub(3)
 }
 
+/// Where element `k`'s 6 x 6 block starts in a matrix of the elastic coordinates, and how
+/// many of its leading rows and columns (the clamped node's) it skips: the arguments of
+/// [`BandMatrix::add_block`](crate::band::BandMatrix::add_block).
+#[inline]
+pub fn block_origin(k: usize) -> (usize, usize) {
+    match global(k, 0) {
+        Some(g) => (g, 0),
+        None => (0, 3),
+    }
+}
+
 /// The coordinates of element `k` gathered from `q` (zero at the clamped node).
 #[inline]
 pub fn gather(q: &[f64], k: usize) -> [f64; 6] {

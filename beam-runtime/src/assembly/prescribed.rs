@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 use nalgebra::DMatrix;
 
 use super::attachments::{Attachments, DistributedLoad, Gravity, PointMass, TipBody, TipLoad};
-use super::mesh::{self, for_each_entry, gather, scatter};
+use super::mesh::{self, block_origin, for_each_entry, gather, scatter};
 use super::{Block6, Damping, ElementKernel};
 use crate::band::BandMatrix;
 use crate::beam::BeamModel;
@@ -555,13 +555,9 @@ pub(super) fn add_force_bands<K: ElementKernel>(
         if let Some(c) = damping_blocks.get(k) {
             subtract(&mut bd, c);
         }
-        // Element k's block starts at global 3 k - 3 (after `offset` leading coordinates);
-        // element 0 skips the clamped node.
-        let (r0, skip) = if k == 0 {
-            (offset, 3)
-        } else {
-            (offset + 3 * k - 3, 0)
-        };
+        // (After `offset` leading coordinates.)
+        let (r0, skip) = block_origin(k);
+        let r0 = offset + r0;
         jq.add_block(r0, skip, &bq);
         jv.add_block(r0, skip, &bd);
     }

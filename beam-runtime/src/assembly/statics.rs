@@ -14,7 +14,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::attachments::Slot;
-use super::mesh::{for_each_entry, gather, scatter, FULL_BLOCK};
+use super::mesh::{block_origin, for_each_entry, gather, scatter, FULL_BLOCK};
 use super::prescribed::HALF_BANDWIDTH;
 use super::{Assembly, ElementKernel, FreeAssembly, HubKernel};
 use crate::band::BandMatrix;
@@ -305,7 +305,7 @@ impl<K: ElementKernel> Assembly<K> {
         let spinning = self.spinning();
         for k in 0..self.kernel().elements() {
             let (block, _) = spinning.element_jacobians(k, w, (&gather(q, k), &[0.0; 6]), false);
-            let (r0, skip) = if k == 0 { (0, 3) } else { (3 * k - 3, 0) };
+            let (r0, skip) = block_origin(k);
             jq.add_block(r0, skip, &block);
         }
         self.attachments()
