@@ -6,6 +6,7 @@
 //!
 //! Run with `cargo run --release --example paper`. Every number is measured by this run.
 
+mod buckling;
 mod campbell;
 mod common;
 mod convergence;
@@ -519,6 +520,14 @@ fn main() {
     let blade = M3E16::default();
     let cb = campbell::campbell(&dir, png, blade.assembly());
     let _ = writeln!(index, "## Modes and Campbell diagram\n\n{cb}");
+
+    // The blade at rest as a column under loads: buckling and flutter.
+    eprintln!("buckling ...");
+    let st = buckling::buckling(&dir, png, blade.assembly());
+    let _ = writeln!(
+        index,
+        "## Stability under loads: buckling and flutter\n\n{st}"
+    );
 
     // Pictures of the spin-up and the loads along it.
     eprintln!("pictures ...");

@@ -42,16 +42,30 @@ pub fn simpson(values: &[f64], dt: f64) -> Option<f64> {
 }
 
 /// The root of `f` in `[lo, hi]`, where `f` changes sign, by bisection to rounding.
-pub fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    for _ in 0..200 {
+pub fn bisect(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    bisect_to(f, lo, hi, 0.0)
+}
+
+/// The root of `f` in `[lo, hi]`, where `f` changes sign, by bisection until the bracket is
+/// within `relative` of its larger end (or at rounding): one evaluation of `f` per halving,
+/// for an `f` as costly as an eigenvalue problem.
+pub fn bisect_to(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, relative: f64) -> f64 {
+    let mut f_lo = f(lo);
+    loop {
         let mid = 0.5 * (lo + hi);
-        if f(lo) * f(mid) <= 0.0 {
+        if mid <= lo.min(hi)
+            || mid >= lo.max(hi)
+            || (hi - lo).abs() <= relative * hi.abs().max(lo.abs())
+        {
+            return mid;
+        }
+        let f_mid = f(mid);
+        if f_lo * f_mid <= 0.0 {
             hi = mid;
         } else {
-            lo = mid;
+            (lo, f_lo) = (mid, f_mid);
         }
     }
-    0.5 * (lo + hi)
 }
 
 #[cfg(test)]

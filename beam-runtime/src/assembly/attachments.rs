@@ -849,6 +849,20 @@ impl Attachments {
         self.distributed.as_ref()
     }
 
+    /// The applied load, if any, that turns in a frame spinning at a nonzero rate and so
+    /// leaves it no steady state: gravity, or a tip load fixed in the inertial plane.
+    pub(super) fn turning_load(&self) -> Option<&'static str> {
+        if self.gravity.is_some_and(|g| g.x != 0.0 || g.y != 0.0) {
+            Some("gravity")
+        } else if self.tip_load.as_ref().is_some_and(|l| {
+            l.frame == LoadFrame::Inertial && (l.axial != 0.0 || l.transverse != 0.0)
+        }) {
+            Some("a tip load fixed in the inertial plane")
+        } else {
+            None
+        }
+    }
+
     /// Replaces the distributed load; `None` removes it.
     pub(super) fn set_distributed_load(&mut self, load: Option<DistributedLoad>) {
         let l = self.length / self.elements() as f64;

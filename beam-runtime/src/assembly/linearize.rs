@@ -1,20 +1,24 @@
 //! A beam on a prescribed rotation at a constant rate `w`: its steady centrifugal equilibrium
 //! in the floating frame, its linearisation about it and the modes and Campbell diagram of
-//! [`modal`](crate::modal), for any element kernel.
+//! [`modal`](crate::modal), for any element kernel; and the linearisation about a static
+//! equilibrium under loads (prescribed rotation, or a free hub at rest), whose modes say
+//! whether the equilibrium is stable.
 //!
 //! At a constant rate the equations `M q'' = f(q, q', w)` have the steady solution `q*` with
 //! `f(q*, 0, w) = 0`. A perturbation `x = q - q*` obeys, to first order,
 //! `M x'' = (df/dq) x + (df/dq') x'`, so `K = -df/dq` (the tangent stiffness less the
 //! centrifugal softening) and `G + C = -df/dq'` (Coriolis plus damping). The derivatives are the
 //! kernel's analytic Jacobian blocks where it has them and central differences of the
-//! assembled force otherwise.
+//! assembled force otherwise. About a loaded equilibrium `f` includes the applied loads, so `K`
+//! carries their prestress (through `q*`) and their own stiffness (a follower load's
+//! `dF/dpsi`, circulatory and so non-symmetric; the tip body's lever under gravity).
 
 use nalgebra::{DMatrix, DVector};
 
 use super::attachments::Attachments;
 use super::mesh::{self, for_each_entry, gather};
 use super::prescribed::{assemble_force, dense};
-use super::{Assembly, Block6, ElementKernel, FreeAssembly, HubKernel};
+use super::{Assembly, Block6, ElementKernel, FreeAssembly, HubKernel, StaticOptions};
 use crate::band::BandMatrix;
 use crate::error::Error;
 use crate::modal::{self, Campbell, Linearization, ModalOptions, Mode};
@@ -262,11 +266,67 @@ impl<K: ElementKernel> Spinning<'_, K> {
             stiffness: k,
             gyroscopic: g,
             damping,
+            hub_angle: false,
         }
     }
 }
 
 impl<K: ElementKernel> Assembly<K> {
+    /// The beam linearised about its static equilibrium under the rate, loads and frame angle
+    /// of `options` ([`static_equilibrium`](Self::static_equilibrium)): the prestress of the
+    /// loads and their own stiffness are in `K`, so the modes say whether the equilibrium is
+    /// stable and how the loads shift the frequencies. `K = -df/dq` at `q*` (the elements, the
+    /// centrifugal and attachments' terms, a follower load's `dF/dpsi` and the tip body's
+    /// lever under gravity), `G` and `C` as in [`linearize`](Self::linearize).
+    ///
+    /// - A dead compressive tip load lowers the first frequency to zero at Euler's load
+    ///   `pi^2 E I / (4 L^2)`; past it the straight equilibrium has a
+    ///   [`Divergent`](crate::modal::ModeKind::Divergent) mode.
+    /// - A compressive [`Follower`](super::LoadFrame::Follower) load (Beck's column) makes
+    ///   `K` non-symmetric: the first two frequencies approach each other and merge at
+    ///   `20.05 E I / L^2`, past which a mode grows while it oscillates (flutter: its eigenvalue
+    ///   has a positive real part, a negative [`damping_ratio`](crate::modal::Mode::damping_ratio)).
+    ///
+    /// The loads are held at their values at `options.time`. Gravity and a tip load fixed in
+    /// the inertial plane turn in a spinning frame, which then has no steady state: with
+    /// either, a nonzero `options.omega` is an error. Checked in `tests/loaded_modes.rs` against
+    /// Euler's, Greenhill's and Beck's critical loads.
+    pub fn linearize_equilibrium(&self, options: &StaticOptions) -> Result<Linearization, Error> {
+        options.validate()?;
+        if options.omega != 0.0 {
+            if let Some(load) = self.attachments().turning_load() {
+                return Err(Error::InvalidInput {
+                    field: "omega",
+                    reason: format!(
+                        "{load} turns in a frame spinning at {} rad/s, which then has no steady \
+                         state to linearise about: linearise at omega = 0, or without it",
+                        options.omega
+                    ),
+                });
+            }
+        }
+        let equilibrium = self.static_equilibrium(options)?;
+        let mut lin = self.spinning().linearize_at(options.omega, equilibrium.q);
+        // The loads' own stiffness, unsymmetrised: a follower load's is circulatory.
+        self.attachments().applied_jacobian(
+            options.time,
+            options.theta,
+            &lin.equilibrium,
+            |i, j, v| lin.stiffness[(i, j)] -= v,
+        );
+        Ok(lin)
+    }
+
+    /// The modes about the static equilibrium under `options`
+    /// ([`linearize_equilibrium`](Self::linearize_equilibrium)), sorted by frequency.
+    pub fn equilibrium_modes(
+        &self,
+        options: &StaticOptions,
+        modal: ModalOptions,
+    ) -> Result<Vec<Mode>, Error> {
+        self.linearize_equilibrium(options)?.modes(modal)
+    }
+
     /// The steady centrifugal equilibrium `q*` at the constant rate `omega` (rad/s):
     /// `f(q*, 0, omega) = 0`, by Newton's method from the undeformed beam, with continuation in
     /// `omega^2` if that fails. An error if no equilibrium is found (a beam spun beyond the
@@ -281,7 +341,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// built with plays no part, nor do the applied loads (gravity, tip and distributed
     /// loads): their prestress and load stiffness are not in `K` (the first mode of a beam
     /// hanging under its weight is stiffer, of one under an axial compression softer, than
-    /// these modes say).
+    /// these modes say). [`linearize_equilibrium`](Self::linearize_equilibrium) keeps them.
     pub fn linearize(&self, omega: f64) -> Result<Linearization, Error> {
         let q = self.centrifugal_equilibrium(omega)?;
         Ok(self.spinning().linearize_at(omega, q))
@@ -378,6 +438,87 @@ impl<K: HubKernel> FreeAssembly<K> {
         lin.gyroscopic += (&s * r.transpose() - &r * s.transpose()) * (2.0 * omega / j_t);
         lin.stiffness += &s * s.transpose() * (4.0 * omega * omega / j_t);
         lin
+    }
+
+    /// The free hub and the beam at rest linearised about their static equilibrium under the
+    /// loads of `options` ([`static_equilibrium`](Self::static_equilibrium), `options.omega`
+    /// zero): an arm hanging under gravity, or held by a torque law that reads the angle. The
+    /// coordinates are `[theta, q]` ([`Linearization::hub_angle`]): `M` with the hub row
+    /// `[J_hub + m_tt(q*), R(q*)^T]`, `K = -d[hub equation, f]/d[theta, q]` (the torque law's
+    /// and the loads' terms included, the elements' part symmetrised), and in `C` the
+    /// structural damping and the torque law's rate terms (a controller's damping;
+    /// `-dtau/dw` and `-dtau/dq'` in the hub row). The equilibrium's stability shows in the
+    /// modes: hanging, the hub's mode is a pendulum's; inverted, it is
+    /// [`Divergent`](crate::modal::ModeKind::Divergent).
+    ///
+    /// A hub spinning freely has no such equilibrium (its angle grows): see
+    /// [`linearize`](Self::linearize); a nonzero `options.omega` is an error.
+    pub fn linearize_equilibrium(&self, options: &StaticOptions) -> Result<Linearization, Error> {
+        options.validate()?;
+        if options.omega != 0.0 {
+            return Err(Error::InvalidInput {
+                field: "omega",
+                reason: format!(
+                    "a free hub is linearised about a loaded equilibrium at rest (omega = 0), \
+                     held by its torque law and the loads; at {} rad/s it spins and its angle \
+                     has no equilibrium: the freely spinning rotor is `linearize(omega)`",
+                    options.omega
+                ),
+            });
+        }
+        let x = self.static_equilibrium(options)?.q;
+        let (n, o) = (self.dof(), self.coordinates());
+        let q = x[1..].to_vec();
+        let elastic = self.spinning().linearize_at(0.0, q.clone());
+        // K: the hub row and column of the tangent, the elastic block as for a prescribed
+        // rotation (symmetrised elements' and attachments' part, the loads' own unsymmetrised).
+        let mut stiffness = -self.static_tangent(options, 1.0, &x);
+        let mut elastic_k = elastic.stiffness.clone();
+        self.attachments()
+            .applied_jacobian(options.time, x[0], &q, |i, j, v| elastic_k[(i, j)] -= v);
+        stiffness.view_mut((1, 1), (n, n)).copy_from(&elastic_k);
+        let mut r = vec![0.0; n];
+        let mut mass = DMatrix::zeros(o, o);
+        mass[(0, 0)] = self.hub().hub_inertia + self.hub_coupling(&q, &mut r);
+        for (g, v) in r.iter().enumerate() {
+            mass[(0, 1 + g)] = *v;
+            mass[(1 + g, 0)] = *v;
+        }
+        mass.view_mut((1, 1), (n, n)).copy_from(&elastic.mass);
+        // At rest the Coriolis and the hub's rate terms vanish: what depends on the rates is
+        // the structural damping and the torque law (central differences, as in the dynamic
+        // Jacobian).
+        let mut damping = DMatrix::zeros(o, o);
+        damping.view_mut((1, 1), (n, n)).copy_from(&elastic.damping);
+        let mut y = Self::resting(&x, 0.0);
+        for j in 0..o {
+            let h = 6.0e-6;
+            y[o + j] = h;
+            let up = self.torque(options.time, &y);
+            y[o + j] = -h;
+            let down = self.torque(options.time, &y);
+            y[o + j] = 0.0;
+            damping[(0, j)] -= (up - down) / (2.0 * h);
+        }
+        Ok(Linearization {
+            rate: 0.0,
+            equilibrium: x,
+            mass,
+            stiffness,
+            gyroscopic: DMatrix::zeros(o, o),
+            damping,
+            hub_angle: true,
+        })
+    }
+
+    /// The modes about the static equilibrium under `options`
+    /// ([`linearize_equilibrium`](Self::linearize_equilibrium)), sorted by frequency.
+    pub fn equilibrium_modes(
+        &self,
+        options: &StaticOptions,
+        modal: ModalOptions,
+    ) -> Result<Vec<Mode>, Error> {
+        self.linearize_equilibrium(options)?.modes(modal)
     }
 
     /// The modes of the freely spinning beam at the rate `omega` (rad/s)

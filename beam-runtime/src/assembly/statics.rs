@@ -382,7 +382,7 @@ impl<K: HubKernel> FreeAssembly<K> {
     }
 
     /// The state `[x, w, 0]` of the coordinates `x` at rest at rate `w`.
-    fn resting(x: &[f64], w: f64) -> Vec<f64> {
+    pub(super) fn resting(x: &[f64], w: f64) -> Vec<f64> {
         let mut y = x.to_vec();
         y.push(w);
         y.extend(std::iter::repeat_n(0.0, x.len() - 1));
@@ -419,7 +419,12 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// `d[hub equation, f]/dx` at `x`, dense: the elements' blocks (the kernel's analytic
     /// ones, or its exact stiffness with differences of its inertial force), the
     /// attachments' and applied loads' terms, and the torque law's central differences.
-    fn static_tangent(&self, options: &StaticOptions, lambda: f64, x: &[f64]) -> DMatrix<f64> {
+    pub(super) fn static_tangent(
+        &self,
+        options: &StaticOptions,
+        lambda: f64,
+        x: &[f64],
+    ) -> DMatrix<f64> {
         let o = x.len();
         let mut j = DMatrix::zeros(o, o);
         let (theta, q) = (x[0], &x[1..]);

@@ -1,22 +1,24 @@
 //! The quadratic eigenproblem `(lambda^2 M + lambda G + K) x = 0` of a linearised rotating
-//! beam: `M` symmetric positive definite, `K` symmetric, `G` the Coriolis (skew) plus any
-//! damping (symmetric) matrix.
+//! beam: `M` symmetric positive definite, `K` symmetric but for the circulatory part of a
+//! follower load, `G` the Coriolis (skew) plus any damping (symmetric) matrix.
 //!
 //! How it is solved. The state-space matrix of `M x'' + G x' + K x = 0` in physical
 //! coordinates has norm `||M^-1 K||`, the square of the highest frequency (1e12 (rad/s)^2 for a
 //! 16-element Timoshenko blade), so a general eigensolver would lose the lowest frequencies'
 //! digits to it. Instead:
 //!
-//! 1. The symmetric problem `K phi = mu M phi` (no Coriolis) gives `M`-orthonormal modes `Phi`
-//!    and signed squares `mu_i`; in the coordinates `x = Phi eta` the problem reads
-//!    `eta'' + Phi^T G Phi eta' + diag(mu) eta = 0`.
+//! 1. The symmetric problem `K_s phi = mu M phi` (no Coriolis, `K_s = (K + K^T) / 2`) gives
+//!    `M`-orthonormal modes `Phi` and signed squares `mu_i`; in the coordinates `x = Phi eta`
+//!    the problem reads `eta'' + Phi^T G Phi eta' + (diag(mu) + Phi^T K_c Phi) eta = 0`, with
+//!    `K_c = (K - K^T) / 2` the circulatory part (zero but for a follower load).
 //! 2. With `s_i = sqrt(|mu_i|)` and the state `(p, r) = (diag(s) eta, eta')`,
-//!    `A = [[0, diag(s)], [-diag(mu / s), -Phi^T G Phi]]` has norm of the highest *frequency*,
-//!    not its square: the lowest frequencies keep their digits.
-//! 3. Undamped and stable (`G` skew, every `mu_i > 0`), `A` is skew-symmetric: `i A` is
-//!    Hermitian, and its eigenvalues are the frequencies, real by construction, with orthonormal
-//!    eigenvectors (nalgebra's Hermitian eigensolver). Otherwise (damping, or a divergent
-//!    linearisation such as model 1 beyond its first bending frequency) the eigenvalues of the
+//!    `A = [[0, diag(s)], [-diag(mu / s) - Phi^T K_c Phi diag(1 / s), -Phi^T G Phi]]` has norm
+//!    of the highest *frequency*, not its square: the lowest frequencies keep their digits.
+//! 3. Undamped, conservative and stable (`G` skew, `K_c = 0` to rounding, every `mu_i > 0`), `A` is
+//!    skew-symmetric: `i A` is Hermitian, and its eigenvalues are the frequencies, real by
+//!    construction, with orthonormal eigenvectors (nalgebra's Hermitian eigensolver). Otherwise
+//!    (damping, a follower load, or a divergent linearisation such as model 1 beyond its first
+//!    bending frequency) the eigenvalues of the
 //!    real `A` come from the Francis QR iteration of [`crate::solvers`] and each wanted
 //!    eigenvector from two steps of inverse iteration on `A - lambda I`.
 
@@ -56,6 +58,10 @@ pub fn quadratic_modes(
     }
     // Validates `K` and `M` (shapes, finiteness, `M` positive definite).
     let southwell = generalized_modes(k, m)?;
+    // `generalized_modes` took the symmetric part of `K`; the circulatory rest enters `A`,
+    // unless it is rounding (a follower load's is some 1e-5 of `K` on the benchmark beam).
+    let circulatory = (k - k.transpose()) * 0.5;
+    let conservative = circulatory.amax() <= 4.0 * f64::EPSILON * k.amax();
     let phi = DMatrix::from_columns(
         &southwell
             .iter()
@@ -67,6 +73,11 @@ pub fn quadratic_modes(
         .map(|s| s.frequency.signum() * s.frequency * s.frequency)
         .collect();
     let g_modal = phi.transpose() * g * &phi;
+    let c_modal = if conservative {
+        DMatrix::zeros(n, n)
+    } else {
+        phi.transpose() * &circulatory * &phi
+    };
     let top = mu.iter().fold(0.0f64, |a, v| a.max(v.abs())).sqrt();
     // A zero `mu` (a rigid or neutrally stable coordinate) keeps a small positive scale.
     let s: Vec<f64> = mu
@@ -79,11 +90,14 @@ pub fn quadratic_modes(
         a[(n + i, i)] = -mu[i] / s[i];
         for j in 0..n {
             a[(n + i, n + j)] = -g_modal[(i, j)];
+            if !conservative {
+                a[(n + i, j)] -= c_modal[(i, j)] / s[j];
+            }
         }
     }
     let g_norm = g_modal.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
     let skew = (&g_modal + g_modal.transpose()).amax() <= 1e-12 * g_norm.max(f64::MIN_POSITIVE);
-    let pairs = if skew && mu.iter().all(|&v| v > 0.0) {
+    let pairs = if skew && conservative && mu.iter().all(|&v| v > 0.0) {
         hermitian_pairs(&a, n)
     } else {
         general_pairs(&a, n, &s)?
@@ -405,6 +419,48 @@ mod tests {
             max_relative = 1e-12
         );
         assert_relative_eq!(modes[0].damping_ratio(), zeta, max_relative = 1e-12);
+    }
+
+    /// Two springs `k1`, `k2` with a circulatory coupling `p` (a follower force's kind):
+    /// `K = [[k1, p], [-p, k2]]`, `lambda^4 + (k1 + k2) lambda^2 + k1 k2 + p^2 = 0`. Below
+    /// `2 p = |k1 - k2|` the two vibrations are undamped; above, they merge into a pair that
+    /// grows and a pair that decays (flutter), `lambda^2 = (-(k1 + k2) +- i sqrt(4 p^2 -
+    /// (k1 - k2)^2)) / 2`.
+    #[test]
+    fn a_circulatory_stiffness_flutters_past_the_merging_of_two_frequencies() {
+        let (k1, k2) = (4.0, 9.0);
+        let m = DMatrix::identity(2, 2);
+        let g = DMatrix::zeros(2, 2);
+        let k = |p: f64| DMatrix::from_row_slice(2, 2, &[k1, p, -p, k2]);
+        // Below the threshold 2.5: frequencies sqrt(5) and sqrt(8), no growth.
+        let modes = quadratic_modes(&m, &g, &k(2.0), |_| false).unwrap();
+        for (mode, w2) in modes.iter().zip([5.0f64, 8.0]) {
+            assert_eq!(mode.kind, ModeKind::Oscillating);
+            assert_relative_eq!(mode.frequency, w2.sqrt(), max_relative = 1e-12);
+            assert!(mode.eigenvalue.re.abs() < 1e-12, "{}", mode.eigenvalue);
+        }
+        // Above it: lambda = +-sqrt(lambda^2), one root of the pair with Re > 0.
+        let p = 3.0;
+        let disc = (4.0 * p * p - (k1 - k2) * (k1 - k2)).sqrt();
+        let root = Complex::new(-(k1 + k2) / 2.0, disc / 2.0).sqrt();
+        let modes = quadratic_modes(&m, &g, &k(p), |_| false).unwrap();
+        let growing = modes
+            .iter()
+            .find(|mode| mode.eigenvalue.re > 0.0)
+            .expect("a growing mode");
+        assert!(root.re > 0.0 && root.im > 0.0);
+        assert_relative_eq!(growing.eigenvalue.re, root.re, max_relative = 1e-10);
+        assert_relative_eq!(growing.eigenvalue.im, root.im, max_relative = 1e-10);
+        assert!(growing.damping_ratio() < 0.0);
+        let decaying = modes.iter().find(|mode| mode.eigenvalue.re < 0.0).unwrap();
+        assert_relative_eq!(decaying.eigenvalue.re, -root.re, max_relative = 1e-10);
+        // Each shape solves the quadratic problem with the non-symmetric `K`.
+        for mode in &modes {
+            let l = mode.eigenvalue;
+            let c = |a: &DMatrix<f64>, s: Complex<f64>| a.map(|v| Complex::new(v, 0.0) * s);
+            let r = (c(&m, l * l) + c(&k(p), Complex::new(1.0, 0.0))) * &mode.shape;
+            assert!(r.norm() < 1e-10, "{}", r.norm());
+        }
     }
 
     #[test]

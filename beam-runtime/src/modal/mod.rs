@@ -6,7 +6,9 @@
 //!   it is solved.
 //! - [`Linearization`]: `M`, `G`, `K` of a beam at a rate, from
 //!   [`Assembly::linearize`](crate::Assembly::linearize) (any element kernel, generated or
-//!   numeric).
+//!   numeric), or about a static equilibrium under loads, from
+//!   [`Assembly::linearize_equilibrium`](crate::Assembly::linearize_equilibrium) (buckling,
+//!   flutter, a free hub's pendulum mode).
 //! - [`Campbell`]: a rate sweep with the modes followed by shape correlation, its CSV, and the
 //!   crossings with the engine orders (1P, 2P, ...).
 //!
@@ -49,7 +51,8 @@ pub struct Mode {
     /// Fraction of the mode's kinetic energy `x^H M x` in the axial coordinates: 0 for pure
     /// bending and shear, 1 for pure axial motion. Coriolis coupling mixes the two.
     pub axial_fraction: f64,
-    /// The complex mode shape over the elastic coordinates `[u, v, psi]` node by node,
+    /// The complex mode shape over the linearisation's coordinates (the elastic `[u, v, psi]`
+    /// node by node, after the hub angle where [`Linearization::hub_angle`] says so),
     /// normalized to `x^H M x = 1` with its largest entry real and positive.
     pub shape: DVector<Complex<f64>>,
 }
@@ -73,8 +76,9 @@ pub struct ModalOptions {
     /// Keep the Coriolis coupling `G` (the default). Without it the modes are Southwell's, the
     /// frequencies of `K x = omega^2 M x`, as in the classical rotating-beam tables.
     pub coriolis: bool,
-    /// Keep the structural damping (the default; there is none unless the beam was declared
-    /// with it).
+    /// Keep the damping matrix [`Linearization::damping`] (the default): the structural
+    /// damping (there is none unless the beam was declared with it) and, on a free hub at
+    /// rest, the torque law's rate terms.
     pub damping: bool,
 }
 
@@ -87,22 +91,35 @@ impl Default for ModalOptions {
     }
 }
 
-/// A beam linearised about its centrifugal equilibrium at a constant rate:
-/// `M x'' + (G_c + C) x' + K x = 0` (`G_c` the Coriolis matrix) for the perturbation `x` of the elastic coordinates.
+/// A beam linearised about an equilibrium: `M x'' + (G_c + C) x' + K x = 0` (`G_c` the
+/// Coriolis matrix) for the perturbation `x` of the elastic coordinates (preceded by the hub
+/// angle where [`hub_angle`](Self::hub_angle) says so). The equilibrium is the centrifugal one
+/// at a constant rate ([`Assembly::linearize`](crate::Assembly::linearize)) or the static one
+/// under loads ([`Assembly::linearize_equilibrium`](crate::Assembly::linearize_equilibrium)).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Linearization {
     /// The rate of the frame (rad/s).
     pub rate: f64,
-    /// The equilibrium elastic coordinates `q*` (the centrifugal stretch).
+    /// The equilibrium coordinates `q*` (the centrifugal stretch, or the loaded shape).
     pub equilibrium: Vec<f64>,
     /// The mass matrix `M`.
     pub mass: DMatrix<f64>,
-    /// The tangent stiffness `K = d^2U/dq^2 - (centrifugal softening)` at `q*`, symmetric.
+    /// The tangent stiffness `K = d^2U/dq^2 - (centrifugal softening)` at `q*`, with the
+    /// loads' prestress and own stiffness about a loaded equilibrium. Symmetric but for a
+    /// follower load's circulatory part and, on a free hub, the hub row's terms that have no
+    /// counterpart in the hub column: a torque law that reads the beam's coordinates, and the
+    /// moments about the hub of a tip load fixed in the floating frame and of a distributed
+    /// load (they turn with the frame, so the hub angle does not change them).
     pub stiffness: DMatrix<f64>,
     /// The Coriolis matrix `2 Omega G` (`G` the skew element integral of FORMULATION.md §4).
     pub gyroscopic: DMatrix<f64>,
-    /// The structural damping matrix `C` (zero for an undamped beam).
+    /// The damping matrix `C`: the structural damping (zero for an undamped beam) and, on a
+    /// free hub at rest, the torque law's rate terms.
     pub damping: DMatrix<f64>,
+    /// Whether the first coordinate is the hub angle (a free hub linearised about a loaded
+    /// equilibrium at rest, [`FreeAssembly::linearize_equilibrium`](crate::FreeAssembly::linearize_equilibrium));
+    /// the elastic coordinates `[u, v, psi]` node by node follow.
+    pub hub_angle: bool,
 }
 
 impl Linearization {
@@ -116,7 +133,10 @@ impl Linearization {
         if options.damping {
             g += &self.damping;
         }
-        quadratic_modes(&self.mass, &g, &self.stiffness, is_axial)
+        let offset = usize::from(self.hub_angle);
+        quadratic_modes(&self.mass, &g, &self.stiffness, |j| {
+            j >= offset && is_axial(j - offset)
+        })
     }
 }
 

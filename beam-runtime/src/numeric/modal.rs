@@ -45,7 +45,11 @@ pub fn modes(beam: &NumericBeam, omega: f64) -> Result<Vec<Mode>, Error> {
     generalized_modes(&lin.stiffness, &lin.mass)
 }
 
-/// Solves `K x = lambda M x` for symmetric `K` and symmetric positive definite `M`.
+/// Solves `K x = lambda M x` for symmetric `K` (of a non-symmetric one, its symmetric part
+/// `(K + K^T) / 2`) and symmetric positive definite `M`. Each mode's `axial_fraction` counts
+/// the coordinates `0, 3, 6, ...`, the axial ones of the elastic coordinates alone (not of a
+/// free hub's `[theta, q]`, for which [`Linearization::modes`](crate::modal::Linearization::modes)
+/// knows the offset).
 pub fn generalized_modes(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Vec<Mode>, Error> {
     if !k.is_square() || k.shape() != m.shape() {
         return Err(Error::InvalidInput {

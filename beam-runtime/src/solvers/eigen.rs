@@ -1,5 +1,5 @@
 //! Eigenvalues of a real square matrix, for the stability-limit detection of the NDF/BDF
-//! family: Householder reduction to upper Hessenberg form, then the Francis double-shift QR
+//! family and the modes of damped, divergent or circulatory linearisations ([`crate::modal`]): Householder reduction to upper Hessenberg form, then the Francis double-shift QR
 //! iteration with the deflation tests and exceptional shifts of EISPACK's `hqr` (J. H.
 //! Wilkinson, C. Reinsch, *Handbook for Automatic Computation II: Linear Algebra*, 1971,
 //! procedures `orthes` and `hqr`; G. H. Golub, C. F. Van Loan, *Matrix Computations*, 4th ed.,
@@ -11,12 +11,16 @@
 //! for `nalgebra`'s Schur decomposition at 4 elements (24 states), 1.2 ms against 1.9 ms at
 //! 16 (96 states). The NDF's order decisions are unchanged (the same steps and order caps on
 //! the 4-element beam at rtol 1e-1, 1e-3 and 1e-5). The iteration has a budget of
-//! [`MAX_ITERATIONS`] sweeps per eigenvalue and reports failure instead of iterating on
+//! [`MAX_ITERATIONS`] sweeps per eigenvalue on average, shared by all of them as in EISPACK's
+//! `hqr` (an eigenvalue near a defective one, where two modes merge, converges only
+//! linearly and may take more than its share: with 30 per eigenvalue, the bisection for Beck's
+//! flutter load in `tests/loaded_modes.rs` failed), and reports failure instead of iterating on
 //! (`nalgebra`'s eigenvalue-only path has no budget).
 
 use nalgebra::Complex;
 
-/// QR sweeps allowed per eigenvalue (EISPACK's 30), exceptional shifts at 10 and 20.
+/// QR sweeps allowed per eigenvalue on average (EISPACK's 30 n in all); an exceptional shift
+/// after every 10 sweeps on one eigenvalue.
 const MAX_ITERATIONS: usize = 30;
 
 /// The eigenvalues of the column-major `n`-by-`n` matrix `a` (destroyed), appended to `out`
@@ -131,6 +135,7 @@ fn hqr(h: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) -> bool {
     let mut last = n;
     let mut shift = 0.0;
     let mut its = 0;
+    let mut budget = MAX_ITERATIONS * n;
     while last > 0 {
         let e = last - 1;
         // The lowest negligible subdiagonal entry of the active block splits it at `l`.
@@ -175,13 +180,13 @@ fn hqr(h: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) -> bool {
             its = 0;
             continue;
         }
-        if its == MAX_ITERATIONS {
+        if budget == 0 {
             return false;
         }
         // The shifts: the eigenvalues of the trailing 2-by-2 block, or an exceptional shift
         // that breaks the cycles the standard one can fall into.
         let (mut x, mut y, mut w) = (x, y, w);
-        if its == 10 || its == 20 {
+        if its > 0 && its % 10 == 0 {
             shift += x;
             for i in 0..=e {
                 at!(i, i) -= x;
@@ -192,6 +197,7 @@ fn hqr(h: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) -> bool {
             w = -0.4375 * s * s;
         }
         its += 1;
+        budget -= 1;
         // Start the double step where two consecutive subdiagonal entries are small enough
         // that the first column of the shifted product decouples.
         let mut m = e - 2;

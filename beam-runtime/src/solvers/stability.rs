@@ -181,7 +181,7 @@ impl Spectrum {
             return;
         }
         // Gershgorin's bound on the spectral radius, kept in case the QR iteration does not
-        // converge within EISPACK's budget of 30 sweeps per eigenvalue: then the check falls back
+        // converge within EISPACK's budget (30 sweeps per eigenvalue on average): then the check falls back
         // to `h rho < Z_MIN` (as for large systems) instead of iterating on.
         let rows = &mut self.scratch[..n];
         rows.fill(0.0);
