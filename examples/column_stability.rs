@@ -4,10 +4,11 @@
 //!
 //! Prints CSV to stdout: `load,p_l2_over_ei,mode,re_rad_s,im_rad_s` for `P L^2 / E I` from 0
 //! to 25, 16 Timoshenko elements (model 3). The dead load softens the first mode until its
-//! frequency passes through zero at `pi^2 / 4` (then `re` is the growth rate of divergence); the
-//! follower load brings the first two frequencies together until they merge near 20.05, past
-//! which one of the pair grows (`re > 0`) while it oscillates: flutter. A last line on standard
-//! error gives both critical loads found by bisection (`tests/loaded_modes.rs` checks them).
+//! frequency passes through zero at `pi^2 / 4` (then `re` is the growth rate of divergence),
+//! and the second at `9 pi^2 / 4 = 22.2`; the follower load brings the first two frequencies
+//! together until they merge near Beck's 20.051, past which one of the pair grows (`re > 0`)
+//! while it oscillates: flutter. A last line on standard error gives both critical loads found
+//! by bisection (`tests/loaded_modes.rs` checks them).
 //!
 //! Run with `cargo run --release --example column_stability`.
 
@@ -47,6 +48,10 @@ fn growth(beta: f64, frame: LoadFrame) -> Result<f64, Error> {
 
 /// The load in `[lo, hi]` where the growth rate first exceeds `threshold`.
 fn onset(frame: LoadFrame, threshold: f64, mut lo: f64, mut hi: f64) -> Result<f64, Error> {
+    assert!(
+        growth(lo, frame)? <= threshold && growth(hi, frame)? > threshold,
+        "the critical load is not bracketed by [{lo}, {hi}]"
+    );
     while hi - lo > 1e-6 * hi {
         let mid = 0.5 * (lo + hi);
         if growth(mid, frame)? > threshold {
@@ -72,12 +77,12 @@ fn main() -> Result<(), Error> {
             }
         }
     }
-    // Rounding leaves real parts of some 1e-12 rad/s on a stable column; 1e-6 is far above.
+    // A stable column's real parts are rounding (zero for the dead load's Hermitian path).
     let euler = onset(LoadFrame::Floating, 1e-6, 1.0, 4.0)?;
     let beck = onset(LoadFrame::Follower, 1e-6, 15.0, 25.0)?;
     eprintln!(
         "critical P L^2 / E I: dead load {euler:.5} (Euler pi^2/4 = {:.5}), follower {beck:.4} \
-         (Beck 20.05)",
+         (Beck 20.051)",
         std::f64::consts::PI.powi(2) / 4.0
     );
     Ok(())

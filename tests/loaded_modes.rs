@@ -10,14 +10,18 @@
 //!   `0.9 P_E`), and vanishes at `P L^2 / E I = pi^2 / 4` (2.46737 against 2.46740), past
 //!   which the straight equilibrium is divergent.
 //! - Greenhill: a column standing under its own weight `q = rho A g` buckles at
-//!   `q L^3 / E I = (9/4) j^2 = 7.8373` (`j = 1.86635`, the first zero of `J_-1/3`); the
-//!   elements converge to it at second order, and extrapolated from 16 and 32 elements to 2e-5.
+//!   `q L^3 / E I = (9/4) j^2 = 7.83735` (`j = 1.8663509`, the first zero of `J_-1/3`); the
+//!   elements converge to it at second order, and extrapolated from 16 and 32 elements to 1e-4
+//!   (2.2e-5 measured, the shear's share).
 //! - Beck: a compressive follower tip load does not buckle the column; its first two
-//!   frequencies approach each other, merge at `P L^2 / E I = 20.05` (20.0460 on 16
+//!   frequencies approach each other, merge at `P L^2 / E I = 20.05095` (the roots of its frequency
+//!   equation; 20.0460 on 16
 //!   Timoshenko elements) and past it the column flutters (a mode with a positive real part).
 //! - A free hub at rest: a stiff arm hanging under gravity swings at the pendulum's frequency
 //!   and standing inverted diverges at the same rate; on a torsion spring and damper it has the
 //!   rigid arm's damped root once its flexibility (a `1 / E` share) is extrapolated away.
+//! - The integrator agrees: a run of Beck's column past the flutter load, started in the
+//!   growing mode, grows at its rate and vibrates at its frequency (1e-4); below it, it holds.
 //! - The generated and the numeric formalism give the same loaded linearisation (1e-9), and a
 //!   nonzero rate with gravity or a tip load fixed in the inertial plane is refused with an
 //!   error saying why.
@@ -154,6 +158,8 @@ fn a_dead_compressive_load_lowers_the_first_frequency_to_zero_at_eulers_load() {
             "P / P_E = {fraction}: w / w0 = {:.8} against {exact:.8}",
             w / w0
         );
+        // An offset `d` of the critical load (the shear's -3.9e-5 at most; 1.4e-5 measured)
+        // moves `w / w0 = sqrt(1 - x)` (about) by `d x / (2 (1 - x))`: 6e-5 at x = 0.9.
         assert_relative_eq!(w / w0, exact, max_relative = 1e-4);
     }
     // The load where the first frequency passes through zero: Euler's.
@@ -168,7 +174,9 @@ fn a_dead_compressive_load_lowers_the_first_frequency_to_zero_at_eulers_load() {
     );
     let measured = p_critical * l * l / ei;
     println!("buckling at P L^2 / E I = {measured:.7} against {critical:.7}");
-    assert_relative_eq!(measured, critical, max_relative = 1e-4);
+    // Within the shear's share `P_E / kappa G A = 3.9e-5` (1.4e-5 measured: the discretisation
+    // raises it).
+    assert_relative_eq!(measured, critical, max_relative = 5e-5);
     // Past it, the straight equilibrium is unstable: a divergent mode.
     dead_compression(&mut beam, 1.2 * critical * ei / (l * l));
     assert_eq!(loaded_modes(&beam)[0].kind, ModeKind::Divergent);
@@ -195,7 +203,7 @@ fn self_weight_buckling(elements: usize) -> f64 {
 
 #[test]
 fn a_column_standing_under_its_own_weight_buckles_at_greenhills_load() {
-    let greenhill = 2.25 * 1.866_350_f64.powi(2);
+    let greenhill = 2.25 * 1.866_350_858_9_f64.powi(2);
     let loads: Vec<f64> = [8, 16, 32].map(self_weight_buckling).to_vec();
     println!(
         "self-weight buckling q L^3 / E I on 8, 16, 32 elements: {loads:.6?} against \
@@ -264,8 +272,13 @@ fn a_compressive_follower_load_makes_the_column_flutter_at_becks_load() {
     assert!(ratio(&loaded_modes(&follower(10.0))) < ratio(&unloaded));
     // Flutter: a growth rate above rounding, from the merging of the first two frequencies.
     let beck = bisect(|beta| growth(&follower(beta)) - 1e-6 * w0, 15.0, 25.0);
-    println!("flutter at P L^2 / E I = {beck:.5} against 20.05");
-    assert_relative_eq!(beck, 20.05, max_relative = 5e-4);
+    // Beck's load from the roots of the follower column's frequency equation (w'''' + beta w''
+    // = o w, w = w' = 0 at the root, w'' = w''' = 0 at the tip): where its two lowest roots
+    // merge. The Timoshenko elements' shear and the sections' rotary inertia lower it by
+    // 2.5e-4 (Euler-Bernoulli elements with rotary inertia: 20.0501 on 16, 20.0499 on 32).
+    let exact = 20.050_95;
+    println!("flutter at P L^2 / E I = {beck:.5} against {exact}");
+    assert_relative_eq!(beck, exact, max_relative = 5e-4);
     let past = loaded_modes(&follower(1.05 * beck));
     let fluttering = past.iter().find(|m| m.eigenvalue.re > 0.0).unwrap();
     assert_eq!(fluttering.kind, ModeKind::Oscillating);
@@ -395,12 +408,13 @@ fn gravity_in_a_spinning_frame_is_refused() {
     assert!(first(&spun) < first(&unloaded));
 }
 
-/// A stiff 2 m arm (`E` 100 times the benchmark's) with a 1.5 kg tip mass, under gravity
+/// A stiff 2 m arm (`E` 1e4 times the benchmark's) with a 1.5 kg tip mass, under gravity
 /// pointing down (`-Y`) if `gravity`, on a hub of inertia 0.5 kg m^2 driven by `torque`.
 ///
-/// Hanging, the arm's flexibility slows the pendulum by `1.9e-6 (7e10 / E)` relative
-/// (measured from 7e10 to 7e12), and the eigensolver's rounding, `eps |K|` against the hub's
-/// stiffness, grows with `E` (3e-6 at 7e14): at 7e12 both are below 5e-8.
+/// Hanging, the arm's flexibility slows the pendulum by `1.864e-6 (7e10 / E)` relative
+/// (measured from 7e10 to 7e16): 1.9e-10 at 7e14, where the 1e-9 check also says the
+/// eigensolver's rounding is relative to the pendulum's own `lambda` (an error of `eps
+/// lambda_max`, the stiff arm's highest mode, would fail it).
 fn stiff_arm(torque: impl Fn(f64, &[f64]) -> f64 + Send + Sync + 'static, gravity: bool) -> Arm {
     stiff_arm_of(arm_params(), torque, gravity)
 }
@@ -429,7 +443,7 @@ const G: f64 = 9.81;
 fn arm_params() -> BeamParams {
     BeamParams {
         length: 2.0,
-        youngs_modulus: 7e12,
+        youngs_modulus: 7e14,
         ..Arm::default_params()
     }
 }
@@ -476,7 +490,7 @@ fn a_free_hub_arm_hangs_as_a_pendulum_and_stands_inverted_unstably() {
         pendulum.frequency
     );
     assert_eq!(pendulum.kind, ModeKind::Oscillating);
-    assert_relative_eq!(pendulum.frequency, exact, max_relative = 1e-7);
+    assert_relative_eq!(pendulum.frequency, exact, max_relative = 1e-9);
     assert_eq!(modes[0].frequency, pendulum.frequency);
     assert!(modes[1].frequency > 100.0 * pendulum.frequency);
     // Inverted (from 1.4 rad, +pi/2): the same mode diverges at the same rate.
@@ -490,7 +504,7 @@ fn a_free_hub_arm_hangs_as_a_pendulum_and_stands_inverted_unstably() {
         .unwrap();
     let inverted = hub_mode(&modes);
     assert_eq!(inverted.kind, ModeKind::Divergent);
-    assert_relative_eq!(inverted.eigenvalue.re, exact, max_relative = 1e-7);
+    assert_relative_eq!(inverted.eigenvalue.re, exact, max_relative = 1e-9);
     // At a nonzero rate a free hub has no equilibrium to linearise about.
     let spinning = StaticOptions {
         omega: 2.0,
@@ -599,4 +613,83 @@ fn both_formalisms_give_the_same_free_hub_linearisation() {
         -3.0,
         max_relative = 1e-6
     );
+}
+
+/// Beck's column past its flutter load, integrated from the start `q* + Re x`,
+/// `q' = Re(lambda x)` of the growing mode `x` (tip amplitude 1 µm): the tip's transverse
+/// motion is `|x_v| e^(sigma t) cos(w t + phi)`, and its peaks grow at the mode's `sigma` and
+/// follow at its frequency (Radau IIA at rtol 1e-9 over two seconds, output every 1 ms: the
+/// peaks' sampling costs 2e-5 of the amplitude, the amplitude's growth to 0.1 mm leaves the
+/// motion linear). Below the flutter load the same start neither grows nor decays.
+#[test]
+fn a_run_of_becks_column_grows_at_the_flutter_modes_rate() {
+    let (ei, l) = bending();
+    let run_from = |beta: f64| {
+        let mut beam = numeric();
+        beam.assembly_mut()
+            .set_tip_load(Some(
+                TipLoad::constant(-beta * ei / (l * l), 0.0, 0.0).in_frame(LoadFrame::Follower),
+            ))
+            .unwrap();
+        let lin = beam
+            .assembly()
+            .linearize_equilibrium(&StaticOptions::default())
+            .unwrap();
+        // The fastest-growing mode, of the two lowest (below flutter their real parts are
+        // rounding, and the first is taken).
+        let modes = lin.modes(ModalOptions::default()).unwrap();
+        let mode = if modes[1].eigenvalue.re > modes[0].eigenvalue.re + 1e-6 {
+            modes[1].clone()
+        } else {
+            modes[0].clone()
+        };
+        let n = lin.equilibrium.len();
+        let scale = 1e-6 / mode.shape[n - 2].norm();
+        let lambda = mode.eigenvalue;
+        let mut y0: Vec<f64> = lin
+            .equilibrium
+            .iter()
+            .zip(mode.shape.iter())
+            .map(|(q, x)| q + scale * x.re)
+            .collect();
+        y0.extend(mode.shape.iter().map(|x| scale * (lambda * x).re));
+        let run = beam
+            .simulator()
+            .rtol(1e-9)
+            .atol(1e-14)
+            .output_step(1e-3)
+            .initial_state(y0)
+            .run(0.0..=2.0)
+            .unwrap();
+        let v: Vec<f64> = run.tip().uy().collect();
+        // The peaks of |v| (local maxima) and their times.
+        let peaks: Vec<(f64, f64)> = (1..v.len() - 1)
+            .filter(|&i| v[i].abs() > v[i - 1].abs() && v[i].abs() >= v[i + 1].abs())
+            .map(|i| (run.times()[i], v[i].abs().ln()))
+            .collect();
+        // Least-squares slope of ln|peak| against t, and the mean spacing of the peaks.
+        let m = peaks.len() as f64;
+        let (st, sy) = peaks
+            .iter()
+            .fold((0.0, 0.0), |(a, b), (t, y)| (a + t / m, b + y / m));
+        let (sty, stt) = peaks.iter().fold((0.0, 0.0), |(a, b), (t, y)| {
+            (a + (t - st) * (y - sy), b + (t - st) * (t - st))
+        });
+        let spacing = (peaks[peaks.len() - 1].0 - peaks[0].0) / (m - 1.0);
+        (mode, sty / stt, std::f64::consts::PI / spacing)
+    };
+    let (mode, sigma, w) = run_from(21.0);
+    println!(
+        "past flutter: growth {sigma:.6} against {:.6} 1/s, frequency {w:.5} against {:.5} rad/s",
+        mode.eigenvalue.re, mode.eigenvalue.im
+    );
+    assert!(mode.eigenvalue.re > 2.0);
+    // 8.7e-6 and 8.5e-6 measured.
+    assert_relative_eq!(sigma, mode.eigenvalue.re, max_relative = 1e-4);
+    assert_relative_eq!(w, mode.eigenvalue.im, max_relative = 1e-4);
+    let (mode, sigma, _) = run_from(15.0);
+    println!("below flutter: growth {sigma:.2e} 1/s");
+    assert!(mode.eigenvalue.re.abs() < 1e-9);
+    // 2.4e-6 1/s measured (the peaks' sampling over two seconds), against 2.3 past flutter.
+    assert!(sigma.abs() < 2e-4, "{sigma}");
 }

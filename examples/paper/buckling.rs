@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use flexbeam::assembly::{Gravity, LoadFrame, StaticOptions, TipLoad};
-use flexbeam::modal::{ModalOptions, Mode};
+use flexbeam::modal::{ModalOptions, Mode, ModeKind};
 use flexbeam::{Assembly, BeamParams, ElementKernel};
 
 use crate::common::{write, Table};
@@ -59,47 +59,64 @@ fn growth(modes: &[Mode]) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// The least load in `[lo, hi]` whose growth rate exceeds 1e-6 rad/s (rounding leaves some
-/// 1e-12 on a stable column), to 1e-7 relative.
-fn onset(modes: impl Fn(f64) -> Vec<Mode>, mut lo: f64, mut hi: f64) -> f64 {
+/// The least load in `[lo, hi]` whose growth rate exceeds 1e-6 rad/s (a stable column's
+/// real parts are rounding, zero on the conservative loads' Hermitian path), to 1e-7
+/// relative, and how the column loses stability there: the kind of the fastest-growing mode
+/// just past it (divergence, or flutter for an oscillating one).
+fn onset(modes: impl Fn(f64) -> Vec<Mode>, mut lo: f64, mut hi: f64) -> (f64, &'static str) {
+    let unstable = |load: f64| growth(&modes(load)) > 1e-6;
+    assert!(
+        !unstable(lo) && unstable(hi),
+        "the critical load is not bracketed by [{lo}, {hi}]"
+    );
     while hi - lo > 1e-7 * hi {
         let mid = 0.5 * (lo + hi);
-        if growth(&modes(mid)) > 1e-6 {
+        if unstable(mid) {
             hi = mid;
         } else {
             lo = mid;
         }
     }
-    0.5 * (lo + hi)
+    let past = modes(1.001 * hi);
+    let fastest = past
+        .iter()
+        .max_by(|a, b| a.eigenvalue.re.total_cmp(&b.eigenvalue.re))
+        .expect("modes");
+    let kind = match fastest.kind {
+        ModeKind::Oscillating => "flutter",
+        ModeKind::Divergent => "divergence",
+        ModeKind::Overdamped => "overdamped growth",
+    };
+    (0.5 * (lo + hi), kind)
 }
 
 /// The report section; writes `column_stability.csv` and `column_stability.svg` (and `.png`).
 pub fn buckling<K: ElementKernel + Clone>(dir: &Path, png: bool, blade: &Assembly<K>) -> String {
     let mut out = String::new();
-    let quarter_pi2 = std::f64::consts::PI.powi(2) / 4.0;
-    let greenhill = 2.25 * 1.866_350_f64.powi(2);
+    // pi^2 / 4; (9/4) j^2 with j = 1.8663508589 the first zero of J_-1/3; Beck's 20.05095
+    // where the two lowest roots of the follower column's frequency equation merge.
+    let euler = std::f64::consts::PI.powi(2) / 4.0;
+    let greenhill = 2.25 * 1.866_350_858_9_f64.powi(2);
+    let beck = 20.050_95;
     let cases = [
         (
             "dead compressive tip load (Euler), `P L^2 / E I`",
-            quarter_pi2,
+            euler,
             onset(|b| tip_loaded(blade, b, LoadFrame::Floating), 1.0, 4.0),
-            "divergence",
         ),
         (
             "own weight, standing (Greenhill), `rho A g L^3 / E I`",
             greenhill,
             onset(|g| standing(blade, g), 5.0, 10.0),
-            "divergence",
         ),
         (
             "compressive follower tip load (Beck), `P L^2 / E I`",
-            20.05,
+            beck,
             onset(|b| tip_loaded(blade, b, LoadFrame::Follower), 15.0, 25.0),
-            "flutter",
         ),
     ];
     let mut table = Table::new(&["load", "classical", "flexbeam", "difference", "instability"]);
-    for (name, classical, computed, kind) in cases {
+    for (name, classical, (computed, kind)) in cases {
         table.push(vec![
             name.to_string(),
             format!("{classical:.5}"),
@@ -114,9 +131,11 @@ pub fn buckling<K: ElementKernel + Clone>(dir: &Path, png: bool, blade: &Assembl
          its static equilibrium under each load (`Assembly::linearize_equilibrium`: the loads' \
          prestress and their own stiffness in `K`, a follower load's non-symmetric). The \
          critical load is the least one at which a mode grows (bisection on the largest real \
-         part). The section is slender (`P_E / kappa G A = 4e-5`): the differences are the \
-         Timoshenko shear and the discretisation (the self-weight's, second order in the \
-         element length; `tests/loaded_modes.rs` extrapolates it away).\n\n{}",
+         part); the instability is the kind of the fastest-growing mode just past it. The \
+         section is slender (`P_E / kappa G A = 4e-5`), so the differences are of that order \
+         or come from the discretisation: the self-weight's axial force is the elements' mean, \
+         a second-order error in the element length that `tests/loaded_modes.rs` extrapolates \
+         away (7.83718 from 16 and 32 elements).\n\n{}",
         table.markdown()
     );
     // The first two modes against the load, dead and follower.
@@ -175,10 +194,12 @@ pub fn buckling<K: ElementKernel + Clone>(dir: &Path, png: bool, blade: &Assembl
     let _ = writeln!(
         out,
         "\n[`column_stability.csv`](column_stability.csv), \
-         [`column_stability.svg`](column_stability.svg): the first two modes against the tip \
-         load, and the largest growth rate over all modes. A dead load takes the first frequency to zero at Euler's \
-         load, past which the column diverges; a follower load does not: it brings the first \
-         two frequencies together until they merge, past which one of the pair grows while it \
+         [`column_stability.svg`](column_stability.svg), \
+         [`column_stability.png`](column_stability.png): the first two modes against the tip \
+         load, and the largest growth rate over all modes. A dead load takes the first \
+         frequency to zero at Euler's load, past which the column diverges (and the second \
+         at `9 pi^2 / 4 = 22.2`); a follower load does not: it brings the first two \
+         frequencies together until they merge, past which one of the pair grows while it \
          oscillates.\n"
     );
     out

@@ -48,8 +48,13 @@ pub fn bisect(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
 
 /// The root of `f` in `[lo, hi]`, where `f` changes sign, by bisection until the bracket is
 /// within `relative` of its larger end (or at rounding): one evaluation of `f` per halving,
-/// for an `f` as costly as an eigenvalue problem.
+/// for an `f` as costly as an eigenvalue problem. A root at 0 is bisected down to rounding
+/// (the relative test never holds while the bracket straddles 0). Panics on a non-finite end.
 pub fn bisect_to(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, relative: f64) -> f64 {
+    assert!(
+        lo.is_finite() && hi.is_finite(),
+        "bisect: bracket [{lo}, {hi}]"
+    );
     let mut f_lo = f(lo);
     loop {
         let mid = 0.5 * (lo + hi);
@@ -60,7 +65,8 @@ pub fn bisect_to(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, relative: f64
             return mid;
         }
         let f_mid = f(mid);
-        if f_lo * f_mid <= 0.0 {
+        // Signs, not the product (which underflows for values below 1e-154).
+        if f_lo == 0.0 || f_mid == 0.0 || (f_lo < 0.0) != (f_mid < 0.0) {
             hi = mid;
         } else {
             (lo, f_lo) = (mid, f_mid);

@@ -284,7 +284,7 @@ impl<K: ElementKernel> Assembly<K> {
     ///   [`Divergent`](crate::modal::ModeKind::Divergent) mode.
     /// - A compressive [`Follower`](super::LoadFrame::Follower) load (Beck's column) makes
     ///   `K` non-symmetric: the first two frequencies approach each other and merge at
-    ///   `20.05 E I / L^2`, past which a mode grows while it oscillates (flutter: its eigenvalue
+    ///   `20.051 E I / L^2`, past which a mode grows while it oscillates (flutter: its eigenvalue
     ///   has a positive real part, a negative [`damping_ratio`](crate::modal::Mode::damping_ratio)).
     ///
     /// The loads are held at their values at `options.time`. Gravity and a tip load fixed in

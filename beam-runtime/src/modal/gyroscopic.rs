@@ -8,7 +8,9 @@
 //! digits to it. Instead:
 //!
 //! 1. The symmetric problem `K_s phi = mu M phi` (no Coriolis, `K_s = (K + K^T) / 2`) gives
-//!    `M`-orthonormal modes `Phi` and signed squares `mu_i`; in the coordinates `x = Phi eta`
+//!    `M`-orthonormal modes `Phi` (to rounding) and signed squares `mu_i` (the lowest from
+//!    the inverse problem, so that rounding of the largest does not swamp them: see
+//!    [`generalized_modes`](crate::numeric::modal::generalized_modes)); in the coordinates `x = Phi eta`
 //!    the problem reads `eta'' + Phi^T G Phi eta' + (diag(mu) + Phi^T K_c Phi) eta = 0`, with
 //!    `K_c = (K - K^T) / 2` the circulatory part (zero but for a follower load).
 //! 2. With `s_i = sqrt(|mu_i|)` and the state `(p, r) = (diag(s) eta, eta')`,
