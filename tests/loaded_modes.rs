@@ -231,6 +231,18 @@ fn a_column_standing_under_its_own_weight_buckles_at_greenhills_load() {
     assert!(first_frequency(&hanging) > 1.2 * first_frequency(&numeric()));
 }
 
+/// The column under a compressive follower tip load `beta E I / L^2` (Beck's column).
+fn follower_column(beta: f64) -> NumericBeam {
+    let (ei, l) = bending();
+    let mut beam = numeric();
+    beam.assembly_mut()
+        .set_tip_load(Some(
+            TipLoad::constant(-beta * ei / (l * l), 0.0, 0.0).in_frame(LoadFrame::Follower),
+        ))
+        .unwrap();
+    beam
+}
+
 /// The largest real part of the modes: positive when the equilibrium flutters or diverges.
 fn growth(beam: &NumericBeam) -> f64 {
     loaded_modes(beam)
@@ -241,16 +253,7 @@ fn growth(beam: &NumericBeam) -> f64 {
 
 #[test]
 fn a_compressive_follower_load_makes_the_column_flutter_at_becks_load() {
-    let (ei, l) = bending();
-    let follower = |beta: f64| {
-        let mut beam = numeric();
-        beam.assembly_mut()
-            .set_tip_load(Some(
-                TipLoad::constant(-beta * ei / (l * l), 0.0, 0.0).in_frame(LoadFrame::Follower),
-            ))
-            .unwrap();
-        beam
-    };
+    let follower = follower_column;
     // Far past Euler's load the column is still stable: two vibrations, closing in.
     let w0 = first_frequency(&numeric());
     let below = loaded_modes(&follower(15.0));
@@ -623,14 +626,8 @@ fn both_formalisms_give_the_same_free_hub_linearisation() {
 /// motion linear). Below the flutter load the same start neither grows nor decays.
 #[test]
 fn a_run_of_becks_column_grows_at_the_flutter_modes_rate() {
-    let (ei, l) = bending();
     let run_from = |beta: f64| {
-        let mut beam = numeric();
-        beam.assembly_mut()
-            .set_tip_load(Some(
-                TipLoad::constant(-beta * ei / (l * l), 0.0, 0.0).in_frame(LoadFrame::Follower),
-            ))
-            .unwrap();
+        let mut beam = follower_column(beta);
         let lin = beam
             .assembly()
             .linearize_equilibrium(&StaticOptions::default())
