@@ -13,10 +13,11 @@
 //! Run with `cargo run --release --example column_stability`.
 
 use flexbeam::assembly::{LoadFrame, StaticOptions, TipLoad};
-use flexbeam::modal::{ModalOptions, Mode};
+use flexbeam::modal::{growth_rate, ModalOptions, Mode};
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::rotation::constant;
 use flexbeam::{BeamParams, Error};
+use flexbeam_testkit::numbers::bisect_to;
 
 /// The beam on 16 elements under the compressive tip load `beta E I / L^2` in `frame`.
 fn column(beta: f64, frame: LoadFrame) -> Result<NumericBeam, Error> {
@@ -38,29 +39,19 @@ fn modes(beta: f64, frame: LoadFrame) -> Result<Vec<Mode>, Error> {
         .equilibrium_modes(&StaticOptions::default(), ModalOptions::default())
 }
 
-/// The largest real part over the modes (positive: the equilibrium is unstable).
-fn growth(beta: f64, frame: LoadFrame) -> Result<f64, Error> {
-    Ok(modes(beta, frame)?
-        .iter()
-        .map(|m| m.eigenvalue.re)
-        .fold(f64::NEG_INFINITY, f64::max))
-}
-
-/// The load in `[lo, hi]` where the growth rate first exceeds `threshold`.
-fn onset(frame: LoadFrame, threshold: f64, mut lo: f64, mut hi: f64) -> Result<f64, Error> {
+/// The least load in `[lo, hi]` (bracketing it) whose growth rate exceeds 1e-6 1/s, to 1e-6
+/// relative. A stable column's real parts are rounding (zero for the dead load's Hermitian
+/// path).
+fn onset(frame: LoadFrame, lo: f64, hi: f64) -> f64 {
+    let excess = |beta: f64| {
+        let modes = modes(beta, frame).expect("the column has modes");
+        growth_rate(&modes) - 1e-6
+    };
     assert!(
-        growth(lo, frame)? <= threshold && growth(hi, frame)? > threshold,
+        excess(lo) <= 0.0 && excess(hi) > 0.0,
         "the critical load is not bracketed by [{lo}, {hi}]"
     );
-    while hi - lo > 1e-6 * hi {
-        let mid = 0.5 * (lo + hi);
-        if growth(mid, frame)? > threshold {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    Ok(0.5 * (lo + hi))
+    bisect_to(excess, lo, hi, 1e-6)
 }
 
 fn main() -> Result<(), Error> {
@@ -77,9 +68,8 @@ fn main() -> Result<(), Error> {
             }
         }
     }
-    // A stable column's real parts are rounding (zero for the dead load's Hermitian path).
-    let euler = onset(LoadFrame::Floating, 1e-6, 1.0, 4.0)?;
-    let beck = onset(LoadFrame::Follower, 1e-6, 15.0, 25.0)?;
+    let euler = onset(LoadFrame::Floating, 1.0, 4.0);
+    let beck = onset(LoadFrame::Follower, 15.0, 25.0);
     eprintln!(
         "critical P L^2 / E I: dead load {euler:.5} (Euler pi^2/4 = {:.5}), follower {beck:.4} \
          (Beck 20.051)",

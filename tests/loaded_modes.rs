@@ -27,11 +27,12 @@
 //!   error saying why.
 
 use approx::assert_relative_eq;
-use flexbeam::modal::{ModalOptions, Mode, ModeKind};
+use flexbeam::modal::{growth_rate, Linearization, ModalOptions, Mode, ModeKind};
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::generalized_modes;
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
+use flexbeam::Error;
 
 fn no_torque(_t: f64, _y: &[f64]) -> f64 {
     0.0
@@ -243,12 +244,16 @@ fn follower_column(beta: f64) -> NumericBeam {
     beam
 }
 
+/// The message of a linearisation that was refused.
+fn refusal(result: Result<Linearization, Error>) -> String {
+    result
+        .expect_err("the linearisation is refused")
+        .to_string()
+}
+
 /// The largest real part of the modes: positive when the equilibrium flutters or diverges.
 fn growth(beam: &NumericBeam) -> f64 {
-    loaded_modes(beam)
-        .iter()
-        .map(|m| m.eigenvalue.re)
-        .fold(f64::NEG_INFINITY, f64::max)
+    growth_rate(&loaded_modes(beam))
 }
 
 #[test]
@@ -363,11 +368,7 @@ fn gravity_in_a_spinning_frame_is_refused() {
         omega: 3.0,
         ..StaticOptions::default()
     };
-    let message = beam
-        .assembly()
-        .linearize_equilibrium(&options)
-        .unwrap_err()
-        .to_string();
+    let message = refusal(beam.assembly().linearize_equilibrium(&options));
     assert!(
         message.contains("gravity turns in a frame spinning"),
         "{message}"
@@ -378,11 +379,7 @@ fn gravity_in_a_spinning_frame_is_refused() {
             TipLoad::constant(0.0, -50.0, 0.0).in_frame(LoadFrame::Inertial),
         ))
         .unwrap();
-    let message = beam
-        .assembly()
-        .linearize_equilibrium(&options)
-        .unwrap_err()
-        .to_string();
+    let message = refusal(beam.assembly().linearize_equilibrium(&options));
     assert!(
         message.contains("a tip load fixed in the inertial plane"),
         "{message}"
@@ -392,12 +389,9 @@ fn gravity_in_a_spinning_frame_is_refused() {
         omega: f64::NAN,
         ..StaticOptions::default()
     };
-    let err = numeric()
-        .assembly()
-        .linearize_equilibrium(&nan)
-        .unwrap_err();
-    assert!(err.to_string().contains("omega"), "{err}");
-    assert!(!err.to_string().contains("turns"), "{err}");
+    let message = refusal(numeric().assembly().linearize_equilibrium(&nan));
+    assert!(message.contains("omega"), "{message}");
+    assert!(!message.contains("turns"), "{message}");
     // A load fixed in the floating frame turns with it: the rate is accepted.
     let mut beam = numeric();
     beam.assembly_mut()
@@ -405,9 +399,7 @@ fn gravity_in_a_spinning_frame_is_refused() {
         .unwrap();
     let spun = beam.assembly().linearize_equilibrium(&options).unwrap();
     let unloaded = numeric().assembly().linearize(3.0).unwrap();
-    let first = |lin: &flexbeam::modal::Linearization| {
-        lin.modes(ModalOptions::default()).unwrap()[0].frequency
-    };
+    let first = |lin: &Linearization| lin.modes(ModalOptions::default()).unwrap()[0].frequency;
     assert!(first(&spun) < first(&unloaded));
 }
 
@@ -513,11 +505,7 @@ fn a_free_hub_arm_hangs_as_a_pendulum_and_stands_inverted_unstably() {
         omega: 2.0,
         ..StaticOptions::default()
     };
-    let message = arm
-        .assembly()
-        .linearize_equilibrium(&spinning)
-        .unwrap_err()
-        .to_string();
+    let message = refusal(arm.assembly().linearize_equilibrium(&spinning));
     assert!(message.contains("linearize(omega)"), "{message}");
 }
 

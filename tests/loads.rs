@@ -312,7 +312,8 @@ fn the_tip_section_passes_the_tip_body_its_inertia_and_its_damping() {
         .last()
         .unwrap();
     let mb = BODY.mass_matrix();
-    let o = n / 2 + n / 2 - 3;
+    // The tip node's `q'` in `y`, its `q''` in `yd` (`n` the state size, even).
+    let o = n - 3;
     let passed: Vec<f64> = (0..3)
         .map(|i| {
             (0..3)
@@ -848,7 +849,8 @@ fn a_free_arm_hangs_straight_down_stretched_by_its_weight() {
     assert!(inf(&a.q[1..]) < 1.01 * stretch, "{:?}", a.q);
     assert!(rel(&a.q, &b.q) < 1e-9);
     // Released horizontal, where the weight's moment is largest and its derivative in the
-    // angle zero: Newton's first step in the angle is capped (uncapped it was 305,792 rad),
+    // angle zero: Newton's first step in the angle is capped (without the cap, a one-off run took
+    // a first step of 305,792 rad),
     // and the solve reaches a vertical equilibrium within a turn (the inverted one, +pi/2:
     // Newton does not tell stable from unstable).
     let level = arm

@@ -512,12 +512,12 @@ fn a_damped_free_hub_and_its_run_time_damping() {
         sys.assembly().damping(),
         flexbeam::Damping::Rayleigh { a: 0.3, b: 1e-3 }
     );
-    let (_, wf, _) = check(
+    // `check` asserts the agreement at every sample.
+    check(
         &mut sys,
         &mut numeric_with(0.3, 1e-3),
         DampedHub::jacobian_pattern(),
     );
-    assert!(wf < 1e-10, "{wf:e}");
     // Damping can be changed, not switched off.
     assert!(DampedHub::default()
         .assembly_mut()

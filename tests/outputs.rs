@@ -35,7 +35,9 @@ use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::modal::centrifugal_equilibrium;
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
-use flexbeam_testkit::loaded::{load_for_the_account, spin_up_energy_account};
+use flexbeam_testkit::loaded::{
+    load_for_the_account, spin_up_energy_account, spin_up_energy_account_to,
+};
 use nalgebra::{DMatrix, DVector};
 
 beam_system! {
@@ -339,50 +341,39 @@ fn the_inertial_shape_is_the_floating_one_turned_by_the_hub_angle() {
     assert!(blade.assembly().deformed_shape(t, &longer, 4).is_err());
 }
 
-/// The energy account of `beam` over the spin-up's first 8 s at rtol 1e-9, outputs every
-/// 2 ms: its last entry and its largest residual.
-fn damped_account(beam: &mut NumericBeam) -> (flexbeam::assembly::EnergyBalance, f64) {
-    let run = beam
-        .simulator()
-        .rtol(1e-9)
-        .atol(1e-11)
-        .output_step(0.002)
-        .run(0.0..=8.0)
-        .unwrap();
-    let balance = beam.assembly().energy_balance(&run).unwrap();
-    let worst = balance.iter().fold(0.0f64, |m, b| m.max(b.residual.abs()));
-    (*balance.last().unwrap(), worst)
-}
-
-#[test]
-fn the_energy_balance_closes_with_damping() {
-    let mut beam = NumericBeam::new(NumericConfig {
+/// The benchmark beam with Rayleigh damping (`a` 0.05, `b` 1e-3) and the averaged membrane.
+fn damped_beam() -> NumericBeam {
+    NumericBeam::new(NumericConfig {
         membrane: flexbeam::numeric::Membrane::Averaged,
         damping: flexbeam::Damping::Rayleigh { a: 0.05, b: 1e-3 },
         ..NumericConfig::default()
     })
-    .unwrap();
-    let (last, worst) = damped_account(&mut beam);
-    println!("{last:?}");
+    .unwrap()
+}
+
+/// The energy account of `beam` over the spin-up's first 8 s at rtol 1e-9, outputs every
+/// 2 ms, checked to close to well within the dissipated energy: leaving the damping out of it
+/// would fail.
+fn assert_damped_account_closes(beam: &mut NumericBeam) {
+    let (last, worst, _) = spin_up_energy_account_to(beam, 0.002, 8.0);
+    println!("{last:?}, worst residual {worst:e}");
     assert!(last.dissipated > 1e-4 * last.drive_work, "{last:?}");
-    // Measured: 2321.19 J of work, 0.268 J dissipated, residual 6.8e-5 J (the trapezoidal rule
-    // over 2 ms outputs, of order dt^2 / 12 of the power's second derivative over the run):
-    // the account closes to well within the dissipated energy, so leaving the damping out of it
-    // would fail.
     assert!(worst <= 1e-3 * last.dissipated, "{worst} {last:?}");
     assert!(worst <= 1e-7 * last.drive_work, "{worst} {last:?}");
+}
+
+#[test]
+fn the_energy_balance_closes_with_damping() {
+    // Measured: 2321.19 J of work, 0.268 J dissipated, residual 6.8e-5 J (the trapezoidal rule
+    // over 2 ms outputs, of order dt^2 / 12 of the power's second derivative over the run).
+    assert_damped_account_closes(&mut damped_beam());
 }
 
 /// The same account with a tip body and a point mass, which Rayleigh damping's `a M` damps too:
 /// the dissipated power `q'^T C q'` is that of the damping force, lumped masses included.
 #[test]
 fn the_energy_balance_closes_with_damped_lumped_masses() {
-    let mut beam = NumericBeam::new(NumericConfig {
-        membrane: flexbeam::numeric::Membrane::Averaged,
-        damping: flexbeam::Damping::Rayleigh { a: 0.05, b: 1e-3 },
-        ..NumericConfig::default()
-    })
-    .unwrap();
+    let mut beam = damped_beam();
     beam.assembly_mut()
         .set_tip_body(TipBody {
             mass: 0.5,
@@ -393,13 +384,9 @@ fn the_energy_balance_closes_with_damped_lumped_masses() {
     beam.assembly_mut()
         .set_point_masses(vec![PointMass::new(1.0, 6.0)])
         .unwrap();
-    let (last, worst) = damped_account(&mut beam);
-    println!("{last:?}, worst residual {worst:e}");
     // Measured: 2828.6 J of work, 0.553 J dissipated, residual 1.2e-4 J (the trapezoidal
     // rule's error over 2 ms outputs, as without the lumped masses).
-    assert!(last.dissipated > 1e-4 * last.drive_work, "{last:?}");
-    assert!(worst <= 1e-3 * last.dissipated, "{worst} {last:?}");
-    assert!(worst <= 1e-7 * last.drive_work, "{worst} {last:?}");
+    assert_damped_account_closes(&mut beam);
 }
 
 #[test]

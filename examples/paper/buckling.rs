@@ -6,8 +6,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use flexbeam::assembly::{Gravity, LoadFrame, StaticOptions, TipLoad};
-use flexbeam::modal::{ModalOptions, Mode, ModeKind};
+use flexbeam::modal::{growth_rate, ModalOptions, Mode, ModeKind};
 use flexbeam::{Assembly, BeamParams, ElementKernel};
+use flexbeam_testkit::numbers::bisect_to;
 
 use crate::common::{write, Table};
 use crate::plot::{plot, Axes, Panel, Series};
@@ -51,33 +52,18 @@ fn standing<K: ElementKernel + Clone>(blade: &Assembly<K>, gamma: f64) -> Vec<Mo
         .expect("the column has modes")
 }
 
-/// The largest real part over the modes: positive past a critical load.
-fn growth(modes: &[Mode]) -> f64 {
-    modes
-        .iter()
-        .map(|m| m.eigenvalue.re)
-        .fold(f64::NEG_INFINITY, f64::max)
-}
-
 /// The least load in `[lo, hi]` whose growth rate exceeds 1e-6 rad/s (a stable column's
 /// real parts are rounding, zero on the conservative loads' Hermitian path), to 1e-7
 /// relative, and how the column loses stability there: the kind of the fastest-growing mode
 /// just past it (divergence, or flutter for an oscillating one).
-fn onset(modes: impl Fn(f64) -> Vec<Mode>, mut lo: f64, mut hi: f64) -> (f64, &'static str) {
-    let unstable = |load: f64| growth(&modes(load)) > 1e-6;
+fn onset(modes: impl Fn(f64) -> Vec<Mode>, lo: f64, hi: f64) -> (f64, &'static str) {
+    let excess = |load: f64| growth_rate(&modes(load)) - 1e-6;
     assert!(
-        !unstable(lo) && unstable(hi),
+        excess(lo) <= 0.0 && excess(hi) > 0.0,
         "the critical load is not bracketed by [{lo}, {hi}]"
     );
-    while hi - lo > 1e-7 * hi {
-        let mid = 0.5 * (lo + hi);
-        if unstable(mid) {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let past = modes(1.001 * hi);
+    let critical = bisect_to(excess, lo, hi, 1e-7);
+    let past = modes(1.001 * critical);
     let fastest = past
         .iter()
         .max_by(|a, b| a.eigenvalue.re.total_cmp(&b.eigenvalue.re))
@@ -87,7 +73,7 @@ fn onset(modes: impl Fn(f64) -> Vec<Mode>, mut lo: f64, mut hi: f64) -> (f64, &'
         ModeKind::Divergent => "divergence",
         ModeKind::Overdamped => "overdamped growth",
     };
-    (0.5 * (lo + hi), kind)
+    (critical, kind)
 }
 
 /// The report section; writes `column_stability.csv` and `column_stability.svg` (and `.png`).
@@ -158,7 +144,7 @@ pub fn buckling<K: ElementKernel + Clone>(dir: &Path, png: bool, blade: &Assembl
             w2.push((beta, modes[1].eigenvalue.im));
             // Past the merging the two roots share a frequency and their order is arbitrary:
             // the growth rate is the largest real part.
-            growing.push((beta, growth(&modes)));
+            growing.push((beta, growth_rate(&modes)));
         }
         for (k, points) in [w1, w2].into_iter().enumerate() {
             frequency.push(Series {

@@ -29,12 +29,21 @@ pub fn spin_up_energy_account(
     beam: &mut NumericBeam,
     output_step: f64,
 ) -> (EnergyBalance, f64, f64) {
+    spin_up_energy_account_to(beam, output_step, 6.0)
+}
+
+/// [`spin_up_energy_account`] over `[0, t_end]`.
+pub fn spin_up_energy_account_to(
+    beam: &mut NumericBeam,
+    output_step: f64,
+    t_end: f64,
+) -> (EnergyBalance, f64, f64) {
     let run = beam
         .simulator()
         .rtol(1e-9)
         .atol(1e-11)
         .output_step(output_step)
-        .run(0.0..=6.0)
+        .run(0.0..=t_end)
         .expect("the loaded spin-up runs");
     let balance = beam
         .assembly()

@@ -435,23 +435,38 @@ impl<K: HubKernel> FreeAssembly<K> {
 
     /// `d tau / dy_j` of the torque law by central differences, handed to `add(j, value)` for
     /// every `j` where it is not zero (none for an open-loop law).
-    fn torque_row(&mut self, t: f64, y: &[f64], mut add: impl FnMut(usize, f64)) {
+    fn torque_row(&mut self, t: f64, y: &[f64], add: impl FnMut(usize, f64)) {
         let mut yp = std::mem::take(&mut self.scratch);
         yp.clear();
         yp.extend_from_slice(y);
-        for j in 0..y.len() {
-            let h = 6.0e-6 * y[j].abs().max(1.0);
-            let (up, dn) = (y[j] + h, y[j] - h);
-            yp[j] = up;
-            let tp = self.torque(t, &yp);
-            yp[j] = dn;
-            let tm = self.torque(t, &yp);
-            yp[j] = y[j];
+        self.torque_differences(t, &mut yp, 0..y.len(), add);
+        self.scratch = yp;
+    }
+
+    /// `d tau / dy_j` of the torque law at the state `y` by central differences (steps
+    /// `6e-6 max(|y_j|, 1)`) for the `j` in `columns`, handed to `add(j, value)` where it is not
+    /// zero; `y` is as given on return. The dynamic Jacobian, the static tangent and the
+    /// linearisation at rest share it.
+    pub(super) fn torque_differences(
+        &self,
+        t: f64,
+        y: &mut [f64],
+        columns: std::ops::Range<usize>,
+        mut add: impl FnMut(usize, f64),
+    ) {
+        for j in columns {
+            let yj = y[j];
+            let h = 6.0e-6 * yj.abs().max(1.0);
+            let (up, dn) = (yj + h, yj - h);
+            y[j] = up;
+            let tp = self.torque(t, y);
+            y[j] = dn;
+            let tm = self.torque(t, y);
+            y[j] = yj;
             if tp != tm {
                 add(j, (tp - tm) / (up - dn));
             }
         }
-        self.scratch = yp;
     }
 
     /// The elastic rows' force at time `t`, hub angle `theta` and rate `w` (alpha on the

@@ -491,15 +491,9 @@ impl<K: HubKernel> FreeAssembly<K> {
         let mut damping = DMatrix::zeros(o, o);
         damping.view_mut((1, 1), (n, n)).copy_from(&elastic.damping);
         let mut y = Self::resting(&x, 0.0);
-        for j in 0..o {
-            let h = 6.0e-6;
-            y[o + j] = h;
-            let up = self.torque(options.time, &y);
-            y[o + j] = -h;
-            let down = self.torque(options.time, &y);
-            y[o + j] = 0.0;
-            damping[(0, j)] -= (up - down) / (2.0 * h);
-        }
+        self.torque_differences(options.time, &mut y, o..2 * o, |j, d| {
+            damping[(0, j - o)] -= d
+        });
         Ok(Linearization {
             rate: 0.0,
             equilibrium: x,

@@ -457,16 +457,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         });
         // The torque law's derivatives by central differences, as in the dynamic Jacobian.
         let mut y = Self::resting(x, w);
-        for c in 0..o {
-            let h = 6.0e-6 * y[c].abs().max(1.0);
-            let yc = y[c];
-            y[c] = yc + h;
-            let up = self.torque(options.time, &y);
-            y[c] = yc - h;
-            let down = self.torque(options.time, &y);
-            y[c] = yc;
-            j[(0, c)] += (up - down) / (2.0 * h);
-        }
+        self.torque_differences(options.time, &mut y, 0..o, |c, d| j[(0, c)] += d);
         j
     }
 }

@@ -140,7 +140,44 @@ impl Linearization {
     }
 }
 
+/// The largest real part of the eigenvalues of `modes` (1/s): the growth rate of the
+/// fastest-growing mode, positive when the linearisation is unstable (divergence or flutter),
+/// zero to rounding for an undamped stable one; `-inf` for no modes.
+pub fn growth_rate(modes: &[Mode]) -> f64 {
+    modes
+        .iter()
+        .map(|m| m.eigenvalue.re)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// Whether elastic coordinate `j` is an axial displacement (`[u, v, psi]` node by node).
 pub(crate) fn is_axial(j: usize) -> bool {
     j % 3 == 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mode(eigenvalue: Complex<f64>) -> Mode {
+        Mode {
+            eigenvalue,
+            frequency: eigenvalue.im,
+            kind: ModeKind::Oscillating,
+            axial_fraction: 0.0,
+            shape: DVector::zeros(1),
+        }
+    }
+
+    /// A zero root (a rigid-body mode) has no damping ratio to speak of: 0, not NaN; a growing
+    /// vibration a negative one, and the growth rate is the largest real part.
+    #[test]
+    fn damping_ratio_and_growth_rate() {
+        assert_eq!(mode(Complex::new(0.0, 0.0)).damping_ratio(), 0.0);
+        assert_eq!(mode(Complex::new(-3.0, 4.0)).damping_ratio(), 0.6);
+        assert_eq!(mode(Complex::new(3.0, 4.0)).damping_ratio(), -0.6);
+        let modes = [mode(Complex::new(-1.0, 2.0)), mode(Complex::new(0.5, 7.0))];
+        assert_eq!(growth_rate(&modes), 0.5);
+        assert_eq!(growth_rate(&[]), f64::NEG_INFINITY);
+    }
 }

@@ -1,5 +1,6 @@
 //! Eigenvalues of a real square matrix, for the stability-limit detection of the NDF/BDF
-//! family and the modes of damped, divergent or circulatory linearisations ([`crate::modal`]): Householder reduction to upper Hessenberg form, then the Francis double-shift QR
+//! family and the modes of damped, divergent or circulatory linearisations ([`crate::modal`]):
+//! Householder reduction to upper Hessenberg form, then the Francis double-shift QR
 //! iteration with the deflation tests and exceptional shifts of EISPACK's `hqr` (J. H.
 //! Wilkinson, C. Reinsch, *Handbook for Automatic Computation II: Linear Algebra*, 1971,
 //! procedures `orthes` and `hqr`; G. H. Golub, C. F. Van Loan, *Matrix Computations*, 4th ed.,

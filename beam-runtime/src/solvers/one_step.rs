@@ -167,9 +167,14 @@ impl OneStep {
         );
         noise.update(p, &jac, y0, &mass);
         let wt: Vec<f64> = (0..n).map(|i| y0[i].abs().max(threshold[i])).collect();
-        let absh = initial_step(
-            p, cfg, &mass, t0, y0, &f0, &yp, &jac, &wt, pow_first, pow_second,
-        )?;
+        // A fixed step, or the user's first step, before any estimate.
+        let absh = match (cfg.fixed_step, cfg.h0) {
+            (Some(h), _) => h,
+            (None, Some(h0)) => cfg.hmax.min(smallest_step(t0).max(h0)),
+            (None, None) => initial_step(
+                p, cfg, &mass, t0, y0, &f0, &yp, &jac, &wt, pow_first, pow_second,
+            )?,
+        };
         let lu = NewtonMatrix::new(&*p.sys, mass.matrix(), &jac, p.stats.jacobians);
         let bufs = IterBufs::new(n, &mass);
         let state = OneStep {
@@ -348,13 +353,9 @@ impl OneStep {
                 .map(|i| y[i].abs().max(self.threshold[i]))
                 .collect();
             // The estimate, not the run's first step `h0`.
-            let cfg = Config {
-                h0: None,
-                ..tr.cfg.clone()
-            };
             let yp = &*z;
             tr.absh = initial_step(
-                p, &cfg, &self.mass, t, y, &self.f0, yp, &self.jac, &wt, pow, pow,
+                p, &tr.cfg, &self.mass, t, y, &self.f0, yp, &self.jac, &wt, pow, pow,
             )?;
             tr.h = tr.absh;
         }
@@ -400,7 +401,7 @@ impl OneStep {
 }
 
 /// Initial step of `ode23t`/`ode23tb` for a method of order `1/pow - 1` at `(t, y)` (for the
-/// span left to `tf`).
+/// span left to `tf`), estimated: a fixed step or the user's first step are the caller's.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn initial_step<S: OdeSystem>(
     p: &mut Problem<'_, S>,
@@ -417,12 +418,6 @@ pub(crate) fn initial_step<S: OdeSystem>(
 ) -> Result<f64, Error> {
     let hmin = smallest_step(t);
     let span = cfg.tf - t;
-    if let Some(h) = cfg.fixed_step {
-        return Ok(h);
-    }
-    if let Some(h0) = cfg.h0 {
-        return Ok(cfg.hmax.min(hmin.max(h0)));
-    }
     let rtol = cfg.rtol;
     let rh = 1.43 * norm_inf_div(yp, wt) / rtol.powf(pow_first);
     let mut absh = cfg.hmax.min(span);
