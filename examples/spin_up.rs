@@ -8,8 +8,9 @@
 //! `w^2 = w0^2 - Omega^2` turns negative and the deflection grows without bound. The example
 //! reports that failure (or the blow-up) instead of crashing. Model 2 keeps the cubic but not the
 //! quartic term of the Green-strain energy, so its strain energy is unbounded below
-//! (FORMULATION.md §3, Mayo's point): on this scene the step size collapses near t = 1.3 s, with
-//! the numeric formalism and with Radau IIA alike, which the example reports as well.
+//! (FORMULATION.md §3, Mayo's point): on this scene the step size collapses near t = 1.3 s, which
+//! the example reports as well (the numeric formalism's model 2 breaks down at the same time:
+//! `tests/failures.rs`).
 //!
 //! Run with `cargo run --release --example spin_up`.
 

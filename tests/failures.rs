@@ -312,6 +312,34 @@ fn a_failed_run_keeps_its_history() {
     );
 }
 
+/// The numeric formalism's model 2 (the same 4 Timoshenko elements, default solver) breaks
+/// down at the same time as the generated one: the energy unbounded below is the model's, not
+/// a defect of either formalism's code.
+#[test]
+fn the_numeric_model_2_breaks_down_where_the_generated_one_does() {
+    let generated = Model2::default()
+        .simulate(0.0..=15.2)
+        .expect_err("model 2 breaks down");
+    let mut numeric = NumericBeam::new(NumericConfig {
+        elements: 4,
+        shear: true,
+        geometric_order: 1,
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let e = numeric
+        .simulator()
+        .run(0.0..=15.2)
+        .expect_err("numeric model 2 breaks down");
+    let (t_generated, t_numeric) = (generated.time().unwrap(), e.time().unwrap());
+    assert!((1.2..1.4).contains(&t_numeric), "{e}");
+    assert!(
+        (t_numeric - t_generated).abs() < 1e-2,
+        "numeric {t_numeric}, generated {t_generated}"
+    );
+    assert!(e.to_string().contains("the state grew"), "{e}");
+}
+
 /// An event ends model 2's run where its tip deflection passes the beam's length (10 m), before
 /// the breakdown: the run is `Ok`, ends at the crossing (measured t = 1.29554 s, 0.1 ms before
 /// the step size collapses), and its last tip deflection is the length (the root of the

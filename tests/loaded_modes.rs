@@ -283,7 +283,7 @@ fn a_compressive_follower_load_makes_the_column_flutter_at_becks_load() {
     // Beck's load from the roots of the follower column's frequency equation (w'''' + beta w''
     // = o w, w = w' = 0 at the root, w'' = w''' = 0 at the tip): where its two lowest roots
     // merge. The Timoshenko elements' shear and the sections' rotary inertia lower it by
-    // 2.5e-4 (Euler-Bernoulli elements with rotary inertia: 20.0501 on 16, 20.0499 on 32).
+    // 2.5e-4.
     let exact = 20.050_95;
     println!("flutter at P L^2 / E I = {beck:.5} against {exact}");
     assert_relative_eq!(beck, exact, max_relative = 5e-4);

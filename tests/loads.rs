@@ -713,6 +713,15 @@ fn analytic_and_difference_tangents_find_the_same_equilibrium() {
             ..
         })
     ));
+    // A load law that is not finite is named, not taken for an equilibrium the load steps
+    // could not reach.
+    spin.assembly_mut()
+        .set_distributed_load(Some(DistributedLoad::uniform(0.0, f64::NAN)));
+    let e = spin.assembly().static_equilibrium(&options).unwrap_err();
+    assert!(
+        matches!(e, Error::InvalidInput { field: "loads", .. }),
+        "{e}"
+    );
 }
 
 #[test]
@@ -1550,6 +1559,121 @@ fn distributed_loads_bend_and_stretch_the_cantilever_as_the_closed_forms_say() {
             );
             assert!((s.axial + fa).abs() < 1e-9 * n0 * l, "{label} {s:?} {fa}");
         }
+    }
+}
+
+/// The distributed load's moment about the hub, which the hub equation, the drive torque and
+/// the load's power read (the energy balance cannot see it: its share of the drive's power
+/// and of the load's cancel), against the closed form: a uniform load `(n, q)` on the
+/// Euler-Bernoulli cantilever at rest, held by the drive torque `-int ((r + x + u) q - v n) dx`
+/// at the static equilibrium, with `int u = n L^3 / 3 E A` and `int v = q L^5 / 20 E I` from
+/// the closed-form deflections (the elements' interpolation of `v` errs by a part in 1e4 of
+/// a correction itself some 1e-5 of the moment).
+#[test]
+fn the_drive_torque_holds_the_distributed_loads_moment() {
+    // On a hub of radius 0.7 m, whose lever the moment carries.
+    let mut beam = NumericBeam::new(NumericConfig {
+        params: BeamParams {
+            hub_radius: 0.7,
+            ..*cantilever(false, 0).params()
+        },
+        ..cantilever(false, 0).config().clone()
+    })
+    .unwrap();
+    let p = *beam.params();
+    let (l, r) = (p.length, p.hub_radius);
+    let (ei, ea) = (
+        p.youngs_modulus * p.second_moment,
+        p.youngs_modulus * p.area,
+    );
+    let (q0, n0) = (1e-5, 2e-3);
+    beam.assembly_mut()
+        .set_distributed_load(Some(DistributedLoad::uniform(n0, q0)));
+    let eq = beam
+        .assembly()
+        .static_equilibrium(&StaticOptions::default())
+        .unwrap();
+    let mut y = eq.q.clone();
+    y.extend(vec![0.0; eq.q.len()]);
+    let torque = beam.assembly().drive_torque(0.0, &y).unwrap();
+    let moment = q0 * (r * l + l * l / 2.0) + q0 * n0 * l.powi(3) / (3.0 * ea)
+        - n0 * q0 * l.powi(5) / (20.0 * ei);
+    println!(
+        "drive torque {torque:.12e} N m against {:.12e} (undeformed {:.12e})",
+        -moment,
+        -q0 * (r * l + l * l / 2.0)
+    );
+    let e = (torque + moment).abs() / moment;
+    assert!(e < 1e-9, "relative error {e:.1e}");
+}
+
+/// The transport terms of lumped masses (`R_p = m N^T J c`, which gives their Euler force
+/// `-alpha R_p`, their Coriolis coupling and a free hub's mass row), against the angular momentum
+/// of the mass alone: with the hub at rest and the state undeformed, a tip velocity `v'` adds
+/// `m (r + L) v'` to it, a point mass at `a` with the element's transverse shape value `N_v(a)`
+/// `m (r + a) N_v(a) v'`, and a tip body's section rate `psi'` adds `(m (r + L + d) d + J_b)
+/// psi'`, whatever the beam carries besides (the difference of the momenta with and without
+/// the mass).
+#[test]
+fn lumped_masses_carry_the_angular_momentum_of_their_velocity() {
+    let config = NumericConfig {
+        elements: 4,
+        params: BeamParams {
+            hub_radius: 0.7,
+            ..BeamParams::default()
+        },
+        ..NumericConfig::default()
+    };
+    let free = || NumericFreeBeam::new(config.clone(), FreeHub::new(0.5, no_torque)).unwrap();
+    let (r, l) = (config.params.hub_radius, config.params.length);
+    let o = 1 + 3 * config.elements;
+    // The tip node's coordinates [u, v, psi] are the last three of q.
+    let rate_state = |coordinate: usize, rate: f64| {
+        let mut y = vec![0.0; 2 * o];
+        y[o + 1 + coordinate] = rate;
+        y
+    };
+    let (tip_v, tip_psi) = (3 * config.elements - 2, 3 * config.elements - 1);
+    let bare = free();
+    let (m, d, jb) = (3.0, 0.4, 0.2);
+    let mut body = free();
+    body.assembly_mut()
+        .set_tip_body(TipBody {
+            mass: m,
+            rotary_inertia: jb,
+            offset: d,
+        })
+        .unwrap();
+    let added =
+        |beam: &NumericFreeBeam, y: &[f64]| beam.angular_momentum(y) - bare.angular_momentum(y);
+    let (v, psi) = (rate_state(tip_v, 1.3), rate_state(tip_psi, 0.7));
+    let cases = [
+        ("tip body, v'", added(&body, &v), m * (r + l + d) * 1.3),
+        (
+            "tip body, psi'",
+            added(&body, &psi),
+            (m * (r + l + d) * d + jb) * 0.7,
+        ),
+    ];
+    // A point mass at the node between elements 2 and 3 (a = L / 2) moves with that node.
+    let mut point = free();
+    point
+        .assembly_mut()
+        .set_point_masses(vec![PointMass::new(m, l / 2.0)])
+        .unwrap();
+    let mid_v = 3 * (config.elements / 2) - 2;
+    let mid = rate_state(mid_v, 1.3);
+    let cases = cases.into_iter().chain([(
+        "point mass, v'",
+        added(&point, &mid),
+        m * (r + l / 2.0) * 1.3,
+    )]);
+    for (what, got, expected) in cases {
+        println!("{what}: {got:.12e} against {expected:.12e}");
+        assert!(
+            (got - expected).abs() <= 1e-12 * expected.abs(),
+            "{what}: {got} against {expected}"
+        );
     }
 }
 

@@ -21,10 +21,11 @@
 //!   beam's closed form (within twice the rotary-inertia estimate); at 6 rad/s with a light hub
 //!   a run started in the first mode vibrates at its frequency (1e-7, 1.4e-8 measured).
 //! - The Campbell diagram follows modes by shape: without Coriolis the first axial mode crosses
-//!   the eighth bending mode near 36 rad/s, where the frequency order of the two swaps while
-//!   each track keeps its character; with Coriolis the axial mode and the seventh bending mode
-//!   veer near 56 rad/s and each track stays on its branch (continuous frequencies, the shapes'
-//!   characters exchanged smoothly).
+//!   the bending mode below it (the eighth, near 36 rad/s; checked within 30-42 rad/s), where
+//!   the frequency order of the two swaps while each track keeps its character; with Coriolis
+//!   the axial mode and the bending mode below it veer (the seventh, near 56 rad/s; checked:
+//!   a closest approach of 0.1 to 2 rad/s within 52-60 rad/s) and each track stays on its
+//!   branch (continuous frequencies, the shapes' characters exchanged smoothly).
 
 use approx::assert_relative_eq;
 use flexbeam::modal::{ModalOptions, Mode, ModeKind};

@@ -554,6 +554,62 @@ fn an_event_added_while_stepping_counts_from_there() {
     }
 }
 
+/// Crossings the sign change at a step's ends and regula falsi alone place badly, located to
+/// the last places of `t` on a step of length 1 (`y` constant, `g` a function of `t` only, so
+/// the interpolant plays no part): a function that reaches zero and rests there over an
+/// interval (found where it got there, 0.3, not where a sample landed on the plateau: 0.375),
+/// a flat crossing `(t - 0.3)^3` (regula falsi's points all fell on one side, and the
+/// location stopped after 100 of them 0.0375 late), a function that leaves a zero at the
+/// step's start to the wrong side and crosses back (no sign change at the step's ends: it was
+/// not seen), and two events at one time, one of them terminal, both reported whichever
+/// order they were given in (the one given after the terminal one was lost).
+#[test]
+fn events_on_plateaus_flat_crossings_zero_starts_and_ties_are_located() {
+    let o = Options {
+        initial_step: Some(1.0),
+        max_step: Some(1.0),
+        ..Options::default()
+    };
+    let run = |method: Method, events: Vec<Event<'static>>| {
+        integrate_with_events(method, &mut Decay { a: 0.0 }, 0.0, 10.0, &[1.0], &o, events).unwrap()
+    };
+    let plateau = |t: f64, _: &[f64]| {
+        if t < 0.3 {
+            t - 0.3
+        } else if t < 0.6 {
+            0.0
+        } else {
+            t - 0.6
+        }
+    };
+    for method in Method::ALL {
+        let single = |g: fn(f64, &[f64]) -> f64| {
+            let sol = run(
+                method,
+                vec![Event::new(g).direction(Direction::Rising).terminal()],
+            );
+            assert_eq!(sol.events.len(), 1, "{method}: {:?}", sol.events);
+            sol.events[0].t
+        };
+        for (what, g, at) in [
+            ("plateau", plateau as fn(f64, &[f64]) -> f64, 0.3),
+            ("flat crossing", |t, _| (t - 0.3).powi(3), 0.3),
+            ("zero start", |t, _| t * (t - 0.5), 0.5),
+        ] {
+            let t = single(g);
+            assert!((t - at).abs() < 1e-14, "{method}, {what}: {t}");
+        }
+        let stop = || Event::new(|t, _: &[f64]| t - 0.5).terminal();
+        let watch = || Event::new(|t, _: &[f64]| 2.0 * t - 1.0);
+        for events in [vec![stop(), watch()], vec![watch(), stop()]] {
+            let sol = run(method, events);
+            let hits: Vec<(usize, f64)> = sol.events.iter().map(|h| (h.index, h.t)).collect();
+            assert_eq!(hits, vec![(0, 0.5), (1, 0.5)], "{method}");
+            assert_eq!(*sol.t.last().unwrap(), 0.5, "{method}");
+        }
+    }
+}
+
 #[test]
 fn an_event_function_that_is_not_finite_is_an_error() {
     let y0 = Spiral::exact(0.0);
@@ -611,6 +667,9 @@ fn an_event_function_that_is_not_finite_is_an_error() {
     assert!(t_end > 0.5 && t_end <= 1.0, "{t_end}");
     assert_eq!(e.time(), Some(t_end));
     assert_eq!(e.stats(), Some(&partial.stats));
+    // The step at whose end the event was NaN is a failed one: the every-step output has a
+    // point per accepted step and the start.
+    assert_eq!(partial.t.len(), partial.stats.steps + 1);
     let mut sys = Spiral;
     let mut stepper = Stepper::new(Method::Radau5, &mut sys, 0.0, 10.0, &y0, &o).unwrap();
     for e in late() {

@@ -216,9 +216,17 @@ impl Sections {
         }
     }
 
-    /// The section at span coordinate `r` (clamped to the stations' range); an error if the
-    /// sections are not valid for the beam's length (see [`validate`](Self::validate)).
+    /// The section at span coordinate `r` (a taper's clamped to `[0, L]`, a table's to the
+    /// stations' range); an error if `r` is not finite or the sections are not valid for the
+    /// beam's length (see [`validate`](Self::validate)).
     pub fn at(&self, params: &BeamParams, r: f64) -> Result<Section, Error> {
+        if !r.is_finite() {
+            return Err(Error::InvalidParameter {
+                field: "r",
+                value: r,
+                reason: "a span coordinate must be finite",
+            });
+        }
         self.validate(params.length)?;
         let sec = self.at_valid(params, r);
         if let Sections::Function(_) = self {
@@ -231,7 +239,7 @@ impl Sections {
     fn at_valid(&self, params: &BeamParams, r: f64) -> Section {
         match self {
             Sections::Uniform => Section::of(params),
-            Sections::Linear { root, tip } => root.lerp(tip, r / params.length),
+            Sections::Linear { root, tip } => root.lerp(tip, (r / params.length).clamp(0.0, 1.0)),
             Sections::Function(f) => f(r),
             Sections::Stations(s) => {
                 let i = s.partition_point(|(ri, _)| *ri <= r).clamp(1, s.len() - 1);
@@ -462,6 +470,28 @@ mod tests {
             assert!(b.ei[1].abs() < 1e-12 * a.ei[0]);
             assert_relative_eq!(a.phi, b.phi, max_relative = 1e-14);
         }
+    }
+
+    /// Outside the span a taper is its end section (extrapolated, a taper to a tenth turned
+    /// negative beyond the tip), and a span coordinate that is not a number is an error.
+    #[test]
+    fn a_taper_read_outside_the_span_is_its_end_section() {
+        let p = params();
+        let root = Section::of(&p);
+        let tip = Section {
+            mass_per_length: 0.1 * root.mass_per_length,
+            ..root
+        };
+        let taper = Sections::Linear { root, tip };
+        let beyond = taper.at(&p, 1.2 * p.length).unwrap();
+        assert_relative_eq!(
+            beyond.mass_per_length,
+            tip.mass_per_length,
+            max_relative = 1e-15
+        );
+        let before = taper.at(&p, -0.5).unwrap();
+        assert_eq!(before.mass_per_length, root.mass_per_length);
+        assert!(taper.at(&p, f64::NAN).is_err());
     }
 
     #[test]

@@ -20,7 +20,8 @@
 //! The same reading of element `k`'s node-a equations gives the loads through node `k`
 //! ([`SectionLoads`]): what the inboard part of the beam applies to the outboard part, in
 //! equilibrium with the outboard part's inertia and applied loads, so under the static tip
-//! load `R_v = -P` and `R_psi = -P (L - x_k)` at every node.
+//! load `R_v = -P` and `R_psi = -P (r_hub + L - x_k)` at every node, `x_k` the node's distance
+//! from the hub axis ([`SectionLoads::x`]).
 
 use super::attachments::Attachments;
 use super::mesh::gather;

@@ -9,7 +9,9 @@
 //! its inertial force element by element, with the attachments' and applied loads' terms
 //! added; the loads are applied in steps of a load factor `lambda` from 0 to 1
 //! (`w^2`, gravity and the tip load scaled by `lambda`), each step started from the last
-//! converged shape, and halved when Newton's method does not converge.
+//! converged shape, halved when Newton's method does not converge and doubled again (up to
+//! the initial step) after two converged steps in a row, so that one hard stretch of the load
+//! path does not set the step for the rest of it.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -31,7 +33,8 @@ pub struct StaticOptions {
     /// The time at which a tip load's time law is evaluated (s).
     pub time: f64,
     /// Number of equal load steps to start with (1 to 1,000,000); a step whose Newton
-    /// iteration fails is halved.
+    /// iteration fails is halved, and a halved step is doubled again, up to this initial
+    /// step, after two converged steps in a row.
     pub load_steps: usize,
     /// Newton's method has converged when its step is at most `tolerance` times the largest
     /// coordinate (or the residual vanishes).
@@ -152,18 +155,45 @@ fn solve<P: StaticProblem>(
         load_steps: 0,
         residual: 0.0,
     };
-    let (mut lambda, mut step) = (0.0, 1.0 / options.load_steps as f64);
+    let initial_step = 1.0 / options.load_steps as f64;
+    let (mut lambda, mut step) = (0.0, initial_step);
+    // Converged steps since the last failure or growth.
+    let mut converged = 0;
+    let mut r = vec![0.0; out.q.len()];
     while lambda < 1.0 {
         let target = (lambda + step).min(1.0);
         out.load_steps += 1;
+        // From a converged shape the elastic and centrifugal forces are finite: a residual
+        // that is not is the loads' (a law returning NaN), which no smaller step mends.
+        problem.residual(target, &out.q, &mut r);
+        if let Some(i) = r.iter().position(|v| !v.is_finite()) {
+            return Err(Error::InvalidInput {
+                field: "loads",
+                reason: format!(
+                    "the static residual's entry {i} is {} at load factor {target} in a \
+                     converged shape: a tip or distributed load law or gravity is not finite \
+                     at t = {}",
+                    r[i], options.time
+                ),
+            });
+        }
         match newton(problem, options, target, &out.q) {
             Ok((q, iterations)) => {
                 out.iterations += iterations;
                 out.q = q;
                 lambda = target;
+                converged += 1;
+                // Two in a row, not one: the step that first converges after a halving is
+                // often just at the edge of what converges, and doubling it at once would
+                // fail again.
+                if converged == 2 && step < initial_step {
+                    step = (2.0 * step).min(initial_step);
+                    converged = 0;
+                }
             }
             Err((iterations, residual, singular)) => {
                 out.iterations += iterations;
+                converged = 0;
                 step *= 0.5;
                 // Singular from the unloaded state on: the problem, not the load, is at fault.
                 if step < MIN_LOAD_STEP && singular && lambda == 0.0 {
@@ -183,7 +213,6 @@ fn solve<P: StaticProblem>(
             }
         }
     }
-    let mut r = vec![0.0; out.q.len()];
     problem.residual(1.0, &out.q, &mut r);
     out.residual = largest(&r);
     Ok(out)
@@ -459,5 +488,69 @@ impl<K: HubKernel> FreeAssembly<K> {
         let mut y = Self::resting(x, w);
         self.torque_differences(options.time, &mut y, 0..o, |c, d| j[(0, c)] += d);
         j
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `r = atan(x - s(lambda))` with a load path `s` that is steep (slope 100) up to
+    /// `lambda = 0.1` and gentle (slope 1) after it. Newton's method on `atan` from `z0`
+    /// converges only for `|z0| < 1.39`, so a load step converges only where
+    /// `s(lambda + step) - s(lambda) < 1.39`: at most 0.0139 on the steep stretch, anything
+    /// after it.
+    struct SteepStart;
+
+    fn path(lambda: f64) -> f64 {
+        100.0 * lambda.min(0.1) + (lambda - 0.1).max(0.0)
+    }
+
+    impl StaticProblem for SteepStart {
+        const SINGULAR: &'static str = "none";
+        fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]) {
+            r[0] = (x[0] - path(lambda)).atan();
+        }
+        fn solve_tangent(&self, lambda: f64, x: &[f64], rhs: &mut [f64]) -> bool {
+            let z = x[0] - path(lambda);
+            rhs[0] *= 1.0 + z * z;
+            true
+        }
+    }
+
+    #[test]
+    fn a_halved_load_step_grows_again_past_the_hard_stretch() {
+        let options = StaticOptions {
+            tolerance: 1e-14,
+            ..Default::default()
+        };
+        let solved = solve(&SteepStart, vec![0.0], &options).expect("converges");
+        assert!((solved.q[0] - path(1.0)).abs() < 1e-12, "{:?}", solved);
+        // The steep stretch needs steps of 1/128 (1/64 moves s by 1.56), reached after seven
+        // halvings. Without growth all of the load would be applied in those steps, 128 of
+        // them; with it the steep tenth takes steps of 1/128 and attempts of 1/64 in turn,
+        // and past it the step doubles back to 1: 34 attempts in all, 135 without growth.
+        assert!(solved.load_steps <= 40, "{} load steps", solved.load_steps);
+    }
+
+    /// A load that is not finite is reported as such, not as an equilibrium that halving the
+    /// load step down to its floor could not find.
+    #[test]
+    fn a_load_that_is_not_finite_is_an_input_error() {
+        struct NanLoad;
+        impl StaticProblem for NanLoad {
+            const SINGULAR: &'static str = "none";
+            fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]) {
+                r[0] = x[0] - lambda * f64::NAN;
+            }
+            fn solve_tangent(&self, _: f64, _: &[f64], _: &mut [f64]) -> bool {
+                true
+            }
+        }
+        let e = solve(&NanLoad, vec![0.0], &StaticOptions::default()).unwrap_err();
+        assert!(
+            matches!(e, Error::InvalidInput { field: "loads", .. }),
+            "{e}"
+        );
     }
 }

@@ -22,7 +22,7 @@
 //!    (damping, a follower load, or a divergent linearisation such as model 1 beyond its first
 //!    bending frequency) the eigenvalues of the
 //!    real `A` come from the Francis QR iteration of [`crate::solvers`] and each wanted
-//!    eigenvector from two steps of inverse iteration on `A - lambda I`.
+//!    eigenvector from inverse iteration on `A - lambda I`.
 
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -159,11 +159,11 @@ fn general_pairs(a: &DMatrix<f64>, n: usize, s: &[f64]) -> Result<Vec<Eigenpair>
     // overdamped roots (stiffness-proportional damping on a fine mesh) real.
     let real =
         |v: &Complex<f64>| v.im.abs() <= REAL_TOLERANCE * v.norm() + 64.0 * f64::EPSILON * scale;
-    let mut chosen: Vec<Eigenpair> = values
-        .iter()
-        .filter(|v| v.im > 0.0 && !real(v))
-        .map(|&lambda| Ok((lambda, inverse_iteration(a, lambda, scale)?)))
-        .collect::<Result<_, Error>>()?;
+    let mut chosen: Vec<Eigenpair> = Vec::with_capacity(n);
+    for &lambda in values.iter().filter(|v| v.im > 0.0 && !real(v)) {
+        let v = inverse_iteration(a, lambda, scale, &chosen)?;
+        chosen.push((lambda, v));
+    }
     let mut reals: Vec<f64> = values.iter().filter(|v| real(v)).map(|v| v.re).collect();
     // Undamped divergence gives +-sigma, an overdamped mode two negative roots: either way the
     // pair's larger real part is the one that governs the response. The two roots of a mode
@@ -172,13 +172,12 @@ fn general_pairs(a: &DMatrix<f64>, n: usize, s: &[f64]) -> Result<Vec<Eigenpair>
     // own; pairing by size instead reported an overdamped mode's fast root where a divergent
     // mode's negative root lay between its two.
     reals.sort_by(|x, y| y.total_cmp(x));
-    let real_pairs: Vec<Eigenpair> = reals
-        .iter()
-        .map(|&re| {
-            let lambda = Complex::new(re, 0.0);
-            Ok((lambda, inverse_iteration(a, lambda, scale)?))
-        })
-        .collect::<Result<_, Error>>()?;
+    let mut real_pairs: Vec<Eigenpair> = Vec::with_capacity(reals.len());
+    for &re in &reals {
+        let lambda = Complex::new(re, 0.0);
+        let v = inverse_iteration(a, lambda, scale, &real_pairs)?;
+        real_pairs.push((lambda, v));
+    }
     let shapes: Vec<DVector<Complex<f64>>> = real_pairs
         .iter()
         .map(|(_, v)| DVector::from_fn(n, |i, _| v[i] / s[i]))
@@ -212,29 +211,58 @@ fn correlation(x: &DVector<Complex<f64>>, y: &DVector<Complex<f64>>) -> f64 {
     x.dotc(y).norm_sqr() / (xx * yy)
 }
 
-/// The eigenvector of `a` for the eigenvalue `lambda`, by inverse iteration with a shift
-/// perturbed by a rounding-size amount (so that `a - shift I` is invertible).
+/// The eigenvector of `a` for the eigenvalue `lambda`, by inverse iteration on
+/// `a - (lambda + delta) I` until the direction settles, `delta` a rounding-size offset that
+/// keeps the matrix invertible: relative to `lambda` itself, not to the largest root `scale`
+/// (an offset of `1e-10 scale` was as large as the gaps between the slow roots of a spectrum
+/// spanning ten decades, and left their vectors mixed). The vectors of `found` whose
+/// eigenvalues equal `lambda` to rounding are projected out at each step, so that a repeated
+/// eigenvalue gets independent vectors of its eigenspace (from one start vector and one
+/// shift, each copy converged to the same one).
 fn inverse_iteration(
     a: &DMatrix<f64>,
     lambda: Complex<f64>,
     scale: f64,
+    found: &[Eigenpair],
 ) -> Result<DVector<Complex<f64>>, Error> {
+    const MAX_ITERATIONS: usize = 10;
     let size = a.nrows();
-    let shift = lambda + Complex::new(1e-10 * scale.max(1.0), 0.0);
+    let floor = 16.0 * f64::EPSILON * if scale > 0.0 { scale } else { 1.0 };
+    let shift = lambda + Complex::new(1e-10 * lambda.norm() + floor, 0.0);
+    let same = 1e-8 * lambda.norm() + floor;
+    let twins: Vec<&DVector<Complex<f64>>> = found
+        .iter()
+        .filter(|(mu, _)| (mu - lambda).norm() <= same)
+        .map(|(_, v)| v)
+        .collect();
     let mut shifted = a.map(|v| Complex::new(v, 0.0));
     for i in 0..size {
         shifted[(i, i)] -= shift;
     }
     let lu = shifted.lu();
+    let singular = || Error::Singular {
+        what: "shifted state matrix of the linearised beam",
+        t: 0.0,
+        stats: Default::default(),
+    };
     let mut v = DVector::from_fn(size, |i, _| Complex::new(1.0 + (i as f64).sin(), 0.0));
-    for _ in 0..3 {
-        v = lu.solve(&v).ok_or(Error::Singular {
-            what: "shifted state matrix of the linearised beam",
-            t: 0.0,
-            stats: Default::default(),
-        })?;
-        let norm = v.norm();
-        v /= Complex::new(norm, 0.0);
+    for _ in 0..MAX_ITERATIONS {
+        let mut next = lu.solve(&v).ok_or_else(singular)?;
+        for u in &twins {
+            let along = u.dotc(&next);
+            next -= *u * along;
+        }
+        let norm = next.norm();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return Err(singular());
+        }
+        next /= Complex::new(norm, 0.0);
+        // Settled when the new direction is the old one to rounding.
+        let settled = 1.0 - v.dotc(&next).norm() / v.norm() <= 1e-14;
+        v = next;
+        if settled {
+            break;
+        }
     }
     Ok(v)
 }
@@ -313,7 +341,42 @@ mod tests {
             w * (1.0 - z * z).sqrt(),
             max_relative = 1e-6
         );
-        assert!(modes.iter().any(|mode| mode.kind == ModeKind::Overdamped));
+        // Each shape is its own: the slow vibration satisfies its equation, the overdamped
+        // mode (roots -1e-8 and -1e8 of the first coordinate) is the first coordinate.
+        let residual = |mode: &Mode| {
+            let l = mode.eigenvalue;
+            let [m, g, k] = [&m, &g, &k].map(complex);
+            ((m * (l * l) + g * l + k) * &mode.shape).norm()
+        };
+        assert!(residual(slow) < 1e-9, "residual {:e}", residual(slow));
+        assert!(slow.shape[0].norm() < 1e-9, "{}", slow.shape);
+        let overdamped = modes
+            .iter()
+            .find(|mode| mode.kind == ModeKind::Overdamped)
+            .expect("the overdamped mode");
+        assert!(overdamped.shape[1].norm() < 1e-9, "{}", overdamped.shape);
+        assert_relative_eq!(overdamped.eigenvalue.re, -1e-8, max_relative = 1e-6);
+    }
+
+    /// Two identical coordinates: each eigenvalue is double, and the two modes must span its
+    /// eigenspace. Every copy of an eigenvalue converged to one vector (the same start and
+    /// shift), so a damped pair came out twice with one shape, and the overdamped pair's
+    /// shapes, identical, joined -1 with -1 and reported the fast root -100 for a mode.
+    #[test]
+    fn a_repeated_eigenvalue_gets_independent_shapes() {
+        let m = DMatrix::identity(2, 2);
+        let mac = |x: &DVector<Complex<f64>>, y: &DVector<Complex<f64>>| correlation(x, y);
+        let damped = quadratic_modes(&m, &(&m * 0.1), &m, |_| false).unwrap();
+        for mode in &damped {
+            assert_relative_eq!(mode.eigenvalue.re, -0.05, max_relative = 1e-12);
+        }
+        assert!(mac(&damped[0].shape, &damped[1].shape) < 1e-12);
+        let overdamped = quadratic_modes(&m, &(&m * 101.0), &(&m * 100.0), |_| false).unwrap();
+        for mode in &overdamped {
+            assert_eq!(mode.kind, ModeKind::Overdamped);
+            assert_relative_eq!(mode.eigenvalue.re, -1.0, max_relative = 1e-12);
+        }
+        assert!(mac(&overdamped[0].shape, &overdamped[1].shape) < 1e-12);
     }
 
     /// An overdamped coordinate (roots -100 and -1) beside a divergent one (10 and -12): each
@@ -474,5 +537,7 @@ mod tests {
         g[(0, 1)] = f64::NAN;
         assert!(quadratic_modes(&m, &g, &k, |_| false).is_err());
         assert!(quadratic_modes(&(-&m), &DMatrix::zeros(2, 2), &k, |_| false).is_err());
+        let empty = DMatrix::<f64>::zeros(0, 0);
+        assert!(quadratic_modes(&empty, &empty, &empty, |_| false).is_err());
     }
 }

@@ -59,7 +59,9 @@ pub struct Mode {
 
 impl Mode {
     /// The damping ratio `-Re lambda / |lambda|` (zero for an undamped vibration, and for a
-    /// zero root, a rigid-body mode).
+    /// zero root, a rigid-body mode). For an overdamped mode, whose governing root is real,
+    /// it is 1 whatever the damping beyond critical: its size is in the root itself (the
+    /// slower of the mode's two decay rates).
     pub fn damping_ratio(&self) -> f64 {
         let size = self.eigenvalue.norm();
         if size == 0.0 {

@@ -56,7 +56,8 @@ pub struct NumericConfig {
     /// `true`, as in the paper's models 2 and 3). With Timoshenko elements fine enough to
     /// represent the foreshortening, `u_x,x` turns compressive and this term makes model 3's
     /// energy unbounded below: the benchmark breaks down from about 64 elements (every solver
-    /// stalls at t = 5.53 s). `false` leaves it out, a diagnostic variant that then converges
+    /// stalls near t = 5.5 s: the 64-element row of the report's stability matrix, `cargo run
+    /// --release --example paper`). `false` leaves it out, a diagnostic variant that then converges
     /// like the Euler-Bernoulli model.
     pub shear_geometric: bool,
     /// Take every element's strains in the frame of its own chord (co-rotational, see

@@ -56,6 +56,12 @@ pub fn modes(beam: &NumericBeam, omega: f64) -> Result<Vec<Mode>, Error> {
 /// free hub's `[theta, q]`, for which [`Linearization::modes`](crate::modal::Linearization::modes)
 /// knows the offset).
 pub fn generalized_modes(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Result<Vec<Mode>, Error> {
+    if k.is_empty() {
+        return Err(Error::InvalidInput {
+            field: "k",
+            reason: "is empty: a system without coordinates has no modes".into(),
+        });
+    }
     if !k.is_square() || k.shape() != m.shape() {
         return Err(Error::InvalidInput {
             field: "k",

@@ -171,8 +171,19 @@ fn hqr(h: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) -> bool {
             if q >= 0.0 {
                 let z = p + if p >= 0.0 { z } else { -z };
                 let second = if z != 0.0 { x - w / z } else { x + z };
-                out.push(Complex::new(x + z, 0.0));
-                out.push(Complex::new(second, 0.0));
+                // Of the two roots the smaller in size can lose all its digits to
+                // cancellation in `x + z` or `x - w / z` (the block [[0, 1], [-1, -1e8]]
+                // gave 0 for -1e-8); it is taken from the product of the roots, the block's
+                // determinant, instead.
+                let (big, small) = if (x + z).abs() >= second.abs() {
+                    (x + z, second)
+                } else {
+                    (second, x + z)
+                };
+                let det = x * (y + shift) - w;
+                let small = if big != 0.0 { det / big } else { small };
+                out.push(Complex::new(big, 0.0));
+                out.push(Complex::new(small, 0.0));
             } else {
                 out.push(Complex::new(x + p, z));
                 out.push(Complex::new(x + p, -z));

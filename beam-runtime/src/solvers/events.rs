@@ -19,7 +19,11 @@
 //! rules that out. A step whose ends do show a change is sampled in eight equal parts on its
 //! interpolant and every part with a crossing is located, so that of three crossings within
 //! one step the first is found, not whichever the bracket converges to (and the others, where
-//! they lie in other parts). A value that is not finite (NaN, infinite) at the initial point, at a step's
+//! they lie in other parts); so is a step that starts at an exact zero, which shows no sign
+//! change whatever `g` does within it. A crossing is where `g` first reaches its new sign or
+//! zero (of a function resting at zero over an interval, the interval's start), located with
+//! a bisection forced wherever regula falsi keeps to one side (a flat crossing). Crossings at
+//! the time of a terminal one are all reported, in the order the events were given. A value that is not finite (NaN, infinite) at the initial point, at a step's
 //! end or during the location is an error ([`Error::InvalidInput`] naming the event), not a
 //! crossing that never happens.
 
@@ -153,7 +157,10 @@ impl<'a> Events<'a> {
             let g_old = e.last;
             e.last = g_new;
             let (rising, falling) = sign_change(g_old, g_new);
-            if !(rising || falling) {
+            // A zero at the step's start shows no sign change whatever the step does; a
+            // function leaving zero to the wrong side and crossing back (`t (t - 1)` from
+            // `t = 0`) is caught by sampling that step.
+            if !(rising || falling) && g_old != 0.0 {
                 continue;
             }
             // A change of sign over the step: each part of the step with a crossing in the
@@ -176,18 +183,25 @@ impl<'a> Events<'a> {
         }
         self.found
             .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        // Up to the first terminal crossing, and every other one at the same time (which
+        // then does not depend on the order the events were given in).
+        let end = self
+            .found
+            .iter()
+            .find(|&&(_, index)| self.list[index].terminal)
+            .map(|&(t, _)| t);
         for &(t, index) in &self.found {
+            if end.is_some_and(|end| t > end) {
+                break;
+            }
             interp(t, &mut self.buf);
             self.hits.push(EventHit {
                 index,
                 t,
                 y: self.buf.clone(),
             });
-            if self.list[index].terminal {
-                return Ok(Some(t));
-            }
         }
-        Ok(None)
+        Ok(end)
     }
 }
 
@@ -224,35 +238,52 @@ fn locate(
     (mut ta, mut ga): (f64, f64),
     (mut tb, mut gb): (f64, f64),
 ) -> Result<f64, Error> {
-    // Which side the crossing has reached: the sign of `g` after it.
+    // Which side the crossing has reached: the sign of `g` after it. A zero is after it, and
+    // the bracket keeps narrowing on it: the crossing is where `g` first reaches zero, not
+    // the zero a sample happened to land on (of a function resting at zero over an
+    // interval, the interval's start).
     let after = |g: f64, ga0: f64| if ga0 < 0.0 { g >= 0.0 } else { g <= 0.0 };
     let ga0 = ga;
-    let mut side = 0i8;
-    for _ in 0..100 {
-        if tb - ta <= 4.0 * f64::EPSILON * ta.abs().max(tb.abs()) || gb == 0.0 {
+    // The side the last point fell on (-1 before the crossing, 1 after it), and how many
+    // points in a row fell on it.
+    let (mut side, mut run) = (0i8, 0);
+    // Each bisection halves the bracket, and at least every fourth point is one: 4 x 53
+    // iterations reach the last place of `t`.
+    for _ in 0..250 {
+        if tb - ta <= 4.0 * f64::EPSILON * ta.abs().max(tb.abs()) {
             break;
         }
         let mut t = tb - gb * (tb - ta) / (gb - ga);
-        if !(t > ta && t < tb) {
+        // Regula falsi whose points keep falling on one side, Illinois's halving of the far
+        // end's value included (a flat crossing, `(t - c)^3`, where it moves that end too
+        // slowly), or a secant point outside the bracket (`g` zero at the far end):
+        // bisection.
+        let bisect = run >= 3 || !(t > ta && t < tb);
+        if bisect {
             t = 0.5 * (ta + tb);
         }
         interp(t, buf);
         let g = finite((e.g)(t, buf), index, t)?;
-        if after(g, ga0) {
+        let now = if after(g, ga0) { 1 } else { -1 };
+        run = match (bisect, now == side) {
+            (true, _) => 0,
+            (false, true) => run + 1,
+            (false, false) => 1,
+        };
+        if now == 1 {
             tb = t;
             gb = g;
             if side == 1 {
                 ga *= 0.5;
             }
-            side = 1;
         } else {
             ta = t;
             ga = g;
             if side == -1 {
                 gb *= 0.5;
             }
-            side = -1;
         }
+        side = now;
     }
     Ok(tb)
 }

@@ -450,7 +450,13 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
                     Ok(())
                 }
                 Ok(None) => Ok(()),
-                Err(e) => Err(e),
+                Err(e) => {
+                    // The run ends at the step's start, without the step the method had
+                    // accepted: it counts as a failed one, as its work was spent.
+                    self.p.stats.steps -= 1;
+                    self.p.stats.failed += 1;
+                    Err(e)
+                }
             };
         }
         match result {
