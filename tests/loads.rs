@@ -275,9 +275,11 @@ fn generated_and_numeric_free_hubs_agree_with_every_attachment() {
 }
 
 /// Mass-proportional damping acts on the tip body as on the beam: the tip section passes the
-/// body its inertia and its damping, `M_b (q''_tip + a q'_tip)` (non-rotating frame, no
-/// gravity, a deformed and moving state), with `M_b` the body's mass matrix on the tip node's
-/// `(u, v, psi)`.
+/// body its inertia and its damping, `M_b(psi) q''_tip - m d psi'^2 (cos psi, sin psi, 0) +
+/// a M_b(0) q'_tip` (non-rotating frame, no gravity, a deformed and moving state), with `M_b`
+/// the body's mass matrix on the tip node's `(u, v, psi)`, whose lever turns with the tip
+/// (`m d (-sin psi, cos psi)` between `psi` and `u`, `v`), the lever's centripetal
+/// acceleration, and Rayleigh's `a M` at the undeformed tip.
 #[test]
 fn the_tip_section_passes_the_tip_body_its_inertia_and_its_damping() {
     let a_coef = 0.3;
@@ -312,13 +314,20 @@ fn the_tip_section_passes_the_tip_body_its_inertia_and_its_damping() {
         .last()
         .unwrap();
     let mb = BODY.mass_matrix();
-    // The tip node's `q'` in `y`, its `q''` in `yd` (`n` the state size, even).
+    // The tip node's `q` and `q'` in `y`, its `q''` in `yd` (`n` the state size, even).
     let o = n - 3;
+    let (psi, rate) = (y[n / 2 - 1], y[n - 1]);
+    let (m, d) = (BODY.mass, BODY.offset);
+    let mut turned = mb;
+    (turned[0][2], turned[1][2]) = (-m * d * psi.sin(), m * d * psi.cos());
+    (turned[2][0], turned[2][1]) = (turned[0][2], turned[1][2]);
+    let centripetal = [psi.cos(), psi.sin(), 0.0].map(|c| -m * d * rate * rate * c);
     let passed: Vec<f64> = (0..3)
         .map(|i| {
-            (0..3)
-                .map(|j| mb[i][j] * (yd[o + j] + a_coef * y[o + j]))
-                .sum()
+            centripetal[i]
+                + (0..3)
+                    .map(|j| turned[i][j] * yd[o + j] + a_coef * mb[i][j] * y[o + j])
+                    .sum::<f64>()
         })
         .collect();
     let got = [tip.axial, tip.shear, tip.moment];

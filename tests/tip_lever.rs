@@ -11,7 +11,10 @@
 //! turned only to first order, `(0, d psi)`, the body's centrifugal stiffness on `psi` was
 //! `-w^2 m d^2` instead, and gravity gave it none: measured on this scene, the first frequency
 //! at 6 rad/s came out 2.847 rad/s against the segment's 3.363 (15 % low), and the static tip
-//! deflection 0.9016 m against 0.8731 m (3.3 % high).
+//! deflection 0.9016 m against 0.8731 m (3.3 % high). The segment's end also moves with the
+//! exact velocity of the turned lever, `d psi' (-sin psi, cos psi)`: with the lever's velocity
+//! kept linear, `(0, d psi')`, the frequencies about a tip turned by 1 rad were up to 12 % off,
+//! and a swing to 0.7 rad drifted by 2.4e-2 rad in a second.
 //!
 //! The segment is 1e3 times stiffer than the beam: its compliance and the rounding of its
 //! stiffness leave gaps of at most 1.3e-5 (printed with `--nocapture`; 8e-5 at 1e2 times, and
@@ -290,4 +293,106 @@ fn a_free_hub_with_the_lever_conserves_energy_and_angular_momentum() {
             assert!(dh < 1e-6, "angular momentum drift {dh:e}");
         }
     }
+}
+
+/// About a tip turned by an end moment, the lever's velocity is `d psi' (-sin psi*, cos psi*)`:
+/// the body's mass matrix turns with the tip. Before it did (the lever's velocity kept at
+/// `(0, d psi')`), the first three bending frequencies about a tip turned by 1 rad were off
+/// the segment's by 7.9e-3, 1.2e-1 and 2.6e-2 (3.2e-4, 5.8e-3 and 2.7e-3 at 0.2 rad).
+#[test]
+fn a_turned_lever_has_the_stiff_segments_frequencies() {
+    let ei = Section::of(&BeamParams::default()).bending_stiffness;
+    for psi in [0.2, 1.0] {
+        let (mut body, mut segment) = (with_body(), with_segment());
+        // A couple at the tip: carried through the stiff segment unchanged, so both bend alike.
+        let load = TipLoad::constant(0.0, 0.0, ei * psi / LENGTH);
+        body.assembly_mut()
+            .set_tip_load(Some(load.clone()))
+            .unwrap();
+        segment.assembly_mut().set_tip_load(Some(load)).unwrap();
+        let options = StaticOptions {
+            load_steps: 8,
+            ..StaticOptions::default()
+        };
+        let plain = ModalOptions {
+            coriolis: false,
+            damping: false,
+        };
+        let bending = |beam: &NumericBeam| -> Vec<f64> {
+            beam.assembly()
+                .equilibrium_modes(&options, plain)
+                .unwrap()
+                .iter()
+                .filter(|m| m.axial_fraction < 0.5)
+                .take(3)
+                .map(|m| m.frequency)
+                .collect()
+        };
+        let turned = body.assembly().static_equilibrium(&options).unwrap().q;
+        let (a, b) = (bending(&body), bending(&segment));
+        for (k, (a, b)) in a.iter().zip(&b).enumerate() {
+            let gap = (a - b).abs() / b;
+            println!(
+                "tip turned {:.4} rad: mode {k} body {a:.6} segment {b:.6} rad/s, gap {gap:.1e}",
+                turned[turned.len() - 1]
+            );
+            assert!(gap < 5e-5, "psi {psi}, mode {k}: {a} against {b} rad/s");
+        }
+    }
+}
+
+/// Thrown from the undeformed shape with the rates of a rigid-body-like swing, the tip turns
+/// by more than 0.6 rad and the lever's velocity with it, with the centripetal
+/// `m d psi'^2 (cos psi, sin psi)` of its turning: the tip's motion follows the stiff
+/// segment's, whose lever is thrown with the rates of a rigid lever (so that its own stiff
+/// modes stay quiet).
+#[test]
+fn a_thrown_lever_swings_as_the_stiff_segment() {
+    // v' = V (x / L)^2 and psi' = 2 V x / L^2 along the beam, V at the tip.
+    let speed = 12.0;
+    let rates = |elements: usize| -> Vec<f64> {
+        let mut qd = vec![0.0; 3 * elements];
+        for node in 1..=10 {
+            let x = node as f64;
+            qd[3 * (node - 1) + 1] = speed * (x / LENGTH).powi(2);
+            qd[3 * (node - 1) + 2] = 2.0 * speed * x / (LENGTH * LENGTH);
+        }
+        if elements == 11 {
+            // The segment's end moves with the lever: v' + d psi', psi'.
+            let psi = 2.0 * speed / LENGTH;
+            qd[31] = speed + LEVER * psi;
+            qd[32] = psi;
+        }
+        qd
+    };
+    let tip_history = |mut beam: NumericBeam, elements: usize| -> Vec<[f64; 3]> {
+        let mut y0 = vec![0.0; 3 * elements];
+        y0.extend(rates(elements));
+        let run = beam
+            .simulator()
+            .solver(Method::Radau5)
+            .rtol(1e-7)
+            .atol(1e-9)
+            .output_step(0.01)
+            .initial_state(y0)
+            .run(0.0..=1.0)
+            .unwrap();
+        run.states().iter().map(|y| [y[27], y[28], y[29]]).collect()
+    };
+    let (body, segment) = (
+        tip_history(with_body(), 10),
+        tip_history(with_segment(), 11),
+    );
+    let swing = segment.iter().fold(0.0f64, |m, s| m.max(s[2].abs()));
+    let worst = body
+        .iter()
+        .zip(&segment)
+        .map(|(a, b)| [(a[1] - b[1]).abs() / LENGTH, (a[2] - b[2]).abs()])
+        .fold([0.0f64; 2], |m, d| [m[0].max(d[0]), m[1].max(d[1])]);
+    println!(
+        "tip rotation up to {swing:.3} rad; largest gaps: v {:.1e} L, psi {:.1e} rad",
+        worst[0], worst[1]
+    );
+    assert!(swing > 0.6, "{swing}");
+    assert!(worst[0] < 1e-4 && worst[1] < 1e-4, "{worst:?}");
 }

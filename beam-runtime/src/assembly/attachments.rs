@@ -19,13 +19,15 @@
 //!
 //! the structure of an element's kinetic energy, so its force, Jacobian and hub terms are those
 //! of an element: `f_b = w^2 S_b - alpha R_b - 2 w G_b z'` with `S_b = 1/2 dm_tt,b/dz` and the
-//! skew `G_b = m B^T J B`. Every undifferentiated occurrence of the centre (`m_tt,b`, `S_b`,
-//! `R_b`, gravity) takes the lever turned exactly, `c = s_c + d (cos psi - 1, sin psi - psi)`,
-//! and only its velocity stays linear: the foreshortening gives a spinning lever the restoring
-//! moment of a centrifugal pendulum, which the linear turn reverses, and `T_b` stays a square
-//! (FORMULATION.md §4; `tests/tip_lever.rs`). `R_b` then depends on `psi` beyond `G_b z`,
-//! which adds `-w (r psi' - e3 r . z')` to the force and `-(r . z') psi'` to the hub equation,
-//! `r = m B^T J delta'`.
+//! skew `G_b = m B^T J B`. With a lever, the centre is turned exactly, `c = s_c + delta(psi)`,
+//! `delta = d (cos psi - 1, sin psi - psi)`, in its position and in its velocity `C z'`,
+//! `C = B + delta' e3^T`: the foreshortening gives a spinning lever the restoring moment of a
+//! centrifugal pendulum, which the linear turn reverses, and about a turned tip the lever's
+//! velocity turns with it. The mass `m C^T C` then depends on `psi` (a state-dependent mass:
+//! the constant `M_b` plus [`Attachments::add_lever_mass`]), the force is the body's
+//! acceleration `m C^T (w^2 c - alpha J c - 2 w J C z' - delta'' psi'^2)`, with the lever's
+//! centripetal term, and the hub equation gets its moment; `T_b` stays a square
+//! (FORMULATION.md §4; `tests/tip_lever.rs`).
 //!
 //! **Point masses.** A mass `m` on the neutral axis at element coordinate `xi` of its element
 //! moves as `s = (x + Nx0(xi) e, Ny(xi) e)` with the element's shape functions. Its kinetic
@@ -70,9 +72,8 @@ pub struct TipBody {
     /// Rotary inertia `J_b` about the body's centre (kg m^2), finite and non-negative.
     pub rotary_inertia: f64,
     /// Distance `d` of the body's centre beyond the tip along the beam axis (m), finite. The
-    /// lever turns with the tip section: exactly in the body's position (its centrifugal,
-    /// transport and gravity terms), to first order in its velocity (its constant mass
-    /// matrix).
+    /// lever turns exactly with the tip section, in the body's position and in its velocity:
+    /// with a lever the mass matrix turns with the tip (a state-dependent mass).
     pub offset: f64,
 }
 
@@ -101,7 +102,9 @@ impl TipBody {
         self.mass == 0.0 && self.rotary_inertia == 0.0
     }
 
-    /// The body's mass matrix `M_b = m B^T B + J_b e3 e3^T` on the tip node's `[u, v, psi]`.
+    /// The body's mass matrix `M_b = m B^T B + J_b e3 e3^T` on the tip node's `[u, v, psi]`
+    /// at the undeformed tip; turned by `psi`, the lever's entries between `psi` and `u`, `v`
+    /// are `m d (-sin psi, cos psi)` (FORMULATION.md §4, "Tip body").
     pub fn mass_matrix(&self) -> [[f64; 3]; 3] {
         let (m, d) = (self.mass, self.offset);
         [
@@ -188,7 +191,8 @@ impl PointMass {
 
 /// A mass lumped at a point that moves with one element's coordinates, `s = (x0 + nx . e,
 /// ny . e)`: a point mass on the axis or the tip body's centre. Its kinetic energy
-/// `1/2 m |s' + w J s|^2` has an element's structure with `m N^T N` for `rho N^T N`.
+/// `1/2 m |s' + w J s|^2` has an element's structure with `m N^T N` for `rho N^T N`; the tip
+/// body's centre turns exactly with the tip, `c = s + delta(psi)` moving with `C = dc/de`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Point {
     element: usize,
@@ -197,9 +201,9 @@ struct Point {
     x0: f64,
     nx: [f64; 6],
     ny: [f64; 6],
-    /// The tip body's lever `d` from the tip node (0 for a point mass): its centrifugal,
-    /// transport and gravity terms see it turned exactly by the tip rotation, entry 5 of the
-    /// element's coordinates (see [`Point::lever_turn`]).
+    /// The tip body's lever `d` from the tip node (0 for a point mass), turned exactly by the
+    /// tip rotation, entry 5 of the element's coordinates (see [`Point::lever_turn`]), in
+    /// every term.
     lever: f64,
     /// Whether it is part of its element for the section loads (a point mass) or an outboard
     /// body on the tip node (the tip body).
@@ -213,24 +217,43 @@ impl Point {
     }
 
     /// The lever's exact turn less its linearised one, `delta = d (cos psi - 1, sin psi - psi)`,
-    /// with its first and second derivatives in the tip rotation `psi` (all zero without a
-    /// lever). The linear `B z` turns the lever `d` by `(0, d psi)` and misses its
-    /// foreshortening `-d psi^2 / 2`, of the order of the terms geometric stiffening keeps: in
-    /// the centrifugal potential `-w^2 m |s|^2 / 2` it gives the restoring moment
-    /// `w^2 m d (x_tip + u) psi` of a centrifugal pendulum, which the linear turn turns into a
-    /// softening `-w^2 m d^2 psi`. The centre's velocity keeps the linear turn `B z'`: the
-    /// difference is of third order.
-    fn lever_turn(&self, e: &[f64; 6]) -> [[f64; 2]; 3] {
+    /// with its first three derivatives in the tip rotation `psi` (all zero without a lever).
+    /// The linear `B z` turns the lever `d` by `(0, d psi)` and misses its foreshortening
+    /// `-d psi^2 / 2`, of the order of the terms geometric stiffening keeps: in the centrifugal
+    /// potential `-w^2 m |s|^2 / 2` it gives the restoring moment `w^2 m d (x_tip + u) psi` of
+    /// a centrifugal pendulum, which the linear turn turns into a softening `-w^2 m d^2 psi`;
+    /// in the velocity, about a tip turned by `psi*`, it is of first order (the lever's
+    /// velocity is `d psi' (-sin psi*, cos psi*)`, not `(0, d psi')`).
+    fn lever_turn(&self, e: &[f64; 6]) -> [[f64; 2]; 4] {
         let d = self.lever;
         if d == 0.0 {
-            return [[0.0; 2]; 3];
+            return [[0.0; 2]; 4];
         }
         let (sin, cos) = e[5].sin_cos();
         [
             [d * (cos - 1.0), d * (sin - e[5])],
             [-d * sin, d * (cos - 1.0)],
             [-d * cos, -d * sin],
+            [d * sin, -d * cos],
         ]
+    }
+
+    /// The columns of `C = dc/de`, the centre's velocity per coordinate rate (`c' = C e'`):
+    /// `N`'s, the tip rotation's with the lever turned exactly, `(0, d) + delta'`.
+    fn columns(&self, e: &[f64; 6]) -> [[f64; 2]; 6] {
+        let mut c: [[f64; 2]; 6] = std::array::from_fn(|a| [self.nx[a], self.ny[a]]);
+        if self.lever != 0.0 {
+            let [_, dd, _, _] = self.lever_turn(e);
+            c[5][0] += dd[0];
+            c[5][1] += dd[1];
+        }
+        c
+    }
+
+    /// The centre's velocity `c' = C e'`.
+    fn velocity(&self, e: &[f64; 6], d: &[f64; 6]) -> [f64; 2] {
+        let c = self.columns(e);
+        [0, 1].map(|i| (0..6).map(|a| c[a][i] * d[a]).sum::<f64>())
     }
 
     /// The centre with the lever turned exactly, `s + delta`: what the centrifugal potential
@@ -240,7 +263,7 @@ impl Point {
         if self.lever == 0.0 {
             return s;
         }
-        let [delta, _, _] = self.lever_turn(e);
+        let [delta, ..] = self.lever_turn(e);
         [s[0] + delta[0], s[1] + delta[1]]
     }
 
@@ -249,7 +272,7 @@ impl Point {
     fn turned_nt(&self, e: &[f64; 6], v: [f64; 2]) -> [f64; 6] {
         let mut out = self.nt(v);
         if self.lever != 0.0 {
-            let [_, dd, _] = self.lever_turn(e);
+            let [_, dd, ..] = self.lever_turn(e);
             out[5] += self.mass * (dd[0] * v[0] + dd[1] * v[1]);
         }
         out
@@ -267,7 +290,7 @@ impl Point {
         let mut block = self.mass_block();
         if self.lever != 0.0 {
             let s = self.turned_position(e);
-            let [_, dd, d2] = self.lever_turn(e);
+            let [_, dd, d2, _] = self.lever_turn(e);
             let row = self.nt(dd);
             for a in 0..6 {
                 block[a][5] += row[a];
@@ -286,14 +309,9 @@ impl Point {
         if self.lever == 0.0 {
             return [0.0; 3];
         }
-        let [delta, dd, d2] = self.lever_turn(e);
+        let [delta, dd, d2, _] = self.lever_turn(e);
         let dot = |v: [f64; 2]| self.mass * (g[0] * v[0] + g[1] * v[1]);
         [-dot(delta), dot(dd), dot(d2)]
-    }
-
-    /// `N e'`.
-    fn velocity(&self, d: &[f64; 6]) -> [f64; 2] {
-        [dot6(&self.nx, d), dot6(&self.ny, d)]
     }
 
     /// `m N^T v` for a floating-frame vector `v`.
@@ -301,76 +319,109 @@ impl Point {
         std::array::from_fn(|a| self.mass * (self.nx[a] * v[0] + self.ny[a] * v[1]))
     }
 
-    /// `m N^T N`: the mass block (also `dS/de` of a point without a lever).
+    /// `m N^T N`: the mass block at the undeformed lever (also `dS/de` of a point without a
+    /// lever), the constant part of [`mass_block_at`](Self::mass_block_at).
     fn mass_block(&self) -> Block6 {
         std::array::from_fn(|a| self.nt([self.nx[a], self.ny[a]]))
     }
 
-    /// `G = m N^T J N`, skew.
-    fn gyroscopic(&self) -> Block6 {
+    /// `m C^T C`, the mass block with the lever turned exactly (`m N^T N` without a lever).
+    fn mass_block_at(&self, e: &[f64; 6]) -> Block6 {
+        let c = self.columns(e);
         std::array::from_fn(|a| {
-            std::array::from_fn(|b| self.mass * (self.ny[a] * self.nx[b] - self.nx[a] * self.ny[b]))
+            std::array::from_fn(|b| self.mass * (c[a][0] * c[b][0] + c[a][1] * c[b][1]))
         })
     }
 
-    /// The transport term with the lever turned exactly: `R_p = m N^T J c` (the coefficient
-    /// of `w` in the kinetic energy `1/2 m |N e' + w J c|^2`, `c` the turned centre), and
-    /// `r = m N^T J delta'` and `dr/dpsi = m N^T J delta''`, the lever's share of
-    /// `dR_p/de = G + r e5^T`. Taking `c` here as in `m_tt` keeps the body's kinetic energy a
-    /// square, so that it adds nothing negative to a free hub's effective inertia; with the
-    /// linear centre here and the turned one in `m_tt` it took about `m d (x_tip + d) psi^2`
-    /// from it.
-    fn transport(&self, e: &[f64; 6]) -> ([f64; 6], [f64; 6], [f64; 6]) {
+    /// `G = m C^T J C`, skew (`m N^T J N` without a lever).
+    fn gyroscopic(&self, e: &[f64; 6]) -> Block6 {
+        let c = self.columns(e);
+        std::array::from_fn(|a| {
+            std::array::from_fn(|b| self.mass * (c[a][1] * c[b][0] - c[a][0] * c[b][1]))
+        })
+    }
+
+    /// The transport term `R_p = m C^T J c`: the coefficient of `w` in the kinetic energy
+    /// `1/2 m |C e' + w J c|^2`, `c` the turned centre and `C` its exact velocity map.
+    fn transport(&self, e: &[f64; 6]) -> [f64; 6] {
         let c = self.turned_position(e);
-        let [_, dd, d2] = self.lever_turn(e);
-        let turn = |v: [f64; 2]| self.nt([-v[1], v[0]]);
-        (turn(c), turn(dd), turn(d2))
+        self.turned_nt(e, [-c[1], c[0]])
     }
 
-    /// The inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')` at `(e, e')`. With a lever,
-    /// `w^2 S - alpha R_p - 2 w G e' - w (r psi' - e5 r . e')` of the kinetic energy with the
-    /// turned centre (see [`transport`](Self::transport)): the last term is the antisymmetric
-    /// part of `w dR_p/de e'` beyond `G`.
-    fn inertial(&self, (w, alpha): (f64, f64), e: &[f64; 6], d: &[f64; 6]) -> [f64; 6] {
-        let (s, v) = (self.position(e), self.velocity(d));
-        if self.lever != 0.0 {
-            let c = self.centrifugal(e);
-            let (rp, r, _) = self.transport(e);
-            let coriolis = self.nt([2.0 * w * v[1], -2.0 * w * v[0]]);
-            let r_dot = dot6(&r, d);
-            return std::array::from_fn(|a| {
-                let twist = r[a] * d[5] - if a == 5 { r_dot } else { 0.0 };
-                w * w * c[a] - alpha * rp[a] + coriolis[a] - w * twist
-            });
-        }
-        self.nt([
-            w * w * s[0] + alpha * s[1] + 2.0 * w * v[1],
-            w * w * s[1] - alpha * s[0] - 2.0 * w * v[0],
-        ])
+    /// The bracket `X = w^2 c - alpha J c - 2 w J c' - delta'' psi'^2` of the inertial force
+    /// `m C^T X`.
+    fn acceleration_terms(&self, (w, alpha): (f64, f64), e: &[f64; 6], d: &[f64; 6]) -> [f64; 2] {
+        let c = self.turned_position(e);
+        let v = self.velocity(e, d);
+        let [_, _, d2, _] = self.lever_turn(e);
+        let spin = d[5] * d[5];
+        [
+            w * w * c[0] + alpha * c[1] + 2.0 * w * v[1] - d2[0] * spin,
+            w * w * c[1] - alpha * c[0] - 2.0 * w * v[0] - d2[1] * spin,
+        ]
     }
 
-    /// `df/de` and `df/de'` of [`inertial`](Self::inertial) at `(e, e')`.
+    /// The inertial force `m C^T (w^2 c - alpha J c - 2 w J c' - (c'' - C e''))` at
+    /// `(e, e')`, its mass term `m C^T C e''` being on the left-hand side: the centre's
+    /// acceleration in the inertial plane seen from the frame, with `c' = C e'` and, with a
+    /// lever, the lever's centripetal `c'' - C e'' = delta'' psi'^2`. A point mass has `C = N`,
+    /// `c = s` and no centripetal term.
+    fn inertial(&self, rates: (f64, f64), e: &[f64; 6], d: &[f64; 6]) -> [f64; 6] {
+        self.turned_nt(e, self.acceleration_terms(rates, e, d))
+    }
+
+    /// `df/de` and `df/de'` of [`inertial`](Self::inertial) at `(e, e')`: `m C^T dX` and, as
+    /// only `C`'s tip-rotation column turns, `m delta'' . X` on the tip rotation's diagonal.
     fn inertial_blocks(
         &self,
         (w, alpha): (f64, f64),
         e: &[f64; 6],
         d: &[f64; 6],
     ) -> (Block6, Block6) {
-        let (g, mb) = (self.gyroscopic(), self.centrifugal_block(e));
+        let (g, mb) = (self.gyroscopic(e), self.mass_block_at(e));
         let mut dq: Block6 =
             std::array::from_fn(|a| std::array::from_fn(|b| w * w * mb[a][b] - alpha * g[a][b]));
         let mut dd: Block6 = std::array::from_fn(|a| std::array::from_fn(|b| -2.0 * w * g[a][b]));
         if self.lever != 0.0 {
-            let (_, r, r2) = self.transport(e);
-            let r2_dot = dot6(&r2, d);
+            let [_, _, d2, d3] = self.lever_turn(e);
+            let rate = d[5];
+            // dX/dpsi beyond C's columns: the Coriolis term's `-2 w J delta'' psi'` and the
+            // centripetal term's `-d3 psi'^2` (`d3` the third derivative of `delta`); dX/dpsi'
+            // beyond them: the centripetal `-2 delta'' psi'`.
+            let on_psi = [
+                2.0 * w * d2[1] * rate - d3[0] * rate * rate,
+                -2.0 * w * d2[0] * rate - d3[1] * rate * rate,
+            ];
+            let on_rate = [-2.0 * d2[0] * rate, -2.0 * d2[1] * rate];
+            let x = self.acceleration_terms((w, alpha), e, d);
+            let (psi, r) = (self.turned_nt(e, on_psi), self.turned_nt(e, on_rate));
             for a in 0..6 {
-                dq[a][5] -= alpha * r[a] + w * r2[a] * d[5];
-                dd[a][5] -= w * r[a];
-                dd[5][a] += w * r[a];
+                dq[a][5] += psi[a];
+                dd[a][5] += r[a];
             }
-            dq[5][5] += w * r2_dot;
+            dq[5][5] += self.mass * (d2[0] * x[0] + d2[1] * x[1]);
         }
         (dq, dd)
+    }
+
+    /// The lever's centripetal moment about the hub `-m (J c) . delta'' psi'^2` (the hub
+    /// equation's share of `c''` beyond `C e''`), with its derivatives in `e` and `e'` (zeros
+    /// without a lever).
+    fn lever_hub_moment(&self, e: &[f64; 6], d: &[f64; 6]) -> (f64, [f64; 6], [f64; 6]) {
+        if self.lever == 0.0 {
+            return (0.0, [0.0; 6], [0.0; 6]);
+        }
+        let c = self.turned_position(e);
+        let cols = self.columns(e);
+        let [_, _, d2, d3] = self.lever_turn(e);
+        let (m, spin) = (self.mass, d[5] * d[5]);
+        // (J c) . v = c_x v_y - c_y v_x.
+        let jdot = |c: [f64; 2], v: [f64; 2]| c[0] * v[1] - c[1] * v[0];
+        let mut de: [f64; 6] = std::array::from_fn(|a| -m * jdot(cols[a], d2) * spin);
+        de[5] -= m * jdot(c, d3) * spin;
+        let mut dr = [0.0; 6];
+        dr[5] = -2.0 * m * jdot(c, d2) * d[5];
+        (-m * jdot(c, d2) * spin, de, dr)
     }
 }
 
@@ -1055,7 +1106,31 @@ impl Attachments {
         }
     }
 
-    /// Adds the lumped points' inertial force `m N^T (w^2 s - alpha J s - 2 w J N e')`, the
+    /// Whether the tip body has a lever: its mass matrix then depends on the tip rotation
+    /// ([`add_lever_mass`](Self::add_lever_mass)).
+    pub(super) fn has_lever(&self) -> bool {
+        self.points.iter().any(|p| p.lever != 0.0)
+    }
+
+    /// What a turned tip adds to the constant mass matrix of [`add_mass`](Self::add_mass),
+    /// which holds the tip body's lever at the undeformed tip: `m C^T C - m N^T N` at `q`,
+    /// that is `m d (-sin psi, cos psi - 1)` between the tip rotation and the tip's `u` and
+    /// `v`, handed to `add(i, j, value)` (global elastic coordinates; nothing without a lever).
+    pub(super) fn add_lever_mass(&self, q: &[f64], mut add: impl FnMut(usize, usize, f64)) {
+        for p in self.points.iter().filter(|p| p.lever != 0.0) {
+            let e = gather(q, p.element);
+            let (exact, base) = (p.mass_block_at(&e), p.mass_block());
+            for_each_entry(p.element, FULL_BLOCK, |i, j, a, b| {
+                let v = exact[a][b] - base[a][b];
+                if v != 0.0 {
+                    add(i, j, v);
+                }
+            });
+        }
+    }
+
+    /// Adds the lumped points' inertial force `m C^T (w^2 c - alpha J c - 2 w J C e')` (with a
+    /// lever also its centripetal term, see `Point::inertial`), the
     /// tip body's `-alpha J_b` on the tip rotation and the tension blocks' `w^2 C_e e` at rate
     /// `w` and acceleration `alpha` (0 for a free hub, whose acceleration is on the left-hand
     /// side) to `out`.
@@ -1131,15 +1206,15 @@ impl Attachments {
 
     /// The attachments' part of the hub row of the mass: `m_tt` of the points, the tip
     /// body's `J_b` and the tension blocks' `e^T C_e e` (returned), and the entries of
-    /// `R = m N^T J c (+ J_b e3)` handed to `add(g, value)` (`g` the elastic coordinate; `c`
-    /// the point, with a tip body's lever turned exactly).
+    /// `R = m C^T J c (+ J_b e3)` handed to `add(g, value)` (`g` the elastic coordinate; `c`
+    /// the point and `C` its velocity map, with a tip body's lever turned exactly).
     pub(super) fn add_hub_row(&self, q: &[f64], mut add: impl FnMut(usize, f64)) -> f64 {
         let mut m_tt = 0.0;
         for p in &self.points {
             let k = p.element;
             let e = gather(q, k);
             let c = p.turned_position(&e);
-            for (a, v) in p.nt([-c[1], c[0]]).iter().enumerate() {
+            for (a, v) in p.transport(&e).iter().enumerate() {
                 if let Some(g) = global(k, a) {
                     add(g, *v);
                 }
@@ -1157,18 +1232,17 @@ impl Attachments {
     }
 
     /// The attachments' share of the hub equation's right-hand side at time `t`: the points'
-    /// `-2 w S . e'` (`m s . N e'` without a lever; with one, also the transport term's
-    /// `-(r . e') psi'`), the tension blocks' `-2 w e^T C_e e'`, gravity's `-dV/dtheta` and
-    /// the moment of the tip load about the hub.
+    /// `-2 w S . e'` (`S = m C^T c`; with a lever, also its centripetal moment
+    /// `-m (J c) . delta'' psi'^2`), the tension blocks' `-2 w e^T C_e e'`, gravity's
+    /// `-dV/dtheta` and the moment of the tip load about the hub.
     pub(super) fn hub_force(&self, t: f64, theta: f64, q: &[f64], qd: &[f64], w: f64) -> f64 {
         let mut h = 0.0;
         for p in &self.points {
             let k = p.element;
             let (e, d) = (gather(q, k), gather(qd, k));
-            // `-2 w S . e' - e'^T dR_p/de e'`, the latter `(r . e') psi'` (the skew `G` gives
-            // nothing; `r` vanishes without a lever).
-            let (_, r, _) = p.transport(&e);
-            h -= 2.0 * w * dot6(&p.centrifugal(&e), &d) + dot6(&r, &d) * d[5];
+            // The moment of `-m a` about the hub beyond the mass terms: `-m (J c) . (2 w J c'
+            // + delta'' psi'^2)`, and `(J c) . (J c') = c . C e'`.
+            h += p.lever_hub_moment(&e, &d).0 - 2.0 * w * dot6(&p.centrifugal(&e), &d);
         }
         for (k, ce) in self.tension_products(q) {
             h -= 2.0 * w * dot6(&ce, &gather(qd, k));
@@ -1211,31 +1285,19 @@ impl Attachments {
             let k = p.element;
             let (e, d) = (gather(q, k), gather(qd, k));
             let ns = p.centrifugal(&e);
-            let (g, mb) = (p.gyroscopic(), p.centrifugal_block(&e));
+            let (g, mb) = (p.gyroscopic(&e), p.centrifugal_block(&e));
             add(Slot::Hub, Slot::HubRate, -2.0 * dot6(&ns, &d));
-            // The lever's transport terms: the force's `-w (r psi' - e5 r . e')` and the hub
-            // equation's `-(r . e') psi'` (zero without a lever).
-            let (_, r, r2) = p.transport(&e);
-            let (r_dot, r2_dot) = (dot6(&r, &d), dot6(&r2, &d));
-            let at5 = |a: usize, v: f64| if a == 5 { v } else { 0.0 };
+            // The lever's centripetal moment (zero without a lever).
+            let (_, lever_q, lever_qd) = p.lever_hub_moment(&e, &d);
             for a in 0..6 {
                 let Some(ga) = global(k, a) else { continue };
                 let el = Slot::Elastic(ga);
-                let twist = r[a] * d[5] - at5(a, r_dot);
-                add(
-                    el,
-                    Slot::HubRate,
-                    2.0 * w * ns[a] - 2.0 * dot6(&g[a], &d) - twist,
-                );
-                add(
-                    Slot::Hub,
-                    el,
-                    -2.0 * w * dot6(&mb[a], &d) - at5(a, r2_dot * d[5]),
-                );
+                add(el, Slot::HubRate, 2.0 * w * ns[a] - 2.0 * dot6(&g[a], &d));
+                add(Slot::Hub, el, -2.0 * w * dot6(&mb[a], &d) + lever_q[a]);
                 add(
                     Slot::Hub,
                     Slot::ElasticRate(ga),
-                    -2.0 * w * ns[a] - r[a] * d[5] - at5(a, r_dot),
+                    -2.0 * w * ns[a] + lever_qd[a],
                 );
             }
         }
@@ -1572,8 +1634,9 @@ mod tests {
                 g[0]
             );
         }
-        // The inertial force is Lagrange's from the kinetic energy's coefficients `m_tt` and
-        // `R` (what the hub row holds): `w^2/2 dm_tt/dq - alpha R - w (dR/dq - dR/dq^T) q'`.
+        // The inertial force is Lagrange's from the kinetic energy's coefficients `m_tt`, `R`
+        // (what the hub row holds) and the lever's turning mass `M(q)`:
+        // `w^2/2 dm_tt/dq - alpha R - w (dR/dq - dR/dq^T) q' - dM/dt q' + 1/2 q'^T dM/dq q'`.
         let r_of = |x: &[f64]| {
             let mut r = vec![0.0; n];
             a.add_hub_row(x, |g, v| r[g] += v);
@@ -1581,11 +1644,28 @@ mod tests {
         };
         let dr = differences(&q, n, r_of);
         let r0 = r_of(&q);
+        let mass_of = |x: &[f64]| {
+            let mut m = vec![0.0; n * n];
+            a.add_lever_mass(x, |i, j, v| m[i * n + j] += v);
+            m
+        };
+        // dm[k][i * n + j] = dM_ij / dq_k.
+        let dm = differences(&q, n * n, mass_of);
         let mut f = vec![0.0; n];
         a.add_inertial((w, alpha), &q, &qd, &mut f);
         for i in 0..n {
             let skew: f64 = (0..n).map(|j| (dr[j][i] - dr[i][j]) * qd[j]).sum();
-            let lagrange = 0.5 * w * w * grad[i][0] - alpha * r0[i] - w * skew;
+            let turning: f64 = (0..n)
+                .map(|j| {
+                    (0..n)
+                        .map(|k| {
+                            0.5 * dm[i][j * n + k] * qd[j] * qd[k]
+                                - dm[k][i * n + j] * qd[k] * qd[j]
+                        })
+                        .sum::<f64>()
+                })
+                .sum();
+            let lagrange = 0.5 * w * w * grad[i][0] - alpha * r0[i] - w * skew + turning;
             assert!((f[i] - lagrange).abs() < 1e-6, "{i}: {} {lagrange}", f[i]);
         }
         // And the hub equation's velocity terms are Lagrange's: `-d(w m_tt + R . q')/dt` less
@@ -1657,7 +1737,9 @@ mod tests {
             rotary_inertia: 0.3,
             offset: 0.25,
         };
-        let g = tip.point(3, 1.0).gyroscopic();
+        let g = tip
+            .point(3, 1.0)
+            .gyroscopic(&[0.0, 0.0, 0.0, 0.1, -0.2, 0.7]);
         let transposed: Block6 = std::array::from_fn(|i| std::array::from_fn(|j| -g[j][i]));
         assert_eq!(g, transposed);
         assert!(g[3][4] != 0.0 && g[5][3] != 0.0);

@@ -264,7 +264,8 @@ impl<K: HubKernel> FreeAssembly<K> {
         let mut r = vec![0.0; n];
         let m_tt = self.hub_coupling(q, &mut r);
         let mut m = DMatrix::zeros(o, o);
-        m.view_mut((1, 1), (n, n)).copy_from(&self.mass_matrix());
+        m.view_mut((1, 1), (n, n))
+            .copy_from(&self.mass_matrix_at(q));
         m[(0, 0)] = self.hub.hub_inertia + m_tt;
         for (i, x) in r.iter().enumerate() {
             m[(0, i + 1)] = *x;
@@ -352,6 +353,15 @@ impl<K: HubKernel> FreeAssembly<K> {
         dense(&self.mass)
     }
 
+    /// The elastic block `M(q)` of the mass matrix at the coordinates `q`, dense: the constant
+    /// [`mass_matrix`](Self::mass_matrix), which holds a tip body's lever at the undeformed
+    /// tip, with the lever turned by the tip rotation of `q` (the same matrix without a lever).
+    pub fn mass_matrix_at(&self, q: &[f64]) -> DMatrix<f64> {
+        let mut m = self.mass_matrix();
+        self.attachments.add_lever_mass(q, |i, j, v| m[(i, j)] += v);
+        m
+    }
+
     /// The constant elastic block `M` of the mass matrix in band form.
     pub fn mass_band(&self) -> &BandMatrix {
         &self.mass
@@ -408,6 +418,8 @@ impl<K: HubKernel> FreeAssembly<K> {
                 relative += qd[i] * self.mass.get(i, j) * qd[j];
             }
         }
+        self.attachments
+            .add_lever_mass(q, |i, j, v| relative += qd[i] * v * qd[j]);
         0.5 * m * w * w + w * rq + 0.5 * relative
     }
 
@@ -519,7 +531,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         let rhs =
             nalgebra::DVector::from_iterator(n, f.iter().zip(&r).map(|(f, r)| f - r * kin.alpha));
         let qdd = self
-            .mass_matrix()
+            .mass_matrix_at(q)
             .cholesky()
             .ok_or(Error::Singular {
                 what: "mass matrix",
@@ -560,6 +572,8 @@ impl<K: HubKernel> OdeSystem for FreeAssembly<K> {
             m[(o + 1 + g, o)] += x;
         });
         m[(o, o)] = m_tt;
+        self.attachments
+            .add_lever_mass(q, |i, j, v| m[(o + 1 + i, o + 1 + j)] += v);
     }
 
     /// `[x', tau(t, y) + sum_e g_e, sum_e f_e(e, e', w, 0) - C q']`.
@@ -731,6 +745,8 @@ impl<K: HubKernel> OdeSystem for FreeAssembly<K> {
             m.add(1 + g, 0, x);
         });
         m.set(0, 0, m_tt);
+        self.attachments
+            .add_lever_mass(q, |i, j, v| m.add(1 + i, 1 + j, v));
     }
 }
 

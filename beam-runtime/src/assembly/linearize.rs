@@ -259,10 +259,13 @@ impl<K: ElementKernel> Spinning<'_, K> {
         let k = -(&jq + jq.transpose()) * 0.5;
         let g_total = -jd - &damping;
         let g = (&g_total - g_total.transpose()) * 0.5;
+        let mut mass = dense(self.mass);
+        self.attachments
+            .add_lever_mass(&q, |i, j, v| mass[(i, j)] += v);
         Linearization {
             rate: omega,
             equilibrium: q,
-            mass: dense(self.mass),
+            mass,
             stiffness: k,
             gyroscopic: g,
             damping,

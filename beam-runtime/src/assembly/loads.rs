@@ -115,7 +115,7 @@ impl<K: ElementKernel> Assembly<K> {
         let (q, qd) = y.split_at(self.dof());
         let mut qdd = vec![0.0; q.len()];
         self.force(t, q, qd, &mut qdd);
-        if !self.solve_mass(&mut qdd) {
+        if !self.solve_mass(q, &mut qdd) {
             return Err(Error::Singular {
                 what: "mass matrix",
                 t,
@@ -308,6 +308,8 @@ impl<K: HubKernel> Assembly<K> {
                 relative += qd[i] * m.get(i, j) * qd[j];
             }
         }
+        self.attachments()
+            .add_lever_mass(q, |i, j, v| relative += qd[i] * v * qd[j]);
         let coupling: f64 = r.iter().zip(qd).map(|(a, b)| a * b).sum();
         0.5 * relative + w * coupling + 0.5 * w * w * m_tt
     }

@@ -138,7 +138,7 @@ fn subtract(a: &mut Block6, b: &Block6) {
 }
 
 /// The assembled constant mass matrix `M` of the elastic coordinates, in band form, with the
-/// tip body's.
+/// tip body's at the undeformed tip.
 pub(super) fn assemble_mass<K: ElementKernel>(kernel: &K, attachments: &Attachments) -> BandMatrix {
     let n = 3 * kernel.elements();
     let mut mass = BandMatrix::zeros(n, HALF_BANDWIDTH, HALF_BANDWIDTH);
@@ -288,10 +288,11 @@ impl<K: ElementKernel> Assembly<K> {
         &self.kernel
     }
 
-    /// `M^-1 b` in place, with the band LU of the constant mass matrix factorized once;
+    /// `M(q)^-1 b` in place, with the band LU of the constant mass matrix factorized once
+    /// (with a tip body's lever, whose mass turns with the tip, of `M(q)` each time);
     /// `false` when `M` is singular.
-    pub(super) fn solve_mass(&self, b: &mut [f64]) -> bool {
-        let lu = self.mass_lu.get_or_init(|| {
+    pub(super) fn solve_mass(&self, q: &[f64], b: &mut [f64]) -> bool {
+        let factor = |lever: bool| {
             let m = &self.mass;
             let (kl, ku) = m.widths();
             let mut lu = BandLu::new(m.size(), kl, ku);
@@ -300,8 +301,22 @@ impl<K: ElementKernel> Assembly<K> {
                     lu.set(i, j, m.get(i, j));
                 }
             }
+            if lever {
+                self.attachments
+                    .add_lever_mass(q, |i, j, v| lu.set(i, j, m.get(i, j) + v));
+            }
             lu.factor().then_some(lu)
-        });
+        };
+        if self.attachments.has_lever() {
+            return match factor(true) {
+                Some(lu) => {
+                    lu.solve(b);
+                    true
+                }
+                None => false,
+            };
+        }
+        let lu = self.mass_lu.get_or_init(|| factor(false));
         match lu {
             Some(lu) => {
                 lu.solve(b);
@@ -336,9 +351,19 @@ impl<K: ElementKernel> Assembly<K> {
     damping_api!();
 
     /// The constant mass matrix `M` of the elastic coordinates (`n x n`), dense: `O(n^2)`
-    /// memory, for analysis of small systems (see [`mass_band`](Self::mass_band)).
+    /// memory, for analysis of small systems (see [`mass_band`](Self::mass_band)); a tip
+    /// body's lever at the undeformed tip (turned: [`mass_matrix_at`](Self::mass_matrix_at)).
     pub fn mass_matrix(&self) -> DMatrix<f64> {
         dense(&self.mass)
+    }
+
+    /// The elastic block `M(q)` of the mass matrix at the coordinates `q`, dense: the constant
+    /// [`mass_matrix`](Self::mass_matrix), which holds a tip body's lever at the undeformed
+    /// tip, with the lever turned by the tip rotation of `q` (the same matrix without a lever).
+    pub fn mass_matrix_at(&self, q: &[f64]) -> DMatrix<f64> {
+        let mut m = self.mass_matrix();
+        self.attachments.add_lever_mass(q, |i, j, v| m[(i, j)] += v);
+        m
     }
 
     /// The constant mass matrix `M` of the elastic coordinates in band form.
@@ -435,12 +460,17 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
         2 * self.dof()
     }
 
+    /// Constant, but with a tip body on a lever, whose mass turns with the tip.
     fn mass_kind(&self) -> MassKind {
-        MassKind::Constant
+        if self.attachments.has_lever() {
+            MassKind::StateDependent
+        } else {
+            MassKind::Constant
+        }
     }
 
     /// `diag(I, M)`, written over the mass pattern only (the matrix is zero elsewhere).
-    fn mass(&mut self, _t: f64, _y: &[f64], m: &mut DMatrix<f64>) {
+    fn mass(&mut self, _t: f64, y: &[f64], m: &mut DMatrix<f64>) {
         let n = self.dof();
         for &(i, j) in &self.mass_pattern {
             m[(i, j)] = if i < n {
@@ -449,6 +479,8 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
                 self.mass.get(i - n, j - n)
             };
         }
+        self.attachments
+            .add_lever_mass(&y[..n], |i, j, v| m[(n + i, n + j)] += v);
     }
 
     fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
@@ -531,8 +563,10 @@ impl<K: ElementKernel> OdeSystem for Assembly<K> {
             .applied_jacobian(t, kin.theta, q, |i, j, v| jq.add(i, j, v));
     }
 
-    fn mass_band(&mut self, _t: f64, _y: &[f64], m: &mut BandMatrix) {
+    fn mass_band(&mut self, _t: f64, y: &[f64], m: &mut BandMatrix) {
         m.clone_from(&self.mass);
+        self.attachments
+            .add_lever_mass(&y[..self.dof()], |i, j, v| m.add(i, j, v));
     }
 }
 

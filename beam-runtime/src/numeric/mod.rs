@@ -220,7 +220,8 @@ impl NumericBeam {
         out
     }
 
-    /// The assembled mass matrix `M` (n x n), with the tip body's.
+    /// The assembled mass matrix `M` (n x n), with the tip body's at the undeformed tip
+    /// (its lever turned with the tip: [`Assembly::mass_matrix_at`](crate::Assembly::mass_matrix_at)).
     pub fn mass_matrix(&self) -> DMatrix<f64> {
         self.assembly.mass_matrix().clone()
     }
@@ -279,7 +280,7 @@ impl NumericBeam {
         assert_length("y", y, 2 * self.n(), "the state [q, q'] of this beam");
         let (q, qd) = y.split_at(self.n());
         let v = nalgebra::DVector::from_column_slice(qd);
-        0.5 * v.dot(&(self.assembly.mass_matrix() * &v)) + self.strain_energy(q)
+        0.5 * v.dot(&(self.assembly.mass_matrix_at(q) * &v)) + self.strain_energy(q)
             - 0.5 * omega * omega * self.polar_inertia(q)
     }
 
