@@ -952,7 +952,7 @@ fn a_spinning_beam_with_a_tip_body_keeps_its_jacobi_integral() {
     // h = 1/2 q'^T M q' + U(q) - 1/2 omega^2 m_tt(q): the energy in the rotating frame.
     let jacobi = |y: &[f64]| {
         let (q, qd) = y.split_at(9);
-        let m = a.mass_matrix();
+        let m = a.mass_matrix_at(q);
         let v = nalgebra::DVector::from_column_slice(qd);
         0.5 * v.dot(&(&m * &v)) + a.strain_energy(q).unwrap()
             - 0.5 * omega * omega * a.polar_inertia(q)

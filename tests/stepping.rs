@@ -610,6 +610,32 @@ fn events_on_plateaus_flat_crossings_zero_starts_and_ties_are_located() {
     }
 }
 
+/// A location that lands on an exact zero of a linear event function stops there: a few
+/// evaluations, not a bisection of the bracket down to its last place (some fifty).
+#[test]
+fn a_location_that_lands_on_a_zero_stops_there() {
+    let o = Options {
+        initial_step: Some(1.0),
+        max_step: Some(1.0),
+        ..Options::default()
+    };
+    for method in Method::ALL {
+        let calls = std::cell::Cell::new(0usize);
+        let g = |t: f64, _: &[f64]| {
+            calls.set(calls.get() + 1);
+            t - 0.3
+        };
+        let events = vec![Event::new(g).terminal()];
+        let sol =
+            integrate_with_events(method, &mut Decay { a: 0.0 }, 0.0, 10.0, &[1.0], &o, events)
+                .unwrap();
+        assert_eq!(sol.events.len(), 1, "{method}");
+        assert!((sol.events[0].t - 0.3).abs() < 1e-15, "{method}");
+        // The initial point, the step's end, seven samples, and the location.
+        assert!(calls.get() <= 16, "{method}: {} evaluations", calls.get());
+    }
+}
+
 #[test]
 fn an_event_function_that_is_not_finite_is_an_error() {
     let y0 = Spiral::exact(0.0);

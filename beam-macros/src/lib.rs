@@ -98,13 +98,15 @@ mod validate;
 /// - `with_rotation(rotation)`, `set_rotation(rotation)` and `rotation()` (not for
 ///   `prescribed`; a `constant` system accepts only constant rates), `with_damping(a, b)`
 ///   (only with `rayleigh`);
-/// - `mass_matrix()` (the constant `n x n` matrix `M`, dense) and `mass_band()` (the same in
+/// - `mass_matrix()` (the constant `n x n` matrix `M`, dense; a tip body's lever at the
+///   undeformed tip, `assembly().mass_matrix_at(q)` turned) and `mass_band()` (the same in
 ///   band form), `jacobian_pattern()` and `mass_pattern()` (the sorted structural non-zeros of
 ///   `dF/dy` and of the mass),
 ///   `assembly()` (the run-time `Assembly` of the generated element kernel) and
 ///   `assembly_mut()` (for what the assembly configures at run time: a tip body, gravity, a
 ///   tip load; FORMULATION.md §4), `assembly().static_equilibrium(..)`;
-/// - `OdeSystem` (state `[q, q']`, `F = [q', f]`, constant mass `diag(I, M)`, analytic Jacobian
+/// - `OdeSystem` (state `[q, q']`, `F = [q', f]`, mass `diag(I, M)`, constant unless a tip
+///   body's lever turns it, analytic Jacobian
 ///   for `analytic`, also in band form, second-order structure) and `BeamModel`, hence
 ///   `simulate` and `simulator`.
 ///
@@ -120,7 +122,8 @@ mod validate;
 ///   (writes `R(q)`), `angular_momentum(y)`;
 /// - `OdeSystem` with `MassKind::StateDependent`, `mass(t, y)` =
 ///   `diag(I, [[J_hub + m_tt(q), R(q)^T], [R(q), M]])`,
-///   `F = [x', tau(t, y) - 2 w S(q)^T q', w^2 S(q) - 2 w Gh q' - dU/dq - C q']`, second-order
+///   `F = [x', tau(t, y) - 2 w S(q)^T q', w^2 S(q) - 2 w Gh q' - dU/dq - C q']` (with the
+///   attachments' terms, a tip body's lever's centripetal ones included), second-order
 ///   structure with `DOF + 1` coordinates; `BeamModel` with `elastic_offset() = 1` and
 ///   `initial_state()` from `theta0`, `omega0`.
 /// - With `analytic`, `jacobian` is `dF/dy` by the derivation, except the torque row's

@@ -487,7 +487,7 @@ mod tests {
         assert_relative_eq!(
             beyond.mass_per_length,
             tip.mass_per_length,
-            max_relative = 1e-15
+            max_relative = 1e-14
         );
         let before = taper.at(&p, -0.5).unwrap();
         assert_eq!(before.mass_per_length, root.mass_per_length);

@@ -8,7 +8,8 @@ use std::fmt;
 pub struct Stats {
     /// Successful steps.
     pub steps: usize,
-    /// Failed attempts (error test or Newton failure forcing a smaller step).
+    /// Failed attempts (error test or Newton failure forcing a smaller step, or a step at
+    /// whose end an event function could not be evaluated, which ends the run).
     pub failed: usize,
     /// Evaluations of the right-hand side, including those spent on finite-difference Jacobians.
     pub fevals: usize,

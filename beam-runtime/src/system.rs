@@ -109,8 +109,8 @@ pub trait OdeSystem {
     /// proportion to `n` times the bandwidth.
     ///
     /// Only for a system with a [`second_order`](Self::second_order) structure, an analytic
-    /// Jacobian and a constant mass (or a state-dependent one with a
-    /// [`band_border`](Self::band_border)); the integrators use the band form above a size where it
+    /// Jacobian and a mass, constant or state-dependent (then [`mass_band`](Self::mass_band) is
+    /// called at every state where the mass is needed); the integrators use the band form above a size where it
     /// pays (otherwise they call [`jacobian`](Self::jacobian) and [`mass`](Self::mass), which
     /// must stay implemented).
     fn band_widths(&self) -> Option<(usize, usize)> {
@@ -120,9 +120,7 @@ pub trait OdeSystem {
     /// The number of leading coordinates that couple to all the others (a free hub's angle):
     /// their rows and columns of `J_q`, `J_v` and `M_q` are dense (the matrices handed to
     /// [`jacobian_bands`](Self::jacobian_bands) and [`mass_band`](Self::mass_band) are
-    /// [`BandMatrix::bordered`]), the rest lies in the band. With a border the mass may depend
-    /// on the state: [`mass_band`](Self::mass_band) is then called at every state where the
-    /// mass is needed.
+    /// [`BandMatrix::bordered`]), the rest lies in the band.
     fn band_border(&self) -> usize {
         0
     }

@@ -198,7 +198,8 @@ fn system_impl(cfg: &Config, names: &KernelNames) -> TokenStream {
             #damping_api
 
             /// The constant mass matrix `M` of the elastic coordinates (`n x n`), dense: `O(n^2)`
-            /// memory, for the analysis of small systems (see `mass_band`).
+            /// memory, for the analysis of small systems (see `mass_band`); a tip body's lever
+            /// at the undeformed tip (turned with the tip: `assembly().mass_matrix_at(q)`).
             pub fn mass_matrix(&self) -> #rt::__nalgebra::DMatrix<f64> {
                 self.assembly.mass_matrix()
             }

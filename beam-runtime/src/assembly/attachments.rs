@@ -1109,7 +1109,7 @@ impl Attachments {
     /// Whether the tip body has a lever: its mass matrix then depends on the tip rotation
     /// ([`add_lever_mass`](Self::add_lever_mass)).
     pub(super) fn has_lever(&self) -> bool {
-        self.points.iter().any(|p| p.lever != 0.0)
+        self.points.iter().any(|p| p.lever != 0.0 && p.mass != 0.0)
     }
 
     /// What a turned tip adds to the constant mass matrix of [`add_mass`](Self::add_mass),

@@ -362,7 +362,8 @@ impl<K: HubKernel> FreeAssembly<K> {
         m
     }
 
-    /// The constant elastic block `M` of the mass matrix in band form.
+    /// The constant elastic block `M` of the mass matrix in band form (a tip body's lever at
+    /// the undeformed tip, see [`mass_matrix_at`](Self::mass_matrix_at)).
     pub fn mass_band(&self) -> &BandMatrix {
         &self.mass
     }

@@ -233,8 +233,8 @@ impl<K: ElementKernel> Spinning<'_, K> {
     }
 
     /// The Campbell diagram of `modes(rate, q*)` over `rates`, each rate's equilibrium `q*`
-    /// found from the previous one's; shapes tracked in the metric of the elastic mass
-    /// (constant over the sweep).
+    /// found from the previous one's; shapes tracked in the metric of the elastic mass at the
+    /// undeformed state (one metric for the whole sweep).
     fn campbell(
         &self,
         rates: &[f64],

@@ -1,5 +1,5 @@
-//! A beam on a prescribed rotation of the floating frame: state `[q, q']`, constant mass
-//! `diag(I, M)`, right-hand side `[q', f(t, q, q')]` with
+//! A beam on a prescribed rotation of the floating frame: state `[q, q']`, mass `diag(I, M)`
+//! (constant, or with a tip body's lever turning with the tip), right-hand side `[q', f(t, q, q')]` with
 //! `f = sum_e f_e(e, e', w(t), alpha(t)) - C q'` (FORMULATION.md §4, paper Eqs. 17-19).
 
 use std::sync::OnceLock;
@@ -246,7 +246,8 @@ impl<K: ElementKernel> Assembly<K> {
 
     /// Clamps `tip` to the tip node (validated; [`TipBody::default`], without mass or inertia,
     /// removes it). Reassembles the constant mass and the Jacobian pattern: set it before an
-    /// integration, not during one.
+    /// integration, not during one (a body with a lever makes the mass state-dependent, which a
+    /// [`Stepper`](crate::Stepper) refuses to change under way).
     pub fn set_tip_body(&mut self, tip: TipBody) -> Result<(), Error> {
         self.attachments.set_tip_body(tip)?;
         self.relayout();
@@ -366,7 +367,8 @@ impl<K: ElementKernel> Assembly<K> {
         m
     }
 
-    /// The constant mass matrix `M` of the elastic coordinates in band form.
+    /// The constant mass matrix `M` of the elastic coordinates in band form (a tip body's
+    /// lever at the undeformed tip).
     pub fn mass_band(&self) -> &BandMatrix {
         &self.mass
     }

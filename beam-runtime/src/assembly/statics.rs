@@ -11,7 +11,8 @@
 //! (`w^2`, gravity and the tip load scaled by `lambda`), each step started from the last
 //! converged shape, halved when Newton's method does not converge and doubled again (up to
 //! the initial step) after two converged steps in a row, so that one hard stretch of the load
-//! path does not set the step for the rest of it.
+//! path does not set the step for the rest of it (a doubled step that fails doubles the number
+//! of converged steps the next doubling waits for).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -34,7 +35,8 @@ pub struct StaticOptions {
     pub time: f64,
     /// Number of equal load steps to start with (1 to 1,000,000); a step whose Newton
     /// iteration fails is halved, and a halved step is doubled again, up to this initial
-    /// step, after two converged steps in a row.
+    /// step, after two converged steps in a row (after twice as many each time a doubled step
+    /// fails).
     pub load_steps: usize,
     /// Newton's method has converged when its step is at most `tolerance` times the largest
     /// coordinate (or the residual vanishes).
@@ -157,22 +159,26 @@ fn solve<P: StaticProblem>(
     };
     let initial_step = 1.0 / options.load_steps as f64;
     let (mut lambda, mut step) = (0.0, initial_step);
-    // Converged steps since the last failure or growth.
-    let mut converged = 0;
+    // Converged steps since the last failure or growth, how many in a row a growth waits for,
+    // and whether the step being tried is a grown one. A grown step that fails doubles the
+    // wait: on a uniformly hard stretch the growths, each a failed Newton solve, become rare
+    // instead of costing one in three attempts.
+    let (mut converged, mut needed, mut grown) = (0, 2, false);
     let mut r = vec![0.0; out.q.len()];
     while lambda < 1.0 {
         let target = (lambda + step).min(1.0);
         out.load_steps += 1;
         // From a converged shape the elastic and centrifugal forces are finite: a residual
-        // that is not is the loads' (a law returning NaN), which no smaller step mends.
+        // that is not is the loads' or a free hub's torque law's (returning NaN), which no
+        // smaller step mends.
         problem.residual(target, &out.q, &mut r);
         if let Some(i) = r.iter().position(|v| !v.is_finite()) {
             return Err(Error::InvalidInput {
                 field: "loads",
                 reason: format!(
                     "the static residual's entry {i} is {} at load factor {target} in a \
-                     converged shape: a tip or distributed load law or gravity is not finite \
-                     at t = {}",
+                     converged shape: a tip or distributed load law, gravity or a hub torque \
+                     law is not finite at t = {}",
                     r[i], options.time
                 ),
             });
@@ -183,17 +189,25 @@ fn solve<P: StaticProblem>(
                 out.q = q;
                 lambda = target;
                 converged += 1;
-                // Two in a row, not one: the step that first converges after a halving is
-                // often just at the edge of what converges, and doubling it at once would
-                // fail again.
-                if converged == 2 && step < initial_step {
+                if grown {
+                    needed = 2;
+                }
+                grown = false;
+                // Two in a row at least, not one: the step that first converges after a
+                // halving is often just at the edge of what converges, and doubling it at
+                // once would fail again.
+                if converged >= needed && step < initial_step {
                     step = (2.0 * step).min(initial_step);
                     converged = 0;
+                    grown = true;
                 }
             }
             Err((iterations, residual, singular)) => {
                 out.iterations += iterations;
-                converged = 0;
+                if grown {
+                    needed *= 2;
+                }
+                (converged, grown) = (0, false);
                 step *= 0.5;
                 // Singular from the unloaded state on: the problem, not the load, is at fault.
                 if step < MIN_LOAD_STEP && singular && lambda == 0.0 {
@@ -291,9 +305,10 @@ impl<K: ElementKernel> Assembly<K> {
     /// The static equilibrium `f(q*) = 0` at the constant rate and the frame angle of
     /// `options`: centrifugal load, gravity, the tip load and the tip body's inertia, against
     /// the strain energy's force. Fails with [`Error::NoEquilibrium`] when Newton's method does
-    /// not converge even at the smallest load step, and with [`Error::Singular`] when the
+    /// not converge even at the smallest load step, with [`Error::Singular`] when the
     /// tangent is singular before any load step converged (a coordinate without stiffness: the
-    /// free hub's angle of [`FreeAssembly::static_equilibrium`] without a restoring torque).
+    /// free hub's angle of [`FreeAssembly::static_equilibrium`] without a restoring torque),
+    /// and with [`Error::InvalidInput`] when a load (or a free hub's torque law) is not finite.
     ///
     /// Newton's method finds an equilibrium near its start, stable or not: past a buckling
     /// load a perfectly straight beam stays straight (the unstable branch, returned as `Ok`),
@@ -531,6 +546,35 @@ mod tests {
         // them; with it the steep tenth takes steps of 1/128 and attempts of 1/64 in turn,
         // and past it the step doubles back to 1: 34 attempts in all, 135 without growth.
         assert!(solved.load_steps <= 40, "{} load steps", solved.load_steps);
+    }
+
+    /// `SteepStart`'s steep stretch over the whole path (slope 100): every step must stay at
+    /// 1/128, and each doubling fails. With a doubling after every two converged steps that
+    /// cost one failed Newton solve in three attempts (198 attempts, against 135 without
+    /// growth); with the wait doubled after each failed doubling, a few more than without.
+    struct Steep;
+
+    impl StaticProblem for Steep {
+        const SINGULAR: &'static str = "none";
+        fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]) {
+            r[0] = (x[0] - 100.0 * lambda).atan();
+        }
+        fn solve_tangent(&self, lambda: f64, x: &[f64], rhs: &mut [f64]) -> bool {
+            let z = x[0] - 100.0 * lambda;
+            rhs[0] *= 1.0 + z * z;
+            true
+        }
+    }
+
+    #[test]
+    fn a_uniformly_hard_path_is_not_retried_at_every_other_step() {
+        let options = StaticOptions {
+            tolerance: 1e-14,
+            ..Default::default()
+        };
+        let solved = solve(&Steep, vec![0.0], &options).expect("converges");
+        assert!((solved.q[0] - 100.0).abs() < 1e-10, "{:?}", solved);
+        assert!(solved.load_steps <= 145, "{} load steps", solved.load_steps);
     }
 
     /// A load that is not finite is reported as such, not as an equilibrium that halving the

@@ -229,7 +229,9 @@ fn inverse_iteration(
     let size = a.nrows();
     let floor = 16.0 * f64::EPSILON * if scale > 0.0 { scale } else { 1.0 };
     let shift = lambda + Complex::new(1e-10 * lambda.norm() + floor, 0.0);
-    let same = 1e-8 * lambda.norm() + floor;
+    // Equal to rounding: a wider tolerance would take a distinct eigenvalue's vector, not in
+    // this one's eigenspace, for a twin, and projecting it out would mix the vector.
+    let same = 64.0 * floor;
     let twins: Vec<&DVector<Complex<f64>>> = found
         .iter()
         .filter(|(mu, _)| (mu - lambda).norm() <= same)
@@ -257,8 +259,12 @@ fn inverse_iteration(
             return Err(singular());
         }
         next /= Complex::new(norm, 0.0);
-        // Settled when the new direction is the old one to rounding.
-        let settled = 1.0 - v.dotc(&next).norm() / v.norm() <= 1e-14;
+        // Settled when the new vector is the old one, up to a phase, to rounding.
+        let along = v.dotc(&next);
+        let settled = along.norm() > 0.0 && {
+            let phase = along / Complex::new(along.norm() * v.norm(), 0.0);
+            (&next - &v * phase).norm() <= 1e-13
+        };
         v = next;
         if settled {
             break;

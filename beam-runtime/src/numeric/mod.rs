@@ -293,7 +293,8 @@ impl NumericBeam {
     }
 
     /// `w^2 (S0 + M q) - alpha (R0 + Gh q) - 2 w Gh q' - dU/dq - C q'` at frame rate `w` and
-    /// acceleration `alpha`, into `out` (overwritten).
+    /// acceleration `alpha`, into `out` (overwritten), with the attachments' terms (a tip
+    /// body's lever turned exactly, FORMULATION.md §4).
     pub fn force_at_rate(&self, w: f64, alpha: f64, q: &[f64], qd: &[f64], out: &mut [f64]) {
         for (field, v) in [("q", q), ("qd", qd), ("out", &*out)] {
             assert_length(field, v, self.n(), COORDINATES);

@@ -20,7 +20,8 @@
 //! interpolant and every part with a crossing is located, so that of three crossings within
 //! one step the first is found, not whichever the bracket converges to (and the others, where
 //! they lie in other parts); so is a step that starts at an exact zero, which shows no sign
-//! change whatever `g` does within it. A crossing is where `g` first reaches its new sign or
+//! change whatever `g` does within it (a return within its first eighth is missed, as a
+//! double crossing is). A crossing is where `g` first reaches its new sign or
 //! zero (of a function resting at zero over an interval, the interval's start), located with
 //! a bisection forced wherever regula falsi keeps to one side (a flat crossing). Crossings at
 //! the time of a terminal one are all reported, in the order the events were given. A value that is not finite (NaN, infinite) at the initial point, at a step's
@@ -159,8 +160,10 @@ impl<'a> Events<'a> {
             let (rising, falling) = sign_change(g_old, g_new);
             // A zero at the step's start shows no sign change whatever the step does; a
             // function leaving zero to the wrong side and crossing back (`t (t - 1)` from
-            // `t = 0`) is caught by sampling that step.
-            if !(rising || falling) && g_old != 0.0 {
+            // `t = 0`) is caught by sampling that step (unless it comes back within the first
+            // of the parts sampled, as a double crossing within one step is missed). A step
+            // from zero to zero is taken to rest there.
+            if !(rising || falling) && (g_old != 0.0 || g_new == 0.0) {
                 continue;
             }
             // A change of sign over the step: each part of the step with a crossing in the
@@ -238,19 +241,39 @@ fn locate(
     (mut ta, mut ga): (f64, f64),
     (mut tb, mut gb): (f64, f64),
 ) -> Result<f64, Error> {
-    // Which side the crossing has reached: the sign of `g` after it. A zero is after it, and
-    // the bracket keeps narrowing on it: the crossing is where `g` first reaches zero, not
-    // the zero a sample happened to land on (of a function resting at zero over an
-    // interval, the interval's start).
+    // Which side the crossing has reached: the sign of `g` after it. A zero is after it.
     let after = |g: f64, ga0: f64| if ga0 < 0.0 { g >= 0.0 } else { g <= 0.0 };
     let ga0 = ga;
+    let closed = |ta: f64, tb: f64| tb - ta <= 4.0 * f64::EPSILON * ta.abs().max(tb.abs());
+    let mut value = |t: f64, buf: &mut [f64]| {
+        interp(t, buf);
+        finite((e.g)(t, buf), index, t)
+    };
+    // A zero at `tb` is the crossing when `g` is still before it a few units in the last
+    // place earlier: the bracket closes there. Otherwise (a function resting at zero over an
+    // interval) the crossing is where `g` first reached zero, the interval's start, and the
+    // bracket narrows on it by bisection (the secant through a zero stays at it).
+    macro_rules! settle_zero {
+        () => {
+            if gb == 0.0 && !closed(ta, tb) {
+                let tp = (tb - 4.0 * f64::EPSILON * tb.abs()).max(ta);
+                let gp = value(tp, buf)?;
+                if after(gp, ga0) {
+                    (tb, gb) = (tp, gp);
+                } else {
+                    (ta, ga) = (tp, gp);
+                }
+            }
+        };
+    }
+    settle_zero!();
     // The side the last point fell on (-1 before the crossing, 1 after it), and how many
     // points in a row fell on it.
     let (mut side, mut run) = (0i8, 0);
-    // Each bisection halves the bracket, and at least every fourth point is one: 4 x 53
-    // iterations reach the last place of `t`.
+    // Illinois's regula falsi converges superlinearly where its points alternate sides; where
+    // they keep to one side, every fourth point is a bisection, which halves the bracket.
     for _ in 0..250 {
-        if tb - ta <= 4.0 * f64::EPSILON * ta.abs().max(tb.abs()) {
+        if closed(ta, tb) {
             break;
         }
         let mut t = tb - gb * (tb - ta) / (gb - ga);
@@ -262,8 +285,7 @@ fn locate(
         if bisect {
             t = 0.5 * (ta + tb);
         }
-        interp(t, buf);
-        let g = finite((e.g)(t, buf), index, t)?;
+        let g = value(t, buf)?;
         let now = if after(g, ga0) { 1 } else { -1 };
         run = match (bisect, now == side) {
             (true, _) => 0,
@@ -276,6 +298,7 @@ fn locate(
             if side == 1 {
                 ga *= 0.5;
             }
+            settle_zero!();
         } else {
             ta = t;
             ga = g;

@@ -17,7 +17,7 @@ use crate::band::BandMatrix;
 use crate::system::{MassKind, OdeSystem};
 
 /// The band form's widths for `sys`, when the integrators use it: a second-order system with an
-/// analytic Jacobian, a constant mass and a band, large enough that the stability mechanism
+/// analytic Jacobian, a mass (constant or state-dependent) and a band, large enough that the stability mechanism
 /// computes no eigenvalues (more than [`DENSE_MAX`] states) and the Newton matrix is banded
 /// (at least [`BAND_MIN`] coordinates). Smaller systems keep the dense form.
 pub(crate) fn band_form<S: OdeSystem + ?Sized>(sys: &S) -> Option<BandForm> {
@@ -25,12 +25,9 @@ pub(crate) fn band_form<S: OdeSystem + ?Sized>(sys: &S) -> Option<BandForm> {
     let m = so.coordinates;
     let (kl, ku) = sys.band_widths()?;
     let border = sys.band_border();
-    let mass_ok = match sys.mass_kind() {
-        MassKind::Constant => true,
-        // A state-dependent mass only with the border that carries its dependence (a free hub).
-        MassKind::StateDependent => border > 0,
-        MassKind::Identity => false,
-    };
+    // A state-dependent mass (a free hub's, whose border carries its dependence, or a tip
+    // body's turning lever, within the band) is evaluated in band form wherever it is needed.
+    let mass_ok = sys.mass_kind() != MassKind::Identity;
     let usable = sys.has_jacobian() && mass_ok && 2 * m == sys.size() && 2 * m > DENSE_MAX;
     let large = m >= BAND_MIN + border;
     (usable && large).then_some(BandForm { m, kl, ku, border })
@@ -141,4 +138,53 @@ pub(crate) enum MassView<'a> {
     Identity,
     Dense(&'a DMatrix<f64>),
     Band(&'a BandMatrix),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::system::SecondOrder;
+
+    /// A banded second-order system of `m` coordinates with the mass `kind` and no border.
+    struct Chain {
+        m: usize,
+        kind: MassKind,
+    }
+
+    impl OdeSystem for Chain {
+        fn size(&self) -> usize {
+            2 * self.m
+        }
+        fn rhs(&mut self, _t: f64, _y: &[f64], _f: &mut [f64]) {}
+        fn mass_kind(&self) -> MassKind {
+            self.kind
+        }
+        fn has_jacobian(&self) -> bool {
+            true
+        }
+        fn second_order(&self) -> Option<SecondOrder> {
+            Some(SecondOrder {
+                coordinates: self.m,
+            })
+        }
+        fn band_widths(&self) -> Option<(usize, usize)> {
+            Some((5, 5))
+        }
+    }
+
+    /// A state-dependent mass within the band (a tip body's turning lever on a prescribed
+    /// rotation) keeps the band form, as a constant one does: it took the dense path, with a
+    /// dense Jacobian and the mass factorized as full, because only a bordered state-dependent
+    /// mass (a free hub's) was admitted.
+    #[test]
+    fn a_state_dependent_mass_without_a_border_keeps_the_band_form() {
+        for kind in [MassKind::Constant, MassKind::StateDependent] {
+            assert!(band_form(&Chain { m: 100, kind }).is_some(), "{kind:?}");
+        }
+        let identity = Chain {
+            m: 100,
+            kind: MassKind::Identity,
+        };
+        assert!(band_form(&identity).is_none());
+    }
 }

@@ -143,10 +143,11 @@ impl Mass {
             let pattern = p.sys.mass_pattern();
             match coords {
                 Some(c) if 2 * c == n && second_order_mass(&mass.m, pattern, c) => {
-                    // A state-dependent mass may fill its band later: take it full.
+                    // A state-dependent mass stays within its pattern (the trait's contract);
+                    // without one it may fill its band later: take it full.
                     let (kl, ku) = match pattern {
-                        _ if kind == MassKind::StateDependent => (c - 1, c - 1),
                         Some(pt) => pattern_bandwidth(pt, c, c, c),
+                        None if kind == MassKind::StateDependent => (c - 1, c - 1),
                         None => bandwidth(&mass.m, c, c, c),
                     };
                     mass.block = Some(MassBlock {

@@ -228,9 +228,10 @@ impl<T: Field> NewtonMatrix<T> {
         nm.m = m;
         nm.work = vec![T::ZERO; m];
         nm.mass_band = match (mass, sys.mass_pattern()) {
-            // A state-dependent mass may fill its band later.
-            (Some(_), _) if sys.mass_kind() == MassKind::StateDependent => (m - 1, m - 1),
+            // A state-dependent mass stays within its pattern; without one it may fill its
+            // band later.
             (Some(_), Some(mp)) => pattern_bandwidth(mp, m, m, m),
+            (Some(_), None) if sys.mass_kind() == MassKind::StateDependent => (m - 1, m - 1),
             (Some(mm), None) => bandwidth(mm, m, m, m),
             (None, _) => (0, 0),
         };
