@@ -554,6 +554,16 @@ fn an_event_added_while_stepping_counts_from_there() {
     }
 }
 
+/// Steps of length 1 from the first on: on `Decay { a: 0.0 }` (`y` constant, no error) every
+/// method steps from one integer time to the next.
+fn unit_steps() -> Options {
+    Options {
+        initial_step: Some(1.0),
+        max_step: Some(1.0),
+        ..Options::default()
+    }
+}
+
 /// Crossings the sign change at a step's ends and regula falsi alone place badly, located to
 /// the last places of `t` on a step of length 1 (`y` constant, `g` a function of `t` only, so
 /// the interpolant plays no part): a function that reaches zero and rests there over an
@@ -565,11 +575,7 @@ fn an_event_added_while_stepping_counts_from_there() {
 /// order they were given in (the one given after the terminal one was lost).
 #[test]
 fn events_on_plateaus_flat_crossings_zero_starts_and_ties_are_located() {
-    let o = Options {
-        initial_step: Some(1.0),
-        max_step: Some(1.0),
-        ..Options::default()
-    };
+    let o = unit_steps();
     let run = |method: Method, events: Vec<Event<'static>>| {
         integrate_with_events(method, &mut Decay { a: 0.0 }, 0.0, 10.0, &[1.0], &o, events).unwrap()
     };
@@ -614,11 +620,7 @@ fn events_on_plateaus_flat_crossings_zero_starts_and_ties_are_located() {
 /// evaluations, not a bisection of the bracket down to its last place (some fifty).
 #[test]
 fn a_location_that_lands_on_a_zero_stops_there() {
-    let o = Options {
-        initial_step: Some(1.0),
-        max_step: Some(1.0),
-        ..Options::default()
-    };
+    let o = unit_steps();
     for method in Method::ALL {
         let calls = std::cell::Cell::new(0usize);
         let g = |t: f64, _: &[f64]| {

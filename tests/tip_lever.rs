@@ -90,6 +90,22 @@ fn with_segment() -> NumericBeam {
     beam
 }
 
+/// A Radau IIA run of `beam` over `[0, end]` at `rtol` (`atol` a hundredth of it), output
+/// every `step`, from `y0` (the beam's initial state when `None`).
+fn radau<B: BeamModel>(beam: &mut B, rtol: f64, step: f64, y0: Option<Vec<f64>>, end: f64) -> Run {
+    let simulator = beam
+        .simulator()
+        .solver(Method::Radau5)
+        .rtol(rtol)
+        .atol(1e-2 * rtol)
+        .output_step(step);
+    let simulator = match y0 {
+        Some(y0) => simulator.initial_state(y0),
+        None => simulator,
+    };
+    simulator.run(0.0..=end).unwrap()
+}
+
 /// The modes with the Coriolis coupling.
 const CORIOLIS: ModalOptions = ModalOptions {
     coriolis: true,
@@ -115,12 +131,17 @@ fn assert_agree(body: f64, segment: f64) {
 
 /// The first three bending frequencies (rad/s) at the constant rate `omega`, without Coriolis.
 fn bending(beam: &NumericBeam, omega: f64) -> Vec<f64> {
-    modes(beam, omega)
-        .unwrap()
-        .iter()
-        .filter(|m| m.axial_fraction < 0.5)
+    let modes = modes(beam, omega).unwrap();
+    first_three(modes.iter().map(|m| (m.axial_fraction, m.frequency)))
+}
+
+/// The first three bending (transverse-dominated) frequencies of modes given as
+/// `(axial_fraction, frequency)`.
+fn first_three(modes: impl Iterator<Item = (f64, f64)>) -> Vec<f64> {
+    modes
+        .filter(|(axial, _)| *axial < 0.5)
         .take(3)
-        .map(|m| m.frequency)
+        .map(|(_, frequency)| frequency)
         .collect()
 }
 
@@ -272,15 +293,7 @@ fn a_free_hub_with_the_lever_conserves_energy_and_angular_momentum() {
         for (v, x) in y0[c + 1..].iter_mut().zip(first.shape.iter()) {
             *v = (turn * first.eigenvalue * x).re;
         }
-        let run = body
-            .simulator()
-            .solver(Method::Radau5)
-            .rtol(1e-7)
-            .atol(1e-9)
-            .output_step(0.005)
-            .initial_state(y0)
-            .run(0.0..=0.25)
-            .unwrap();
+        let run = radau(&mut body, 1e-7, 0.005, Some(y0), 0.25);
         let a = body.assembly();
         let energy: Vec<f64> = run.states().iter().map(|y| a.energy(y).unwrap()).collect();
         let momentum: Vec<f64> = run.states().iter().map(|y| a.angular_momentum(y)).collect();
@@ -326,15 +339,9 @@ fn a_turned_lever_has_the_stiff_segments_frequencies() {
             coriolis: false,
             damping: false,
         };
-        let bending = |beam: &NumericBeam| -> Vec<f64> {
-            beam.assembly()
-                .equilibrium_modes(&options, plain)
-                .unwrap()
-                .iter()
-                .filter(|m| m.axial_fraction < 0.5)
-                .take(3)
-                .map(|m| m.frequency)
-                .collect()
+        let bending = |beam: &NumericBeam| {
+            let modes = beam.assembly().equilibrium_modes(&options, plain).unwrap();
+            first_three(modes.iter().map(|m| (m.axial_fraction, m.frequency)))
         };
         let turned = body.assembly().static_equilibrium(&options).unwrap().q;
         let (a, b) = (bending(&body), bending(&segment));
@@ -376,15 +383,7 @@ fn a_thrown_lever_swings_as_the_stiff_segment() {
     let tip_history = |mut beam: NumericBeam, elements: usize| -> Vec<[f64; 3]> {
         let mut y0 = vec![0.0; 3 * elements];
         y0.extend(rates(elements));
-        let run = beam
-            .simulator()
-            .solver(Method::Radau5)
-            .rtol(1e-7)
-            .atol(1e-9)
-            .output_step(0.01)
-            .initial_state(y0)
-            .run(0.0..=1.0)
-            .unwrap();
+        let run = radau(&mut beam, 1e-7, 0.01, Some(y0), 1.0);
         run.states().iter().map(|y| [y[27], y[28], y[29]]).collect()
     };
     let (body, segment) = (
@@ -417,14 +416,7 @@ fn a_lever_on_a_banded_beam_moves_as_on_the_numeric_one() {
         offset: LEVER,
     };
     fn tip<B: BeamModel>(beam: &mut B) -> Vec<[f64; 3]> {
-        let run = beam
-            .simulator()
-            .solver(Method::Radau5)
-            .rtol(1e-9)
-            .atol(1e-11)
-            .output_step(0.05)
-            .run(0.0..=3.0)
-            .unwrap();
+        let run = radau(beam, 1e-9, 0.05, None, 3.0);
         run.states().iter().map(|y| [y[45], y[46], y[47]]).collect()
     }
     let mut generated = Blade16::default();

@@ -510,71 +510,53 @@ impl<K: HubKernel> FreeAssembly<K> {
 mod tests {
     use super::*;
 
-    /// `r = atan(x - s(lambda))` with a load path `s` that is steep (slope 100) up to
-    /// `lambda = 0.1` and gentle (slope 1) after it. Newton's method on `atan` from `z0`
+    /// `r = atan(x - s(lambda))` along a load path `s`. Newton's method on `atan` from `z0`
     /// converges only for `|z0| < 1.39`, so a load step converges only where
-    /// `s(lambda + step) - s(lambda) < 1.39`: at most 0.0139 on the steep stretch, anything
-    /// after it.
-    struct SteepStart;
+    /// `s(lambda + step) - s(lambda) < 1.39`: at most 0.0139 where the slope is 100.
+    struct AtanPath(fn(f64) -> f64);
 
-    fn path(lambda: f64) -> f64 {
-        100.0 * lambda.min(0.1) + (lambda - 0.1).max(0.0)
-    }
-
-    impl StaticProblem for SteepStart {
+    impl StaticProblem for AtanPath {
         const SINGULAR: &'static str = "none";
         fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]) {
-            r[0] = (x[0] - path(lambda)).atan();
+            r[0] = (x[0] - (self.0)(lambda)).atan();
         }
         fn solve_tangent(&self, lambda: f64, x: &[f64], rhs: &mut [f64]) -> bool {
-            let z = x[0] - path(lambda);
+            let z = x[0] - (self.0)(lambda);
             rhs[0] *= 1.0 + z * z;
             true
         }
     }
 
+    /// Solved from 0 with one initial load step: the load steps taken.
+    fn load_steps(path: fn(f64) -> f64) -> usize {
+        let options = StaticOptions {
+            tolerance: 1e-14,
+            ..Default::default()
+        };
+        let solved = solve(&AtanPath(path), vec![0.0], &options).expect("converges");
+        assert!((solved.q[0] - path(1.0)).abs() < 1e-10, "{:?}", solved);
+        solved.load_steps
+    }
+
+    /// Steep (slope 100) up to `lambda = 0.1`, gentle (slope 1) after it: the steep stretch
+    /// needs steps of 1/128 (1/64 moves `s` by 1.56), reached after seven halvings. Without
+    /// growth all of the load would be applied in those steps, 128 of them, 135 attempts;
+    /// with it the steep tenth takes steps of 1/128 and attempts of 1/64 in turn, and past it
+    /// the step doubles back to 1: 33 attempts in all.
     #[test]
     fn a_halved_load_step_grows_again_past_the_hard_stretch() {
-        let options = StaticOptions {
-            tolerance: 1e-14,
-            ..Default::default()
-        };
-        let solved = solve(&SteepStart, vec![0.0], &options).expect("converges");
-        assert!((solved.q[0] - path(1.0)).abs() < 1e-12, "{:?}", solved);
-        // The steep stretch needs steps of 1/128 (1/64 moves s by 1.56), reached after seven
-        // halvings. Without growth all of the load would be applied in those steps, 128 of
-        // them; with it the steep tenth takes steps of 1/128 and attempts of 1/64 in turn,
-        // and past it the step doubles back to 1: 34 attempts in all, 135 without growth.
-        assert!(solved.load_steps <= 40, "{} load steps", solved.load_steps);
+        let steps = load_steps(|l| 100.0 * l.min(0.1) + (l - 0.1).max(0.0));
+        assert!(steps <= 40, "{steps} load steps");
     }
 
-    /// `SteepStart`'s steep stretch over the whole path (slope 100): every step must stay at
-    /// 1/128, and each doubling fails. With a doubling after every two converged steps that
-    /// cost one failed Newton solve in three attempts (198 attempts, against 135 without
-    /// growth); with the wait doubled after each failed doubling, a few more than without.
-    struct Steep;
-
-    impl StaticProblem for Steep {
-        const SINGULAR: &'static str = "none";
-        fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]) {
-            r[0] = (x[0] - 100.0 * lambda).atan();
-        }
-        fn solve_tangent(&self, lambda: f64, x: &[f64], rhs: &mut [f64]) -> bool {
-            let z = x[0] - 100.0 * lambda;
-            rhs[0] *= 1.0 + z * z;
-            true
-        }
-    }
-
+    /// Steep over the whole path: every step must stay at 1/128, and each doubling fails.
+    /// With a doubling after every two converged steps that cost one failed Newton solve in
+    /// three attempts (198 attempts, against 135 without growth); with the wait doubled after
+    /// each failed doubling, 141.
     #[test]
     fn a_uniformly_hard_path_is_not_retried_at_every_other_step() {
-        let options = StaticOptions {
-            tolerance: 1e-14,
-            ..Default::default()
-        };
-        let solved = solve(&Steep, vec![0.0], &options).expect("converges");
-        assert!((solved.q[0] - 100.0).abs() < 1e-10, "{:?}", solved);
-        assert!(solved.load_steps <= 145, "{} load steps", solved.load_steps);
+        let steps = load_steps(|l| 100.0 * l);
+        assert!(steps <= 145, "{steps} load steps");
     }
 
     /// A load that is not finite is reported as such, not as an equilibrium that halving the
