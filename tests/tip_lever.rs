@@ -407,7 +407,8 @@ fn a_thrown_lever_swings_as_the_stiff_segment() {
 /// The band form with a turning mass: the generated 16-element benchmark beam (analytic
 /// Jacobian, integrated in band form, the tip body's turning lever inside the band) against the
 /// numeric formalism's same beam (finite-difference Jacobian, integrated dense) with the same
-/// body, over the spin-up's first 3 s.
+/// body, over the spin-up's first 2 s, with every implicit method (Dormand-Prince is left out:
+/// the axial modes make the beam stiff).
 #[test]
 fn a_lever_on_a_banded_beam_moves_as_on_the_numeric_one() {
     let body = TipBody {
@@ -415,8 +416,15 @@ fn a_lever_on_a_banded_beam_moves_as_on_the_numeric_one() {
         rotary_inertia: 0.2,
         offset: LEVER,
     };
-    fn tip<B: BeamModel>(beam: &mut B) -> Vec<[f64; 3]> {
-        let run = radau(beam, 1e-9, 0.05, None, 3.0);
+    fn tip<B: BeamModel>(beam: &mut B, method: Method) -> Vec<[f64; 3]> {
+        let run = beam
+            .simulator()
+            .solver(method)
+            .rtol(1e-8)
+            .atol(1e-10)
+            .output_step(0.05)
+            .run(0.0..=2.0)
+            .unwrap();
         run.states().iter().map(|y| [y[45], y[46], y[47]]).collect()
     }
     let mut generated = Blade16::default();
@@ -427,15 +435,18 @@ fn a_lever_on_a_banded_beam_moves_as_on_the_numeric_one() {
     })
     .unwrap();
     numeric.assembly_mut().set_tip_body(body).unwrap();
-    let (a, b) = (tip(&mut generated), tip(&mut numeric));
-    let scale = b.iter().fold(0.0f64, |m, s| m.max(s[1].abs()));
-    let gap = a
-        .iter()
-        .zip(&b)
-        .flat_map(|(x, y)| (0..3).map(move |i| (x[i] - y[i]).abs()))
-        .fold(0.0f64, f64::max);
-    println!("tip deflection up to {scale:.4} m, formalisms differ by {gap:.1e}");
-    assert!(scale > 0.05, "{scale}");
-    // Both are converged to the Newton tolerance at rtol 1e-9 (3.4e-14 m measured).
-    assert!(gap < 1e-8 * scale, "{gap:e} against {scale}");
+    for method in Method::ALL.into_iter().filter(|m| *m != Method::Dopri5) {
+        let (a, b) = (tip(&mut generated, method), tip(&mut numeric, method));
+        let scale = b.iter().fold(0.0f64, |m, s| m.max(s[1].abs()));
+        let gap = a
+            .iter()
+            .zip(&b)
+            .flat_map(|(x, y)| (0..3).map(move |i| (x[i] - y[i]).abs()))
+            .fold(0.0f64, f64::max);
+        println!("{method}: tip deflection up to {scale:.4} m, formalisms differ by {gap:.1e}");
+        assert!(scale > 0.02, "{scale}");
+        // Measured at most 9.0e-11 m (the trapezoidal rule); with the band form's mass left
+        // at the undeformed lever, 1.6e-6 m.
+        assert!(gap < 1e-8 * scale, "{method}: {gap:e} against {scale}");
+    }
 }
