@@ -510,7 +510,18 @@ fn a_terminal_event_ends_the_stepping_at_its_crossing() {
         assert!(stepper.interpolate(hit.t + 1e-3, &mut yi).is_err());
         let e = stepper.step().unwrap_err();
         assert!(e.to_string().contains("terminal event"), "{e}");
-        assert!(stepper.advance_to(6.0).is_err() && stepper.stop_at(6.0).is_err());
+        // Each error names the call's argument.
+        assert!(matches!(
+            stepper.advance_to(6.0),
+            Err(Error::InvalidInput { field: "t", .. })
+        ));
+        assert!(matches!(
+            stepper.stop_at(6.0),
+            Err(Error::InvalidInput {
+                field: "t_stop",
+                ..
+            })
+        ));
         // `stop_at` stands at the crossing too.
         let mut sys = Spiral;
         let mut stepper = Stepper::new(method, &mut sys, 0.0, 10.0, &y0, &o).unwrap();

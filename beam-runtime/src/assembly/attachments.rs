@@ -189,6 +189,15 @@ impl PointMass {
     }
 }
 
+/// Which lumped masses [`Attachments::element_mass`] sums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Lumped {
+    /// The point masses and the tip body.
+    All,
+    /// The tip body alone.
+    TipBody,
+}
+
 /// A mass lumped at a point that moves with one element's coordinates, `s = (x0 + nx . e,
 /// ny . e)`: a point mass on the axis or the tip body's centre. Its kinetic energy
 /// `1/2 m |s' + w J s|^2` has an element's structure with `m N^T N` for `rho N^T N`; the tip
@@ -1064,15 +1073,20 @@ impl Attachments {
     }
 
     /// The lumped masses' share of element `k`'s constant mass block: the point masses' `m N^T
-    /// N` and, with `tip_body`, the tip body's (its centre's `m N^T N` and its rotary inertia on
-    /// the tip rotation). Rayleigh damping's `a M` includes them all; the section loads, whose
-    /// element equations leave the tip body out, only the point masses'.
-    pub(super) fn element_mass(&self, k: usize, tip_body: bool) -> Block6 {
+    /// N` (with [`Lumped::All`]) and the tip body's (its centre's `m N^T N` and its rotary
+    /// inertia on the tip rotation: [`Lumped::All`] or [`Lumped::TipBody`]). Rayleigh damping's
+    /// `a M` includes them all; the section loads, whose element equations leave the tip body
+    /// out, take its share off.
+    pub(super) fn element_mass(&self, k: usize, share: Lumped) -> Block6 {
+        let (points, tip_body) = match share {
+            Lumped::All => (true, true),
+            Lumped::TipBody => (false, true),
+        };
         let mut m = [[0.0; 6]; 6];
         for p in self
             .points
             .iter()
-            .filter(|p| p.element == k && (p.in_element || tip_body))
+            .filter(|p| p.element == k && if p.in_element { points } else { tip_body })
         {
             let mb = p.mass_block();
             for (row, add) in m.iter_mut().zip(&mb) {

@@ -23,7 +23,7 @@
 //! load `R_v = -P` and `R_psi = -P (r_hub + L - x_k)` at every node, `x_k` the node's distance
 //! from the hub axis ([`SectionLoads::x`]).
 
-use super::attachments::Attachments;
+use super::attachments::{Attachments, Lumped};
 use super::mesh::gather;
 use super::{Assembly, Block6, Damping, ElementKernel, HubKernel, StaticOptions};
 use crate::beam::{BeamModel, Run};
@@ -443,13 +443,10 @@ pub(super) fn tip_free_damping(
 ) -> Option<Block6> {
     let mut c = *block?;
     if let Damping::Rayleigh { a, .. } = damping {
-        let (all, own) = (
-            attachments.element_mass(k, true),
-            attachments.element_mass(k, false),
-        );
-        for i in 0..6 {
-            for j in 0..6 {
-                c[i][j] -= a * (all[i][j] - own[i][j]);
+        let body = attachments.element_mass(k, Lumped::TipBody);
+        for (row, add) in c.iter_mut().zip(&body) {
+            for (v, m) in row.iter_mut().zip(add) {
+                *v -= a * m;
             }
         }
     }

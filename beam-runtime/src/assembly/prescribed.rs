@@ -6,7 +6,9 @@ use std::sync::OnceLock;
 
 use nalgebra::DMatrix;
 
-use super::attachments::{Attachments, DistributedLoad, Gravity, PointMass, TipBody, TipLoad};
+use super::attachments::{
+    Attachments, DistributedLoad, Gravity, Lumped, PointMass, TipBody, TipLoad,
+};
 use super::mesh::{self, block_origin, for_each_entry, gather, scatter};
 use super::{Block6, Damping, ElementKernel};
 use crate::band::BandMatrix;
@@ -31,7 +33,7 @@ pub(super) fn damping_blocks<K: ElementKernel>(
         .map(|k| {
             let (mut m, mut k0) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
             kernel.mass(k, &mut m);
-            let lumped = attachments.element_mass(k, true);
+            let lumped = attachments.element_mass(k, Lumped::All);
             for (row, add) in m.iter_mut().zip(&lumped) {
                 for (v, l) in row.iter_mut().zip(add) {
                     *v += l;

@@ -403,7 +403,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             });
         }
         if self.stopped_by_event() {
-            return Err(self.ended_error());
+            return Err(self.ended_error("step"));
         }
         if self.finished() {
             return Err(Error::InvalidInput {
@@ -469,9 +469,10 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     }
 
     /// The error of a call that would go past the terminal event that ended the integration.
-    fn ended_error(&self) -> Error {
+    /// `field` the argument or call (`step`, `t`, `t_stop`) that would have gone past it.
+    fn ended_error(&self, field: &'static str) -> Error {
         Error::InvalidInput {
-            field: "step",
+            field,
             reason: format!(
                 "a terminal event ended the integration at t = {}",
                 Time(self.t())
@@ -497,7 +498,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     /// stands there, a later `t` is an error.
     pub fn advance_to(&mut self, t: f64) -> Result<&[f64], Error> {
         if self.stopped_by_event() && t > self.t() {
-            return Err(self.ended_error());
+            return Err(self.ended_error("t"));
         }
         if !(t.is_finite() && t >= self.t_start() && t <= self.cfg.tf) {
             return Err(Error::InvalidInput {
@@ -544,7 +545,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     /// time, with the state of the method's point, and the next step goes on from that point.
     pub fn stop_at(&mut self, t_stop: f64) -> Result<&[f64], Error> {
         if self.stopped_by_event() {
-            return Err(self.ended_error());
+            return Err(self.ended_error("t_stop"));
         }
         if !(t_stop.is_finite() && t_stop > self.t() && t_stop <= self.cfg.tf) {
             return Err(Error::InvalidInput {
