@@ -612,6 +612,7 @@ fn events_on_plateaus_flat_crossings_zero_starts_and_ties_are_located() {
             ("plateau", plateau as fn(f64, &[f64]) -> f64, 0.3),
             ("flat crossing", |t, _| (t - 0.3).powi(3), 0.3),
             ("zero start", |t, _| t * (t - 0.5), 0.5),
+            ("zero start, zero end", |t, _| t * (t - 1.0), 1.0),
         ] {
             let t = single(g);
             assert!((t - at).abs() < 1e-14, "{method}, {what}: {t}");
@@ -632,20 +633,25 @@ fn events_on_plateaus_flat_crossings_zero_starts_and_ties_are_located() {
 #[test]
 fn a_location_that_lands_on_a_zero_stops_there() {
     let o = unit_steps();
-    for method in Method::ALL {
-        let calls = std::cell::Cell::new(0usize);
-        let g = |t: f64, _: &[f64]| {
-            calls.set(calls.get() + 1);
-            t - 0.3
-        };
-        let events = vec![Event::new(g).terminal()];
-        let sol =
-            integrate_with_events(method, &mut Decay { a: 0.0 }, 0.0, 10.0, &[1.0], &o, events)
-                .unwrap();
-        assert_eq!(sol.events.len(), 1, "{method}");
-        assert!((sol.events[0].t - 0.3).abs() < 1e-15, "{method}");
-        // The initial point, the step's end, seven samples, and the location.
-        assert!(calls.get() <= 16, "{method}: {} evaluations", calls.get());
+    // From t = 0, a crossing at 0.3 that the secant hits exactly; from t = -1, one at t = 0,
+    // where the last place of t is no resolution (it took all 250 bisections).
+    for (t0, at) in [(0.0, 0.3), (-1.0, 0.0)] {
+        for method in Method::ALL {
+            let calls = std::cell::Cell::new(0usize);
+            let g = |t: f64, _: &[f64]| {
+                calls.set(calls.get() + 1);
+                t - at
+            };
+            let events = vec![Event::new(g).terminal()];
+            let mut sys = Decay { a: 0.0 };
+            let sol =
+                integrate_with_events(method, &mut sys, t0, 10.0, &[1.0], &o, events).unwrap();
+            assert_eq!(sol.events.len(), 1, "{method}");
+            assert!((sol.events[0].t - at).abs() < 1e-15, "{method}");
+            // The initial point, the step's end, seven samples, and the location.
+            let n = calls.get();
+            assert!(n <= 16, "{method}, crossing at {at}: {n} evaluations");
+        }
     }
 }
 

@@ -12,7 +12,7 @@
 //! converged shape, halved when Newton's method does not converge and doubled again (up to
 //! the initial step) after two converged steps in a row, so that one hard stretch of the load
 //! path does not set the step for the rest of it (a doubled step that fails doubles the number
-//! of converged steps the next doubling waits for).
+//! of converged steps the next doubling waits for, up to 8).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -35,8 +35,8 @@ pub struct StaticOptions {
     pub time: f64,
     /// Number of equal load steps to start with (1 to 1,000,000); a step whose Newton
     /// iteration fails is halved, and a halved step is doubled again, up to this initial
-    /// step, after two converged steps in a row (after twice as many each time a doubled step
-    /// fails).
+    /// step, after two converged steps in a row (after twice as many, up to 8, each time a
+    /// doubled step fails).
     pub load_steps: usize,
     /// Newton's method has converged when its step is at most `tolerance` times the largest
     /// coordinate (or the residual vanishes).
@@ -114,6 +114,9 @@ pub struct Equilibrium {
     /// The largest entry of `|f(q*)|` at the full load.
     pub residual: f64,
 }
+
+/// The most converged load steps a doubling of the step waits for (after failed doublings).
+const MAX_WAIT: usize = 8;
 
 /// The smallest load step before the solve gives up.
 const MIN_LOAD_STEP: f64 = 1e-6;
@@ -205,7 +208,9 @@ fn solve<P: StaticProblem>(
             Err((iterations, residual, singular)) => {
                 out.iterations += iterations;
                 if grown {
-                    needed *= 2;
+                    // At most 8: a long hard stretch must not leave a wait as long as itself
+                    // for the easy rest of the path.
+                    needed = (2 * needed).min(MAX_WAIT);
                 }
                 (converged, grown) = (0, false);
                 step *= 0.5;
@@ -552,11 +557,20 @@ mod tests {
     /// Steep over the whole path: every step must stay at 1/128, and each doubling fails.
     /// With a doubling after every two converged steps that cost one failed Newton solve in
     /// three attempts (198 attempts, against 135 without growth); with the wait doubled after
-    /// each failed doubling, 141.
+    /// each failed doubling, up to 8 steps, 152.
     #[test]
     fn a_uniformly_hard_path_is_not_retried_at_every_other_step() {
         let steps = load_steps(|l| 100.0 * l);
-        assert!(steps <= 145, "{steps} load steps");
+        assert!(steps <= 160, "{steps} load steps");
+    }
+
+    /// Steep for half the path, gentle after: the wait the failed doublings built up is
+    /// bounded, so the step grows soon after the steep half: 94 attempts (an unbounded wait
+    /// grew to 64 steps of 1/128 and took 139, more than the 135 without growth).
+    #[test]
+    fn a_long_hard_stretch_does_not_hold_the_step_back_after_it() {
+        let steps = load_steps(|l| 100.0 * l.min(0.5) + (l - 0.5).max(0.0));
+        assert!(steps <= 100, "{steps} load steps");
     }
 
     /// A load that is not finite is reported as such, not as an equilibrium that halving the

@@ -161,9 +161,9 @@ impl<'a> Events<'a> {
             // A zero at the step's start shows no sign change whatever the step does; a
             // function leaving zero to the wrong side and crossing back (`t (t - 1)` from
             // `t = 0`) is caught by sampling that step (unless it comes back within the first
-            // of the parts sampled, as a double crossing within one step is missed). A step
-            // from zero to zero is taken to rest there.
-            if !(rising || falling) && (g_old != 0.0 || g_new == 0.0) {
+            // of the parts sampled, as a double crossing within one step is missed), also when
+            // it ends at zero again.
+            if !(rising || falling) && g_old != 0.0 {
                 continue;
             }
             // A change of sign over the step: each part of the step with a crossing in the
@@ -244,7 +244,10 @@ fn locate(
     // Which side the crossing has reached: the sign of `g` after it. A zero is after it.
     let after = |g: f64, ga0: f64| if ga0 < 0.0 { g >= 0.0 } else { g <= 0.0 };
     let ga0 = ga;
-    let closed = |ta: f64, tb: f64| tb - ta <= 4.0 * f64::EPSILON * ta.abs().max(tb.abs());
+    // A few units in the last place of the bracket's larger end as it came: a crossing at
+    // `t = 0` closes at that absolute resolution too.
+    let resolution = 4.0 * f64::EPSILON * ta.abs().max(tb.abs());
+    let closed = |ta: f64, tb: f64| tb - ta <= resolution;
     let mut value = |t: f64, buf: &mut [f64]| {
         interp(t, buf);
         finite((e.g)(t, buf), index, t)
@@ -256,7 +259,7 @@ fn locate(
     macro_rules! settle_zero {
         () => {
             if gb == 0.0 && !closed(ta, tb) {
-                let tp = (tb - 4.0 * f64::EPSILON * tb.abs()).max(ta);
+                let tp = (tb - resolution).max(ta);
                 let gp = value(tp, buf)?;
                 if after(gp, ga0) {
                     (tb, gb) = (tp, gp);
