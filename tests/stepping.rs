@@ -579,8 +579,8 @@ fn unit_steps() -> Options {
 /// the last places of `t` on a step of length 1 (`y` constant, `g` a function of `t` only, so
 /// the interpolant plays no part): a function that reaches zero and rests there over an
 /// interval (found where it got there, 0.3, not where a sample landed on the plateau: 0.375),
-/// a flat crossing `(t - 0.3)^3` (regula falsi's points all fell on one side, and the
-/// location stopped after 100 of them 0.0375 late), a function that leaves a zero at the
+/// a flat crossing `(t - 0.3)^3` (regula falsi's points all fell on one side, and with
+/// Radau IIA the location stopped after 100 of them 4.7e-3 late), a function that leaves a zero at the
 /// step's start to the wrong side and crosses back (no sign change at the step's ends: it was
 /// not seen), and two events at one time, one of them terminal, both reported whichever
 /// order they were given in (the one given after the terminal one was lost).
@@ -629,12 +629,14 @@ fn events_on_plateaus_flat_crossings_zero_starts_and_ties_are_located() {
 }
 
 /// A location that lands on an exact zero of a linear event function stops there: a few
-/// evaluations, not a bisection of the bracket down to its last place (some fifty).
+/// evaluations, not a bisection of the bracket down to its last place (58 evaluations with
+/// Radau IIA).
 #[test]
 fn a_location_that_lands_on_a_zero_stops_there() {
     let o = unit_steps();
     // From t = 0, a crossing at 0.3 that the secant hits exactly; from t = -1, one at t = 0,
-    // where the last place of t is no resolution (it took all 250 bisections).
+    // where the last place of t is no resolution (it took all 250 bisections, 260 evaluations
+    // with Radau IIA).
     for (t0, at) in [(0.0, 0.3), (-1.0, 0.0)] {
         for method in Method::ALL {
             let calls = std::cell::Cell::new(0usize);
