@@ -16,6 +16,9 @@
 //! 1e-6, NDF ranges over 3.93-4.54 and BDF over 4.15-5.70, against 4.13-4.37 for TR-BDF2. A
 //! figure at one tolerance is read against that spread.
 //!
+//! The same table beside diffsol's NDF (`bdf`) and TR-BDF2 (`tr_bdf2`), with analytic
+//! Jacobians: `cargo run --release -p bench-peer -- --test-set`.
+//!
 //! Run with `cargo run --release --example stiff_test_set [-- --analytic] [-- --sweep]`.
 
 use std::time::Instant;

@@ -19,6 +19,10 @@
 //! interpolates diffsol's log-time against log-error at flexbeam's error.
 //!
 //! Run: `cargo run --release -p bench-peer` (writes section `peer` of `report/performance.md`).
+//! With `-- --test-set` it compares the stiff integrators on the stiff test set instead (see
+//! [`test_set`]).
+
+mod test_set;
 
 use std::cell::RefCell;
 use std::time::Instant;
@@ -375,6 +379,15 @@ fn scene<B: BeamModel>(make: &dyn Fn() -> B, elements: usize, sweep: &Sweep, md:
 }
 
 fn main() {
+    let report_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../report");
+    if std::env::args().any(|a| a == "--test-set") {
+        let md = test_set::run();
+        println!("{md}");
+        let path = report::write_section(&report_dir, "peer-test-set", &md)
+            .expect("write report/performance.md");
+        println!("wrote {}", path.display());
+        return;
+    }
     let mut md = String::from(
         "## Peer: diffsol (same generated RHS, analytic Jacobian, mass matrix)\n\nError: largest tip-displacement deviation on a 0.1 s grid from Radau IIA at rtol 1e-11, relative to the peak |u_y|; time: median wall time of the whole solve over repeats spanning at least 0.5 s (7 runs at least for 4 elements, 3 for 16; one for a solve over 1 s); ratio: diffsol's time at flexbeam's achieved error (log-log interpolation along diffsol's curve) over flexbeam's time; where flexbeam's error is below every error diffsol reaches, diffsol's most accurate run is quoted instead, and where no pair of neighbouring diffsol points brackets flexbeam's error (a failed tolerance in between), diffsol's fastest run at least as accurate.\n",
     );
@@ -405,11 +418,7 @@ fn main() {
         &mut md,
     );
     println!("{md}");
-    let path = report::write_section(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../report"),
-        "peer",
-        &md,
-    )
-    .expect("write report/performance.md");
+    let path =
+        report::write_section(&report_dir, "peer", &md).expect("write report/performance.md");
     println!("wrote {}", path.display());
 }
