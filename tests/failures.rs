@@ -19,6 +19,7 @@
 use flexbeam::numeric::free::{FreeHub, NumericFreeBeam};
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
+use flexbeam::{Damping, ElementSection};
 use flexbeam_testkit::scene;
 
 beam_system! {
@@ -363,4 +364,42 @@ fn an_event_stops_model_2_where_its_tip_passes_the_beam_length() {
         (tip_uy.abs() - length).abs() < 1e-9 * length,
         "u_y = {tip_uy}"
     );
+}
+
+/// A kernel of no elements (a user's `ElementKernel` gone wrong).
+struct NoElements(ElementSection);
+
+impl flexbeam::ElementKernel for NoElements {
+    fn elements(&self) -> usize {
+        0
+    }
+    fn shear_parameter(&self, _k: usize) -> f64 {
+        0.0
+    }
+    fn section(&self, _k: usize) -> &ElementSection {
+        &self.0
+    }
+    fn mass(&self, _k: usize, _m: &mut flexbeam::assembly::Block6) {}
+    fn force(
+        &self,
+        _k: usize,
+        _e: &[f64; 6],
+        _d: &[f64; 6],
+        _w: f64,
+        _alpha: f64,
+        _out: &mut [f64; 6],
+    ) {
+    }
+}
+
+/// An assembly of a kernel without elements is refused when it is built (it had a length of
+/// infinity per element, and setting a tip body or point masses then panicked).
+#[test]
+fn a_kernel_without_elements_is_refused() {
+    let params = BeamParams::default();
+    let kernel = || NoElements(ElementSection::uniform(&params, 1.0));
+    let err = flexbeam::Assembly::new(kernel(), params, constant(1.0), Damping::None)
+        .err()
+        .expect("refused");
+    assert!(err.to_string().contains("elements"), "{err}");
 }

@@ -122,7 +122,7 @@ macro_rules! attach {
         let a = $assembly;
         a.set_tip_body(BODY).unwrap();
         a.set_point_masses(point_masses()).unwrap();
-        a.set_distributed_load(Some(distributed()));
+        a.set_distributed_load(Some(distributed())).unwrap();
         a.set_gravity(gravity()).unwrap();
         a.set_tip_load(Some(tip_load())).unwrap();
     }};
@@ -724,11 +724,41 @@ fn analytic_and_difference_tangents_find_the_same_equilibrium() {
             ..
         })
     ));
-    // A load law that is not finite is named, not taken for an equilibrium the load steps
-    // could not reach.
+    // A load law that is not finite is named when it is set (at the station where it is
+    // not), and one that turns so later by the static solve, not taken for an equilibrium
+    // the load steps could not reach.
+    let had_load = spin.assembly().distributed_load().is_some();
+    let e = spin
+        .assembly_mut()
+        .set_distributed_load(Some(DistributedLoad::uniform(0.0, f64::NAN)))
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::InvalidInput {
+                field: "distributed_load",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // The refused load is not set: the one before stays.
+    assert_eq!(spin.assembly().distributed_load().is_some(), had_load);
+    let beyond_half = |_: f64, x: f64| [0.0, if x > 0.5 { f64::INFINITY } else { 1.0 }];
+    let e = spin
+        .assembly_mut()
+        .set_distributed_load(Some(DistributedLoad::new(beyond_half)))
+        .unwrap_err();
+    assert!(e.to_string().contains("from the root"), "{e}");
+    let later = |t: f64, _: f64| [0.0, if t > 0.5 { f64::NAN } else { 1.0 }];
     spin.assembly_mut()
-        .set_distributed_load(Some(DistributedLoad::uniform(0.0, f64::NAN)));
-    let e = spin.assembly().static_equilibrium(&options).unwrap_err();
+        .set_distributed_load(Some(DistributedLoad::new(later)))
+        .unwrap();
+    let at_one = StaticOptions {
+        time: 1.0,
+        ..options
+    };
+    let e = spin.assembly().static_equilibrium(&at_one).unwrap_err();
     assert!(
         matches!(e, Error::InvalidInput { field: "loads", .. }),
         "{e}"
@@ -1551,7 +1581,9 @@ fn distributed_loads_bend_and_stretch_the_cantilever_as_the_closed_forms_say() {
         ),
     ];
     for (label, load, sag, shear, moment) in cases {
-        beam.assembly_mut().set_distributed_load(Some(load));
+        beam.assembly_mut()
+            .set_distributed_load(Some(load))
+            .unwrap();
         let eq = beam
             .assembly()
             .static_equilibrium(&StaticOptions::default())
@@ -1615,7 +1647,8 @@ fn the_drive_torque_holds_the_distributed_loads_moment() {
     );
     let (q0, n0) = (1e-5, 2e-3);
     beam.assembly_mut()
-        .set_distributed_load(Some(DistributedLoad::uniform(n0, q0)));
+        .set_distributed_load(Some(DistributedLoad::uniform(n0, q0)))
+        .unwrap();
     let eq = beam
         .assembly()
         .static_equilibrium(&StaticOptions::default())
@@ -1708,7 +1741,8 @@ fn lumped_masses_carry_the_angular_momentum_of_their_velocity() {
 fn the_energy_balance_counts_the_distributed_and_follower_loads_work() {
     let mut spin = Spin::default();
     spin.assembly_mut()
-        .set_distributed_load(Some(distributed()));
+        .set_distributed_load(Some(distributed()))
+        .unwrap();
     let follower = TipLoad::constant(1.0, 2.0, 0.5)
         .with_law(|t| (0.9 * t).sin())
         .in_frame(LoadFrame::Follower);

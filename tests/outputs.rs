@@ -175,6 +175,39 @@ fn drive_torque_is_the_free_hubs_inverse_dynamics() {
     assert!(worst <= 1e-6);
 }
 
+/// Inverse dynamics at a state or rate that is not finite names the input instead of giving a
+/// torque of NaN (or a "singular mass matrix").
+#[test]
+fn inverse_dynamics_of_a_state_that_is_not_finite_is_an_error() {
+    let free =
+        NumericFreeBeam::new(NumericConfig::default(), FreeHub::new(0.0, no_torque)).unwrap();
+    let n = 12;
+    let kin = Kinematics {
+        theta: 0.0,
+        omega: 1.0,
+        alpha: 0.5,
+    };
+    assert!(free
+        .torque_for(kin, &vec![0.0; n], &vec![0.0; n])
+        .unwrap()
+        .is_finite());
+    let mut q = vec![0.0; n];
+    q[4] = f64::NAN;
+    let err = free.torque_for(kin, &q, &vec![0.0; n]).unwrap_err();
+    assert!(
+        err.to_string().contains("1 entries that are not finite"),
+        "{err}"
+    );
+    let nan_rate = Kinematics {
+        omega: f64::NAN,
+        ..kin
+    };
+    let err = free
+        .torque_for(nan_rate, &vec![0.0; n], &vec![0.0; n])
+        .unwrap_err();
+    assert!(err.to_string().contains("omega: NaN"), "{err}");
+}
+
 #[test]
 fn the_drive_does_the_work_that_the_energy_gains() {
     let mut beam = NumericBeam::new(NumericConfig {
@@ -332,6 +365,14 @@ fn the_inertial_shape_is_the_floating_one_turned_by_the_hub_angle() {
         assert!((pt.inertial[1] - (s * x + c * y)).abs() < 1e-12);
     }
     assert!(blade.assembly().deformed_shape(t, y, 0).is_err());
+    // A shape too fine to be held (or whose size overflows) is an error, not an abort.
+    for per_element in [usize::MAX, 1_000_000_000] {
+        let err = blade
+            .assembly()
+            .deformed_shape(t, y, per_element)
+            .unwrap_err();
+        assert!(err.to_string().contains("points a shape can have"), "{err}");
+    }
     // The coordinates alone give the same shape; a state of another length (a free hub's,
     // one entry longer) is an error, not a shape shifted by one coordinate.
     let q = &y[..blade.dof()];

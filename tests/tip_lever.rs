@@ -176,7 +176,8 @@ fn a_lever_hanging_in_gravity_has_the_stiff_segments_statics() {
         beam.assembly_mut()
             .set_distributed_load(Some(DistributedLoad::new(|_, x| {
                 [0.0, if x < LENGTH { 20.0 } else { 0.0 }]
-            })));
+            })))
+            .unwrap();
     };
     let (mut body, mut segment) = (with_body(), with_segment());
     load(&mut body);

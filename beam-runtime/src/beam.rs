@@ -226,21 +226,7 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
     pub fn run(mut self, span: RangeInclusive<f64>) -> Result<Run, Error> {
         let (t0, tf) = check_span(&span)?;
         if let Some(dt) = self.output_step {
-            if !(dt.is_finite() && dt > 0.0) {
-                return Err(Error::InvalidParameter {
-                    field: "output_step",
-                    value: dt,
-                    reason: "must be finite and positive",
-                });
-            }
-            // The grid is allocated up front: refuse one that could not be held.
-            if (tf - t0) / dt > MAX_OUTPUT_POINTS as f64 {
-                return Err(Error::InvalidParameter {
-                    field: "output_step",
-                    value: dt,
-                    reason: "gives more than 10,000,000 output points over the span",
-                });
-            }
+            let grid = uniform_grid(t0, tf, dt)?;
             if dt <= 4.0 * f64::EPSILON * t0.abs().max(tf.abs()) {
                 return Err(Error::InvalidParameter {
                     field: "output_step",
@@ -249,7 +235,7 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
                              output times would coincide",
                 });
             }
-            self.options.output_times = Some(uniform_grid(t0, tf, dt));
+            self.options.output_times = Some(grid);
         }
         let y0 = match self.initial_state.take() {
             Some(y0) => y0,
@@ -334,8 +320,31 @@ pub const MAX_OUTPUT_POINTS: usize = 10_000_000;
 /// a millionth of `dt` of `tf` is `tf` (a span that misses a multiple of `dt` by rounding
 /// gives no last interval of a fraction of a nanosecond), and the points are strictly
 /// increasing (a `dt` below the resolution of the time gives fewer of them;
-/// [`Simulator::run`] refuses such a step).
-pub fn uniform_grid(t0: f64, tf: f64, dt: f64) -> Vec<f64> {
+/// [`Simulator::run`] refuses such a step). An error (field `output_step`) for a `dt` that is
+/// not finite and positive or gives more than [`MAX_OUTPUT_POINTS`] points, and (field `span`)
+/// for a span that is not finite or ends before it starts.
+pub fn uniform_grid(t0: f64, tf: f64, dt: f64) -> Result<Vec<f64>, Error> {
+    if !(t0.is_finite() && tf.is_finite() && tf >= t0) {
+        return Err(Error::InvalidInput {
+            field: "span",
+            reason: format!("must be finite and increasing, got {t0}..={tf}"),
+        });
+    }
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(Error::InvalidParameter {
+            field: "output_step",
+            value: dt,
+            reason: "must be finite and positive",
+        });
+    }
+    // The grid is allocated up front: refuse one that could not be held.
+    if (tf - t0) / dt > MAX_OUTPUT_POINTS as f64 {
+        return Err(Error::InvalidParameter {
+            field: "output_step",
+            value: dt,
+            reason: "gives more than 10,000,000 output points over the span",
+        });
+    }
     let n = ((tf - t0) / dt + 1e-6).floor() as usize;
     let mut grid: Vec<f64> = Vec::with_capacity(n + 2);
     for k in 0..=n {
@@ -353,7 +362,7 @@ pub fn uniform_grid(t0: f64, tf: f64, dt: f64) -> Vec<f64> {
     if grid.last().is_none_or(|&last| tf > last) {
         grid.push(tf);
     }
-    grid
+    Ok(grid)
 }
 
 /// The outcome of a simulation: states at the output times, statistics, the tip history.
@@ -489,24 +498,38 @@ mod tests {
 
     #[test]
     fn grid_includes_both_ends() {
-        let g = uniform_grid(0.0, 15.2, 0.05);
+        let g = uniform_grid(0.0, 15.2, 0.05).unwrap();
         assert_eq!(g.len(), 305);
         assert_eq!(g[0], 0.0);
         assert_eq!(*g.last().unwrap(), 15.2);
-        let g = uniform_grid(0.0, 1.0, 0.3);
+        let g = uniform_grid(0.0, 1.0, 0.3).unwrap();
         assert_eq!(g, vec![0.0, 0.3, 0.6, 0.8999999999999999, 1.0]);
         // 10 * 0.1 rounds to 1.0000000000000000 past the end 0.9999999999: that point is the
         // end (it was kept, and the end appended after it).
-        let g = uniform_grid(0.0, 0.9999999999, 0.1);
+        let g = uniform_grid(0.0, 0.9999999999, 0.1).unwrap();
         assert_eq!((g.len(), g[9], g[10]), (11, 0.9, 0.9999999999));
-        let g = uniform_grid(0.0, 2.9999999997, 0.3);
+        let g = uniform_grid(0.0, 2.9999999997, 0.3).unwrap();
         assert_eq!((g.len(), *g.last().unwrap()), (11, 2.9999999997));
         // A step below the spacing of the floats near 1e9 repeats points: dropped.
-        let g = uniform_grid(1e9, 1e9 + 0.05, 1e-8);
+        let g = uniform_grid(1e9, 1e9 + 0.05, 1e-8).unwrap();
         assert!(g.windows(2).all(|w| w[1] > w[0]) && *g.last().unwrap() == 1e9 + 0.05);
-        assert_eq!(uniform_grid(2.0, 2.0, 0.1), vec![2.0]);
+        assert_eq!(uniform_grid(2.0, 2.0, 0.1).unwrap(), vec![2.0]);
         // A span 5e-10 past a multiple of the step ends on it, not half a nanosecond later.
-        let g = uniform_grid(0.0, 0.3 + 5e-10, 0.1);
+        let g = uniform_grid(0.0, 0.3 + 5e-10, 0.1).unwrap();
         assert_eq!(g, vec![0.0, 0.1, 0.2, 0.3 + 5e-10]);
+    }
+
+    #[test]
+    fn a_grid_that_cannot_be_held_is_an_error() {
+        for dt in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+            let err = uniform_grid(0.0, 1.0, dt).unwrap_err();
+            assert!(err.to_string().contains("output_step"), "{dt}: {err}");
+        }
+        let err = uniform_grid(0.0, 1.0, 1e-300).unwrap_err();
+        assert!(err.to_string().contains("10,000,000"), "{err}");
+        for (t0, tf) in [(1.0, 0.0), (0.0, f64::NAN), (f64::NEG_INFINITY, 0.0)] {
+            let err = uniform_grid(t0, tf, 0.1).unwrap_err();
+            assert!(err.to_string().contains("span"), "{t0}..={tf}: {err}");
+        }
     }
 }

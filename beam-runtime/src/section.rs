@@ -227,6 +227,7 @@ impl Sections {
                 reason: "a span coordinate must be finite",
             });
         }
+        params.validate()?;
         self.validate(params.length)?;
         let sec = self.at_valid(params, r);
         if let Sections::Function(_) = self {
@@ -256,6 +257,8 @@ impl Sections {
         params: &BeamParams,
         elements: usize,
     ) -> Result<Vec<ElementSection>, Error> {
+        params.validate()?;
+        crate::params::validate_elements(elements)?;
         self.validate(params.length)?;
         let l = params.length / elements as f64;
         if self.is_uniform() {
@@ -407,7 +410,9 @@ impl ElementSection {
         for &(name, pair, strictly) in fits {
             for (end, xi) in [("root", 0.0), ("tip", 1.0)] {
                 let v = Self::at(pair, xi);
-                if v < 0.0 || (strictly && v == 0.0) {
+                // Written so that a fit of NaN fails too.
+                let admissible = if strictly { v > 0.0 } else { v >= 0.0 };
+                if !admissible {
                     return Err(Error::InvalidInput {
                         field: "sections",
                         reason: format!(
@@ -446,6 +451,31 @@ mod tests {
 
     fn params() -> BeamParams {
         BeamParams::default()
+    }
+
+    #[test]
+    fn parameters_and_meshes_that_are_not_valid_are_refused() {
+        let sec = Section::of(&params());
+        let taper = Sections::Linear {
+            root: sec,
+            tip: sec,
+        };
+        let zero_moment = BeamParams {
+            second_moment: 0.0,
+            ..params()
+        };
+        // A zero second moment made every fourth-moment fit NaN, which passed the fit check.
+        let e = taper.resolve_model_4(&zero_moment, 4, true).unwrap_err();
+        assert!(e.to_string().contains("second_moment"), "{e}");
+        let e = Sections::Uniform.at(&zero_moment, 1.0).unwrap_err();
+        assert!(e.to_string().contains("second_moment"), "{e}");
+        let e = taper.resolve(&params(), 0).unwrap_err();
+        assert!(e.to_string().contains("elements"), "{e}");
+        // A fit of NaN is not admissible, whether zero is or not.
+        for strictly in [true, false] {
+            let e = ElementSection::check_fits(2, &[("EJ4", [f64::NAN, 0.0], strictly)]);
+            assert!(e.unwrap_err().to_string().contains("element 2"));
+        }
     }
 
     #[test]

@@ -979,7 +979,7 @@ pub fn peak_tip_uy<B: BeamModel>(
         max_steps: options.max_steps,
         ..Options::default()
     };
-    let grid = uniform_grid(0.0, t_end, options.output_step);
+    let grid = uniform_grid(0.0, t_end, options.output_step)?;
     let y0 = BeamModel::initial_state(beam);
     let run = integrate(Method::Radau5, beam, 0.0, t_end, &y0, &opts(grid))?;
     let uy: Vec<f64> = run.y.iter().map(|y| beam.tip(y).1.abs()).collect();

@@ -771,15 +771,17 @@ macro_rules! attachment_api {
         }
 
         /// Sets the load per unit length along the beam, fixed in the floating frame (`None`
-        /// removes it). On a free hub its moment about the hub drives the hub too.
-        pub fn set_distributed_load(&mut self, load: Option<DistributedLoad>) {
-            self.attachments.set_distributed_load(load);
+        /// removes it). On a free hub its moment about the hub drives the hub too. An error
+        /// (and the load not set) if the law is not finite at `t = 0` at one of the
+        /// quadrature stations.
+        pub fn set_distributed_load(&mut self, load: Option<DistributedLoad>) -> Result<(), Error> {
+            self.attachments.set_distributed_load(load)
         }
 
         /// [`set_distributed_load`](Self::set_distributed_load) as a builder.
-        pub fn with_distributed_load(mut self, load: DistributedLoad) -> Self {
-            self.set_distributed_load(Some(load));
-            self
+        pub fn with_distributed_load(mut self, load: DistributedLoad) -> Result<Self, Error> {
+            self.set_distributed_load(Some(load))?;
+            Ok(self)
         }
 
         /// [`set_tip_load`](Self::set_tip_load) as a builder.
@@ -923,9 +925,30 @@ impl Attachments {
         }
     }
 
-    /// Replaces the distributed load; `None` removes it.
-    pub(super) fn set_distributed_load(&mut self, load: Option<DistributedLoad>) {
+    /// Replaces the distributed load; `None` removes it. The law is sampled at `t = 0` at
+    /// every quadrature station: a value there that is not finite is an error naming the
+    /// station (and the load is not set).
+    pub(super) fn set_distributed_load(
+        &mut self,
+        load: Option<DistributedLoad>,
+    ) -> Result<(), Error> {
         let l = self.length / self.elements() as f64;
+        if let Some(law) = &load {
+            for k in 0..self.elements() {
+                for (xi, _) in GAUSS4 {
+                    let x = (k as f64 + xi) * l;
+                    let q = law.at(0.0, x);
+                    if !q.iter().all(|v| v.is_finite()) {
+                        return Err(Error::InvalidInput {
+                            field: "distributed_load",
+                            reason: format!(
+                                "is not finite at t = 0 at {x} m from the root: {q:?} N/m"
+                            ),
+                        });
+                    }
+                }
+            }
+        }
         self.distributed_shapes = if load.is_some() {
             let at = |phi: f64| GAUSS4.map(|(xi, _)| shape_at(xi, l, phi));
             self.shear.iter().map(|&phi| at(phi)).collect()
@@ -933,6 +956,7 @@ impl Attachments {
             Vec::new()
         };
         self.distributed = load;
+        Ok(())
     }
 
     /// Calls `each(xi, weight l, N, q)` at the Gauss points of element `k` at time `t` with

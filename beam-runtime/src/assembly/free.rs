@@ -127,6 +127,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         damping: Damping,
     ) -> Result<Self, Error> {
         params.validate()?;
+        crate::params::validate_elements(kernel.elements())?;
         hub.validate()?;
         damping.validate()?;
         let attachments = Attachments::new(&params, &kernel);
@@ -553,6 +554,17 @@ impl<K: HubKernel> FreeAssembly<K> {
         let n = self.dof();
         super::check_length("q", q, n, super::COORDINATES)?;
         super::check_length("qd", qd, n, super::COORDINATES)?;
+        let inputs = [t, kin.theta, kin.omega, kin.alpha];
+        if !inputs.iter().chain(q).chain(qd).all(|v| v.is_finite()) {
+            return Err(Error::InvalidInput {
+                field: "torque_for",
+                reason: format!(
+                    "the time, the kinematics and the state must be finite, got t = {t}, {kin:?} \
+                     and a state with {} entries that are not finite",
+                    q.iter().chain(qd).filter(|v| !v.is_finite()).count()
+                ),
+            });
+        }
         let mut f = vec![0.0; n];
         let mut r = vec![0.0; n];
         let g = self.elastic_force(t, (kin.theta, kin.omega), q, qd, &mut f);
@@ -564,12 +576,16 @@ impl<K: HubKernel> FreeAssembly<K> {
             .cholesky()
             .ok_or(Error::Singular {
                 what: "mass matrix",
-                t: 0.0,
+                t,
                 stats: Default::default(),
             })?
             .solve(&rhs);
         let rq: f64 = r.iter().zip(qdd.iter()).map(|(a, b)| a * b).sum();
-        Ok((self.hub.hub_inertia + m_tt) * kin.alpha + rq - g)
+        let torque = (self.hub.hub_inertia + m_tt) * kin.alpha + rq - g;
+        if !torque.is_finite() {
+            return Err(super::loads::not_finite("hub torque", t));
+        }
+        Ok(torque)
     }
 }
 

@@ -211,6 +211,7 @@ impl<K: ElementKernel> Assembly<K> {
         damping: Damping,
     ) -> Result<Self, Error> {
         params.validate()?;
+        crate::params::validate_elements(kernel.elements())?;
         check_rotation(&kernel, &rotation)?;
         damping.validate()?;
         let attachments = Attachments::new(&params, &kernel);

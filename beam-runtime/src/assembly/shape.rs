@@ -56,6 +56,19 @@ pub(super) fn axis<K: ElementKernel>(
         });
     }
     let ne = kernel.elements();
+    let cap = crate::beam::MAX_OUTPUT_POINTS;
+    if ne
+        .checked_mul(per_element)
+        .is_none_or(|points| points > cap)
+    {
+        return Err(Error::InvalidInput {
+            field: "per_element",
+            reason: format!(
+                "{per_element} intervals on each of {ne} elements exceed the {cap} points a \
+                 shape can have"
+            ),
+        });
+    }
     if q.len() < 3 * ne {
         return Err(Error::InvalidInput {
             field: "y",

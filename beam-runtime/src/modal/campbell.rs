@@ -62,6 +62,21 @@ impl Campbell {
     /// Writes the diagram as CSV, header `omega_rad_s,mode,frequency_rad_s` (modes numbered
     /// from 1).
     pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<(), Error> {
+        if let Some(m) = self
+            .tracks
+            .iter()
+            .position(|t| t.frequencies.len() != self.rates.len())
+        {
+            return Err(Error::InvalidInput {
+                field: "tracks",
+                reason: format!(
+                    "track {} has {} frequencies for {} rates",
+                    m + 1,
+                    self.tracks[m].frequencies.len(),
+                    self.rates.len()
+                ),
+            });
+        }
         let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
         writeln!(out, "omega_rad_s,mode,frequency_rad_s")?;
         for (i, &rate) in self.rates.iter().enumerate() {
@@ -74,7 +89,8 @@ impl Campbell {
     }
 
     /// The crossings of every track with the engine orders `orders` (`k Omega`), located by
-    /// linear interpolation of `frequency - k Omega` between sweep points.
+    /// linear interpolation of `frequency - k Omega` between sweep points (of a track shorter
+    /// than [`rates`](Self::rates), over the rates it has).
     pub fn crossings(&self, orders: &[u32]) -> Vec<Crossing> {
         let mut found = Vec::new();
         for &order in orders {
@@ -92,7 +108,7 @@ impl Campbell {
                         frequency: k * rate,
                     })
                 };
-                for i in 1..self.rates.len() {
+                for i in 1..self.rates.len().min(track.frequencies.len()) {
                     let (g0, g1) = (gap(i - 1), gap(i));
                     let (r0, r1) = (self.rates[i - 1], self.rates[i]);
                     if i == 1 && g0 == 0.0 {
@@ -132,6 +148,12 @@ pub fn track(
             reason: "must be strictly increasing".into(),
         });
     }
+    if mass.nrows() != mass.ncols() {
+        return Err(Error::InvalidInput {
+            field: "mass",
+            reason: format!("must be square, got {}x{}", mass.nrows(), mass.ncols()),
+        });
+    }
     let first = modes_at(rates[0])?;
     if count == 0 || count > first.len() {
         return Err(Error::InvalidInput {
@@ -142,6 +164,7 @@ pub fn track(
             ),
         });
     }
+    check_candidates(count, &first, mass.nrows(), rates[0])?;
     let mut shapes: Vec<DVector<Complex<f64>>> =
         first[..count].iter().map(|m| m.shape.clone()).collect();
     let mut tracks: Vec<Track> = first[..count]
@@ -179,6 +202,7 @@ fn follow(
     depth: u32,
 ) -> Result<(Vec<Mode>, Vec<f64>), Error> {
     let candidates = modes_at(to)?;
+    check_candidates(shapes.len(), &candidates, mass.nrows(), to)?;
     let (picked, macs) = assign(shapes, &candidates, mass);
     if depth == 0 || macs.iter().all(|&m| m >= REFINE_BELOW) {
         return Ok((
@@ -192,6 +216,36 @@ fn follow(
     let (end, second) = follow(&mid_shapes, mid, to, mass, modes_at, depth - 1)?;
     let worst = first.iter().zip(&second).map(|(a, b)| a.min(*b)).collect();
     Ok((end, worst))
+}
+
+/// Whether the modes at `rate` can continue `tracks` tracks: at least that many, each of the
+/// mass matrix's size.
+fn check_candidates(
+    tracks: usize,
+    candidates: &[Mode],
+    size: usize,
+    rate: f64,
+) -> Result<(), Error> {
+    if candidates.len() < tracks {
+        return Err(Error::InvalidInput {
+            field: "modes_at",
+            reason: format!(
+                "returned {} modes at the rate {rate} rad/s, fewer than the {tracks} tracked",
+                candidates.len()
+            ),
+        });
+    }
+    if let Some(m) = candidates.iter().find(|m| m.shape.len() != size) {
+        return Err(Error::InvalidInput {
+            field: "modes_at",
+            reason: format!(
+                "returned a mode shape of {} coordinates at the rate {rate} rad/s, against the \
+                 mass matrix's {size}",
+                m.shape.len()
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// For each tracked shape the index of the candidate it is assigned and the MAC of the pair:
@@ -257,5 +311,59 @@ mod tests {
         let c = diagram(vec![1.0, 1.0, 2.0, 4.0]).crossings(&[1]);
         let rates: Vec<f64> = c.iter().map(|c| c.rate).collect();
         assert_eq!(rates, vec![1.0, 2.0]);
+        // A track shorter than the rates: over the rates it has.
+        let mut d = diagram(vec![2.0, 0.5, 5.0]);
+        d.rates.push(3.0);
+        assert_eq!(d.crossings(&[1]).len(), 2);
+        let err = d.write_csv(std::env::temp_dir().join("short_track.csv"));
+        assert!(matches!(
+            err,
+            Err(Error::InvalidInput {
+                field: "tracks",
+                ..
+            })
+        ));
+    }
+
+    fn mode(frequency: f64, shape: Vec<f64>) -> Mode {
+        Mode {
+            eigenvalue: Complex::new(0.0, frequency),
+            frequency,
+            kind: super::super::ModeKind::Oscillating,
+            axial_fraction: 0.0,
+            shape: DVector::from_iterator(
+                shape.len(),
+                shape.into_iter().map(|v| Complex::new(v, 0.0)),
+            ),
+        }
+    }
+
+    #[test]
+    fn modes_that_cannot_continue_the_tracks_are_an_error() {
+        let mass = DMatrix::<f64>::identity(2, 2);
+        // Two modes at the first rate, one past it (a filter dropped a mode that diverged).
+        let fewer = |w: f64| {
+            Ok(if w == 0.0 {
+                vec![mode(1.0, vec![1.0, 0.0]), mode(2.0, vec![0.0, 1.0])]
+            } else {
+                vec![mode(1.0, vec![1.0, 0.0])]
+            })
+        };
+        let err = track(&[0.0, 1.0], 2, &mass, fewer).unwrap_err();
+        assert!(
+            err.to_string().contains("fewer than the 2 tracked"),
+            "{err}"
+        );
+        // Shapes of another size than the mass matrix.
+        let wrong = |_: f64| Ok(vec![mode(1.0, vec![1.0, 0.0, 0.0])]);
+        let err = track(&[0.0, 1.0], 1, &mass, wrong).unwrap_err();
+        assert!(err.to_string().contains("mass matrix's 2"), "{err}");
+        // A mass matrix that is not square.
+        let err = track(&[0.0], 1, &DMatrix::zeros(2, 3), fewer).unwrap_err();
+        assert!(err.to_string().contains("square"), "{err}");
+        // The same two modes at both rates track.
+        let same = |_: f64| Ok(vec![mode(1.0, vec![1.0, 0.0]), mode(2.0, vec![0.0, 1.0])]);
+        let c = track(&[0.0, 1.0], 2, &mass, same).unwrap();
+        assert_eq!(c.tracks[1].frequencies, vec![2.0, 2.0]);
     }
 }

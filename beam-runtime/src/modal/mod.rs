@@ -132,6 +132,18 @@ impl Linearization {
     /// The modes with the terms `options` selects, sorted by frequency.
     pub fn modes(&self, options: ModalOptions) -> Result<Vec<Mode>, Error> {
         let n = self.mass.nrows();
+        for (field, m) in [("gyroscopic", &self.gyroscopic), ("damping", &self.damping)] {
+            if m.shape() != (n, n) {
+                return Err(Error::InvalidInput {
+                    field,
+                    reason: format!(
+                        "is {:?}; the mass matrix is {:?}",
+                        m.shape(),
+                        self.mass.shape()
+                    ),
+                });
+            }
+        }
         let mut g = DMatrix::zeros(n, n);
         if options.coriolis {
             g += &self.gyroscopic;
@@ -185,5 +197,38 @@ mod tests {
         let modes = [mode(Complex::new(-1.0, 2.0)), mode(Complex::new(0.5, 7.0))];
         assert_eq!(growth_rate(&modes), 0.5);
         assert_eq!(growth_rate(&[]), f64::NEG_INFINITY);
+    }
+
+    /// A linearisation put together by hand with a matrix of another size is an error naming
+    /// it, not a panic in the matrix sum.
+    #[test]
+    fn a_linearization_of_mismatched_sizes_is_an_error() {
+        let lin = Linearization {
+            rate: 0.0,
+            equilibrium: vec![0.0; 2],
+            mass: DMatrix::identity(2, 2),
+            stiffness: DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 4.0])),
+            gyroscopic: DMatrix::zeros(2, 2),
+            damping: DMatrix::zeros(2, 2),
+            hub_angle: false,
+        };
+        let modes = lin.modes(ModalOptions::default()).unwrap();
+        assert_eq!(modes.len(), 2);
+        assert!((modes[1].frequency - 2.0).abs() < 1e-12);
+        let bad = Linearization {
+            damping: DMatrix::zeros(0, 0),
+            ..lin
+        };
+        let e = bad.modes(ModalOptions::default()).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidInput {
+                    field: "damping",
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 }

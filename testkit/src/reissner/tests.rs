@@ -474,7 +474,7 @@ fn jacobi_integral_is_conserved_at_constant_rate() {
     let options = Options {
         rtol: 1e-10,
         atol: AbsTol::Scalar(1e-12),
-        output_times: Some(uniform_grid(0.0, t_end, t_end / 50.0)),
+        output_times: Some(uniform_grid(0.0, t_end, t_end / 50.0).unwrap()),
         ..Options::default()
     };
     let run = integrate(Method::Radau5, &mut sys, 0.0, t_end, &y0, &options).unwrap();
@@ -566,7 +566,7 @@ fn rotating_frame_matches_an_inertial_integration() {
         q: vec![0.0; 12],
         g: vec![0.0; 12],
     };
-    let times = uniform_grid(0.0, t_end, t_end / 20.0);
+    let times = uniform_grid(0.0, t_end, t_end / 20.0).unwrap();
     let options = Options {
         rtol: 1e-9,
         atol: AbsTol::Scalar(1e-11),
