@@ -14,8 +14,13 @@
 //! axial force, the shear force and the bending moment that the hub exerts on the beam at the
 //! root, in floating-frame components (`R_psi` conjugate to the section rotation, counter-
 //! clockwise positive); the beam loads the hub with `-R`. They satisfy the beam's overall balance
-//! exactly, whatever the mesh: a static tip load `P` is met by `R_v = -P` and `R_psi = -P L`,
-//! the beam's own weight `rho A g L` by `R_v = rho A g L` and `R_psi = rho A g L^2 / 2`.
+//! exactly, whatever the mesh: a small static tip load `P` is met by `R_v = -P` and
+//! `R_psi = -P L`, the beam's own weight `rho A g L` by `R_v = rho A g L` and
+//! `R_psi = rho A g L^2 / 2`. Those moments are the balance on the undeformed lever, which is
+//! what models 1-3 in the floating frame give under a transverse tip load at any size (it
+//! leaves them no axial force); a strain measure that (nearly)
+//! ignores rigid rotations (the chord frames, model 4) takes the deformed lever, `L + u_tip`
+//! with `u_tip` the tip's axial displacement, which at large deflection is shorter.
 //!
 //! The same reading of element `k`'s node-a equations gives the loads through node `k`
 //! ([`SectionLoads`]): what the inboard part of the beam applies to the outboard part, in

@@ -2,7 +2,8 @@
 //! equilibrium in the rotating frame and the natural frequencies about it, from the generalized
 //! eigenproblem `K x = lambda M x`, `K` the stiffness of the linearisation about `q*` (the
 //! tangent stiffness less the centrifugal softening, `K_t(q*) - omega^2 M` for a beam without
-//! attachments), with the Coriolis coupling left out, as in Southwell's analysis
+//! attachments, in a chord frame without the sections' rotary-inertia share of `M`, whose
+//! sections turn rigidly: FORMULATION.md §3), with the Coriolis coupling left out, as in Southwell's analysis
 //! (FORMULATION.md §5). [`crate::modal`] has the modes of every beam
 //! system with the Coriolis coupling kept.
 
