@@ -25,6 +25,9 @@ pub(crate) struct Problem<'a, S: OdeSystem> {
     /// Finite-difference thresholds (the absolute tolerances, as MATLAB's `odenumjac` uses).
     thresh: Vec<f64>,
     fd_y: Vec<f64>,
+    /// The Jacobian pattern of the last analytic evaluation into a dense matrix, whose
+    /// entries a narrower pattern after a change of the system must find zero again.
+    jac_written: Vec<(usize, usize)>,
     fd_f: Vec<f64>,
     /// When the run started (for the wall-clock budget).
     start: std::time::Instant,
@@ -55,6 +58,7 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
             stats: Stats::default(),
             thresh: cfg.atol.clone(),
             fd_y: vec![0.0; n],
+            jac_written: Vec::new(),
             fd_f: vec![0.0; n],
             start: std::time::Instant::now(),
             trial_non_finite: None,
@@ -183,6 +187,15 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
             }
         };
         if self.analytic_jac {
+            // A system with a pattern writes only its entries: the rest must be zero, also
+            // where an earlier pattern (before a change between steps) had entries.
+            let pattern = self.sys.jacobian_pattern().unwrap_or(&[]);
+            if pattern != self.jac_written.as_slice() {
+                for &(i, j) in &self.jac_written {
+                    jac[(i, j)] = 0.0;
+                }
+                self.jac_written = pattern.to_vec();
+            }
             self.sys.jacobian(t, y, jac);
         } else {
             let n = self.n;
@@ -401,6 +414,66 @@ mod tests {
             }
         }
         worst
+    }
+
+    /// `y' = A y` with `A` full or diagonal, declaring the pattern it writes.
+    struct Narrowing {
+        full: bool,
+        pattern: Vec<(usize, usize)>,
+    }
+
+    impl Narrowing {
+        fn set(&mut self, full: bool) {
+            self.full = full;
+            self.pattern = (0..2)
+                .flat_map(|i| (0..2).map(move |j| (i, j)))
+                .filter(|&(i, j)| full || i == j)
+                .collect();
+        }
+    }
+
+    impl OdeSystem for Narrowing {
+        fn size(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+            let c = if self.full { 1.0 } else { 0.0 };
+            f[0] = -y[0] + c * y[1];
+            f[1] = c * y[0] - y[1];
+        }
+        fn has_jacobian(&self) -> bool {
+            true
+        }
+        fn jacobian(&mut self, _t: f64, _y: &[f64], j: &mut DMatrix<f64>) {
+            for &(r, c) in &self.pattern {
+                j[(r, c)] = if r == c { -1.0 } else { 1.0 };
+            }
+        }
+        fn jacobian_pattern(&self) -> Option<&[(usize, usize)]> {
+            Some(&self.pattern)
+        }
+    }
+
+    /// A system whose declared pattern narrows between two evaluations (a coupling switched
+    /// off between steps) gets a Jacobian without the former pattern's entries: they stayed.
+    #[test]
+    fn a_narrowed_pattern_leaves_no_former_entries() {
+        let mut sys = Narrowing {
+            full: true,
+            pattern: Vec::new(),
+        };
+        sys.set(true);
+        let cfg = validate(2, 0.0, 1.0, &[1.0, 1.0], &Options::default()).unwrap();
+        let mut p = Problem::new(&mut sys, &cfg);
+        let mut jac = Jacobian::Dense(DMatrix::zeros(2, 2));
+        let f0 = [0.0; 2];
+        p.jacobian(0.0, &[1.0, 1.0], &f0, &mut jac, 0.0).unwrap();
+        p.sys.set(false);
+        p.jacobian(0.0, &[1.0, 1.0], &f0, &mut jac, 0.0).unwrap();
+        let Jacobian::Dense(j) = jac else {
+            unreachable!("a dense Jacobian stays dense")
+        };
+        assert_eq!(j, DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, -1.0]));
     }
 
     /// The forward differences of `numjac`'s scaling reproduce the stiff test set's analytic

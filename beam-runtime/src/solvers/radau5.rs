@@ -387,7 +387,11 @@ impl Scheme for Radau5 {
         if self.pending {
             // The step size after the last accepted step, with F at the new point.
             self.pending = false;
-            p.rhs(x, y, fx, h)?;
+            // After a change of the system F at the new point is the changed system's, which
+            // the refresh below evaluates.
+            if self.change == Change::None {
+                p.rhs(x, y, fx, h)?;
+            }
             if let Some(hf) = fixed {
                 h = hf;
                 if x + h * (1.0 + 1e-8) >= tf {
@@ -491,7 +495,9 @@ impl Scheme for Radau5 {
                         if nsing >= 5 || fixed.is_some() {
                             return Err(p.singular("iteration matrix", x));
                         }
+                        // As the other methods count it: a step whose iteration could not run.
                         p.stats.failed += 1;
+                        p.stats.newton_failures += 1;
                         h *= 0.5;
                         reject = true;
                         last = false;
