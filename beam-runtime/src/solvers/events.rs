@@ -8,7 +8,10 @@
 //! the crossing is then as accurate as the interpolant, whose error is of the order of the
 //! local error the step was accepted with. Several crossings within one step are reported in
 //! time order. A terminal event ends the integration at its crossing, which becomes the last
-//! point of the solution; the run then returns `Ok` with a shorter span. The same events serve
+//! point of the solution; the run then returns `Ok` with a shorter span. A stepper goes on
+//! from there with [`Stepper::resume`](super::Stepper::resume) (or from a state the event
+//! stands for, [`Stepper::resume_from`](super::Stepper::resume_from): an impact's reversed
+//! velocity), the events just reported starting from zero. The same events serve
 //! [`integrate_with_events`](super::integrate_with_events) and a
 //! [`Stepper`](super::Stepper) ([`Stepper::add_event`](super::Stepper::add_event)), whose run
 //! is the same loop.
@@ -25,9 +28,13 @@
 //! within the first eighth. A crossing is where `g` first reaches its new sign or
 //! zero (of a function resting at zero over an interval, the interval's start), located with
 //! a bisection forced wherever regula falsi keeps to one side (a flat crossing). Crossings at
-//! the time of a terminal one are all reported, in the order the events were given. A value that is not finite (NaN, infinite) at the initial point, at a step's
-//! end or during the location is an error ([`Error::InvalidInput`] naming the event), not a
-//! crossing that never happens.
+//! the time of a terminal one are all reported, in the order the events were given. A value
+//! that is not finite (NaN, infinite) at the initial point, at a step's end, at a sample or
+//! during the location is an error ([`Error::InvalidInput`] naming the event), not a crossing
+//! that never happens, unless a terminal crossing earlier in the step ends the integration
+//! before it (a gap function's square root past a contact). After a change of the system
+//! between a [`Stepper`](super::Stepper)'s steps every event is evaluated anew at the current
+//! point, since it may read what changed.
 
 use crate::error::{Error, Time};
 
@@ -141,8 +148,30 @@ impl<'a> Events<'a> {
         Ok(())
     }
 
+    /// Takes every event's value at `(t, y)` anew as the one the next step starts from: after
+    /// a change of the system between steps, whose parameters an event function may read.
+    pub(crate) fn restart_at(&mut self, t: f64, y: &[f64]) -> Result<(), Error> {
+        for (i, e) in self.list.iter_mut().enumerate() {
+            e.last = finite((e.g)(t, y), i, t)?;
+        }
+        Ok(())
+    }
+
+    /// After a terminal crossing at `t`, for a resumption from `(t, y)`: the events reported
+    /// at `t` start from zero (their value there is a rounding on either side of it), the
+    /// others from their value at `(t, y)`.
+    pub(crate) fn resume_at(&mut self, t: f64, y: &[f64]) -> Result<(), Error> {
+        self.restart_at(t, y)?;
+        for hit in self.hits.iter().rev().take_while(|h| h.t == t) {
+            self.list[hit.index].last = 0.0;
+        }
+        Ok(())
+    }
+
     /// Looks for crossings in the step from `t_old` to `t_new` (`interp` its interpolant) and
-    /// records them; returns the time of a terminal crossing, where the integration ends.
+    /// records them; returns the time of a terminal crossing, where the integration ends. An
+    /// event function that is not finite somewhere in the step is an error, unless a terminal
+    /// crossing ends the step before it.
     pub(crate) fn step(
         &mut self,
         t_old: f64,
@@ -154,15 +183,24 @@ impl<'a> Events<'a> {
             return Ok(None);
         }
         self.found.clear();
+        // The earliest point where an event function is not finite: `(t, index, value)`.
+        let mut bad: Option<(f64, usize, f64)> = None;
+        let mut not_finite = |t: f64, i: usize, g: f64| {
+            if bad.is_none_or(|(tb, _, _)| t < tb) {
+                bad = Some((t, i, g));
+            }
+        };
         for (i, e) in self.list.iter_mut().enumerate() {
-            let g_new = finite((e.g)(t_new, y_new), i, t_new)?;
+            let g_new = (e.g)(t_new, y_new);
             let g_old = e.last;
             e.last = g_new;
             let (rising, falling) = sign_change(g_old, g_new);
             // A zero at the step's start shows no sign change whatever the step does; a
             // function leaving zero to the wrong side and crossing back (`t (t - 1)` from
-            // `t = 0`) is caught by sampling that step, also when it ends at zero again.
-            if !(rising || falling) && g_old != 0.0 {
+            // `t = 0`) is caught by sampling that step, also when it ends at zero again. One
+            // that is not finite at the end is sampled up to where it stops being finite:
+            // a terminal crossing before that point ends the step there.
+            if !(rising || falling) && g_old != 0.0 && g_new.is_finite() {
                 continue;
             }
             // A change of sign over the step: each part of the step with a crossing in the
@@ -175,7 +213,11 @@ impl<'a> Events<'a> {
                 let tp = t_old + 100.0 * f64::EPSILON * (t_old.abs() + (t_new - t_old).abs());
                 if tp < t_old + (t_new - t_old) / SAMPLES as f64 {
                     interp(tp, &mut self.buf);
-                    let gp = finite((e.g)(tp, &self.buf), i, tp)?;
+                    let gp = (e.g)(tp, &self.buf);
+                    if !gp.is_finite() {
+                        not_finite(tp, i, gp);
+                        continue;
+                    }
                     if gp != 0.0 {
                         (a, ga) = (tp, gp);
                     }
@@ -187,8 +229,12 @@ impl<'a> Events<'a> {
                 } else {
                     let b = t_old + (t_new - t_old) * j as f64 / SAMPLES as f64;
                     interp(b, &mut self.buf);
-                    (b, finite((e.g)(b, &self.buf), i, b)?)
+                    (b, (e.g)(b, &self.buf))
                 };
+                if !gb.is_finite() {
+                    not_finite(b, i, gb);
+                    break;
+                }
                 if e.crosses(ga, gb) {
                     let t = locate(e, i, interp, &mut self.buf, (a, ga), (b, gb))?;
                     self.found.push((t, i));
@@ -205,6 +251,11 @@ impl<'a> Events<'a> {
             .iter()
             .find(|&&(_, index)| self.list[index].terminal)
             .map(|&(t, _)| t);
+        if let Some((tb, i, g)) = bad {
+            if end.is_none_or(|end| tb <= end) {
+                return Err(not_finite_error(g, i, tb));
+            }
+        }
         for &(t, index) in &self.found {
             if end.is_some_and(|end| t > end) {
                 break;
@@ -236,10 +287,15 @@ fn finite(g: f64, index: usize, t: f64) -> Result<f64, Error> {
     if g.is_finite() {
         Ok(g)
     } else {
-        Err(Error::InvalidInput {
-            field: "events",
-            reason: format!("event function {index} returned {g} at t = {}", Time(t)),
-        })
+        Err(not_finite_error(g, index, t))
+    }
+}
+
+/// The error for event `index`'s value `g` at `t`, which is not finite.
+fn not_finite_error(g: f64, index: usize, t: f64) -> Error {
+    Error::InvalidInput {
+        field: "events",
+        reason: format!("event function {index} returned {g} at t = {}", Time(t)),
     }
 }
 

@@ -17,6 +17,11 @@
 //! second-order system are not weighted beyond the rounding noise of a step. After a failed
 //! step the step is reduced (possibly with a lower order); after `k + 2` successful steps at
 //! the same `h` and `k`, orders `k-1, k, k+1` are compared with safety factors 1.3, 1.2, 1.4.
+//! A step cut to end on a stop ([`Stepper::stop_at`](super::Stepper::stop_at)) is a detour:
+//! the step after it returns to the size proposed before the cut, and neither counts as a
+//! change of the step size for that rule, so that stops closer together than `k + 2` steps do
+//! not hold the step size at the cuts (on `tests/stepping.rs`'s spiral with a stop every
+//! 0.05, 992 steps before, 466 after, against 400 stops).
 //! Iteration matrices are decomposed only when `h` or `k` changes; the Jacobian is re-evaluated
 //! only when the Newton iteration fails with a stale one. For a state-dependent mass matrix
 //! `M(t, y)` is evaluated at every iterate of the residual and at `(t_n, y_n)` in the iteration
@@ -290,6 +295,9 @@ pub(crate) struct Ndf {
     /// Whether the order and step selection after the last accepted step is still to be made
     /// (it is made at the start of the next step, so that a run that ends does not make it).
     pending: bool,
+    /// The step size the error control proposed for the last accepted step where that step
+    /// was cut to end on the end of the span, and a stop moved that end: the next step's size.
+    fitted_from: Option<f64>,
     /// How the system changed since the last step.
     change: Change,
 }
@@ -420,6 +428,7 @@ impl Ndf {
             tnew: t0,
             err: 0.0,
             pending: false,
+            fitted_from: None,
             change: Change::None,
         })
     }
@@ -582,6 +591,7 @@ impl Scheme for Ndf {
             }};
         }
 
+        let mut restored = false;
         if self.pending {
             // The order and step size after the last accepted step.
             klast = k;
@@ -650,6 +660,16 @@ impl Scheme for Ndf {
                 }
             }
 
+            // A step cut to end on a stop leaves the size the error control chose for the
+            // steps after it: the step size and the differences follow that choice, instead of
+            // growing back from the cut over `k + 2` steps at a time (its differences describe
+            // the same interpolating polynomial at another spacing).
+            if let Some(proposed) = self.fitted_from.take() {
+                if absh < proposed {
+                    absh = proposed;
+                    restored = true;
+                }
+            }
             t = tnew;
             y.copy_from_slice(ynew);
             jcurrent = false;
@@ -692,15 +712,19 @@ impl Scheme for Ndf {
             nconhk = 0;
         }
 
+        let proposed = absh;
         let next = attempt(t, tf, absh, hmax, fixed);
         (hmin, absh, h) = (next.hmin, next.absh, next.h);
         done |= next.last;
         cap_order!();
+        // A step cut to end on a stop, and the return to the size before it, leave the count of
+        // steps at the size the error control chose.
+        let detour = k == klast && (restored || (next.last && absh < proposed));
         // The order's count of constant steps and the iteration matrix follow a change of the
         // step size, not the rounding of a step the time took; the differences are scaled to
         // the step taken, below. A refresh of the system forms the iteration matrix anew but
         // is not a change of the step.
-        if absh != abshlast || k != klast {
+        if (absh != abshlast || k != klast) && !detour {
             nconhk = 0;
         }
         if absh != abshlast || k != klast || force_lu {
@@ -884,6 +908,7 @@ impl Scheme for Ndf {
             form_lu!();
         }
         p.stats.steps += 1;
+        self.fitted_from = (done && absh < proposed).then_some(proposed);
 
         // Update the differences to those of ynew.
         for i in 0..n {

@@ -207,6 +207,29 @@ pub struct Stepper<'a, S: OdeSystem> {
     stop: Option<f64>,
 }
 
+/// The state of `method` set up at `(cfg.t0, y0)`.
+fn start<S: OdeSystem>(
+    method: Method,
+    p: &mut Problem<'_, S>,
+    cfg: &Config,
+    y0: &[f64],
+) -> Result<State, Error> {
+    Ok(match method {
+        Method::Ndf => State::Ndf(Box::new(Ndf::new(p, cfg, y0, false)?)),
+        Method::Bdf => State::Ndf(Box::new(Ndf::new(p, cfg, y0, true)?)),
+        Method::Trapezoidal => {
+            let (s, tr) = OneStep::start(p, cfg, y0, Trapezoidal::START_POW)?;
+            State::Trapezoidal(Box::new(Trapezoidal::new(s, tr)))
+        }
+        Method::TrBdf2 => {
+            let (s, tr) = OneStep::start(p, cfg, y0, TrBdf2::START_POW)?;
+            State::TrBdf2(Box::new(TrBdf2::new(s, tr)))
+        }
+        Method::Radau5 => State::Radau5(Box::new(Radau5::new(p, cfg, y0)?)),
+        Method::Dopri5 => State::Dopri5(Box::new(Dopri5::new(p, cfg, y0)?)),
+    })
+}
+
 impl<S: OdeSystem> std::fmt::Debug for Stepper<'_, S> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Stepper")
@@ -251,20 +274,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     ) -> Result<Self, Error> {
         let cfg_t0 = cfg.t0;
         let mut p = Problem::new(system, &cfg);
-        let state = match method {
-            Method::Ndf => State::Ndf(Box::new(Ndf::new(&mut p, &cfg, y0, false)?)),
-            Method::Bdf => State::Ndf(Box::new(Ndf::new(&mut p, &cfg, y0, true)?)),
-            Method::Trapezoidal => {
-                let (s, tr) = OneStep::start(&mut p, &cfg, y0, Trapezoidal::START_POW)?;
-                State::Trapezoidal(Box::new(Trapezoidal::new(s, tr)))
-            }
-            Method::TrBdf2 => {
-                let (s, tr) = OneStep::start(&mut p, &cfg, y0, TrBdf2::START_POW)?;
-                State::TrBdf2(Box::new(TrBdf2::new(s, tr)))
-            }
-            Method::Radau5 => State::Radau5(Box::new(Radau5::new(&mut p, &cfg, y0)?)),
-            Method::Dopri5 => State::Dopri5(Box::new(Dopri5::new(&mut p, &cfg, y0)?)),
-        };
+        let state = start(method, &mut p, &cfg, y0)?;
         Ok(Stepper {
             method,
             p,
@@ -283,8 +293,9 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     /// Watches `event` from the current point on: after every step its crossings are located
     /// on the step's interpolant and listed in [`events`](Self::events), and a terminal event
     /// ends the integration at its crossing, which becomes the current point
-    /// ([`t`](Self::t), [`y`](Self::y); [`finished`](Self::finished) is then `true`). The
-    /// event's value at the current point must be finite. See the `events` module.
+    /// ([`t`](Self::t), [`y`](Self::y); [`finished`](Self::finished) is then `true`, until
+    /// [`resume`](Self::resume) goes on from there). The event's value at the current point
+    /// must be finite. See the `events` module.
     pub fn add_event(&mut self, event: Event<'a>) -> Result<(), Error> {
         let (t, y) = (self.t(), self.y().to_vec());
         self.events.add(event, t, &y)
@@ -361,7 +372,8 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     /// The system, to change between steps (parameters, inputs, laws). Its size, the kind of
     /// its mass and whether it has an analytic Jacobian must stay as they are (checked at the
     /// next step). The next step re-evaluates everything that depends on it at the current
-    /// point (mass, right-hand side, Jacobian, iteration matrices) and keeps the method's
+    /// point (mass, right-hand side, Jacobian, iteration matrices, and the event functions,
+    /// which may read what changed) and keeps the method's
     /// history (order, step size, differences): right for a change under which the solution
     /// stays smooth, and a change that does not alter the equations only costs that refresh.
     /// After a discontinuous change call [`restart`](Self::restart) as well.
@@ -394,7 +406,8 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
     /// ([`t`](Self::t), [`y`](Self::y): with what the caller collected, the solution up to the
     /// failure; a step at whose end an event function was not finite is not kept, as in a
     /// run's partial solution), and later steps return [`Error::InvalidInput`] naming the
-    /// failure. Past `tf` or a terminal event it is an error too.
+    /// failure. Past `tf` or a terminal event it is an error too ([`resume`](Self::resume)
+    /// goes on after a terminal event).
     pub fn step(&mut self) -> Result<f64, Error> {
         if let Some(why) = &self.failed {
             return Err(Error::InvalidInput {
@@ -434,6 +447,12 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
                 });
             }
             dispatch!(&mut self.state, s => s.system_changed(change));
+            // An event function may read what changed: its values at the current point are
+            // taken anew, as the ones the step starts from.
+            if let Err(e) = self.events.restart_at(self.start.0, &self.start.1) {
+                self.fail(e.to_string());
+                return Err(e);
+            }
         }
         let mut result = dispatch!(&mut self.state, s => s.step(&mut self.p));
         if result.is_ok() && !self.events.is_empty() {
@@ -474,10 +493,71 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
         Error::InvalidInput {
             field,
             reason: format!(
-                "a terminal event ended the integration at t = {}",
+                "a terminal event ended the integration at t = {} (`resume` goes on from there)",
                 Time(self.t())
             ),
         }
+    }
+
+    /// Goes on after a terminal event ended the integration, from its crossing with the state
+    /// there: [`resume_from`](Self::resume_from) with [`y`](Self::y).
+    pub fn resume(&mut self) -> Result<(), Error> {
+        let y = self.y().to_vec();
+        self.resume_from(&y)
+    }
+
+    /// Goes on after a terminal event ended the integration, from its crossing `t` with the
+    /// state `y` (a jump the event stands for: an impact's reversed velocity, a released
+    /// coupling), after any change of the system through [`system_mut`](Self::system_mut).
+    /// The method starts there as at an initial point (order 1, a step size estimated there;
+    /// the statistics go on). The events that were reported at the crossing start from zero
+    /// there, as CVODE masks the roots it has just returned: the side they leave zero to is
+    /// no new crossing, a return to it is. The other events are evaluated anew at `(t, y)`.
+    /// An error if the stepper was not stopped by a terminal event, or for a `y` of another
+    /// length or not finite.
+    pub fn resume_from(&mut self, y: &[f64]) -> Result<(), Error> {
+        if !self.stopped_by_event() {
+            return Err(Error::InvalidInput {
+                field: "resume",
+                reason: "only a stepper that a terminal event stopped resumes".into(),
+            });
+        }
+        if y.len() != self.p.n || !y.iter().all(|v| v.is_finite()) {
+            return Err(Error::InvalidInput {
+                field: "y",
+                reason: format!(
+                    "must hold {} finite values, got {} ({} not finite)",
+                    self.p.n,
+                    y.len(),
+                    y.iter().filter(|v| !v.is_finite()).count()
+                ),
+            });
+        }
+        let t = self.t();
+        let cfg = Config {
+            t0: t,
+            // The run's first step is not this one's: estimated at the crossing.
+            h0: None,
+            ..self.cfg.clone()
+        };
+        let state = match start(self.method, &mut self.p, &cfg, y) {
+            Ok(state) => state,
+            Err(e) => {
+                self.fail(e.to_string());
+                return Err(e);
+            }
+        };
+        self.state = state;
+        self.stand = None;
+        self.stop = None;
+        self.changed = Change::None;
+        self.start = (t, y.to_vec());
+        self.buf.copy_from_slice(y);
+        if let Err(e) = self.events.resume_at(t, y) {
+            self.fail(e.to_string());
+            return Err(e);
+        }
+        Ok(())
     }
 
     /// Ends the stepper for `why`, standing at the start of the step that failed.
