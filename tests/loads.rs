@@ -727,7 +727,8 @@ fn analytic_and_difference_tangents_find_the_same_equilibrium() {
     // A load law that is not finite is named when it is set (at the station where it is
     // not), and one that turns so later by the static solve, not taken for an equilibrium
     // the load steps could not reach.
-    let had_load = spin.assembly().distributed_load().is_some();
+    let before = spin.assembly().distributed_load().map(|l| l.at(0.3, 0.4));
+    assert!(before.is_some(), "attach! set a distributed load");
     let e = spin
         .assembly_mut()
         .set_distributed_load(Some(DistributedLoad::uniform(0.0, f64::NAN)))
@@ -743,7 +744,10 @@ fn analytic_and_difference_tangents_find_the_same_equilibrium() {
         "{e}"
     );
     // The refused load is not set: the one before stays.
-    assert_eq!(spin.assembly().distributed_load().is_some(), had_load);
+    assert_eq!(
+        spin.assembly().distributed_load().map(|l| l.at(0.3, 0.4)),
+        before
+    );
     let beyond_half = |_: f64, x: f64| [0.0, if x > 0.5 { f64::INFINITY } else { 1.0 }];
     let e = spin
         .assembly_mut()

@@ -320,7 +320,9 @@ impl OdeSystem for LinearSpiral {
 /// steps, and costs a method the evaluations of F it needs at the refreshed point: NDF, BDF
 /// and Dormand-Prince one each (the derivative there), Radau IIA one in all: at a step's end
 /// the refresh's evaluation is the one it makes at every new point (it made both, one more per
-/// refresh), and only the refresh at the initial point, where no step has ended, adds one.
+/// refresh), and only the refresh at the initial point, where no step has ended, adds one; the
+/// trapezoidal rule and TR-BDF2 one to two (their predictors start from the refreshed
+/// derivative).
 #[test]
 fn a_refresh_costs_only_the_evaluations_it_needs() {
     let options = tolerances(1e-8, 1e-10);
@@ -341,8 +343,13 @@ fn a_refresh_costs_only_the_evaluations_it_needs() {
             Method::Ndf | Method::Bdf | Method::Dopri5 => refreshes,
             // The first refresh is at the initial point, where no step has ended.
             Method::Radau5 => 1,
-            // The predictors start from the refreshed derivative: more Newton iterations.
-            Method::Trapezoidal | Method::TrBdf2 => extra,
+            // One at the refreshed point, and the predictors start from the refreshed
+            // derivative: at most one more Newton iteration per step (measured: 1.99 and 1.68
+            // per refresh).
+            Method::Trapezoidal | Method::TrBdf2 => {
+                assert!(extra <= 2 * refreshes, "{method}: {extra} for {refreshes}");
+                refreshes.max(extra)
+            }
         };
         assert_eq!(extra, expected, "{method}: {refreshes} refreshes");
     }
@@ -444,6 +451,70 @@ fn misuse_is_a_typed_error() {
     };
     let mut sys = Decay { a: 1.0 };
     assert!(Stepper::new(Method::Radau5, &mut sys, 0.0, 1.0, &[1.0], &options).is_ok());
+}
+
+/// `y' = -y` over a number of components that can be changed (wrongly) between steps.
+struct Resizable {
+    n: usize,
+}
+
+impl OdeSystem for Resizable {
+    fn size(&self) -> usize {
+        self.n
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        for (fi, yi) in f.iter_mut().zip(y) {
+            *fi = -yi;
+        }
+    }
+}
+
+/// A system that changed its size between steps is refused by the next step, and by a
+/// resumption after a terminal event, which sets the method up anew (it read the former
+/// size), and the stepper then stands where it was.
+#[test]
+fn a_system_that_changed_its_size_is_refused() {
+    let o = unit_steps();
+    for method in Method::ALL {
+        let mut sys = Resizable { n: 1 };
+        let mut stepper = Stepper::new(method, &mut sys, 0.0, 10.0, &[1.0], &o).unwrap();
+        let t1 = stepper.step().unwrap();
+        stepper.system_mut().n = 2;
+        let e = stepper.step().unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidInput {
+                    field: "system",
+                    ..
+                }
+            ),
+            "{method}: {e}"
+        );
+        assert_eq!(stepper.t(), t1, "{method}");
+        let mut sys = Resizable { n: 1 };
+        let mut stepper = Stepper::new(method, &mut sys, 0.0, 10.0, &[1.0], &o).unwrap();
+        stepper
+            .add_event(Event::new(|t, _: &[f64]| t - 0.5).terminal())
+            .unwrap();
+        while !stepper.stopped_by_event() {
+            stepper.step().unwrap();
+        }
+        stepper.system_mut().n = 2;
+        let y = stepper.y().to_vec();
+        let e = stepper.resume_from(&y).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidInput {
+                    field: "system",
+                    ..
+                }
+            ),
+            "{method}: {e}"
+        );
+        assert_eq!(stepper.t(), 0.5, "{method}");
+    }
 }
 
 /// The spiral's events: `y0` in either direction, `y1` rising (at `pi/2 + k pi` and `2 pi`).
@@ -682,7 +753,9 @@ fn events_on_plateaus_flat_crossings_zero_starts_and_ties_are_located() {
 
 /// An event function that stops being finite after a terminal crossing in the same step does
 /// not fail the run: it ends at the crossing (the whole step was refused, and the run failed at
-/// the step's start). One that does so before the crossing is still an error.
+/// the step's start), also where the crossing is the event's own, just before the point where
+/// it stops being finite (no sample fell between them). One that does so before the crossing
+/// is still an error.
 #[test]
 fn an_event_not_finite_only_past_a_terminal_crossing_ends_the_run_there() {
     let o = unit_steps();
@@ -699,6 +772,17 @@ fn an_event_not_finite_only_past_a_terminal_crossing_ends_the_run_there() {
         let hits: Vec<(usize, f64)> = sol.events.iter().map(|h| (h.index, h.t)).collect();
         assert_eq!(hits, vec![(0, 0.5)], "{method}");
         assert_eq!(*sol.t.last().unwrap(), 0.5, "{method}");
+        // The event's own crossing at 0.69, between a sample where it is finite (0.625) and
+        // one where it is not (0.75), found up to where it stops being finite.
+        let own = vec![Event::new(fragile).terminal()];
+        let sol = integrate_with_events(method, &mut Decay { a: 0.0 }, 0.0, 10.0, &[1.0], &o, own)
+            .unwrap();
+        assert_eq!(sol.events.len(), 1, "{method}");
+        assert!(
+            (sol.events[0].t - 0.69).abs() < 1e-14,
+            "{method}: {}",
+            sol.events[0].t
+        );
         let late = vec![
             Event::new(|t, _: &[f64]| t - 0.9).terminal(),
             Event::new(fragile),
@@ -785,7 +869,8 @@ impl OdeSystem for Ball {
 /// the restitution 0.8, bounces at the closed-form times: `t_1 = sqrt(2 h / g)`, then flights
 /// of `2 e^k v_1 / g`. The impact just reported does not stop the resumed stepper again (its
 /// event, watched in both directions, starts from zero at the crossing: a value of rounding
-/// size past it read as a new crossing at once). Each crossing is within 1e-7 s of its time
+/// size past it read as a new crossing at once), also when the system is changed after the
+/// resumption. Each crossing is within 1e-7 s of its time
 /// (the height's error at rtol 1e-8 over the impact speed, summed over the bounces: NDF at
 /// order 1 after each resumption is 4.8e-9 s off at the first).
 #[test]
@@ -820,13 +905,29 @@ fn a_stepper_resumed_after_a_terminal_event_bounces_at_the_closed_form_times() {
             // The height at the crossing: zero, or a rounding just past it.
             let height = stepper.y()[0];
             assert!(height.abs() < 1e-12, "{method}: {height}");
+            let e = stepper.resume_from(&[height]).unwrap_err();
+            assert!(matches!(e, Error::InvalidInput { field: "y", .. }), "{e}");
             stepper.resume_from(&[height, speed]).unwrap();
+            if bounce % 2 == 1 {
+                // A change of the system after the resumption keeps the impact's event
+                // starting from zero.
+                stepper.system_mut();
+            }
             expected += 2.0 * speed / g;
         }
         assert_eq!(stepper.events().len(), 4, "{method}");
-        // A state of another length is refused, as is a resumption while not stopped.
-        assert!(stepper.resume_from(&[0.0]).is_err());
-        assert!(stepper.resume().is_err());
+        // A resumption while not stopped is refused.
+        let e = stepper.resume().unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidInput {
+                    field: "resume",
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 }
 

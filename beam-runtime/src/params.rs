@@ -92,6 +92,19 @@ impl BeamParams {
                 reason: "must be finite and non-negative",
             });
         }
+        // Model 4 and tapered sections use `J4` and `E J4`: a default `J4 = 1.8 I^2 / A` that
+        // underflows to zero (an `I` of 1e-170) or overflows is no section's, and later read
+        // as a section that changes too abruptly.
+        let j4 = self.fourth_moment_or_default();
+        if self.fourth_moment.is_none() && !(j4 > 0.0 && (self.youngs_modulus * j4).is_finite()) {
+            return Err(Error::InvalidParameter {
+                field: "second_moment",
+                value: self.second_moment,
+                reason:
+                    "gives a fourth moment 1.8 I^2 / A (and E J4) that is not a positive finite \
+                         number: I and A are out of the range of f64 together",
+            });
+        }
         if let Some(j4) = self.fourth_moment {
             // Cauchy-Schwarz: (∫y^2 dA)^2 <= ∫1 dA ∫y^4 dA for every section.
             let least = self.second_moment * self.second_moment / self.area;
@@ -152,6 +165,28 @@ pub fn validate_elements(elements: usize) -> Result<(), Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_second_moment_whose_fourth_moment_is_not_representable_is_refused() {
+        for second_moment in [1e-170, 1e170] {
+            let p = BeamParams {
+                second_moment,
+                ..BeamParams::default()
+            };
+            let e = p.validate().unwrap_err().to_string();
+            assert!(
+                e.contains("second_moment") && e.contains("fourth moment"),
+                "{e}"
+            );
+        }
+        // An explicit fourth moment is checked by its own rule instead.
+        let p = BeamParams {
+            second_moment: 1e-170,
+            fourth_moment: Some(1e-300),
+            ..BeamParams::default()
+        };
+        assert!(p.validate().is_ok());
+    }
 
     #[test]
     fn defaults_are_valid_and_table_one() {

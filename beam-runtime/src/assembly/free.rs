@@ -119,7 +119,8 @@ pub struct FreeAssembly<K> {
 const STATE: &str = "the state [theta, q, w, q'] of this assembly";
 
 impl<K: HubKernel> FreeAssembly<K> {
-    /// Assembles the free-hub beam of `kernel` with parameters `params` on `hub`.
+    /// Assembles the free-hub beam of `kernel` with parameters `params` on `hub`. An error for
+    /// invalid parameters and for a kernel of no elements or more than 4096.
     pub fn new(
         kernel: K,
         params: BeamParams,

@@ -203,7 +203,9 @@ fn check_rotation<K: ElementKernel>(kernel: &K, rotation: &Rotation) -> Result<(
 
 impl<K: ElementKernel> Assembly<K> {
     /// Assembles the beam of `kernel` with physical parameters `params` (those the kernel was
-    /// built from), driven by `rotation`, with `damping`.
+    /// built from), driven by `rotation`, with `damping`. An error for invalid parameters and
+    /// for a kernel of no elements or more than 4096 (the meshes the macro and the numeric
+    /// formalism make).
     pub fn new(
         kernel: K,
         params: BeamParams,

@@ -59,6 +59,9 @@ pub struct Event<'a> {
     terminal: bool,
     /// `g` at the last accepted point.
     last: f64,
+    /// Whether the event starts the next step from zero whatever its value: it was reported
+    /// at the crossing a resumed integration starts from.
+    masked: bool,
 }
 
 impl std::fmt::Debug for Event<'_> {
@@ -78,6 +81,7 @@ impl<'a> Event<'a> {
             direction: Direction::Either,
             terminal: false,
             last: f64::NAN,
+            masked: false,
         }
     }
 
@@ -152,7 +156,8 @@ impl<'a> Events<'a> {
     /// a change of the system between steps, whose parameters an event function may read.
     pub(crate) fn restart_at(&mut self, t: f64, y: &[f64]) -> Result<(), Error> {
         for (i, e) in self.list.iter_mut().enumerate() {
-            e.last = finite((e.g)(t, y), i, t)?;
+            let g = finite((e.g)(t, y), i, t)?;
+            e.last = if e.masked { 0.0 } else { g };
         }
         Ok(())
     }
@@ -161,11 +166,10 @@ impl<'a> Events<'a> {
     /// at `t` start from zero (their value there is a rounding on either side of it), the
     /// others from their value at `(t, y)`.
     pub(crate) fn resume_at(&mut self, t: f64, y: &[f64]) -> Result<(), Error> {
-        self.restart_at(t, y)?;
         for hit in self.hits.iter().rev().take_while(|h| h.t == t) {
-            self.list[hit.index].last = 0.0;
+            self.list[hit.index].masked = true;
         }
-        Ok(())
+        self.restart_at(t, y)
     }
 
     /// Looks for crossings in the step from `t_old` to `t_new` (`interp` its interpolant) and
@@ -194,6 +198,7 @@ impl<'a> Events<'a> {
             let g_new = (e.g)(t_new, y_new);
             let g_old = e.last;
             e.last = g_new;
+            e.masked = false;
             let (rising, falling) = sign_change(g_old, g_new);
             // A zero at the step's start shows no sign change whatever the step does; a
             // function leaving zero to the wrong side and crossing back (`t (t - 1)` from
@@ -231,13 +236,25 @@ impl<'a> Events<'a> {
                     interp(b, &mut self.buf);
                     (b, (e.g)(b, &self.buf))
                 };
-                if !gb.is_finite() {
-                    not_finite(b, i, gb);
-                    break;
+                // Where `g` stops being finite within this part, a crossing before that point
+                // is looked for up to the last finite point (bisected for).
+                let (end, bad_at) = if gb.is_finite() {
+                    ((b, gb), None)
+                } else {
+                    last_finite(e, interp, &mut self.buf, (a, ga), (b, gb))
+                };
+                if end.0 > a && e.crosses(ga, end.1) {
+                    match locate(e, interp, &mut self.buf, (a, ga), end) {
+                        Ok(t) => self.found.push((t, i)),
+                        Err((tb, g)) => {
+                            not_finite(tb, i, g);
+                            break;
+                        }
+                    }
                 }
-                if e.crosses(ga, gb) {
-                    let t = locate(e, i, interp, &mut self.buf, (a, ga), (b, gb))?;
-                    self.found.push((t, i));
+                if let Some((tb, g)) = bad_at {
+                    not_finite(tb, i, g);
+                    break;
                 }
                 (a, ga) = (b, gb);
             }
@@ -299,16 +316,41 @@ fn not_finite_error(g: f64, index: usize, t: f64) -> Error {
     }
 }
 
+/// Of a part of a step from `a` (where `g` is finite) to `b` (where it is not), the last
+/// point where `g` is finite, to the resolution of the time, with `g` there, and the first
+/// point found where it is not, with `g` there.
+fn last_finite(
+    e: &mut Event<'_>,
+    interp: &mut impl FnMut(f64, &mut [f64]),
+    buf: &mut [f64],
+    (mut lo, mut glo): (f64, f64),
+    (mut hi, mut ghi): (f64, f64),
+) -> ((f64, f64), Option<(f64, f64)>) {
+    loop {
+        let mid = 0.5 * (lo + hi);
+        if !(mid > lo && mid < hi) {
+            return ((lo, glo), Some((hi, ghi)));
+        }
+        interp(mid, buf);
+        let g = (e.g)(mid, buf);
+        if g.is_finite() {
+            (lo, glo) = (mid, g);
+        } else {
+            (hi, ghi) = (mid, g);
+        }
+    }
+}
+
 /// The crossing of `e` between `a` and `b` (values of `g` of opposite sign, or zero at `b`):
-/// the end of the final bracket on the side of `b`, where the crossing has happened.
+/// the end of the final bracket on the side of `b`, where the crossing has happened. An
+/// error of the time and value of `g` where the location found it not finite.
 fn locate(
     e: &mut Event<'_>,
-    index: usize,
     interp: &mut impl FnMut(f64, &mut [f64]),
     buf: &mut [f64],
     (mut ta, mut ga): (f64, f64),
     (mut tb, mut gb): (f64, f64),
-) -> Result<f64, Error> {
+) -> Result<f64, (f64, f64)> {
     // Which side the crossing has reached: the sign of `g` after it. A zero is after it.
     let after = |g: f64, ga0: f64| if ga0 < 0.0 { g >= 0.0 } else { g <= 0.0 };
     let ga0 = ga;
@@ -318,7 +360,12 @@ fn locate(
     let closed = |ta: f64, tb: f64| tb - ta <= resolution;
     let mut value = |t: f64, buf: &mut [f64]| {
         interp(t, buf);
-        finite((e.g)(t, buf), index, t)
+        let g = (e.g)(t, buf);
+        if g.is_finite() {
+            Ok(g)
+        } else {
+            Err((t, g))
+        }
     };
     // A zero at `tb` is the crossing when `g` is still before it a few units in the last
     // place earlier: the bracket closes there. Otherwise (a function resting at zero over an

@@ -26,8 +26,9 @@ pub(crate) struct Problem<'a, S: OdeSystem> {
     thresh: Vec<f64>,
     fd_y: Vec<f64>,
     /// The Jacobian pattern of the last analytic evaluation into a dense matrix, whose
-    /// entries a narrower pattern after a change of the system must find zero again.
-    jac_written: Vec<(usize, usize)>,
+    /// entries a narrower pattern after a change of the system must find zero again (`None`:
+    /// the whole matrix, written by a system without a pattern).
+    jac_written: Option<Vec<(usize, usize)>>,
     fd_f: Vec<f64>,
     /// When the run started (for the wall-clock budget).
     start: std::time::Instant,
@@ -58,7 +59,7 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
             stats: Stats::default(),
             thresh: cfg.atol.clone(),
             fd_y: vec![0.0; n],
-            jac_written: Vec::new(),
+            jac_written: Some(Vec::new()),
             fd_f: vec![0.0; n],
             start: std::time::Instant::now(),
             trial_non_finite: None,
@@ -189,12 +190,13 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
         if self.analytic_jac {
             // A system with a pattern writes only its entries: the rest must be zero, also
             // where an earlier pattern (before a change between steps) had entries.
-            let pattern = self.sys.jacobian_pattern().unwrap_or(&[]);
-            if pattern != self.jac_written.as_slice() {
-                for &(i, j) in &self.jac_written {
-                    jac[(i, j)] = 0.0;
+            let pattern = self.sys.jacobian_pattern();
+            if pattern != self.jac_written.as_deref() {
+                match &self.jac_written {
+                    Some(written) => written.iter().for_each(|&(i, j)| jac[(i, j)] = 0.0),
+                    None => jac.fill(0.0),
                 }
-                self.jac_written = pattern.to_vec();
+                self.jac_written = pattern.map(<[_]>::to_vec);
             }
             self.sys.jacobian(t, y, jac);
         } else {
@@ -469,6 +471,51 @@ mod tests {
         let f0 = [0.0; 2];
         p.jacobian(0.0, &[1.0, 1.0], &f0, &mut jac, 0.0).unwrap();
         p.sys.set(false);
+        p.jacobian(0.0, &[1.0, 1.0], &f0, &mut jac, 0.0).unwrap();
+        let Jacobian::Dense(j) = jac else {
+            unreachable!("a dense Jacobian stays dense")
+        };
+        assert_eq!(j, DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, -1.0]));
+    }
+
+    /// `Narrowing` writing the whole matrix without declaring a pattern, until it declares one.
+    struct Declaring(Narrowing, bool);
+
+    impl OdeSystem for Declaring {
+        fn size(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
+            self.0.rhs(t, y, f);
+        }
+        fn has_jacobian(&self) -> bool {
+            true
+        }
+        fn jacobian(&mut self, t: f64, y: &[f64], j: &mut DMatrix<f64>) {
+            self.0.jacobian(t, y, j);
+        }
+        fn jacobian_pattern(&self) -> Option<&[(usize, usize)]> {
+            self.1.then_some(&self.0.pattern[..])
+        }
+    }
+
+    /// A system that wrote its whole Jacobian and then declares a narrower pattern finds the
+    /// entries outside it zero.
+    #[test]
+    fn a_pattern_declared_after_a_full_matrix_leaves_no_former_entries() {
+        let mut inner = Narrowing {
+            full: true,
+            pattern: Vec::new(),
+        };
+        inner.set(true);
+        let mut sys = Declaring(inner, false);
+        let cfg = validate(2, 0.0, 1.0, &[1.0, 1.0], &Options::default()).unwrap();
+        let mut p = Problem::new(&mut sys, &cfg);
+        let mut jac = Jacobian::Dense(DMatrix::zeros(2, 2));
+        let f0 = [0.0; 2];
+        p.jacobian(0.0, &[1.0, 1.0], &f0, &mut jac, 0.0).unwrap();
+        p.sys.0.set(false);
+        p.sys.1 = true;
         p.jacobian(0.0, &[1.0, 1.0], &f0, &mut jac, 0.0).unwrap();
         let Jacobian::Dense(j) = jac else {
             unreachable!("a dense Jacobian stays dense")

@@ -434,18 +434,7 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
         self.start.1.copy_from_slice(y);
         let change = std::mem::take(&mut self.changed);
         if change != Change::None {
-            let p = &self.p;
-            if p.sys.size() != p.n
-                || p.sys.mass_kind() != p.mass_kind
-                || p.sys.has_jacobian() != p.analytic_jac
-            {
-                let reason = "the system changed its size, mass kind or Jacobian kind".to_string();
-                self.fail(reason.clone());
-                return Err(Error::InvalidInput {
-                    field: "system",
-                    reason,
-                });
-            }
+            self.check_system()?;
             dispatch!(&mut self.state, s => s.system_changed(change));
             // An event function may read what changed: its values at the current point are
             // taken anew, as the ones the step starts from.
@@ -533,6 +522,9 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
                 ),
             });
         }
+        if self.changed != Change::None {
+            self.check_system()?;
+        }
         let t = self.t();
         let cfg = Config {
             t0: t,
@@ -556,6 +548,25 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
         if let Err(e) = self.events.resume_at(t, y) {
             self.fail(e.to_string());
             return Err(e);
+        }
+        Ok(())
+    }
+
+    /// That the system, changed through [`system_mut`](Self::system_mut), kept what the
+    /// method was set up for: its size, the kind of its mass and of its Jacobian. Otherwise
+    /// the stepper fails.
+    fn check_system(&mut self) -> Result<(), Error> {
+        let p = &self.p;
+        if p.sys.size() != p.n
+            || p.sys.mass_kind() != p.mass_kind
+            || p.sys.has_jacobian() != p.analytic_jac
+        {
+            let reason = "the system changed its size, mass kind or Jacobian kind".to_string();
+            self.fail(reason.clone());
+            return Err(Error::InvalidInput {
+                field: "system",
+                reason,
+            });
         }
         Ok(())
     }
