@@ -174,7 +174,7 @@ pub mod prelude {
 #[doc(hidden)]
 pub mod __private {
     pub use beam_runtime::numeric::NumericKernel;
-    pub use beam_runtime::{__forward_beam_system, __nalgebra};
+    pub use beam_runtime::{__forward_beam_system, __nalgebra, ipow};
     pub use beam_runtime::{
         Assembly, BandMatrix, BeamModel, BeamParams, Corotational, Damping, ElementKernel,
         ElementSection, Error, FreeAssembly, FreeHub, HubKernel, Kinematics, OdeSystem, Rotation,

@@ -24,10 +24,14 @@
 //! about 0.33 m), so the bound is tight in absolute terms: a perturbation at rounding level
 //! during the run is enough to break it.
 //!
-//! The pins are of the test profile that `cargo test` builds. A release build takes the same
-//! steps with the same counts, but its arithmetic differs in the last places (the optimiser at
-//! another level may evaluate the same expressions with other roundings): there the free hub's 24-element tips differ by 1.3e-11 (TR-BDF2) and 6.0e-10 (Radau IIA)
-//! relative, and those two pins fail (`cargo test --release --test stats_pins`).
+//! The pins hold in the test profile that `cargo test` builds and in a release build alike
+//! (`cargo test --release --test stats_pins`). They did not: the generated code took powers of
+//! the parameters with `f64::powi`, which LLVM evaluates with the host's `pow` where it knows
+//! the base at compile time (after inlining a constructor), rounding otherwise than the
+//! run-time product. The free hub's 24-element tips then differed by 1.3e-11 (TR-BDF2) and
+//! 6.0e-10 (Radau IIA) relative between the profiles, as they did in a test build with 16
+//! codegen units instead of 256. The generated code now multiplies in the run-time order,
+//! whatever the optimiser knows (`ipow`).
 //!
 //! Updating: `cargo test --test stats_pins -- --nocapture` prints every case's measured row in
 //! the format of the tables below. A failure names the case and prints the pinned and the

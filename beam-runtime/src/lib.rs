@@ -44,3 +44,49 @@ pub use system::{MassKind, OdeSystem, SecondOrder};
 /// nalgebra, for code that `beam_system!` generates and for users implementing [`OdeSystem`].
 #[doc(hidden)]
 pub use nalgebra as __nalgebra;
+
+/// `x^n` by repeated squaring, as compiler-rt's `__powidf2` computes `f64::powi` at run time,
+/// for the powers in code that `beam_system!` generates. `powi` of a base the optimiser knows
+/// (a parameter inlined from a constructor) is folded with the host's `pow` instead, which
+/// rounds otherwise: results then depended on what was inlined, and differed in their last
+/// places between the test and release profiles. A product of this order folds to the same
+/// value as it computes.
+#[doc(hidden)]
+#[inline(always)]
+pub fn ipow(mut x: f64, n: i32) -> f64 {
+    let mut k = n.unsigned_abs();
+    let mut r = 1.0;
+    loop {
+        if k & 1 == 1 {
+            r *= x;
+        }
+        k >>= 1;
+        if k == 0 {
+            break;
+        }
+        x *= x;
+    }
+    if n < 0 {
+        1.0 / r
+    } else {
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ipow;
+    use std::hint::black_box;
+
+    /// `ipow` is `f64::powi` as computed at run time (a base the optimiser cannot know),
+    /// bit for bit, for the exponents generated code uses and negative ones.
+    #[test]
+    fn ipow_is_powi_at_run_time() {
+        for &x in &[0.37, 1.0 + 1e-9, 2.0e-7, 70.0e9, -3.3, 0.0, 1e-160] {
+            for n in -6..=9 {
+                let (xb, nb) = (black_box(x), black_box(n));
+                assert_eq!(ipow(xb, nb).to_bits(), xb.powi(nb).to_bits(), "{x}^{n}");
+            }
+        }
+    }
+}

@@ -31,8 +31,8 @@ pub fn coefficient_expr(p: &Poly) -> TokenStream {
                 1 => factors.push(quote!(#id)),
                 2 => factors.push(quote!(#id * #id)),
                 _ => {
-                    let e = e as i32;
-                    factors.push(quote!(#id.powi(#e)));
+                    let (rt, e) = (super::runtime(), e as i32);
+                    factors.push(quote!(#rt::ipow(#id, #e)));
                 }
             }
         }
@@ -88,8 +88,8 @@ pub fn preamble<'a>(p: &Program, sums: impl IntoIterator<Item = &'a Sum> + Clone
             (0, 0) | (1, 0) | (0, 1) => {}
             (2, 0) => out.extend(quote!(let w2 = w * w;)),
             (a, b) => {
-                let (a, b) = (a as i32, b as i32);
-                out.extend(quote!(let #id = w.powi(#a) * al.powi(#b);));
+                let (rt, a, b) = (super::runtime(), a as i32, b as i32);
+                out.extend(quote!(let #id = #rt::ipow(w, #a) * #rt::ipow(al, #b);));
             }
         }
     }
