@@ -17,14 +17,19 @@
 //! figure at one tolerance is read against that spread.
 //!
 //! The same table beside diffsol's NDF (`bdf`) and TR-BDF2 (`tr_bdf2`), with analytic
-//! Jacobians: `cargo run --release -p bench-peer -- --test-set`.
+//! Jacobians: `cargo run --release -p bench-peer -- --test-set`. There, on OREGO at rtol 1e-6,
+//! diffsol's `bdf` reaches 4.64 digits in 1401 steps (4.85 on average over the sweep) and
+//! flexbeam's NDF 4.18 in 1518 (4.23): diffsol lets a step grow only twofold and only where
+//! the error estimate allows at least twice the step (CVODE's rule), so it runs below the
+//! error the tolerance allows, where NDF follows `ode15s` and takes the step its estimate
+//! allows after `k + 2` steps at one size.
 //!
 //! Run with `cargo run --release --example stiff_test_set [-- --analytic] [-- --sweep]`.
 
 use std::time::Instant;
 
-use beam_runtime::solvers::test_problems::{stiff_test_set, test_set_atol, Reference};
-use beam_runtime::{integrate, Method, OdeSystem, Options, Stats};
+use beam_runtime::solvers::test_problems::{stiff_test_set, Reference};
+use beam_runtime::{Method, OdeSystem, Stats};
 
 /// One run: the digits at the final time, the statistics and the wall-clock seconds.
 fn run(
@@ -33,23 +38,10 @@ fn run(
     reference: &Reference,
     rtol: f64,
 ) -> Result<(f64, Stats, f64), String> {
-    let options = Options {
-        rtol,
-        atol: test_set_atol(reference.name, rtol),
-        max_steps: 200_000,
-        ..Default::default()
-    };
     let start = Instant::now();
-    let mut system = system;
-    let solution = integrate(
-        method,
-        &mut system,
-        reference.t0,
-        reference.tf,
-        &reference.y0,
-        &options,
-    )
-    .map_err(|e| e.to_string())?;
+    let solution = reference
+        .solve(method, system, rtol, 200_000)
+        .map_err(|e| e.to_string())?;
     let seconds = start.elapsed().as_secs_f64();
     let scd = reference.scd(solution.y.last().expect("final state"));
     Ok((scd, solution.stats, seconds))

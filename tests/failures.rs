@@ -403,3 +403,32 @@ fn a_kernel_without_elements_is_refused() {
         .expect("refused");
     assert!(err.to_string().contains("elements"), "{err}");
 }
+
+/// Parameters each in range that leave the element matrices out of the range of f64 together
+/// (a length of 1e-300 makes `E I / l^3` infinite; a mass per length of 1e308 over a small
+/// area makes `rho I` so) are refused when the beam is built, naming the element property,
+/// for the generated and the numeric formalism alike. Such a beam was built, and its first
+/// integration step failed on a mass or force that was not finite.
+#[test]
+fn parameters_out_of_range_together_are_refused() {
+    for params in [
+        BeamParams {
+            length: 1e-300,
+            ..BeamParams::default()
+        },
+        BeamParams {
+            mass_per_length: 1e308,
+            area: 1e-5,
+            ..BeamParams::default()
+        },
+    ] {
+        let err = Blade::new(params).err().expect("refused");
+        assert!(err.to_string().contains("out of the range of f64"), "{err}");
+        let config = NumericConfig {
+            params,
+            ..NumericConfig::default()
+        };
+        let err = NumericBeam::new(config).expect_err("refused");
+        assert!(err.to_string().contains("out of the range of f64"), "{err}");
+    }
+}

@@ -51,7 +51,9 @@ mod validate;
 ///         length: 10.0,                 // optional overrides of the BeamParams fields: length,
 ///                                       // youngs_modulus, poisson_ratio, shear_modulus,
 ///                                       // shear_correction, area, second_moment,
-///                                       // mass_per_length, hub_radius
+///                                       // mass_per_length, hub_radius (defaults: Table I);
+///                                       // positive and within f64's normal range, but
+///                                       // poisson_ratio in (-1, 0.5) and hub_radius >= 0
 ///     }
 /// }
 /// ```

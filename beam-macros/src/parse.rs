@@ -24,6 +24,14 @@ pub struct Setting {
 
 impl Parse for Setting {
     fn parse(input: ParseStream) -> syn::Result<Self> {
+        let attrs = input.call(Attribute::parse_outer)?;
+        if let Some(attr) = attrs.first() {
+            return Err(syn::Error::new_spanned(
+                attr,
+                "a setting takes no doc comment or attribute: write `//` comments (a `cfg` \
+                 belongs on the `beam_system!` invocation)",
+            ));
+        }
         let key: Ident = input.parse().map_err(|e| {
             syn::Error::new(
                 e.span(),
@@ -87,6 +95,10 @@ impl Parse for SystemDecl {
             Some("a tuple struct does not declare a system")
         } else if input.peek(Token![;]) {
             Some("a unit struct does not declare a system")
+        } else if input.peek(Token![where]) {
+            Some("a where clause is not supported")
+        } else if !input.peek(syn::token::Brace) {
+            Some("the settings follow the name in braces")
         } else {
             None
         };

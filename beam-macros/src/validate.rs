@@ -211,12 +211,24 @@ fn levenshtein(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
-/// The nearest of `options` to `word`, if reasonably near.
+/// The nearest of `options` to `word`, if reasonably near: the shortest option that contains
+/// a word of three letters or more (`order` for `geometric_order`), otherwise the nearest
+/// within an edit distance of a third of the word's length, two at least (a word of four
+/// letters is not near every other one of four).
 pub fn suggest<'a>(word: &str, options: &[&'a str]) -> Option<&'a str> {
+    if word.len() >= 3 {
+        if let Some(o) = options
+            .iter()
+            .filter(|o| o.contains(word))
+            .min_by_key(|o| o.len())
+        {
+            return Some(o);
+        }
+    }
     options
         .iter()
         .map(|o| (levenshtein(word, o), *o))
-        .filter(|(d, o)| *d <= 3.max(o.len() / 3) && *d < o.len())
+        .filter(|(d, o)| *d <= 2.max(word.len() / 3) && *d < o.len())
         .min_by_key(|(d, _)| *d)
         .map(|(_, o)| o)
 }
@@ -261,12 +273,18 @@ fn literal_digits(e: &Expr) -> Option<String> {
     }
 }
 
-/// Why a number literal has no faithful `f64`: beyond its range (`1e400`), or not zero but
-/// rounding to zero (`1e-400`).
+/// Why a number literal has no faithful `f64`: beyond its range (`1e400`), below its normal
+/// range (`1e-310`, kept to a few digits or none), or not zero but rounding to zero
+/// (`1e-400`).
 fn out_of_range(e: &Expr) -> Option<&'static str> {
     let x = number(e)?;
     if x.is_infinite() {
         return Some("is beyond the range of f64");
+    }
+    if x != 0.0 && x.abs() < f64::MIN_POSITIVE {
+        return Some(
+            "is below the normal range of f64 (about 2.2e-308), where it keeps few digits",
+        );
     }
     let digits = literal_digits(e)?;
     let mantissa = digits.split(['e', 'E']).next().unwrap_or("");
@@ -492,7 +510,13 @@ fn rotation(v: &Expr, errs: &mut Errors) -> Option<RotationSpec> {
         },
         "free" => free(c, errs),
         other => {
-            let s = suggest(other, &["spin_up", "constant", "prescribed", "free"])
+            // `custom` is the run-time law's name (`rotation::custom`); the macro's is
+            // `prescribed`.
+            let near = match other {
+                "custom" => Some("prescribed"),
+                _ => suggest(other, &["spin_up", "constant", "prescribed", "free"]),
+            };
+            let s = near
                 .map(|s| format!("; did you mean `{s}`?"))
                 .unwrap_or_default();
             errs.at(
@@ -827,14 +851,28 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                 }
             }
             _ => {
-                // The nearest key when there is one, else the whole list.
-                let help = match suggest(&key, &KEYS) {
-                    Some(near) => {
+                // Where the setting belongs when it is not a key, else the nearest key when
+                // there is one, else the whole list.
+                let elsewhere = match key.as_str() {
+                    "hub_inertia" | "torque" => Some(format!(
+                        "`{key}` is an argument of the free hub: `rotation: free(hub_inertia = \
+                         .., torque = ..)`"
+                    )),
+                    "fourth_moment" => Some(
+                        "`fourth_moment` is set at run time (`BeamParams::fourth_moment`, for \
+                         `Name::new`); the declaration takes the rectangle's 9 I^2 / (5 A)"
+                            .to_string(),
+                    ),
+                    _ => None,
+                };
+                let help = match (elsewhere, suggest(&key, &KEYS)) {
+                    (Some(why), _) => why,
+                    (None, Some(near)) => {
                         // The setting meant is as good as refused.
                         refused.push(near.to_string());
                         format!("did you mean `{near}`?")
                     }
-                    None => format!("allowed are {}", KEYS.join(", ")),
+                    (None, None) => format!("allowed are {}", KEYS.join(", ")),
                 };
                 errs.at(&s.key, format!("unknown setting `{key}`: {help}"));
             }
@@ -853,6 +891,13 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                 "a `cfg` attribute here would apply to the struct alone, not to the kernel and \
                  the impls `beam_system!` generates for it: put it on the `beam_system!` \
                  invocation instead",
+            );
+        }
+        if attr.path().is_ident("repr") {
+            errs.at(
+                attr,
+                "a `repr` attribute cannot apply here: the struct holds the assembled beam, \
+                 whose layout is its own (a packed one cannot be borrowed)",
             );
         }
         for path in derived(attr) {

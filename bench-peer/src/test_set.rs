@@ -24,7 +24,7 @@ use diffsol::{
     Vector,
 };
 use flexbeam::solvers::test_problems::{stiff_test_set, test_set_atol, Reference};
-use flexbeam::{integrate, AbsTol, Method, OdeSystem, Options};
+use flexbeam::{AbsTol, Method, OdeSystem};
 use nalgebra::DMatrix;
 
 /// The tolerances of the table.
@@ -69,22 +69,7 @@ fn final_state(
     let atol = test_set_atol(reference.name, rtol);
     match solver {
         Solver::Flexbeam(method) => {
-            let options = Options {
-                rtol,
-                atol,
-                max_steps: MAX_STEPS,
-                ..Default::default()
-            };
-            let mut system = system;
-            let solution = integrate(
-                method,
-                &mut system,
-                reference.t0,
-                reference.tf,
-                &reference.y0,
-                &options,
-            )
-            .ok()?;
+            let solution = reference.solve(method, system, rtol, MAX_STEPS).ok()?;
             Some((solution.y.last()?.clone(), solution.stats.steps))
         }
         Solver::DiffsolBdf | Solver::DiffsolTrBdf2 => {

@@ -1,4 +1,4 @@
-// Generics, a tuple struct and a unit struct do not declare a system; the other declarations
+// Generics, a where clause, a tuple struct and a unit struct do not declare a system; the other declarations
 // of the invocation are expanded all the same, and the faulty ones get stand-ins.
 flexbeam::beam_system! {
     struct Generic<T> {
@@ -13,6 +13,9 @@ flexbeam::beam_system! {
     struct Tuple(f64);
     struct Unit;
     struct NoSemicolon(f64)
+    struct Where where f64: Copy {
+        elements: 4,
+    }
     struct Fine {
         elements: 2,
     }
@@ -24,4 +27,5 @@ fn main() {
     let _ = Arrow::default();
     let _ = Unit::default();
     let _ = NoSemicolon::default();
+    let _ = Where::default();
 }

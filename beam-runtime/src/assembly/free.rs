@@ -128,7 +128,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         damping: Damping,
     ) -> Result<Self, Error> {
         params.validate()?;
-        crate::params::validate_elements(kernel.elements())?;
+        super::check_kernel(&kernel, &params)?;
         hub.validate()?;
         damping.validate()?;
         let attachments = Attachments::new(&params, &kernel);

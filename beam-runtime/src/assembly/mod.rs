@@ -49,6 +49,7 @@ pub use shape::ShapePoint;
 pub use statics::{Equilibrium, StaticOptions};
 
 use crate::error::Error;
+use crate::params::BeamParams;
 
 /// What an assembly's elastic coordinates are, for the length errors of its outputs.
 pub(crate) const COORDINATES: &str = "the elastic coordinates q of this assembly";
@@ -76,6 +77,54 @@ pub(crate) fn check_length(
             ),
         })
     }
+}
+
+/// That the mesh of `kernel` over `params` has elements and element properties that are finite
+/// numbers where the element matrices scale them by the element length `l` (`E A / l`,
+/// `E I / l^3`, `kappa G A / l`, `rho A l`, `rho I / l`, `E J4 / l^3` and the shear parameter):
+/// parameters each in range can still leave them out of the range of f64 together (a length
+/// of 1e-300, a mass per length of 1e308), which no integration would survive.
+pub(crate) fn check_kernel<K: ElementKernel>(kernel: &K, params: &BeamParams) -> Result<(), Error> {
+    crate::params::validate_elements(kernel.elements())?;
+    let l = params.length / kernel.elements() as f64;
+    for k in 0..kernel.elements() {
+        let s = kernel.section(k);
+        let scaled = [
+            ("E A / l", s.ea[0] / l),
+            ("E I / l^3", s.ei[0] / (l * l * l)),
+            ("kappa G A / l", s.kga[0] / l),
+            ("kappa G I / l", s.kgi[0] / l),
+            ("rho A l", s.rho_a[0] * l),
+            ("rho I / l", s.rho_i[0] / l),
+            ("E J4 / l^3", s.ej4[0] / (l * l * l)),
+            ("phi", kernel.shear_parameter(k)),
+        ];
+        let slopes = [
+            s.ea[1], s.ei[1], s.kga[1], s.kgi[1], s.rho_a[1], s.rho_i[1], s.ej4[1],
+        ];
+        let bad = scaled
+            .iter()
+            .find(|(_, v)| !v.is_finite())
+            .map(|&(what, v)| (what, v))
+            .or_else(|| {
+                slopes
+                    .iter()
+                    .find(|v| !v.is_finite())
+                    .map(|&v| ("a slope", v))
+            });
+        if l <= 0.0 || !l.is_finite() || bad.is_some() {
+            let (what, v) = bad.unwrap_or(("l", l));
+            return Err(Error::InvalidInput {
+                field: "params",
+                reason: format!(
+                    "element {k} of {} has {what} = {v:e} with l = {l:e} m: the parameters \
+                     together are out of the range of f64",
+                    kernel.elements()
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The largest magnitude in `v`; NaN when an entry is (`f64::max` would pass over it, and a

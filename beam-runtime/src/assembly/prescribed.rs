@@ -213,7 +213,7 @@ impl<K: ElementKernel> Assembly<K> {
         damping: Damping,
     ) -> Result<Self, Error> {
         params.validate()?;
-        crate::params::validate_elements(kernel.elements())?;
+        super::check_kernel(&kernel, &params)?;
         check_rotation(&kernel, &rotation)?;
         damping.validate()?;
         let attachments = Attachments::new(&params, &kernel);

@@ -12,7 +12,8 @@ use std::f64::consts::PI;
 
 use nalgebra::DMatrix;
 
-use super::options::AbsTol;
+use super::options::{AbsTol, Method, Options, Solution};
+use crate::error::Error;
 use crate::system::{MassKind, OdeSystem};
 
 /// A problem of the stiff test set with its reference solution at the final time.
@@ -31,6 +32,25 @@ pub struct Reference {
 }
 
 impl Reference {
+    /// `system` (this problem) integrated with `method` over the span from the initial state,
+    /// with the tolerances of [`test_set_atol`] at `rtol` and a cap of `max_steps`.
+    pub fn solve(
+        &self,
+        method: Method,
+        system: &mut dyn OdeSystem,
+        rtol: f64,
+        max_steps: usize,
+    ) -> Result<Solution, Error> {
+        let options = Options {
+            rtol,
+            atol: test_set_atol(self.name, rtol),
+            max_steps,
+            ..Default::default()
+        };
+        let mut system = system;
+        super::integrate(method, &mut system, self.t0, self.tf, &self.y0, &options)
+    }
+
     /// Significant correct digits at the final time: the minimum over components of
     /// `-log10(|y_i - y_ref_i| / |y_ref_i|)` (capped at 16).
     pub fn scd(&self, y: &[f64]) -> f64 {
