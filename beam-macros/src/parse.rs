@@ -44,9 +44,48 @@ impl Parse for Setting {
                 format!("expected `:` after `{key}`: settings are written `key: value`"),
             )
         })?;
+        if let Some(e) = named_arguments(input) {
+            return Err(e);
+        }
         let value: Expr = input.parse()?;
         Ok(Setting { key, value })
     }
+}
+
+/// An error for a free hub whose arguments are written `name: value`, as the settings are
+/// (they are `name = value`), at the `:`. syn would take `free(hub_inertia` for the value and
+/// report only an unexpected token at the end of the invocation.
+fn named_arguments(input: ParseStream) -> Option<syn::Error> {
+    use proc_macro2::{Delimiter, Spacing, TokenTree};
+    let fork = input.fork();
+    match fork.parse::<TokenTree>() {
+        Ok(TokenTree::Ident(name)) if name == "free" => {}
+        _ => return None,
+    }
+    let Ok(TokenTree::Group(args)) = fork.parse::<TokenTree>() else {
+        return None;
+    };
+    if args.delimiter() != Delimiter::Parenthesis {
+        return None;
+    }
+    let tokens: Vec<TokenTree> = args.stream().into_iter().collect();
+    tokens
+        .windows(2)
+        .find_map(|pair| match (&pair[0], &pair[1]) {
+            // A lone `:`, not the first of a path's `::`.
+            (TokenTree::Ident(arg), TokenTree::Punct(colon))
+                if colon.as_char() == ':' && colon.spacing() == Spacing::Alone =>
+            {
+                Some(syn::Error::new(
+                    colon.span(),
+                    format!(
+                        "the arguments of `free` are written `name = value`: `{arg} = ..`, as in \
+                     `free(hub_inertia = 2.5, torque = law)`"
+                    ),
+                ))
+            }
+            _ => None,
+        })
 }
 
 /// One declared system, as written.
