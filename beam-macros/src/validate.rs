@@ -946,11 +946,76 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                 decl.ident
             ),
         );
+    } else if errs.count() == 0 {
+        if let Some(why) = derived_out_of_range(&cfg) {
+            errs.at_span(decl.brace_span, why);
+        }
     }
     match errs.combine() {
         Some(e) => Err(e),
         None => Ok(cfg),
     }
+}
+
+/// `BeamParams::default()`, the paper's Table I, for the checks of the declared parameters
+/// together (`table_i_is_the_run_times_default` checks that the two agree).
+pub const TABLE_I: [(&str, f64); 8] = [
+    ("length", 10.0),
+    ("youngs_modulus", 7e10),
+    ("poisson_ratio", 0.3),
+    ("shear_correction", 5.0 / 6.0),
+    ("area", 4e-4),
+    ("second_moment", 2e-7),
+    ("mass_per_length", 1.2),
+    ("hub_radius", 0.0),
+];
+
+/// Why the declared parameters, each in range, leave the uniform elements' properties out of
+/// the range of f64 together (a length of 1e-300 over 4 elements makes `E I / l^3` infinite):
+/// the rules the run time checks when the beam is built (`BeamParams::validate` and the
+/// assembly's check of the element properties), here so that they are compile errors.
+fn derived_out_of_range(cfg: &Config) -> Option<String> {
+    let value = |key: &str| {
+        cfg.overrides
+            .iter()
+            .rev()
+            .find(|(k, _)| k == key)
+            .map(|&(_, v)| v)
+            .or_else(|| TABLE_I.iter().find(|(k, _)| *k == key).map(|&(_, v)| v))
+    };
+    let get = |key: &str| value(key).unwrap_or(f64::NAN);
+    let (e, nu, kappa) = (
+        get("youngs_modulus"),
+        get("poisson_ratio"),
+        get("shear_correction"),
+    );
+    let (a, i, rho_a) = (get("area"), get("second_moment"), get("mass_per_length"));
+    let g = value("shear_modulus").unwrap_or(e / (2.0 * (1.0 + nu)));
+    let l = get("length") / cfg.elements as f64;
+    let j4 = 1.8 * i * i / a;
+    let derived = [
+        ("the element length l", l),
+        ("the default fourth moment 1.8 I^2 / A", j4),
+        ("E A / l", e * a / l),
+        ("E I / l^3", e * i / (l * l * l)),
+        ("kappa G A / l", kappa * g * a / l),
+        ("kappa G I / l", kappa * g * i / l),
+        ("rho A l", rho_a * l),
+        ("rho I / l", rho_a / a * i / l),
+        ("E J4 / l^3", e * j4 / (l * l * l)),
+    ];
+    let (what, v) = derived.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0))?;
+    let declared: Vec<String> = cfg
+        .overrides
+        .iter()
+        .map(|(k, v)| format!("{k} = {v:e}"))
+        .collect();
+    Some(format!(
+        "the declared parameters ({}) with {} elements give {what} = {v:e}, out of the range \
+         of f64: the beam could not be built",
+        declared.join(", "),
+        cfg.elements
+    ))
 }
 
 /// The attributes `meta` applies if it is a `cfg_attr(predicate, attr, ..)`, those of nested
@@ -1014,6 +1079,56 @@ mod tests {
                 .collect::<Vec<_>>()
                 .join("\n")
         })
+    }
+
+    /// The macro's copy of Table I is the run time's `BeamParams::default()`.
+    #[test]
+    fn table_i_is_the_run_times_default() {
+        let d = beam_runtime::BeamParams::default();
+        let runtime = [
+            ("length", d.length),
+            ("youngs_modulus", d.youngs_modulus),
+            ("poisson_ratio", d.poisson_ratio),
+            ("shear_correction", d.shear_correction),
+            ("area", d.area),
+            ("second_moment", d.second_moment),
+            ("mass_per_length", d.mass_per_length),
+            ("hub_radius", d.hub_radius),
+        ];
+        assert_eq!(TABLE_I, runtime);
+        assert_eq!((d.shear_modulus, d.fourth_moment), (None, None));
+    }
+
+    /// Parameters each in range that leave the element properties out of the range of f64
+    /// together are a compile error naming the property (the generated `Default` panicked at
+    /// run time); extreme values that stay in range are accepted.
+    #[test]
+    fn parameters_out_of_range_together_are_refused() {
+        for (tokens, what) in [
+            (
+                quote! { struct A { elements: 4, length: 1e-300 } },
+                "E I / l^3",
+            ),
+            (
+                quote! { struct A { elements: 4, second_moment: 1e-170 } },
+                "fourth moment",
+            ),
+            (
+                quote! { struct A { elements: 4, mass_per_length: 1e300, area: 1e-10 } },
+                "rho I",
+            ),
+            (
+                quote! { struct A { elements: 4, youngs_modulus: 1e300, second_moment: 1e5 } },
+                "E J4",
+            ),
+        ] {
+            let e = check(tokens).err().expect("refused");
+            assert!(
+                e.contains(what) && e.contains("out of the range of f64"),
+                "{e}"
+            );
+        }
+        assert!(check(quote! { struct A { elements: 4096, length: 1e-3, area: 1e-12 } }).is_ok());
     }
 
     #[test]
