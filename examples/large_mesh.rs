@@ -56,6 +56,8 @@ fn peak_memory_mb() -> Option<f64> {
 fn run<B: BeamModel>(mut beam: B, elements: usize) -> Result<(), flexbeam::Error> {
     let start = Instant::now();
     let free = beam.elastic_offset() == 1;
+    // The coordinates: the elastic ones, and the hub angle of a free hub.
+    let dof = beam.dof() + beam.elastic_offset();
     let (method, span) = if free {
         (Method::TrBdf2, 0.0..=2.0)
     } else {
@@ -73,7 +75,7 @@ fn run<B: BeamModel>(mut beam: B, elements: usize) -> Result<(), flexbeam::Error
     println!(
         "| {elements}{} | {} | {seconds:.3} | {steps} | {:.1} | {peak:.5} m at {at:.2} s | {} |",
         if free { " (free hub)" } else { "" },
-        3 * elements,
+        dof,
         1e6 * seconds / steps as f64,
         peak_memory_mb().map_or("-".into(), |m| format!("{m:.0}")),
     );
@@ -97,11 +99,18 @@ fn main() -> Result<(), flexbeam::Error> {
             println!("| elements | DOF | solve (s) | steps | per step (us) | peak tip u_y | peak memory (MB) |");
             println!("|---|---|---|---|---|---|---|");
             let exe = std::env::current_exe()?;
+            let mut failed = Vec::new();
             for case in cases {
                 let status = std::process::Command::new(&exe).arg(case).status()?;
                 if !status.success() {
                     eprintln!("the run `{case}` failed");
+                    failed.push(case);
                 }
+            }
+            // A table with a row missing is not a result.
+            if !failed.is_empty() {
+                eprintln!("failed: {failed:?}");
+                std::process::exit(1);
             }
             Ok(())
         }

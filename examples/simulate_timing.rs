@@ -13,7 +13,9 @@
 //! ```
 //!
 //! The dev profile is the one the README recommends for a user's crate (`opt-level = 1` for the
-//! crate, 3 for its dependencies).
+//! crate, 3 for its dependencies). Here the runtime crates are workspace members, built at 1
+//! with the example: a user's crate, where they are dependencies built at 3, runs at least as
+//! fast as this dev build.
 
 use std::time::Instant;
 

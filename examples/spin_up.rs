@@ -55,8 +55,8 @@ fn short(x: f64) -> String {
     }
 }
 
-/// One line of the comparison table, or the reason there is none.
-fn run_model<B: BeamModel>(name: &str, mut model: B, dir: &Path) -> Result<(), Error> {
+/// One line of the comparison table, or the reason there is none; whether the run finished.
+fn run_model<B: BeamModel>(name: &str, mut model: B, dir: &Path) -> Result<bool, Error> {
     let start = Instant::now();
     let result = model.simulate(0.0..=15.2);
     let elapsed = start.elapsed().as_secs_f64();
@@ -82,6 +82,7 @@ fn run_model<B: BeamModel>(name: &str, mut model: B, dir: &Path) -> Result<(), E
                 println!("         warning: {w}");
             }
             run.tip().write_csv(tip_file(dir, name))?;
+            Ok(true)
         }
         Err(e) => {
             let at = e
@@ -98,9 +99,9 @@ fn run_model<B: BeamModel>(name: &str, mut model: B, dir: &Path) -> Result<(), E
             if let Some(run) = e.partial_run() {
                 run.tip().write_csv(tip_file(dir, name))?;
             }
+            Ok(false)
         }
     }
-    Ok(())
 }
 
 /// The tip history file of the model `name` ("Model 2": `tip_model2.csv`).
@@ -127,12 +128,17 @@ fn main() -> Result<(), Error> {
         "LU",
         "time (s)"
     );
+    // Models 1 and 2 are expected to fail (above); model 3 must finish.
     run_model("Model 1", Model1::default(), &dir)?;
     run_model("Model 2", Model2::default(), &dir)?;
-    run_model("Model 3", Model3::default(), &dir)?;
+    let finished = run_model("Model 3", Model3::default(), &dir)?;
     println!(
         "\nTip histories (t, ux, uy; a failed run's up to its failure) written to {}",
         dir.display()
     );
+    if !finished {
+        eprintln!("model 3, the paper's full model, did not finish the benchmark");
+        std::process::exit(1);
+    }
     Ok(())
 }

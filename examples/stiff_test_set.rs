@@ -6,7 +6,9 @@
 //! `scd` is the number of significant correct digits at the final time (minimum over components
 //! of `-log10` of the relative error against the test set's reference solution). Jacobians are
 //! finite differences, as MATLAB's default; pass `--analytic` to use the problems' own.
-//! Dormand-Prince is listed only where it finishes within 200,000 steps.
+//! A run is listed only where it finishes within 200,000 steps (Dormand-Prince, explicit,
+//! nowhere; the trapezoidal rule, not L-stable, not on ROBER at rtol 1e-4 and 1e-8); any other
+//! failure is printed and makes the exit status 1.
 //!
 //! `--sweep` shows how much one figure of `scd` means: for each of the three tolerances it runs
 //! the 21 tolerances `rtol 10^(j/100)`, `j = -10..=10` (a tenth of a decade either side), and
@@ -29,7 +31,7 @@
 use std::time::Instant;
 
 use beam_runtime::solvers::test_problems::{stiff_test_set, Reference};
-use beam_runtime::{Method, OdeSystem, Stats};
+use beam_runtime::{Error, Method, OdeSystem, Stats};
 
 /// One run: the digits at the final time, the statistics and the wall-clock seconds.
 fn run(
@@ -37,11 +39,9 @@ fn run(
     system: &mut dyn OdeSystem,
     reference: &Reference,
     rtol: f64,
-) -> Result<(f64, Stats, f64), String> {
+) -> Result<(f64, Stats, f64), Error> {
     let start = Instant::now();
-    let solution = reference
-        .solve(method, system, rtol, 200_000)
-        .map_err(|e| e.to_string())?;
+    let solution = reference.solve(method, system, rtol, 200_000)?;
     let seconds = start.elapsed().as_secs_f64();
     let scd = reference.scd(solution.y.last().expect("final state"));
     Ok((scd, solution.stats, seconds))
@@ -55,16 +55,25 @@ fn main() {
     } else {
         println!("problem,solver,rtol,scd,steps,failed,fevals,jacobians,lus,solves,seconds");
     }
+    // Failures other than the step cap.
+    let mut unexpected = Vec::new();
+    let mut fail = |what: String, e: &Error| {
+        if !matches!(e.cause(), Error::MaxSteps { .. }) {
+            unexpected.push(format!("{what}: {e}"));
+        }
+    };
     for (mut system, reference) in stiff_test_set(analytic) {
         for method in Method::ALL {
             for rtol in [1e-4, 1e-6, 1e-8] {
                 if sweep {
-                    let digits: Vec<f64> = (-10..=10)
-                        .filter_map(|j| {
-                            let r = rtol * 10f64.powf(f64::from(j) / 100.0);
-                            run(method, &mut *system, &reference, r).ok().map(|d| d.0)
-                        })
-                        .collect();
+                    let mut digits = Vec::new();
+                    for j in -10..=10 {
+                        let r = rtol * 10f64.powf(f64::from(j) / 100.0);
+                        match run(method, &mut *system, &reference, r) {
+                            Ok(d) => digits.push(d.0),
+                            Err(e) => fail(format!("{} {method} {r:e}", reference.name), &e),
+                        }
+                    }
                     if digits.is_empty() {
                         continue;
                     }
@@ -98,9 +107,16 @@ fn main() {
                         s.solves,
                         seconds
                     ),
-                    Err(e) => eprintln!("{},{},{:e}: {}", reference.name, method, rtol, e),
+                    Err(e) => {
+                        eprintln!("{},{},{:e}: {}", reference.name, method, rtol, e);
+                        fail(format!("{} {method} {rtol:e}", reference.name), &e);
+                    }
                 }
             }
         }
+    }
+    if !unexpected.is_empty() {
+        eprintln!("unexpected failures: {unexpected:#?}");
+        std::process::exit(1);
     }
 }

@@ -195,9 +195,9 @@ impl Scene {
         }
     }
 
-    /// A step cap that scales with the scene: 200,000 steps for 4 elements over the benchmark's
-    /// 15.2 s, inversely with the elements (a step costs about that much more), in proportion to
-    /// the span.
+    /// A step cap that scales with the scene: `per_benchmark_at_4` steps for 4 elements over the
+    /// benchmark's 15.2 s, inversely with the elements (a step costs about that much more), in
+    /// proportion to the span; at most 4 times and at least 10,000 steps.
     pub fn step_cap(&self, per_benchmark_at_4: usize) -> usize {
         let scale = 4.0 / self.elements.max(1) as f64 * (self.t_end / T_END).max(1.0);
         ((per_benchmark_at_4 as f64) * scale.min(4.0)).max(10_000.0) as usize

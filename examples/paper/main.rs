@@ -134,6 +134,7 @@ fn reading(f: &sections::Findings) -> String {
     let mut r = String::from("## Reading\n\n");
     let [(p1, f1), (p2, f2), (p3, f3)] = f.models;
     let fate = |peak: f64, fail: Option<f64>| match fail {
+        Some(t) if peak.is_nan() => format!("fails at t = {t:.2} s, before its first output"),
         Some(t) => format!("fails at t = {t:.2} s (largest |u_y| {peak:.3} m before that)"),
         None => format!("completes with a largest |u_y| of {peak:.3e} m"),
     };
@@ -149,8 +150,9 @@ fn reading(f: &sections::Findings) -> String {
     if let Some((paper, averaged, exact)) = f.convergence {
         let _ = writeln!(
             r,
-            "- But the paper's model 3 locks: with 4 elements its peak deflection ({paper:.3} m) is \
-             {:.0} % short of the geometrically exact {exact:.3} m; the averaged membrane strain gives \
+            "- But the paper's model 3 locks: with 4 Euler-Bernoulli elements its peak deflection \
+             ({paper:.3} m) is {:.0} % short of the geometrically exact elastica's {exact:.3} m (its \
+             mesh limit, extrapolated; convergence section); the averaged membrane strain gives \
              {averaged:.3} m ({:+.1} %) at the same cost.",
             100.0 * (exact - paper) / exact,
             100.0 * (averaged - exact) / exact

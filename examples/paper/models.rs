@@ -151,10 +151,11 @@ fn reference(
     t_end: f64,
     options: &PeakOptions,
 ) -> f64 {
+    // The whole comparison is against this reference: without it there is no section.
     let peak = |n| {
         spin_up_peak(params, law, rotation.clone(), n, t_end, options)
             .map(|p| p.peak)
-            .unwrap_or(f64::NAN)
+            .unwrap_or_else(|e| panic!("the Reissner reference of {n} segments failed: {e}"))
     };
     richardson(peak(64), peak(128), 2.0)
 }
@@ -339,13 +340,18 @@ fn default_solve<B: BeamModel + Default>(repeats: usize, exact: f64) -> (f64, f6
         times.push(start.elapsed().as_secs_f64());
         last = Some(run);
     }
+    // The headline figure of the section: a failure stops the report rather than print NaN.
     match last {
         Some(Ok(run)) => (
             median(&mut times),
             run.tip().peak_uy().0 / exact - 1.0,
             *run.stats(),
         ),
-        _ => (f64::NAN, f64::NAN, Stats::default()),
+        Some(Err(e)) => panic!(
+            "`simulate()` with its defaults failed on {}: {e}",
+            std::any::type_name::<B>()
+        ),
+        None => panic!("no repeats asked for"),
     }
 }
 

@@ -133,11 +133,18 @@ pub fn run_until_failure(scene: &Scene, settings: Settings) -> (Tip, Option<(f64
             let t_fail = e.time().unwrap_or(0.0);
             let text = describe(&e);
             let cut = ((t_fail / OUTPUT_STEP).floor() - 1.0) * OUTPUT_STEP;
+            // The rerun's history, or if that fails too the failed run's own up to the cut
+            // (its last points may be the breakdown itself); empty when the failure comes
+            // within the first output steps.
             let partial = if cut > 0.0 {
                 scene
                     .run_to(settings, cut)
                     .map(|r| tip_of(&r))
-                    .unwrap_or_default()
+                    .unwrap_or_else(|_| {
+                        e.partial_run()
+                            .map(|r| tip_of(r).into_iter().filter(|p| p.0 <= cut).collect())
+                            .unwrap_or_default()
+                    })
             } else {
                 Vec::new()
             };
@@ -160,9 +167,19 @@ pub fn figure3(
     let mut summary = String::new();
     for (i, scene) in models.iter().enumerate() {
         let (tip, failure) = run_until_failure(scene, settings);
-        let peak = tip.iter().map(|p| p.2.abs()).fold(0.0, f64::max);
+        // No history, no peak (NaN, said so below), rather than a peak of 0.
+        let peak = if tip.is_empty() {
+            f64::NAN
+        } else {
+            tip.iter().map(|p| p.2.abs()).fold(0.0, f64::max)
+        };
         findings.models[i] = (peak, failure.as_ref().map(|f| f.0));
         let _ = match &failure {
+            Some((t, why)) if peak.is_nan() => writeln!(
+                summary,
+                "- model {}: failed at t = {t:.2} s ({why}), with no output before that",
+                i + 1
+            ),
             Some((t, why)) => writeln!(
                 summary,
                 "- model {}: failed at t = {t:.2} s ({why}); largest |u_y| before that {peak:.3e} m",
@@ -327,7 +344,10 @@ pub fn table2(
         );
         row.truncate(row.len());
         t.push(row);
-        times.push((formalism.to_string(), *dof, seconds));
+        // A failed run's time (it stopped early) is no solve time to compare.
+        if res.is_ok() {
+            times.push((formalism.to_string(), *dof, seconds));
+        }
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -355,6 +375,10 @@ pub fn table2(
             md.push_str(&line);
             summary.push_str(&line);
             findings.ratios.push((dof, num / s2, s1 / s2));
+        } else {
+            let line = format!("- {dof} DOF: no ratio, a run failed (see the table)\n");
+            md.push_str(&line);
+            summary.push_str(&line);
         }
     }
     write(&dir.join("table2.md"), &md);
@@ -386,7 +410,8 @@ pub fn table4(
         "jacobians",
         "lus",
         "solves",
-        "cpu_s",
+        // The median wall time of the solve (the paper's column is CPU time).
+        "solve_s",
     ]);
     let bar = progress(methods.len() * formalisms.len(), "Table IV");
     let mut best: Option<(String, f64)> = None;
@@ -769,7 +794,7 @@ pub fn stability(dir: &Path, scenes: &[StabilityScene]) -> String {
             sc.scene.name, sc.description, sc.rtol, sc.atol
         );
     }
-    md.push_str("\nThe stiffness ratio is the largest over the smallest eigenvalue modulus of the linearisation at the scene's final rate. The Jacobi-integral drift (constant-spin scenes) is max |h(t) - h(0)| / max |h|. Step caps: 300,000 (100,000 for Dopri5) for 4 elements over 15.2 s, scaled inversely with elements and in proportion to the span (at most 4x).\n\n");
+    md.push_str("\nThe stiffness ratio is the largest over the smallest eigenvalue modulus of the linearisation at the scene's final rate. The Jacobi-integral drift (constant-spin scenes) is max |h(t) - h(0)| / max |h|. Step caps: 300,000 (100,000 for Dopri5) for 4 elements over 15.2 s, scaled inversely with elements and in proportion to the span (at most 4x), and at least 10,000.\n\n");
     md.push_str(&t.markdown());
     if !failures.is_empty() {
         md.push_str("\nFailures:\n\n");
@@ -777,10 +802,10 @@ pub fn stability(dir: &Path, scenes: &[StabilityScene]) -> String {
         md.push_str(
             "\nWhy: Dopri5 is explicit, so its stable step is bounded by the highest frequency of \
              the mesh (axial and, for Timoshenko elements, shear modes up to about 1e5 rad/s), \
-             whatever the accuracy asked for: it reaches its cap. Model 3 with 64 Timoshenko \
-             elements breaks down physically at t = 5.53 s for every method (the shear geometric \
-             term U_nl12 makes its energy unbounded below once the mesh resolves the \
-             foreshortening; see the convergence section of index.md). A trapezoidal rule that \
+             whatever the accuracy asked for: it reaches its cap. Where the implicit methods fail \
+             on model 3 with 64 Timoshenko elements (listed above), the beam itself breaks down \
+             (the shear geometric term U_nl12 makes its energy unbounded below once the mesh \
+             resolves the foreshortening; see the convergence section of index.md). A trapezoidal rule that \
              crawls on a long run is the price of its lack of L-stability: it does not damp the \
              stiff axial and shear components that round-off and step changes feed, so they \
              persist and its error estimate shrinks the step until it resolves them.\n",
