@@ -30,7 +30,7 @@
 
 use std::time::Instant;
 
-use beam_runtime::solvers::test_problems::{stiff_test_set, Reference};
+use beam_runtime::solvers::test_problems::{nearby_tolerances, stiff_test_set, Reference};
 use beam_runtime::{Error, Method, OdeSystem, Stats};
 
 /// One run: the digits at the final time, the statistics and the wall-clock seconds.
@@ -67,8 +67,7 @@ fn main() {
             for rtol in [1e-4, 1e-6, 1e-8] {
                 if sweep {
                     let mut digits = Vec::new();
-                    for j in -10..=10 {
-                        let r = rtol * 10f64.powf(f64::from(j) / 100.0);
+                    for r in nearby_tolerances(rtol) {
                         match run(method, &mut *system, &reference, r) {
                             Ok(d) => digits.push(d.0),
                             Err(e) => fail(format!("{} {method} {r:e}", reference.name), &e),

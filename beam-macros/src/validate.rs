@@ -972,8 +972,10 @@ pub const TABLE_I: [(&str, f64); 8] = [
 
 /// Why the declared parameters, each in range, leave the uniform elements' properties out of
 /// the range of f64 together (a length of 1e-300 over 4 elements makes `E I / l^3` infinite):
-/// the rules the run time checks when the beam is built (`BeamParams::validate` and the
-/// assembly's check of the element properties), here so that they are compile errors.
+/// the quantities the run time checks to be finite when the beam is built (`BeamParams::
+/// validate` and the assembly's check of the element properties), here so that they are
+/// compile errors, and, as products of positive parameters, refused too where they underflow
+/// to zero.
 fn derived_out_of_range(cfg: &Config) -> Option<String> {
     let value = |key: &str| {
         cfg.overrides

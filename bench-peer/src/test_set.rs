@@ -23,7 +23,9 @@ use diffsol::{
     NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverConfig, OdeSolverMethod, OdeSolverStopReason,
     Vector,
 };
-use flexbeam::solvers::test_problems::{stiff_test_set, test_set_atol, Reference};
+use flexbeam::solvers::test_problems::{
+    nearby_tolerances, stiff_test_set, test_set_atol, Reference,
+};
 use flexbeam::{AbsTol, Method, OdeSystem};
 use nalgebra::DMatrix;
 
@@ -66,14 +68,13 @@ fn final_state(
     reference: &Reference,
     rtol: f64,
 ) -> Option<(Vec<f64>, usize)> {
-    let atol = test_set_atol(reference.name, rtol);
     match solver {
         Solver::Flexbeam(method) => {
             let solution = reference.solve(method, system, rtol, MAX_STEPS).ok()?;
             Some((solution.y.last()?.clone(), solution.stats.steps))
         }
         Solver::DiffsolBdf | Solver::DiffsolTrBdf2 => {
-            diffsol_final_state(solver, system, reference, rtol, &atol)
+            diffsol_final_state(solver, system, reference, rtol)
         }
     }
 }
@@ -84,16 +85,16 @@ fn diffsol_final_state(
     system: &mut dyn OdeSystem,
     reference: &Reference,
     rtol: f64,
-    atol: &AbsTol,
 ) -> Option<(Vec<f64>, usize)> {
     let n = system.size();
+    let atol = test_set_atol(reference.name, rtol);
     let sys = RefCell::new(system);
     let jac = RefCell::new(DMatrix::<f64>::zeros(n, n));
     let y0 = reference.y0.clone();
     let problem = OdeBuilder::<NalgebraMat<f64>>::new()
         .t0(reference.t0)
         .rtol(rtol)
-        .atol(atol_vector(atol, n))
+        .atol(atol_vector(&atol, n))
         .rhs_implicit(
             |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| sys.borrow_mut().rhs(t, x, y),
             |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
@@ -149,11 +150,8 @@ struct Digits {
 
 fn digits(solver: Solver, system: &mut dyn OdeSystem, reference: &Reference, rtol: f64) -> Digits {
     let round = final_state(solver, system, reference, rtol).map(|(y, s)| (reference.scd(&y), s));
-    let sweep: Vec<f64> = (-10..=10)
-        .filter_map(|j| {
-            let r = rtol * 10f64.powf(f64::from(j) / 100.0);
-            final_state(solver, system, reference, r).map(|(y, _)| reference.scd(&y))
-        })
+    let sweep: Vec<f64> = nearby_tolerances(rtol)
+        .filter_map(|r| final_state(solver, system, reference, r).map(|(y, _)| reference.scd(&y)))
         .collect();
     let runs = sweep.len();
     Digits {

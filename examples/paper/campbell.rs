@@ -49,7 +49,8 @@ pub fn campbell<K: ElementKernel>(dir: &Path, png: bool, blade: &Assembly<K>) ->
     let (mut bending_shifts, mut axial_shift) = (Vec::new(), None);
     // The first bending mode's Southwell frequencies at rest and at 6 rad/s.
     let mut first = Vec::new();
-    for omega in [0.0, 6.0] {
+    let southwell_rates = [0.0, 6.0];
+    for omega in southwell_rates {
         let lin = blade
             .linearize(omega)
             .expect("the blade has an equilibrium");
@@ -94,7 +95,7 @@ pub fn campbell<K: ElementKernel>(dir: &Path, png: bool, blade: &Assembly<K>) ->
     );
     // Southwell's coefficient of the first mode from the two rates: `w^2 = w0^2 + k Omega^2`.
     let stiffening = match first[..] {
-        [w0, w6] => (w6 * w6 - w0 * w0) / 36.0,
+        [w0, w6] => (w6 * w6 - w0 * w0) / (southwell_rates[1] * southwell_rates[1]),
         _ => f64::NAN,
     };
 

@@ -87,6 +87,17 @@ pub(crate) fn check_length(
 pub(crate) fn check_kernel<K: ElementKernel>(kernel: &K, params: &BeamParams) -> Result<(), Error> {
     crate::params::validate_elements(kernel.elements())?;
     let l = params.length / kernel.elements() as f64;
+    let out_of_range = |k: usize, what: &str, v: f64| Error::InvalidInput {
+        field: "params",
+        reason: format!(
+            "element {k} of {} has {what} = {v:e} with l = {l:e} m: the parameters together \
+             are out of the range of f64",
+            kernel.elements()
+        ),
+    };
+    if !(l > 0.0 && l.is_finite()) {
+        return Err(out_of_range(0, "l", l));
+    }
     for k in 0..kernel.elements() {
         let s = kernel.section(k);
         let scaled = [
@@ -98,30 +109,16 @@ pub(crate) fn check_kernel<K: ElementKernel>(kernel: &K, params: &BeamParams) ->
             ("rho I / l", s.rho_i[0] / l),
             ("E J4 / l^3", s.ej4[0] / (l * l * l)),
             ("phi", kernel.shear_parameter(k)),
+            ("a slope", s.ea[1]),
+            ("a slope", s.ei[1]),
+            ("a slope", s.kga[1]),
+            ("a slope", s.kgi[1]),
+            ("a slope", s.rho_a[1]),
+            ("a slope", s.rho_i[1]),
+            ("a slope", s.ej4[1]),
         ];
-        let slopes = [
-            s.ea[1], s.ei[1], s.kga[1], s.kgi[1], s.rho_a[1], s.rho_i[1], s.ej4[1],
-        ];
-        let bad = scaled
-            .iter()
-            .find(|(_, v)| !v.is_finite())
-            .map(|&(what, v)| (what, v))
-            .or_else(|| {
-                slopes
-                    .iter()
-                    .find(|v| !v.is_finite())
-                    .map(|&v| ("a slope", v))
-            });
-        if l <= 0.0 || !l.is_finite() || bad.is_some() {
-            let (what, v) = bad.unwrap_or(("l", l));
-            return Err(Error::InvalidInput {
-                field: "params",
-                reason: format!(
-                    "element {k} of {} has {what} = {v:e} with l = {l:e} m: the parameters \
-                     together are out of the range of f64",
-                    kernel.elements()
-                ),
-            });
+        if let Some(&(what, v)) = scaled.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(out_of_range(k, what, v));
         }
     }
     Ok(())

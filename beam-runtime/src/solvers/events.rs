@@ -241,7 +241,8 @@ impl<'a> Events<'a> {
                 let (end, bad_at) = if gb.is_finite() {
                     ((b, gb), None)
                 } else {
-                    last_finite(e, interp, &mut self.buf, (a, ga), (b, gb))
+                    let (end, bad_at) = last_finite(e, interp, &mut self.buf, (a, ga), (b, gb));
+                    (end, Some(bad_at))
                 };
                 if end.0 > a && e.crosses(ga, end.1) {
                     match locate(e, interp, &mut self.buf, (a, ga), end) {
@@ -325,11 +326,11 @@ fn last_finite(
     buf: &mut [f64],
     (mut lo, mut glo): (f64, f64),
     (mut hi, mut ghi): (f64, f64),
-) -> ((f64, f64), Option<(f64, f64)>) {
+) -> ((f64, f64), (f64, f64)) {
     loop {
         let mid = 0.5 * (lo + hi);
         if !(mid > lo && mid < hi) {
-            return ((lo, glo), Some((hi, ghi)));
+            return ((lo, glo), (hi, ghi));
         }
         interp(mid, buf);
         let g = (e.g)(mid, buf);

@@ -438,10 +438,8 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             dispatch!(&mut self.state, s => s.system_changed(change));
             // An event function may read what changed: its values at the current point are
             // taken anew, as the ones the step starts from.
-            if let Err(e) = self.events.restart_at(self.start.0, &self.start.1) {
-                self.fail(e.to_string());
-                return Err(e);
-            }
+            let restarted = self.events.restart_at(self.start.0, &self.start.1);
+            self.failing(restarted)?;
         }
         let mut result = dispatch!(&mut self.state, s => s.step(&mut self.p));
         if result.is_ok() && !self.events.is_empty() {
@@ -467,13 +465,8 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
                 }
             };
         }
-        match result {
-            Ok(()) => Ok(self.t()),
-            Err(e) => {
-                self.fail(e.to_string());
-                Err(e)
-            }
-        }
+        self.failing(result)?;
+        Ok(self.t())
     }
 
     /// The error of a call that would go past the terminal event that ended the integration.
@@ -532,24 +525,16 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             h0: None,
             ..self.cfg.clone()
         };
-        let state = match start(self.method, &mut self.p, &cfg, y) {
-            Ok(state) => state,
-            Err(e) => {
-                self.fail(e.to_string());
-                return Err(e);
-            }
-        };
+        let started = start(self.method, &mut self.p, &cfg, y);
+        let state = self.failing(started)?;
         self.state = state;
         self.stand = None;
         self.stop = None;
         self.changed = Change::None;
         self.start = (t, y.to_vec());
         self.buf.copy_from_slice(y);
-        if let Err(e) = self.events.resume_at(t, y) {
-            self.fail(e.to_string());
-            return Err(e);
-        }
-        Ok(())
+        let resumed = self.events.resume_at(t, y);
+        self.failing(resumed)
     }
 
     /// That the system, changed through [`system_mut`](Self::system_mut), kept what the
@@ -561,14 +546,21 @@ impl<'a, S: OdeSystem> Stepper<'a, S> {
             || p.sys.mass_kind() != p.mass_kind
             || p.sys.has_jacobian() != p.analytic_jac
         {
-            let reason = "the system changed its size, mass kind or Jacobian kind".to_string();
-            self.fail(reason.clone());
-            return Err(Error::InvalidInput {
+            return self.failing(Err(Error::InvalidInput {
                 field: "system",
-                reason,
-            });
+                reason: "the system changed its size, mass kind or Jacobian kind".to_string(),
+            }));
         }
         Ok(())
+    }
+
+    /// `result`, after ending the stepper (standing at the start of the current step) if it
+    /// is an error.
+    fn failing<T>(&mut self, result: Result<T, Error>) -> Result<T, Error> {
+        if let Err(e) = &result {
+            self.fail(e.to_string());
+        }
+        result
     }
 
     /// Ends the stepper for `why`, standing at the start of the step that failed.
