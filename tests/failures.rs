@@ -397,38 +397,57 @@ impl flexbeam::ElementKernel for NoElements {
 #[test]
 fn a_kernel_without_elements_is_refused() {
     let params = BeamParams::default();
-    let kernel = || NoElements(ElementSection::uniform(&params, 1.0));
-    let err = flexbeam::Assembly::new(kernel(), params, constant(1.0), Damping::None)
+    let kernel = NoElements(ElementSection::uniform(&params, 1.0));
+    let err = flexbeam::Assembly::new(kernel, params, constant(1.0), Damping::None)
         .err()
         .expect("refused");
-    assert!(err.to_string().contains("elements"), "{err}");
+    assert!(
+        matches!(
+            err,
+            Error::InvalidParameter {
+                field: "elements",
+                ..
+            }
+        ),
+        "{err}"
+    );
 }
 
 /// Parameters each in range that leave the element matrices out of the range of f64 together
-/// (a length of 1e-300 makes `E I / l^3` infinite; a mass per length of 1e308 over a small
-/// area makes `rho I` so) are refused when the beam is built, naming the element property,
-/// for the generated and the numeric formalism alike. Such a beam was built, and its first
-/// integration step failed on a mass or force that was not finite.
+/// (a length of 1e-300 makes `E I / l^3` infinite; a mass per length of 1e308 makes `rho A l`
+/// so) are refused when the beam is built, naming the element property, for the generated and
+/// the numeric formalism alike. Such a beam was built, and its first integration step failed
+/// on a mass or force that was not finite.
 #[test]
 fn parameters_out_of_range_together_are_refused() {
-    for params in [
-        BeamParams {
-            length: 1e-300,
-            ..BeamParams::default()
-        },
-        BeamParams {
-            mass_per_length: 1e308,
-            area: 1e-5,
-            ..BeamParams::default()
-        },
+    for (params, property) in [
+        (
+            BeamParams {
+                length: 1e-300,
+                ..BeamParams::default()
+            },
+            "E I / l^3",
+        ),
+        (
+            BeamParams {
+                mass_per_length: 1e308,
+                area: 1e-5,
+                ..BeamParams::default()
+            },
+            "rho A l",
+        ),
     ] {
-        let err = Blade::new(params).err().expect("refused");
-        assert!(err.to_string().contains("out of the range of f64"), "{err}");
+        let generated = Blade::new(params).err().expect("refused").to_string();
         let config = NumericConfig {
             params,
             ..NumericConfig::default()
         };
-        let err = NumericBeam::new(config).expect_err("refused");
-        assert!(err.to_string().contains("out of the range of f64"), "{err}");
+        let numeric = NumericBeam::new(config).expect_err("refused").to_string();
+        for err in [generated, numeric] {
+            assert!(
+                err.contains(property) && err.contains("out of the range of f64"),
+                "{err}"
+            );
+        }
     }
 }

@@ -1816,7 +1816,8 @@ fn slice_kernels_name_a_wrong_length() {
 /// A free hub's accelerations, solved as the mass band bordered by the hub's row and column,
 /// are those of the integrators' dense system `M(y) y' = F(t, y)` (`OdeSystem::mass`, `rhs`),
 /// at a deformed, moving state with every attachment (the tip body's lever turned): to 1e-12
-/// of the largest.
+/// of the largest (measured 1.6e-15; the dense LU of the whole coupled matrix rounds with its
+/// conditioning, which the bound leaves room for).
 #[test]
 fn free_hub_accelerations_solve_the_coupled_mass_system() {
     let (mut arm, _) = free_pair();
@@ -1837,6 +1838,10 @@ fn free_hub_accelerations_solve_the_coupled_mass_system() {
         .iter()
         .zip(&band)
         .fold(0.0f64, |g, (a, b)| g.max((a - b).abs()));
+    println!(
+        "accelerations up to {scale:.3e}, the two solves within {:.1e} of it",
+        gap / scale
+    );
     assert!(scale > 1e-3, "a trivial state: {dense:?}");
     assert!(gap < 1e-12 * scale, "{gap:.1e} of {scale:.1e}");
 }
@@ -1868,9 +1873,10 @@ fn a_free_hubs_tangent_that_is_not_finite_is_not_called_singular() {
 /// elastic equations for `q''`) is the prescribed rotation's drive torque
 /// (`Assembly::drive_torque`, from the same state), the tip body's lever, the point masses,
 /// gravity turning with the frame, the distributed load and the tip load's time law included,
-/// at states along the spin-up and past it: to 1e-10 of the largest (measured 4.7e-15; both
-/// are exact evaluations of the same equations, through different assemblies and solves; the
-/// distributed load's moment alone is some 4e-4 of the largest torque).
+/// at states along the spin-up and past it: to 1e-13 of the largest (measured 4.7e-15; both
+/// are exact evaluations of the same equations, through different assemblies and solves,
+/// which round differently by some units in the last place; the distributed load's moment
+/// alone is some 4e-4 of the largest torque).
 #[test]
 fn a_free_hubs_inverse_dynamics_is_the_drive_torque_with_every_attachment() {
     let (spin, _) = prescribed_pair();
@@ -1890,7 +1896,10 @@ fn a_free_hubs_inverse_dynamics_is_the_drive_torque_with_every_attachment() {
         worst = worst.max((drive - inverse).abs());
         scale = scale.max(drive.abs());
     }
-    println!("drive torque up to {scale:.4} N m, inverse dynamics within {worst:.1e}");
+    println!(
+        "drive torque up to {scale:.4} N m, inverse dynamics within {worst:.1e} ({:.1e} of it)",
+        worst / scale
+    );
     assert!(scale > 1.0, "{scale}");
-    assert!(worst <= 1e-10 * scale, "{worst:.1e} of {scale:.1e}");
+    assert!(worst <= 1e-13 * scale, "{worst:.1e} of {scale:.1e}");
 }

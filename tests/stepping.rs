@@ -25,7 +25,7 @@
 //!   bit for bit.
 
 use flexbeam::prelude::*;
-use flexbeam::solvers::test_problems::{Spiral, StateMassSpiral, Vdpol};
+use flexbeam::solvers::test_problems::{Spiral, SpiralWithJacobian, StateMassSpiral, Vdpol};
 use flexbeam::solvers::{integrate_with_events, Direction, Event};
 use flexbeam::{integrate, AbsTol};
 
@@ -298,24 +298,6 @@ fn a_refresh_between_steps_keeps_the_methods_history() {
     }
 }
 
-/// The spiral with its (constant) Jacobian: a refresh changes nothing the steps depend on.
-struct LinearSpiral;
-
-impl OdeSystem for LinearSpiral {
-    fn size(&self) -> usize {
-        2
-    }
-    fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
-        Spiral.rhs(t, y, f);
-    }
-    fn has_jacobian(&self) -> bool {
-        true
-    }
-    fn jacobian(&mut self, _t: f64, _y: &[f64], j: &mut nalgebra::DMatrix<f64>) {
-        j.copy_from_slice(&[-0.5, 1.0, -1.0, -0.5]);
-    }
-}
-
 /// A refresh before every step of a linear system with an exact Jacobian takes the same
 /// steps, and costs a method the evaluations of F it needs at the refreshed point: NDF, BDF
 /// and Dormand-Prince one each (the derivative there), Radau IIA one in all: at a step's end
@@ -327,8 +309,16 @@ impl OdeSystem for LinearSpiral {
 fn a_refresh_costs_only_the_evaluations_it_needs() {
     let options = tolerances(1e-8, 1e-10);
     for method in Method::ALL {
-        let plain = integrate(method, &mut LinearSpiral, 0.0, 10.0, &[1.0, 0.0], &options).unwrap();
-        let mut sys = LinearSpiral;
+        let plain = integrate(
+            method,
+            &mut SpiralWithJacobian,
+            0.0,
+            10.0,
+            &[1.0, 0.0],
+            &options,
+        )
+        .unwrap();
+        let mut sys = SpiralWithJacobian;
         let mut stepper = Stepper::new(method, &mut sys, 0.0, 10.0, &[1.0, 0.0], &options).unwrap();
         let mut refreshes = 0;
         while !stepper.finished() {
@@ -339,16 +329,23 @@ fn a_refresh_costs_only_the_evaluations_it_needs() {
         let (s0, s1) = (plain.stats, *stepper.stats());
         assert_eq!(s1.steps, s0.steps, "{method}");
         let extra = s1.fevals - s0.fevals;
+        println!(
+            "{method}: {:.2} more evaluations per refresh",
+            extra as f64 / refreshes as f64
+        );
         let expected = match method {
             Method::Ndf | Method::Bdf | Method::Dopri5 => refreshes,
             // The first refresh is at the initial point, where no step has ended.
             Method::Radau5 => 1,
             // One at the refreshed point, and the predictors start from the refreshed
-            // derivative: at most one more Newton iteration per step (measured: 1.99 and 1.68
+            // derivative: at most one more Newton iteration per step (measured: 2.00 and 1.68
             // per refresh).
             Method::Trapezoidal | Method::TrBdf2 => {
-                assert!(extra <= 2 * refreshes, "{method}: {extra} for {refreshes}");
-                refreshes.max(extra)
+                assert!(
+                    (refreshes..=2 * refreshes).contains(&extra),
+                    "{method}: {extra} for {refreshes}"
+                );
+                continue;
             }
         };
         assert_eq!(extra, expected, "{method}: {refreshes} refreshes");
@@ -844,9 +841,14 @@ fn stops_closer_than_the_step_size_cost_about_a_step_each() {
         let steps = stepper.stats().steps;
         assert!(steps <= 500, "{method}: {steps} steps for 400 stops");
         let exact = Spiral::exact(20.0);
-        let err = (stepper.y()[0] - exact[0])
-            .abs()
-            .max((stepper.y()[1] - exact[1]).abs());
+        let error = |y: &[f64]| (y[0] - exact[0]).abs().max((y[1] - exact[1]).abs());
+        let err = error(stepper.y());
+        let run = integrate(method, &mut Spiral, 0.0, 20.0, &y0, &o).unwrap();
+        let run_err = error(run.y.last().unwrap());
+        println!(
+            "{method}: {steps} steps for 400 stops, error {err:.1e}; a run {} steps, {run_err:.1e}",
+            run.stats.steps
+        );
         // A run over the span is 4.9e-9 off: the stops' shorter steps are no less accurate.
         assert!(err < 1e-8, "{method}: {err:.1e}");
     }
@@ -883,7 +885,17 @@ fn a_stepper_resumed_after_a_terminal_event_bounces_at_the_closed_form_times() {
         stepper
             .add_event(Event::new(|_, y: &[f64]| y[0]).terminal())
             .unwrap();
-        assert!(stepper.resume().is_err(), "{method}: not stopped yet");
+        let err = stepper.resume().unwrap_err();
+        assert!(
+            matches!(
+                err,
+                Error::InvalidInput {
+                    field: "resume",
+                    ..
+                }
+            ),
+            "{method}: not stopped yet: {err}"
+        );
         let mut expected = (2.0 * h0 / g).sqrt();
         let mut speed = g * expected;
         for bounce in 0..4 {
@@ -891,6 +903,7 @@ fn a_stepper_resumed_after_a_terminal_event_bounces_at_the_closed_form_times() {
                 stepper.step().unwrap();
             }
             let t = stepper.t();
+            println!("{method}, bounce {bounce}: {:.1e} s off", t - expected);
             assert!(
                 (t - expected).abs() < 1e-7,
                 "{method}, bounce {bounce}: {t} against {expected}"

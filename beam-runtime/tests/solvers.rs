@@ -1355,8 +1355,10 @@ fn ndf_error_constants_are_klopfensteins() {
 /// every step, the largest error there falls with `h` at least at the dense output's order:
 /// the NDF/BDF family at order 2 and the second-order one-step methods 2, Radau IIA's
 /// collocation polynomial of degree 3 4, Dormand-Prince's continuous extension 4 (measured
-/// 1.91, 1.91, 1.95, 1.98, 3.79 and 4.96); a linear interpolant would give 2 at most.
-/// Least-squares slope over `n, 2n, 4n, 8n`, at least the order less 0.3.
+/// 1.91, 1.91, 1.95, 1.98, 3.79 and 4.96). A linear interpolant between the step ends would
+/// give 2 at most: the check tells Radau IIA's and Dormand-Prince's outputs from it, and for
+/// the second-order methods rules out an output of lower order (held values, order 1), not a
+/// linear one. Least-squares slope over `n, 2n, 4n, 8n`, at least the order less 0.3.
 #[test]
 fn interpolants_converge_at_their_orders() {
     let tf = 2.0;

@@ -68,6 +68,13 @@ impl Reference {
     }
 }
 
+/// The 21 tolerances `rtol 10^(j/100)`, `j = -10..=10`, a tenth of a decade either side of
+/// `rtol`: how much one figure of significant digits at `rtol` means is read from the spread
+/// of theirs.
+pub fn nearby_tolerances(rtol: f64) -> impl Iterator<Item = f64> {
+    (-10..=10).map(move |j| rtol * 10f64.powf(f64::from(j) / 100.0))
+}
+
 /// The absolute tolerance used with `rtol` for a stiff test-set problem (see each problem).
 pub fn test_set_atol(name: &str, rtol: f64) -> AbsTol {
     match name {
@@ -327,13 +334,41 @@ impl Spiral {
     }
 }
 
+/// The spiral's matrix `A` of `y' = A y`, by rows.
+const SPIRAL: [[f64; 2]; 2] = [[-0.5, -1.0], [1.0, -0.5]];
+
 impl OdeSystem for Spiral {
     fn size(&self) -> usize {
         2
     }
     fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
-        f[0] = -0.5 * y[0] - y[1];
-        f[1] = y[0] - 0.5 * y[1];
+        for (fi, row) in f.iter_mut().zip(SPIRAL) {
+            *fi = row[0] * y[0] + row[1] * y[1];
+        }
+    }
+}
+
+/// [`Spiral`] with its constant Jacobian `A` offered, so that a fresh Jacobian is the same
+/// matrix as a stale one.
+#[derive(Clone, Debug, Default)]
+pub struct SpiralWithJacobian;
+
+impl OdeSystem for SpiralWithJacobian {
+    fn size(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
+        Spiral.rhs(t, y, f);
+    }
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+    fn jacobian(&mut self, _t: f64, _y: &[f64], j: &mut DMatrix<f64>) {
+        for (i, row) in SPIRAL.iter().enumerate() {
+            for (k, &a) in row.iter().enumerate() {
+                j[(i, k)] = a;
+            }
+        }
     }
 }
 
