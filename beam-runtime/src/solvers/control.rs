@@ -59,6 +59,19 @@ pub(crate) fn within_max(rest: f64, hmax: f64, t: f64, tf: f64) -> bool {
     rest.abs() <= hmax + 4.0 * f64::EPSILON * t.abs().max(tf.abs())
 }
 
+/// The step from `t` once a method's step reaches the end `tf` (each method has its own
+/// reach: 1.1 steps in `ode15s`'s family, 1.01 in Dormand-Prince, 1.0001 in Radau IIA): to
+/// `tf` itself where that is within the largest step `hmax` ([`within_max`]) or the step size
+/// is `fixed`, else half the rest, so that no step exceeds `max_step`. Whether the step ends
+/// on `tf`.
+pub(crate) fn toward_end(t: f64, tf: f64, hmax: f64, fixed: bool) -> (f64, bool) {
+    if fixed || within_max(tf - t, hmax, t, tf) {
+        (tf - t, true)
+    } else {
+        (0.5 * (tf - t), false)
+    }
+}
+
 /// The attempt from `t` with step size `absh`: clamped to `[hmin, hmax]` (or the fixed step),
 /// and stretched or cut to end on `tf` when `tf` is within 1.1 of it; where that stretch would
 /// exceed `hmax` ([`within_max`]), the rest of the span is taken in two halves instead, so
@@ -73,12 +86,7 @@ pub(crate) fn attempt(t: f64, tf: f64, absh: f64, hmax: f64, fixed: Option<f64>)
     let mut last = false;
     let rest = (tf - t).abs();
     if 1.1 * absh >= rest {
-        if fixed.is_some() || within_max(rest, hmax, t, tf) {
-            h = tf - t;
-            last = true;
-        } else {
-            h = 0.5 * (tf - t);
-        }
+        (h, last) = toward_end(t, tf, hmax, fixed.is_some());
         absh = h.abs();
     }
     Attempt {

@@ -13,7 +13,7 @@
 //! problems its step size is bounded by stability and the step cap ends the run.
 
 use super::config::Config;
-use super::control::{smallest_step, within_max};
+use super::control::{smallest_step, toward_end};
 use super::mass::Mass;
 use super::problem::Problem;
 use super::stepper::{current_point, Change, Scheme};
@@ -242,12 +242,11 @@ impl Scheme for Dopri5 {
             if 0.1 * h.abs() <= x.abs() * f64::EPSILON {
                 return Err(p.too_small(x, h));
             }
-            if x + 1.01 * h - tf > 0.0 && (fixed.is_some() || within_max(tf - x, hmax, x, tf)) {
-                h = tf - x;
-                last = true;
-            } else if x + 1.01 * h - tf > 0.0 {
-                // The stretch to `tf` would exceed the largest step: two halves instead.
-                h = (x + 0.5 * (tf - x)) - x;
+            if x + 1.01 * h - tf > 0.0 {
+                (h, last) = toward_end(x, tf, hmax, fixed.is_some());
+                if !last {
+                    h = (x + h) - x;
+                }
             } else {
                 // The step the time can take: far from the origin of time `x + h` rounds by
                 // up to half a unit in the last place of `x`.

@@ -25,10 +25,10 @@ pub(crate) struct Problem<'a, S: OdeSystem> {
     /// Finite-difference thresholds (the absolute tolerances, as MATLAB's `odenumjac` uses).
     thresh: Vec<f64>,
     fd_y: Vec<f64>,
-    /// The Jacobian pattern of the last analytic evaluation into a dense matrix, whose
-    /// entries a narrower pattern after a change of the system must find zero again (`None`:
-    /// the whole matrix, written by a system without a pattern).
-    jac_written: Option<Vec<(usize, usize)>>,
+    /// The entries analytic Jacobian evaluations into a dense matrix may have left non-zero.
+    jac_written: WrittenEntries,
+    /// The entries mass evaluations into a dense matrix may have left non-zero.
+    mass_written: WrittenEntries,
     fd_f: Vec<f64>,
     /// When the run started (for the wall-clock budget).
     start: std::time::Instant,
@@ -38,6 +38,63 @@ pub(crate) struct Problem<'a, S: OdeSystem> {
     trial_non_finite: Option<(&'static str, f64, f64)>,
     /// Trial evaluations in a row at which `F` was not finite.
     trial_failures: usize,
+}
+
+/// The entries that evaluations of a matrix with a declared pattern (the mass, an analytic
+/// Jacobian) may have left non-zero in the run's dense matrices of it (for the mass, the
+/// current point's and the stages'). The trait promises a matrix zero outside the pattern;
+/// after the pattern narrows between steps each matrix must find the former entries zero
+/// again, and each holds those of every pattern it was written with: the union of the
+/// patterns seen, cleared before every evaluation once it is larger than the current
+/// pattern. A pattern that never changes costs one comparison per evaluation.
+struct WrittenEntries {
+    /// The pattern of the last evaluation, as the system lists it (`None`: none yet, or the
+    /// system wrote the whole matrix).
+    seen: Option<Vec<(usize, usize)>>,
+    /// The union of the patterns written, sorted (`None`: possibly the whole matrix).
+    written: Option<Vec<(usize, usize)>>,
+    /// Whether `written` holds entries outside the current pattern.
+    clear: bool,
+}
+
+impl WrittenEntries {
+    /// Nothing written yet: the run's matrices start zero (or, for a system without a
+    /// pattern, are written whole).
+    fn new() -> Self {
+        WrittenEntries {
+            seen: None,
+            written: Some(Vec::new()),
+            clear: false,
+        }
+    }
+
+    /// Makes `m` zero where the system's `pattern` will not write it.
+    fn prepare(&mut self, pattern: Option<&[(usize, usize)]>, m: &mut DMatrix<f64>) {
+        let Some(pattern) = pattern else {
+            // The system writes every entry.
+            self.seen = None;
+            self.written = None;
+            return;
+        };
+        if self.seen.as_deref() != Some(pattern) {
+            let mut current = pattern.to_vec();
+            current.sort_unstable();
+            current.dedup();
+            if let Some(written) = &mut self.written {
+                written.extend_from_slice(&current);
+                written.sort_unstable();
+                written.dedup();
+            }
+            self.clear = self.written.as_ref() != Some(&current);
+            self.seen = Some(pattern.to_vec());
+        }
+        if self.clear {
+            match &self.written {
+                Some(written) => written.iter().for_each(|&(i, j)| m[(i, j)] = 0.0),
+                None => m.fill(0.0),
+            }
+        }
+    }
 }
 
 /// Trial evaluations in a row with a non-finite `F` after which it is the error: the methods
@@ -59,7 +116,8 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
             stats: Stats::default(),
             thresh: cfg.atol.clone(),
             fd_y: vec![0.0; n],
-            jac_written: Some(Vec::new()),
+            jac_written: WrittenEntries::new(),
+            mass_written: WrittenEntries::new(),
             fd_f: vec![0.0; n],
             start: std::time::Instant::now(),
             trial_non_finite: None,
@@ -147,6 +205,7 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
         m: &mut DMatrix<f64>,
         h: f64,
     ) -> Result<(), Error> {
+        self.mass_written.prepare(self.sys.mass_pattern(), m);
         self.sys.mass(t, y, m);
         let finite = match self.sys.mass_pattern() {
             Some(pattern) => pattern.iter().all(|&(i, j)| m[(i, j)].is_finite()),
@@ -190,14 +249,7 @@ impl<'a, S: OdeSystem> Problem<'a, S> {
         if self.analytic_jac {
             // A system with a pattern writes only its entries: the rest must be zero, also
             // where an earlier pattern (before a change between steps) had entries.
-            let pattern = self.sys.jacobian_pattern();
-            if pattern != self.jac_written.as_deref() {
-                match &self.jac_written {
-                    Some(written) => written.iter().for_each(|&(i, j)| jac[(i, j)] = 0.0),
-                    None => jac.fill(0.0),
-                }
-                self.jac_written = pattern.map(<[_]>::to_vec);
-            }
+            self.jac_written.prepare(self.sys.jacobian_pattern(), jac);
             self.sys.jacobian(t, y, jac);
         } else {
             let n = self.n;
@@ -425,6 +477,16 @@ mod tests {
     }
 
     impl Narrowing {
+        /// Full (coupled) at first.
+        fn coupled() -> Self {
+            let mut sys = Narrowing {
+                full: true,
+                pattern: Vec::new(),
+            };
+            sys.set(true);
+            sys
+        }
+
         fn set(&mut self, full: bool) {
             self.full = full;
             self.pattern = (0..2)
@@ -454,17 +516,53 @@ mod tests {
         fn jacobian_pattern(&self) -> Option<&[(usize, usize)]> {
             Some(&self.pattern)
         }
+        fn mass_kind(&self) -> MassKind {
+            MassKind::StateDependent
+        }
+        fn mass(&mut self, _t: f64, _y: &[f64], m: &mut DMatrix<f64>) {
+            for &(r, c) in &self.pattern {
+                m[(r, c)] = if r == c { 2.0 } else { 0.5 };
+            }
+        }
+        fn mass_pattern(&self) -> Option<&[(usize, usize)]> {
+            Some(&self.pattern)
+        }
+    }
+
+    /// A mass whose declared pattern narrows between steps is found without the former
+    /// entries in every matrix the run evaluates it into: the one written just before the
+    /// change and one written with the wider pattern earlier (a stage's), which a
+    /// clearing of only the last-written entries would miss. Both kept the 0.5 couplings.
+    #[test]
+    fn a_narrowed_mass_pattern_leaves_no_former_entries() {
+        let mut sys = Narrowing::coupled();
+        let cfg = validate(2, 0.0, 1.0, &[1.0, 1.0], &Options::default()).unwrap();
+        let mut p = Problem::new(&mut sys, &cfg);
+        let y = [1.0, 1.0];
+        let (mut current, mut stage) = (DMatrix::zeros(2, 2), DMatrix::zeros(2, 2));
+        p.mass(0.0, &y, &mut stage, 0.0).unwrap();
+        p.mass(0.0, &y, &mut current, 0.0).unwrap();
+        assert_eq!(
+            current,
+            DMatrix::from_row_slice(2, 2, &[2.0, 0.5, 0.5, 2.0])
+        );
+        p.sys.set(false);
+        let diagonal = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 2.0]);
+        p.mass(0.0, &y, &mut current, 0.0).unwrap();
+        assert_eq!(current, diagonal);
+        p.mass(0.0, &y, &mut stage, 0.0).unwrap();
+        assert_eq!(stage, diagonal);
+        // The coupling switched on again is written whole.
+        p.sys.set(true);
+        p.mass(0.0, &y, &mut stage, 0.0).unwrap();
+        assert_eq!(stage, DMatrix::from_row_slice(2, 2, &[2.0, 0.5, 0.5, 2.0]));
     }
 
     /// A system whose declared pattern narrows between two evaluations (a coupling switched
     /// off between steps) gets a Jacobian without the former pattern's entries: they stayed.
     #[test]
     fn a_narrowed_pattern_leaves_no_former_entries() {
-        let mut sys = Narrowing {
-            full: true,
-            pattern: Vec::new(),
-        };
-        sys.set(true);
+        let mut sys = Narrowing::coupled();
         let cfg = validate(2, 0.0, 1.0, &[1.0, 1.0], &Options::default()).unwrap();
         let mut p = Problem::new(&mut sys, &cfg);
         let mut jac = Jacobian::Dense(DMatrix::zeros(2, 2));
@@ -503,12 +601,7 @@ mod tests {
     /// entries outside it zero.
     #[test]
     fn a_pattern_declared_after_a_full_matrix_leaves_no_former_entries() {
-        let mut inner = Narrowing {
-            full: true,
-            pattern: Vec::new(),
-        };
-        inner.set(true);
-        let mut sys = Declaring(inner, false);
+        let mut sys = Declaring(Narrowing::coupled(), false);
         let cfg = validate(2, 0.0, 1.0, &[1.0, 1.0], &Options::default()).unwrap();
         let mut p = Problem::new(&mut sys, &cfg);
         let mut jac = Jacobian::Dense(DMatrix::zeros(2, 2));

@@ -33,7 +33,7 @@
 use nalgebra::DMatrix;
 
 use super::config::Config;
-use super::control::{smallest_step, within_max};
+use super::control::{smallest_step, toward_end};
 use super::jacobian::Jacobian;
 use super::mass::{Mass, MassStore};
 use super::newton::{ComplexNewton, NewtonMatrix};
@@ -258,13 +258,7 @@ impl Radau5 {
         }
         let mut last = false;
         if x + h * 1.0001 >= tf {
-            if fixed.is_some() || within_max(tf - x, hmaxn, x, tf) {
-                h = tf - x;
-                last = true;
-            } else {
-                // The stretch to `tf` would exceed the largest step: two halves instead.
-                h = 0.5 * (tf - x);
-            }
+            (h, last) = toward_end(x, tf, hmaxn, fixed.is_some());
         }
 
         let mut jac = Jacobian::for_system(&*p.sys);
@@ -417,12 +411,8 @@ impl Scheme for Radau5 {
                 // Within 0.01 % of `tf` the step ends there: a step that would stop short by
                 // rounding (`hmax` dividing the span) would leave a remainder below the
                 // smallest step.
-                if x + hnew / quot1 * 1.0001 >= tf && within_max(tf - x, hmaxn, x, tf) {
-                    h = tf - x;
-                    last = true;
-                } else if x + hnew / quot1 * 1.0001 >= tf {
-                    // The stretch to `tf` would exceed the largest step: two halves instead.
-                    h = 0.5 * (tf - x);
+                if x + hnew / quot1 * 1.0001 >= tf {
+                    (h, last) = toward_end(x, tf, hmaxn, false);
                 } else {
                     let qt = hnew / h;
                     if theta <= thet && (quot1..=quot2).contains(&qt) {
@@ -839,15 +829,8 @@ impl Scheme for Radau5 {
         // After a step the pending step-size decision fits the step to the end; before the
         // first, the initial step is fitted here, as in the set-up.
         if !self.pending && self.x + self.h * 1.0001 >= tf {
-            let fits =
-                self.cfg.fixed_step.is_some() || within_max(tf - self.x, self.cfg.hmax, self.x, tf);
-            // Past the largest step, the rest is taken in two halves.
-            self.h = if fits {
-                tf - self.x
-            } else {
-                0.5 * (tf - self.x)
-            };
-            self.last = fits;
+            let fixed = self.cfg.fixed_step.is_some();
+            (self.h, self.last) = toward_end(self.x, tf, self.cfg.hmax, fixed);
             if self.next == Next::Step {
                 self.next = Next::Decompose;
             }
