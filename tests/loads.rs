@@ -32,10 +32,11 @@
 //!   elastica (`theta'' = -alpha cos(theta - theta_tip)`, shot here with RK4; its small-load
 //!   limit the linear `alpha / 2`, `alpha / 3`): model 4 in the chord frame, 16 elements, is
 //!   within 1.2e-3 up to `P L^2 / E I = 2` (8e-5 at 0.5), model 3 in the floating frame is
-//!   off by 2 % at 0.5 and 33 % at 2, model 4 in the floating frame finds no equilibrium from
-//!   1 on; a load fixed in the inertial frame turns with `-theta` in the floating frame, and a
-//!   free arm hangs along it stretched by `P L / E A`; every frame's analytic Jacobian against
-//!   differences, prescribed and free hub.
+//!   off by 2 % at 0.5 and 33 % at 2 (in the tip rotation), model 4 in the floating frame
+//!   finds no equilibrium from 1 on; under a dead end load model 3's deflection stays the
+//!   linear `P L^3 / 3 E I`; a load fixed in the inertial frame turns with `-theta` in the
+//!   floating frame, and a free arm hangs along it stretched by `P L / E A`; every frame's
+//!   analytic Jacobian against differences, prescribed and free hub.
 //! - An end moment rolls a cantilever into an arc of radius `E I / M`, up to a full circle:
 //!   chord-frame model 4 through the chord angles' branch cut at half a turn, converging at
 //!   second order (2.9 % high in the tip rotation at a full turn on 16 elements).
@@ -638,7 +639,7 @@ fn a_static_tip_load_is_met_at_the_root_and_bends_the_beam() {
 }
 
 /// The loads of a static equilibrium are those of its options' rate, not of the rotation
-/// law's at the options' time (the spin-up turns at 0.03 rad/s at t = 1, the equilibrium at
+/// law's at the options' time (the spin-up turns at 0.012 rad/s at t = 1, the equilibrium at
 /// 3 rad/s): the clamp holds the centrifugal pull `rho A w^2 (r L + L^2 / 2)` (on the
 /// undeformed radius, within the stretch `u / L`), and the free tip carries nothing.
 #[test]
@@ -939,7 +940,9 @@ fn a_free_hub_without_a_restoring_torque_has_no_determined_angle() {
         matches!(err, Error::InvalidInput { field: "omega", .. }),
         "{err}"
     );
-    // At rest, a load in the frame bends the arm but does not fix its angle.
+    // At rest, a load in the frame bends the arm but nothing reads its angle (the load's
+    // moment about the hub is unbalanced at every angle, so there is no equilibrium either):
+    // the angle's column of the tangent is zero.
     let mut arm = Arm::default();
     arm.assembly_mut()
         .set_tip_load(Some(TipLoad::constant(0.0, -1.0, 0.0)))
@@ -983,6 +986,46 @@ fn a_spring_hub_balances_the_weights_moment() {
     println!(
         "spring hub: theta {:.10} against {exact:.10} ({e:.1e}), {} iterations",
         eq.q[0], eq.iterations
+    );
+    assert!(e < 2e-7, "{} {exact}", eq.q[0]);
+}
+
+/// A constant torque holding a stiff arm at 0.7 of its weight's largest moment: the rigid
+/// arm's `0.7 W = W cos(theta)` (`W = g (rho A L^2 / 2 + m L)`) at `theta = -acos(0.7)`, the
+/// one nearest the start at -0.3 rad. In four load steps; with the torque unscaled while the
+/// loads were stepped the first step asked `cos(theta) = 2.8` and the solve failed at load
+/// factor 0.
+#[test]
+fn a_constant_torque_holds_the_arm_through_the_load_steps() {
+    // Stiff (the sag changes the weight's moment by a few 1e-8 of it, as the spring hub's).
+    let params = BeamParams {
+        length: 2.0,
+        youngs_modulus: 7e14,
+        ..Arm::default_params()
+    };
+    let m = 1.5;
+    let moment = 9.81 * (params.mass_per_length * params.length.powi(2) / 2.0 + m * params.length);
+    let mut arm = Arm::new(params).unwrap();
+    arm.assembly_mut()
+        .set_hub(FreeHub::new(0.5, move |_t, _y| 0.7 * moment))
+        .unwrap();
+    arm.assembly_mut()
+        .set_tip_body(TipBody::point_mass(m))
+        .unwrap();
+    arm.assembly_mut()
+        .set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
+        .unwrap();
+    let options = StaticOptions {
+        theta: -0.3,
+        load_steps: 4,
+        ..StaticOptions::default()
+    };
+    let eq = arm.assembly().static_equilibrium(&options).unwrap();
+    let exact = -0.7f64.acos();
+    let e = (eq.q[0] - exact).abs() / exact.abs();
+    println!(
+        "held arm: theta {:.10} against {exact:.10} ({e:.1e}), {} load steps",
+        eq.q[0], eq.load_steps
     );
     assert!(e < 2e-7, "{} {exact}", eq.q[0]);
 }
@@ -1125,11 +1168,21 @@ fn a_large_end_load_bends_the_cantilever_as_the_elastica() {
             if corotational {
                 // Measured at 16 elements: deflection +2.9e-4, +6.6e-4, +1.0e-3, +1.3e-3 and
                 // reach -3.5e-5 ... -3.3e-3 for P L^2 / E I = 1, 2, 5, 10 (the axial stretch
-                // P / E A is 5e-5 here). In the floating frame model 3's strain is of the von
-                // Karman kind: with no axial force the foreshortening takes up the quadratic
-                // term and the deflection stays the linear P L^3 / 3 E I (+10.5 % at 1), and
-                // from 2 on Newton's method finds no equilibrium; model 4 finds none from 1 on.
+                // P / E A is 5e-5 here).
                 assert!(ey.abs() < 5e-3 && ex.abs() < 5e-3, "{label}: {ey} {ex}");
+            } else if order == 2 {
+                // In the floating frame model 3's strain is of the von Karman kind: with no
+                // axial force the foreshortening takes up the quadratic term and the
+                // deflection stays the linear P L^3 / 3 E I (+10.5 % at 1, +35 % at 2, the
+                // elements' cubic exact for it); from 5 on Newton's method finds no
+                // equilibrium. Model 4 in the floating frame converges to a shape off by
+                // +39 % at 1 and +1.4 % at 10 in deflection, -7 % to -52 % in reach.
+                let linear = alpha / 3.0;
+                assert!(
+                    (-v / l - linear).abs() < 1e-6 * linear,
+                    "{label}: {} against {linear}",
+                    -v / l
+                );
             }
         }
     }
@@ -1432,9 +1485,15 @@ fn a_follower_end_load_bends_the_cantilever_as_its_elastica() {
             let (x, y, tip) = follower_elastica_tip(alpha);
             let Ok(eq) = beam.assembly().static_equilibrium(&options) else {
                 println!("{label}, PL^2/EI = {alpha}: no equilibrium");
-                assert!(!corotational, "{label} must converge");
+                assert!(!corotational && order != 2, "{label} must converge");
                 continue;
             };
+            // Model 4 in the floating frame converges at 0.5 only (6.7 % high in rotation).
+            let floating4 = !corotational && order != 2;
+            assert!(
+                !floating4 || alpha < 1.0,
+                "{label} at {alpha}: an equilibrium"
+            );
             let (u, v, psi) = (eq.q[45], eq.q[46], eq.q[47]);
             let (ey, ex, et) = ((v / l - y) / y, ((l + u) / l - x) / x, (psi - tip) / tip);
             println!(
@@ -1450,6 +1509,15 @@ fn a_follower_end_load_bends_the_cantilever_as_its_elastica() {
                     et.abs() < 5e-3 && ey.abs() < 5e-3 && ex.abs() < 5e-3,
                     "{label}: {et} {ey} {ex}"
                 );
+            } else if order == 2 {
+                // Model 3's moderate-rotation strain: its tip rotation 2.3 % high at 0.5, 9.8 %
+                // at 1 and 33 % at 2 (the module's figures), growing as the rotation's square.
+                let (low, high) = match alpha {
+                    0.5 => (0.015, 0.035),
+                    1.0 => (0.07, 0.13),
+                    _ => (0.25, 0.42),
+                };
+                assert!(et > low && et < high, "{label}, {alpha}: {et}");
             }
         }
     }

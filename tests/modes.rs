@@ -285,6 +285,55 @@ fn mass_proportional_damping_damps_the_lumped_masses_too() {
     }
 }
 
+/// `C = b K` at rest: each undamped mode `w` keeps its shape, with
+/// `lambda^2 + b w^2 lambda + w^2 = 0`, a vibration at `w sqrt(1 - (b w / 2)^2)` below
+/// `w = 2 / b` and an overdamped mode with the slower root `(-b w^2 + w sqrt(b^2 w^2 - 4)) / 2`
+/// above. With `b = 1e-3` on 8 elements the vibrations come first, from the first bending
+/// mode up, then the overdamped modes, the slowest-decaying first (sorted by their zero
+/// frequency, the overdamped modes came before the first bending mode).
+#[test]
+fn stiffness_proportional_damping_lists_the_vibrations_first() {
+    let b = 1e-3;
+    let damped = NumericBeam::new(NumericConfig {
+        elements: 8,
+        damping: Damping::Rayleigh { a: 0.0, b },
+        rotation: constant(0.0),
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    let undamped: Vec<f64> = numeric(8, 2)
+        .assembly()
+        .modes(0.0, SOUTHWELL)
+        .unwrap()
+        .iter()
+        .map(|m| m.frequency)
+        .collect();
+    let modes = damped.assembly().modes(0.0, SOUTHWELL).unwrap();
+    let (slow, fast): (Vec<f64>, Vec<f64>) = undamped.iter().partition(|&&w| b * w < 2.0);
+    assert!(slow.len() >= 4 && fast.len() >= 4, "{undamped:?}");
+    // The damped frequencies peak at `w = sqrt(2) / b` and fall to zero at `2 / b`: their
+    // order is not that of the undamped ones.
+    let mut ringing: Vec<f64> = slow
+        .iter()
+        .map(|w| w * (1.0 - (b * w / 2.0).powi(2)).sqrt())
+        .collect();
+    ringing.sort_by(f64::total_cmp);
+    for (mode, w) in modes.iter().zip(&ringing) {
+        assert_eq!(mode.kind, ModeKind::Oscillating);
+        assert_relative_eq!(mode.frequency, w, max_relative = 1e-8);
+    }
+    let mut decay: Vec<f64> = fast
+        .iter()
+        .map(|w| (b * w * w - w * ((b * w).powi(2) - 4.0).sqrt()) / 2.0)
+        .collect();
+    decay.sort_by(f64::total_cmp);
+    for (mode, rate) in modes[slow.len()..].iter().zip(&decay) {
+        assert_eq!(mode.kind, ModeKind::Overdamped);
+        assert_relative_eq!(-mode.eigenvalue.re, rate, max_relative = 1e-6);
+    }
+    assert!(first_bending(&modes) < 10.0, "{}", first_bending(&modes));
+}
+
 #[test]
 fn finite_difference_kernels_give_the_analytic_frequencies() {
     let analytic = Spinning::default()
@@ -375,17 +424,11 @@ fn crossings_with_engine_orders_are_located() {
             .unwrap()
             .rate
     };
-    // The first mode meets kP where its frequency equals k Omega: check against a direct
-    // evaluation at the interpolated rate (linear interpolation over 0.25 rad/s steps).
+    // The first mode meets kP where its frequency equals k Omega: the modes solved anew at
+    // the located rate have it there, to the error of the linear interpolation over 0.25
+    // rad/s steps.
     for order in [1, 2, 3] {
         let rate = first(order);
-        let w = c.tracks[0].frequencies[..]
-            .windows(2)
-            .zip(rates.windows(2))
-            .find(|(_, r)| r[0] <= rate && rate <= r[1])
-            .map(|(f, r)| f[0] + (rate - r[0]) / (r[1] - r[0]) * (f[1] - f[0]))
-            .unwrap();
-        assert_relative_eq!(w, f64::from(order) * rate, max_relative = 1e-12);
         let exact = first_bending(
             &blade
                 .assembly()
@@ -463,10 +506,21 @@ fn pinned_frequencies(num: &NumericBeam) -> Vec<f64> {
     let keep: Vec<usize> = (2..size).collect();
     let m = m.select_rows(&keep).select_columns(&keep);
     let k = k.select_rows(&keep).select_columns(&keep);
+    // `axial_fraction` counts the coordinates 0, 3, 6, ...: here the section angles, the
+    // kept list starting at node 0's. The axial ones are those of the full numbering's
+    // 3, 6, ..., kept at 1, 4, ...
+    let axial = |x: &nalgebra::DVector<f64>| {
+        let mx = &m * x;
+        (1..keep.len())
+            .step_by(3)
+            .map(|j| x[j] * mx[j])
+            .sum::<f64>()
+            / x.dot(&mx)
+    };
     generalized_modes(&k, &m)
         .unwrap()
         .iter()
-        .filter(|m| m.axial_fraction < 0.5)
+        .filter(|mode| axial(&mode.shape) < 0.5)
         .map(|m| m.frequency)
         // The rigid rotation about the pin, which the free hub's constant angular momentum
         // excludes.

@@ -40,7 +40,7 @@ pub trait BeamModel: OdeSystem {
         0
     }
 
-    /// The tip elastic displacement `(u_x, u_y)` at `x = L` in the floating frame.
+    /// The tip elastic displacement `(u_x, u_y)` at `x = r_hub + L` in the floating frame.
     fn tip(&self, y: &[f64]) -> (f64, f64) {
         let end = self.elastic_offset() + self.dof();
         (y[end - 3], y[end - 2])
@@ -192,10 +192,12 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
-    /// Ends the run where `g(t, y)` of the state `y = [q, q']` first crosses zero in either
-    /// direction (a terminal [`Event`]): the run is then `Ok` and ends at the crossing, listed
-    /// in [`Run::events`]. The tip displacement of a beam with a prescribed rotation is
-    /// `(y[dof - 3], y[dof - 2])` ([`BeamModel::tip`]).
+    /// Ends the run where `g(t, y)` of the state first crosses zero in either direction (a
+    /// terminal [`Event`]): the run is then `Ok` and ends at the crossing, listed in
+    /// [`Run::events`]. The state is `y = [q, q']` for a prescribed rotation and
+    /// `y = [theta, q, theta', q']` for a free hub; the tip displacement is
+    /// `(y[end - 3], y[end - 2])` with `end` the offset of `q` (0 or 1) plus `dof`
+    /// ([`BeamModel::tip`]).
     /// The facade crate's documentation (`flexbeam`) stops model 2 of the paper where its tip
     /// deflection passes the beam's length.
     pub fn stop_when(mut self, g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Self {

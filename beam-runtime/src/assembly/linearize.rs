@@ -329,7 +329,8 @@ impl<K: ElementKernel> Assembly<K> {
     }
 
     /// The modes about the static equilibrium under `options`
-    /// ([`linearize_equilibrium`](Self::linearize_equilibrium)), sorted by frequency.
+    /// ([`linearize_equilibrium`](Self::linearize_equilibrium)), in the
+    /// [`mode order`](crate::modal::ModeKind#the-order-of-the-modes).
     pub fn equilibrium_modes(
         &self,
         options: &StaticOptions,
@@ -358,8 +359,9 @@ impl<K: ElementKernel> Assembly<K> {
         Ok(self.spinning().linearize_at(omega, q))
     }
 
-    /// The modes about the centrifugal equilibrium at the constant rate `omega` (rad/s), sorted
-    /// by frequency ([`modal::quadratic_modes`]).
+    /// The modes about the centrifugal equilibrium at the constant rate `omega` (rad/s), in
+    /// the [`mode order`](crate::modal::ModeKind#the-order-of-the-modes)
+    /// ([`modal::quadratic_modes`]).
     ///
     /// ```
     /// use beam_runtime::modal::{ModalOptions, ModeKind};
@@ -513,7 +515,8 @@ impl<K: HubKernel> FreeAssembly<K> {
     }
 
     /// The modes about the static equilibrium under `options`
-    /// ([`linearize_equilibrium`](Self::linearize_equilibrium)), sorted by frequency.
+    /// ([`linearize_equilibrium`](Self::linearize_equilibrium)), in the
+    /// [`mode order`](crate::modal::ModeKind#the-order-of-the-modes).
     pub fn equilibrium_modes(
         &self,
         options: &StaticOptions,
@@ -523,7 +526,8 @@ impl<K: HubKernel> FreeAssembly<K> {
     }
 
     /// The modes of the freely spinning beam at the rate `omega` (rad/s)
-    /// ([`linearize`](Self::linearize)), sorted by frequency.
+    /// ([`linearize`](Self::linearize)), in the
+    /// [`mode order`](crate::modal::ModeKind#the-order-of-the-modes).
     pub fn modes(&self, omega: f64, options: ModalOptions) -> Result<Vec<Mode>, Error> {
         self.linearize(omega)?.modes(options)
     }

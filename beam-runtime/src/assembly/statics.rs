@@ -8,7 +8,8 @@
 //! blocks, or for a kernel without them from its exact stiffness and central differences of
 //! its inertial force element by element, with the attachments' and applied loads' terms
 //! added; the loads are applied in steps of a load factor `lambda` from 0 to 1
-//! (`w^2`, gravity and the tip load scaled by `lambda`), each step started from the last
+//! (`w^2`, gravity, the tip and distributed loads and a free hub's torque law scaled by
+//! `lambda`), each step started from the last
 //! converged shape, halved when Newton's method does not converge and doubled again (up to
 //! the initial step) after two converged steps in a row, so that one hard stretch of the load
 //! path does not set the step for the rest of it (a doubled step that fails doubles the number
@@ -32,7 +33,8 @@ pub struct StaticOptions {
     pub omega: f64,
     /// The frame's angle `theta` (rad), which fixes gravity's direction in the frame.
     pub theta: f64,
-    /// The time at which a tip load's time law is evaluated (s).
+    /// The time at which the tip and distributed loads' time laws and a free hub's torque law
+    /// are evaluated (s).
     pub time: f64,
     /// Number of equal load steps to start with (1 to 1,000,000); a step whose Newton
     /// iteration fails is halved, and a halved step is doubled again, up to this initial
@@ -314,6 +316,11 @@ impl<K: ElementKernel> Assembly<K> {
     /// free hub's angle of [`FreeAssembly::static_equilibrium`] without a restoring torque),
     /// and with [`Error::InvalidInput`] when a load (or a free hub's torque law) is not finite.
     ///
+    /// At a nonzero rate with gravity or a tip load fixed in the inertial frame the result is
+    /// a snapshot with the frame frozen at `options.theta`: those loads turn in a spinning
+    /// frame, so the shape is not an equilibrium of the motion (the beam leaves it at once),
+    /// and [`linearize_equilibrium`](Self::linearize_equilibrium) refuses the case.
+    ///
     /// Newton's method finds an equilibrium near its start, stable or not: past a buckling
     /// load a perfectly straight beam stays straight (the unstable branch, returned as `Ok`),
     /// and a small imperfection (a transverse tip load) selects a buckled one.
@@ -380,7 +387,8 @@ struct Free<'a, K> {
 
 impl<K: HubKernel> StaticProblem for Free<'_, K> {
     const SINGULAR: &'static str = "static tangent: the hub angle is undetermined (no torque \
-                                    law that depends on it, no gravity)";
+                                    law that depends on it, no gravity, no load fixed in the \
+                                    inertial frame)";
 
     fn residual(&self, lambda: f64, x: &[f64], r: &mut [f64]) {
         self.assembly.static_residual(self.options, lambda, x, r);
@@ -427,15 +435,19 @@ impl<K: HubKernel> FreeAssembly<K> {
     /// (returned as [`Equilibrium::q`]) where the hub equation `tau(t, y) + Q_theta + Q_load
     /// = 0` and the elastic equations `f = 0` hold with `x' = 0` and `w = 0`, from
     /// `theta = options.theta`: for instance an arm hanging under gravity against a torque law
-    /// that reads the angle. The loads (gravity, the tip load) are stepped, the torque law is
-    /// not. A nonzero `options.omega` is an error: a hub spinning at `w` turns, so what holds
+    /// that reads the angle. The loads (gravity, the tip and distributed loads) and the
+    /// torque law are stepped together: at a load factor `lambda` the hub equation is
+    /// `lambda (tau + Q_theta + Q_load) = 0`, the full hub balance at the partial deflection,
+    /// so that a torque holding the arm against its weight (a constant one, say) is met by
+    /// all of the weight's moment at every step. A nonzero `options.omega` is an error: a hub spinning at `w` turns, so what holds
     /// its angle (gravity, a tip load fixed in the inertial plane, a torque law reading the
     /// angle) cannot stay put, and without those the angle is undetermined; the beam spinning
     /// steadily is the prescribed rotation's [`Assembly::static_equilibrium`], or the state
     /// about which [`linearize`](FreeAssembly::linearize) linearises the free rotor. The
     /// tangent is the elastic band bordered by the hub's dense row and column, factorized in
-    /// time proportional to the mesh; without a torque that depends on the angle, or gravity,
-    /// the hub angle is undetermined and the tangent singular. A Newton step turns the hub by
+    /// time proportional to the mesh; without a torque that depends on the angle, gravity or
+    /// a tip load fixed in the inertial frame, the hub angle is undetermined and the tangent
+    /// singular. A Newton step turns the hub by
     /// at most half a radian (released level, where the weight's moment has no slope in the
     /// angle, the linearised step is unbounded), and
     /// the equilibrium found is the one nearest the start, stable or not: an arm released
@@ -470,7 +482,8 @@ impl<K: HubKernel> FreeAssembly<K> {
         y
     }
 
-    /// `[hub equation, f]` at `x = [theta, q]` at rest, loads scaled by `lambda`.
+    /// `[hub equation, f]` at `x = [theta, q]` at rest, loads and torque law scaled by
+    /// `lambda`.
     fn static_residual(&self, options: &StaticOptions, lambda: f64, x: &[f64], r: &mut [f64]) {
         let (theta, q) = (x[0], &x[1..]);
         let w = options.omega * lambda.sqrt();
@@ -492,9 +505,12 @@ impl<K: HubKernel> FreeAssembly<K> {
         }
         // The elements' and the tip body's hub forces vanish at rest (`-2 w S^T q'`): what is
         // left of the hub equation is the torque law and the applied loads' moments.
+        // The torque law is stepped with the loads: a torque that holds the arm against its
+        // weight must meet all of the weight's moment at every load factor, not a share of it
+        // (a constant holding torque balanced by a quarter of the weight has no angle).
         let y = Self::resting(x, w);
         let moments = attachments.hub_force(options.time, theta, q, &zero, w);
-        r[0] = self.torque(options.time, &y) + lambda * moments;
+        r[0] = lambda * (self.torque(options.time, &y) + moments);
     }
 
     /// `d[hub equation, f]/dx` at `x`, dense (see
@@ -550,7 +566,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         });
         // The torque law's derivatives by central differences, as in the dynamic Jacobian.
         let mut y = Self::resting(x, w);
-        self.torque_differences(options.time, &mut y, 0..o, |c, d| add(0, c, d));
+        self.torque_differences(options.time, &mut y, 0..o, |c, d| add(0, c, lambda * d));
     }
 }
 

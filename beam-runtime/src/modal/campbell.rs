@@ -99,14 +99,17 @@ impl Campbell {
                 let gap = |i: usize| track.frequencies[i] - k * self.rates[i];
                 // Each sweep point where the gap is exactly zero counts once, and each sign
                 // change strictly inside an interval once, where the linear interpolant of the
-                // gap vanishes.
+                // gap vanishes. At rest every order's excitation is static: a track of zero
+                // frequency there (a neutral or overdamped mode) meets no resonance.
                 let mut at = |rate: f64| {
-                    found.push(Crossing {
-                        order,
-                        mode,
-                        rate,
-                        frequency: k * rate,
-                    })
+                    if rate != 0.0 {
+                        found.push(Crossing {
+                            order,
+                            mode,
+                            rate,
+                            frequency: k * rate,
+                        })
+                    }
                 };
                 for i in 1..self.rates.len().min(track.frequencies.len()) {
                     let (g0, g1) = (gap(i - 1), gap(i));
@@ -152,6 +155,20 @@ pub fn track(
         return Err(Error::InvalidInput {
             field: "mass",
             reason: format!("must be square, got {}x{}", mass.nrows(), mass.ncols()),
+        });
+    }
+    // The correlations divide by the shapes' `x^H M x`: a mass that is not positive definite
+    // makes them 0/0 or negative, and the assignment by them arbitrary.
+    let asymmetry = (mass - mass.transpose()).amax();
+    if mass.iter().any(|v| !v.is_finite())
+        || asymmetry > 1e-12 * mass.amax()
+        || mass.clone().cholesky().is_none()
+    {
+        return Err(Error::InvalidInput {
+            field: "mass",
+            reason: "must be finite, symmetric and positive definite (the mass matrix the \
+                     shapes are normalized with)"
+                .into(),
         });
     }
     let first = modes_at(rates[0])?;
@@ -304,9 +321,16 @@ mod tests {
         let rates: Vec<f64> = c.iter().map(|c| c.rate).collect();
         assert_eq!(rates, vec![1.0, 2.5]);
         // A gap of zero at the first point counts there.
-        let c = diagram(vec![0.0, 2.0]).crossings(&[1]);
+        let mut d = diagram(vec![1.0, 3.0]);
+        d.rates = vec![1.0, 2.0];
+        let c = d.crossings(&[1, 2]);
         assert_eq!(c.len(), 1);
-        assert_eq!(c[0].rate, 0.0);
+        assert_eq!((c[0].order, c[0].rate), (1, 1.0));
+        // At rest the orders' excitation is static: a zero frequency there (a neutral or
+        // overdamped mode's) is no crossing, for any order.
+        assert!(diagram(vec![0.0, 0.0, 0.0])
+            .crossings(&[1, 2, 3])
+            .is_empty());
         // Two consecutive points on the order line: each once.
         let c = diagram(vec![1.0, 1.0, 2.0, 4.0]).crossings(&[1]);
         let rates: Vec<f64> = c.iter().map(|c| c.rate).collect();
@@ -361,6 +385,20 @@ mod tests {
         // A mass matrix that is not square.
         let err = track(&[0.0], 1, &DMatrix::zeros(2, 3), fewer).unwrap_err();
         assert!(err.to_string().contains("square"), "{err}");
+        // Or not positive definite, or not symmetric: the correlations would be 0/0 or
+        // negative and the assignment by them arbitrary.
+        for bad in [
+            DMatrix::zeros(2, 2),
+            DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]),
+            DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]),
+            DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, f64::NAN]),
+        ] {
+            let err = track(&[0.0, 1.0], 1, &bad, fewer).unwrap_err();
+            assert!(
+                matches!(err, Error::InvalidInput { field: "mass", .. }),
+                "{bad}: {err}"
+            );
+        }
         // The same two modes at both rates track.
         let same = |_: f64| Ok(vec![mode(1.0, vec![1.0, 0.0]), mode(2.0, vec![0.0, 1.0])]);
         let c = track(&[0.0, 1.0], 2, &mass, same).unwrap();

@@ -37,8 +37,8 @@ type Eigenpair = (Complex<f64>, DVector<Complex<f64>>);
 const REAL_TOLERANCE: f64 = 1e-9;
 
 /// The modes of `M x'' + G x' + K x = 0`, one per degree of freedom (a conjugate pair of
-/// eigenvalues is one mode), sorted by frequency; `axial` marks the axial coordinates, for each
-/// mode's [`Mode::axial_fraction`].
+/// eigenvalues is one mode), in the [`mode order`](super::ModeKind#the-order-of-the-modes);
+/// `axial` marks the axial coordinates, for each mode's [`Mode::axial_fraction`].
 pub fn quadratic_modes(
     m: &DMatrix<f64>,
     g: &DMatrix<f64>,
@@ -115,8 +115,24 @@ pub fn quadratic_modes(
             mode_from(lambda, normalized(&phi * eta, &mass), &mass, &axial)
         })
         .collect();
-    modes.sort_by(|a, b| a.frequency.total_cmp(&b.frequency));
+    modes.sort_by(|a, b| {
+        order_key(a)
+            .partial_cmp(&order_key(b))
+            .expect("finite keys")
+    });
     Ok(modes)
+}
+
+/// Where a mode comes in the [`mode order`](super::ModeKind#the-order-of-the-modes): its
+/// kind's rank, then its frequency (for a divergent mode `-lambda`, the fastest growth
+/// first) or, for an overdamped one, its decay rate `-Re lambda`, the slowest first.
+fn order_key(mode: &Mode) -> (u8, f64) {
+    match mode.kind {
+        ModeKind::Divergent => (0, mode.frequency),
+        ModeKind::Neutral => (1, 0.0),
+        ModeKind::Oscillating => (2, mode.frequency),
+        ModeKind::Overdamped => (3, -mode.eigenvalue.re),
+    }
 }
 
 /// Eigenpairs of a skew-symmetric `a` with eigenvalues `i omega`, `omega > 0`, from the
@@ -304,11 +320,25 @@ fn mode_from(
     m: &DMatrix<Complex<f64>>,
     axial: &impl Fn(usize) -> bool,
 ) -> Mode {
-    let mx = m * &shape;
-    let axial_energy: f64 = (0..shape.len())
-        .filter(|&j| axial(j))
-        .map(|j| (shape[j].conj() * mx[j]).re)
-        .sum();
+    // The kinetic energy of the axial coordinates' own block of `M` against that of the rest's
+    // block: both non-negative (principal blocks of a positive definite `M`), so the fraction
+    // lies in [0, 1] also where `M` couples the groups (the hub angle's row), where the
+    // axial rows of `x^H M x` counted the coupling and could leave that range.
+    let (mut own, mut rest) = (0.0, 0.0);
+    for j in 0..shape.len() {
+        for k in 0..shape.len() {
+            if axial(j) == axial(k) {
+                let e = (shape[j].conj() * m[(j, k)] * shape[k]).re;
+                if axial(j) {
+                    own += e;
+                } else {
+                    rest += e;
+                }
+            }
+        }
+    }
+    let total: f64 = own + rest;
+    let axial_energy = if total > 0.0 { own / total } else { 0.0 };
     let oscillating = lambda.im > REAL_TOLERANCE * lambda.norm();
     let (kind, frequency) = if oscillating {
         (ModeKind::Oscillating, lambda.im)
@@ -402,6 +432,54 @@ mod tests {
             .expect("the overdamped mode");
         assert!(overdamped.shape[1].norm() < 1e-9, "{}", overdamped.shape);
         assert_relative_eq!(overdamped.eigenvalue.re, -1e-8, max_relative = 1e-6);
+    }
+
+    /// A divergent (`x'' = 4 x`), a damped (`x'' + 0.5 x' + x = 0`) and an overdamped
+    /// (`x'' + 50 x' + 100 x = 0`, roots `-25 +- sqrt(525)`) coordinate: the modes come
+    /// divergent, vibration, overdamped. By frequency alone the overdamped mode's zero put
+    /// it before the vibration, as stiffness-proportional damping does to every mode above
+    /// `2 / b` rad/s.
+    #[test]
+    fn overdamped_modes_come_after_the_vibrations() {
+        let m = DMatrix::identity(3, 3);
+        let g = DMatrix::from_diagonal(&DVector::from_vec(vec![0.0, 0.5, 50.0]));
+        let k = DMatrix::from_diagonal(&DVector::from_vec(vec![-4.0, 1.0, 100.0]));
+        let modes = quadratic_modes(&m, &g, &k, |_| false).unwrap();
+        let kinds: Vec<ModeKind> = modes.iter().map(|mode| mode.kind).collect();
+        assert_eq!(
+            kinds,
+            [
+                ModeKind::Divergent,
+                ModeKind::Oscillating,
+                ModeKind::Overdamped
+            ]
+        );
+        assert_relative_eq!(modes[0].eigenvalue.re, 2.0, max_relative = 1e-12);
+        assert_relative_eq!(
+            modes[1].frequency,
+            (1.0f64 - 0.0625).sqrt(),
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(
+            modes[2].eigenvalue.re,
+            -25.0 + 525.0f64.sqrt(),
+            max_relative = 1e-10
+        );
+    }
+
+    /// A mass that couples the axial coordinate (the first) with the other, as the hub
+    /// angle's row does: `M = [[2, 0.9], [0.9, 1]]`, `K = [[1, 2], [2, 10]]`. The axial
+    /// fractions are those of the blocks, `2 x_0^2 / (2 x_0^2 + x_1^2)` over the shapes of
+    /// `K x = mu M x` (SciPy's `eigh`: 0.98502720477 and 0.23665189038); the axial rows of
+    /// `x^H M x` gave 1.074 and -0.074, outside [0, 1].
+    #[test]
+    fn the_axial_fraction_is_a_fraction_under_a_coupling_mass() {
+        let m = DMatrix::from_row_slice(2, 2, &[2.0, 0.9, 0.9, 1.0]);
+        let k = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 10.0]);
+        let modes = quadratic_modes(&m, &DMatrix::zeros(2, 2), &k, |j| j == 0).unwrap();
+        let fractions: Vec<f64> = modes.iter().map(|mode| mode.axial_fraction).collect();
+        assert_relative_eq!(fractions[0], 0.98502720477, max_relative = 1e-9);
+        assert_relative_eq!(fractions[1], 0.23665189038, max_relative = 1e-9);
     }
 
     /// Two identical coordinates: each eigenvalue is double, and the two modes must span its

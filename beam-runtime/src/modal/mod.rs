@@ -25,6 +25,16 @@ use nalgebra::{Complex, DMatrix, DVector};
 use crate::error::Error;
 
 /// What a mode does in time.
+///
+/// # The order of the modes
+///
+/// [`quadratic_modes`] and every `modes` function built on it return the modes by kind and,
+/// within a kind, by frequency: the divergent ones first (the fastest-growing first, as their
+/// negative frequencies sort), then the neutral ones, then the vibrations from the lowest
+/// frequency up, and last the overdamped ones, the slowest-decaying first. An overdamped mode
+/// has no frequency to rank among the vibrations: stiffness-proportional damping `b K` makes
+/// every mode above about `2 / b` rad/s overdamped, and with their zero frequency such modes
+/// would come before the first bending mode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModeKind {
     /// `x e^{lambda t}` with `lambda = sigma + i omega`, `omega > 0`: a vibration.
@@ -52,8 +62,10 @@ pub struct Mode {
     pub frequency: f64,
     /// Whether the mode oscillates, diverges or creeps.
     pub kind: ModeKind,
-    /// Fraction of the mode's kinetic energy `x^H M x` in the axial coordinates: 0 for pure
-    /// bending and shear, 1 for pure axial motion. Coriolis coupling mixes the two.
+    /// Fraction of the mode's kinetic energy in the axial coordinates: `x_a^H M_aa x_a` over
+    /// the sum of that and `x_r^H M_rr x_r` (`a` the axial coordinates, `r` the rest, the hub
+    /// angle among them), so that the coupling of the groups through `M` does not count: 0
+    /// for pure bending and shear, 1 for pure axial motion. Coriolis coupling mixes the two.
     pub axial_fraction: f64,
     /// The complex mode shape over the linearisation's coordinates (the elastic `[u, v, psi]`
     /// node by node, after the hub angle where [`Linearization::hub_angle`] says so),
@@ -79,8 +91,9 @@ impl Mode {
 /// Which terms of the linearisation enter the eigenproblem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ModalOptions {
-    /// Keep the Coriolis coupling `G` (the default). Without it the modes are Southwell's, the
-    /// frequencies of `K x = omega^2 M x`, as in the classical rotating-beam tables.
+    /// Keep the Coriolis coupling `G` (the default). Without it, on an undamped beam (or with
+    /// [`damping`](Self::damping) off), the modes are Southwell's, the frequencies of
+    /// `K x = omega^2 M x`, as in the classical rotating-beam tables.
     pub coriolis: bool,
     /// Keep the damping matrix [`Linearization::damping`] (the default): the structural
     /// damping (there is none unless the beam was declared with it) and, on a free hub at
@@ -129,7 +142,8 @@ pub struct Linearization {
 }
 
 impl Linearization {
-    /// The modes with the terms `options` selects, sorted by frequency.
+    /// The modes with the terms `options` selects, in the
+    /// [`mode order`](ModeKind#the-order-of-the-modes).
     pub fn modes(&self, options: ModalOptions) -> Result<Vec<Mode>, Error> {
         let n = self.mass.nrows();
         for (field, m) in [("gyroscopic", &self.gyroscopic), ("damping", &self.damping)] {
