@@ -6,9 +6,9 @@
 //! `scd` is the number of significant correct digits at the final time (minimum over components
 //! of `-log10` of the relative error against the test set's reference solution). Jacobians are
 //! finite differences, as MATLAB's default; pass `--analytic` to use the problems' own.
-//! A run is listed only where it finishes within 200,000 steps (Dormand-Prince, explicit,
-//! nowhere; the trapezoidal rule, not L-stable, not on ROBER at rtol 1e-4 and 1e-8); any other
-//! failure is printed and makes the exit status 1.
+//! A run is listed only where it finishes within 200,000 steps (Dormand-Prince, explicit, on
+//! HIRES alone; the trapezoidal rule, not L-stable, not on ROBER at rtol 1e-4 and 1e-8); any
+//! other failure is printed and makes the exit status 1.
 //!
 //! `--sweep` shows how much one figure of `scd` means: for each of the three tolerances it runs
 //! the 21 tolerances `rtol 10^(j/100)`, `j = -10..=10` (a tenth of a decade either side), and

@@ -64,7 +64,9 @@ fn positive(field: &'static str, value: f64) -> Result<(), Error> {
 
 impl BeamParams {
     /// Checks every field: lengths, moduli, section data and density finite and positive,
-    /// `-1 < nu < 0.5`, the hub radius finite and non-negative.
+    /// `-1 < nu < 0.5`, the hub radius finite and non-negative, and the stiffnesses and
+    /// inertias the equations form of them (`E A`, `E I`, `kappa G A`, `rho I`, `E J4`)
+    /// positive finite numbers.
     pub fn validate(&self) -> Result<(), Error> {
         positive("length", self.length)?;
         positive("youngs_modulus", self.youngs_modulus)?;
@@ -113,6 +115,51 @@ impl BeamParams {
                     field: "fourth_moment",
                     value: j4,
                     reason: "must be finite and at least I^2 / A (no section has less)",
+                });
+            }
+        }
+        // The equations read the fields' products: each in range alone, two of them can still
+        // give an infinite or vanishing stiffness or inertia (an area of 1e300 with steel's
+        // E), which would show only as a run that is not finite.
+        let (e, a, i) = (self.youngs_modulus, self.area, self.second_moment);
+        let products: [(&'static str, f64, f64, &'static str); 5] = [
+            (
+                "area",
+                a,
+                e * a,
+                "gives an axial stiffness E A out of the range of f64",
+            ),
+            (
+                "second_moment",
+                i,
+                e * i,
+                "gives a bending stiffness E I out of the range of f64",
+            ),
+            (
+                "shear_correction",
+                self.shear_correction,
+                self.kappa_g() * a,
+                "gives a shear stiffness kappa G A out of the range of f64",
+            ),
+            (
+                "mass_per_length",
+                self.mass_per_length,
+                self.mass_per_length * i / a,
+                "gives a rotary inertia rho I out of the range of f64",
+            ),
+            (
+                "fourth_moment",
+                j4,
+                e * j4,
+                "gives a stiffness E J4 out of the range of f64",
+            ),
+        ];
+        for (field, value, product, reason) in products {
+            if !(product.is_finite() && product > 0.0) {
+                return Err(Error::InvalidParameter {
+                    field,
+                    value,
+                    reason,
                 });
             }
         }
@@ -199,7 +246,7 @@ mod tests {
     #[test]
     fn invalid_values_name_the_field() {
         type Case = (&'static str, fn(&mut BeamParams));
-        let cases: [Case; 8] = [
+        let cases: [Case; 11] = [
             ("length", |p| p.length = -1.0),
             ("youngs_modulus", |p| p.youngs_modulus = f64::NAN),
             ("area", |p| p.area = 0.0),
@@ -209,6 +256,13 @@ mod tests {
             ("fourth_moment", |p| p.fourth_moment = Some(f64::NAN)),
             // Below I^2 / A = 1e-10.
             ("fourth_moment", |p| p.fourth_moment = Some(0.9e-10)),
+            // Each in range, but E A, E J4 and kappa G A are not.
+            ("area", |p| p.area = 1e300),
+            ("fourth_moment", |p| p.fourth_moment = Some(1e300)),
+            ("shear_correction", |p| {
+                p.shear_modulus = Some(1e300);
+                p.shear_correction = 1e10;
+            }),
         ];
         for (name, set) in cases {
             let mut p = BeamParams::default();

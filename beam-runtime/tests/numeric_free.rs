@@ -130,3 +130,17 @@ fn inverse_dynamics_round_trip() {
         assert!((uy - uyf).abs() < 1e-3 * peak, "tip at {t}: {uyf} vs {uy}");
     }
 }
+
+/// The rotation law of the configuration plays no part in a free beam, so one that is not
+/// valid (a spin-up over no time) is not an error: it was refused with `ts` "must be finite
+/// and positive", a field the free hub never reads.
+#[test]
+fn a_free_beam_ignores_the_configurations_rotation_law() {
+    let config = NumericConfig {
+        rotation: spin_up(6.0, 0.0),
+        ..NumericConfig::default()
+    };
+    assert!(NumericBeam::new(config.clone()).is_err());
+    let beam = NumericFreeBeam::new(config, FreeHub::new(1.0, |_, _| 0.0)).unwrap();
+    assert_eq!(beam.beam().assembly().rotation().at(1.0).omega, 0.0);
+}

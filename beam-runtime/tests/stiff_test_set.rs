@@ -14,7 +14,7 @@
 //!
 //! The second-order methods control their local error per step; with the tolerances of MATLAB's
 //! ode23t/ode23tb (`proportional_tolerance: false`) their global error grows like `rtol^(2/3)`
-//! and is 10-50 times rtol at 1e-6 (TR-BDF2: 4.58 / 3.73 / 4.08 / 3.21 digits). By default they
+//! and is some 30 to 600 times rtol at 1e-6 (TR-BDF2: 4.58 / 3.73 / 4.08 / 3.21 digits). By default they
 //! control it to `10^1.5 rtol^1.5` below rtol 1e-3, and the digits follow `-log10 rtol`.
 
 use beam_runtime::solvers::test_problems::{stiff_test_set, test_set_atol};

@@ -1,10 +1,14 @@
 //! The paper's experiments and what goes beyond them, regenerated into `report/`:
 //! Table II (num / symb1 / symb2), Figure 3 (models 1, 2, 3), Table IV (solvers), error against
-//! run time, a stability matrix of stiff and extreme scenes, scaling with elements, and the
+//! run time, a stability matrix of stiff and extreme scenes, scaling with elements, the
 //! convergence of model 3's peak tip deflection (paper and locking-free membrane) against a
-//! geometrically exact reference.
+//! geometrically exact reference, which model converges to the physical answer, the modes and
+//! Campbell diagram, the loaded column's buckling and flutter, varying sections, and pictures
+//! of the deformed beam.
 //!
-//! Run with `cargo run --release --example paper`. Every number is measured by this run.
+//! Run with `cargo run --release --example paper`. Every number is measured by this run, but
+//! for the few the report quotes from a named test (the solvers' step counts of the
+//! `solvers_beam` test, a critical load of `tests/loaded_modes.rs`), said where they appear.
 
 mod buckling;
 mod campbell;

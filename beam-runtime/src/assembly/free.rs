@@ -31,7 +31,7 @@ use crate::beam::BeamModel;
 use crate::error::Error;
 use crate::params::BeamParams;
 use crate::rotation::Kinematics;
-use crate::solvers::BorderedLu;
+use crate::solvers::{BandLu, BorderedLu};
 use crate::system::{MassKind, OdeSystem, SecondOrder};
 
 /// A hub torque law `tau(t, y)` (N m), `y` the full state `[theta, q, w, q']`.
@@ -273,9 +273,7 @@ impl<K: HubKernel> FreeAssembly<K> {
         if !finite {
             return Err(super::loads::not_finite("accelerations", t));
         }
-        let mut mq = self.mass.clone();
-        self.attachments
-            .add_lever_mass(q, |i, j, v| mq.add(i, j, v));
+        let mq = self.lever_mass(q);
         let (kl, ku) = mq.widths();
         let mut lu = BorderedLu::new(o, kl, ku);
         for (i, &ri) in r.iter().enumerate() {
@@ -384,6 +382,15 @@ impl<K: HubKernel> FreeAssembly<K> {
         let mut m = self.mass_matrix();
         self.attachments.add_lever_mass(q, |i, j, v| m[(i, j)] += v);
         m
+    }
+
+    /// The elastic block `M(q)` of the mass matrix in band form: the constant `M` with a tip
+    /// body's lever turned with the tip.
+    fn lever_mass(&self, q: &[f64]) -> BandMatrix {
+        let mut mq = self.mass.clone();
+        self.attachments
+            .add_lever_mass(q, |i, j, v| mq.add(i, j, v));
+        mq
     }
 
     /// The constant elastic block `M` of the mass matrix in band form (a tip body's lever at
@@ -570,18 +577,25 @@ impl<K: HubKernel> FreeAssembly<K> {
         let mut r = vec![0.0; n];
         let g = self.elastic_force(t, (kin.theta, kin.omega), q, qd, &mut f);
         let m_tt = self.hub_coupling(q, &mut r);
-        let rhs =
-            nalgebra::DVector::from_iterator(n, f.iter().zip(&r).map(|(f, r)| f - r * kin.alpha));
-        let qdd = self
-            .mass_matrix_at(q)
-            .cholesky()
-            .ok_or(Error::Singular {
+        // `M(q) q'' = f - alpha R` in the band of `M`, in time proportional to the mesh.
+        let mq = self.lever_mass(q);
+        let (kl, ku) = mq.widths();
+        let mut lu = BandLu::new(n, kl, ku);
+        for i in 0..n {
+            for j in mq.row_columns(i) {
+                lu.set(i, j, mq.get(i, j));
+            }
+        }
+        if !lu.factor() {
+            return Err(Error::Singular {
                 what: "mass matrix",
                 t,
                 stats: Default::default(),
-            })?
-            .solve(&rhs);
-        let rq: f64 = r.iter().zip(qdd.iter()).map(|(a, b)| a * b).sum();
+            });
+        }
+        let mut qdd: Vec<f64> = f.iter().zip(&r).map(|(f, r)| f - r * kin.alpha).collect();
+        lu.solve(&mut qdd);
+        let rq: f64 = r.iter().zip(&qdd).map(|(a, b)| a * b).sum();
         let torque = (self.hub.hub_inertia + m_tt) * kin.alpha + rq - g;
         if !torque.is_finite() {
             return Err(super::loads::not_finite("hub torque", t));

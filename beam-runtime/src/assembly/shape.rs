@@ -59,7 +59,7 @@ pub(super) fn axis<K: ElementKernel>(
     let cap = crate::beam::MAX_OUTPUT_POINTS;
     if ne
         .checked_mul(per_element)
-        .is_none_or(|points| points > cap)
+        .is_none_or(|intervals| intervals >= cap)
     {
         return Err(Error::InvalidInput {
             field: "per_element",

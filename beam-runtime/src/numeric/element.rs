@@ -1,8 +1,8 @@
 //! Element-level quantities of the numeric formalism, by Gauss quadrature along the element and
 //! exact integration over the cross-section (FORMULATION.md §3-4).
 //!
-//! Over the section, `∫1 dA = A`, `∫eta dA = 0`, `∫eta^2 dA = I / l^2`; the energies contain no
-//! higher power of `eta`. Along the element, every integrand is a polynomial in `xi` of degree at
+//! Over the section, `∫1 dA = A`, `∫eta dA = 0`, `∫eta^2 dA = I / l^2`; the energies of models
+//! 1-3 contain no higher power of `eta`, model 4's the fourth, `∫eta^4 dA = J4 / l^4`. Along the element, every integrand is a polynomial in `xi` of degree at
 //! most 8 (the quartic term `(u_y,x)^4` has `u_y,x` quadratic), so five Gauss-Legendre points
 //! (exact to degree 9) integrate everything exactly.
 //!

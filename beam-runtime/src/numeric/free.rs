@@ -30,8 +30,13 @@ pub struct NumericFreeBeam {
 crate::__forward_beam_system!(NumericFreeBeam, assembly);
 
 impl NumericFreeBeam {
-    /// Builds the free beam. `config.rotation` is not used: the hub angle is a coordinate.
+    /// Builds the free beam. `config.rotation` is not used (the hub angle is a coordinate),
+    /// nor checked: [`beam`](Self::beam) has a zero rate instead.
     pub fn new(config: NumericConfig, hub: FreeHub) -> Result<Self, Error> {
+        let config = NumericConfig {
+            rotation: crate::Rotation::Constant { omega: 0.0 },
+            ..config
+        };
         let kernel = NumericBeam::kernel_of(&config)?;
         let assembly = FreeAssembly::new(kernel, config.params, hub, config.damping)?
             .with_linear_tension(config.linear_tension)?;
@@ -41,7 +46,7 @@ impl NumericFreeBeam {
         })
     }
 
-    /// The elastic part, as a beam with prescribed rotation.
+    /// The elastic part, as a beam with a prescribed rotation at a zero rate.
     pub fn beam(&self) -> &NumericBeam {
         &self.beam
     }

@@ -191,7 +191,13 @@ impl NumericBeam {
     }
 
     /// Element `k`.
+    ///
+    /// # Panics
+    ///
+    /// If `k` is not below [`NumericConfig::elements`].
     pub fn element_at(&self, k: usize) -> &Element {
+        let elements = self.config.elements;
+        assert!(k < elements, "element {k} of a beam of {elements} elements");
         self.assembly.kernel().inner().element(k)
     }
 
@@ -268,8 +274,12 @@ impl NumericBeam {
         })
     }
 
-    /// `∫rho |s|^2 dV`, the polar moment of inertia of the deformed beam (and a tip body)
-    /// about the hub.
+    /// The hub's share `m_tt(q)` of the mass: the polar moment of inertia `∫rho |s|^2 dV` of
+    /// the deformed beam about the hub with the attachments' share (a tip body, point masses,
+    /// the linear tension's `e^T C_e e`), as
+    /// [`Assembly::polar_inertia`](crate::Assembly::polar_inertia). In chord frames the
+    /// sections turn rigidly and their `rho I psi^2` is not in it
+    /// ([`Element::with_rigid_sections`]).
     pub fn polar_inertia(&self, q: &[f64]) -> f64 {
         self.assembly.polar_inertia(q)
     }

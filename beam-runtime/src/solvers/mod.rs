@@ -65,8 +65,8 @@
 //! # Tolerances of the second-order methods
 //!
 //! The trapezoidal rule and TR-BDF2 control the local error per step, as `ode23t` and `ode23tb`
-//! do; their global error then grows like `rtol^(2/3)` and is 10-50 times rtol at 1e-6 on the
-//! stiff test set. With [`Options::proportional_tolerance`] (the default) they control it below
+//! do; their global error then grows like `rtol^(2/3)` and is some 30 to 600 times rtol at 1e-6
+//! on the stiff test set. With [`Options::proportional_tolerance`] (the default) they control it below
 //! rtol 1e-3 to `10^1.5 rtol^1.5` instead, RADAU5's device for tolerance proportionality, so
 //! that the digits follow `-log10 rtol` (TR-BDF2 at rtol 1e-6: 4.3-5.6 digits on ROBER, HIRES,
 //! VDPOL and OREGO, 3.2-4.6 with MATLAB's control; `tests/stiff_test_set.rs`). At rtol 1e-3 and above nothing changes.

@@ -110,8 +110,8 @@ pub struct Options {
     pub stability_detection: bool,
     /// Tolerance proportionality for the second-order one-step methods, the trapezoidal rule
     /// and TR-BDF2 (default `true`). Controlling the local error per step to `rtol` leaves
-    /// them a global error that grows like `rtol^(2/3)`: 10 to 50 times `rtol` at 1e-6 on the
-    /// stiff test set. Below rtol 1e-3 they then control their local error to
+    /// them a global error that grows like `rtol^(2/3)`: some 30 to 600 times `rtol` at 1e-6 on
+    /// the stiff test set (`tests/stiff_test_set.rs`). Below rtol 1e-3 they then control their local error to
     /// `10^1.5 rtol^1.5` instead (atol scaled alike), so that the global error follows `rtol`;
     /// the same device as RADAU5's internal tolerance `0.1 rtol^(2/3)`. At rtol 1e-3 and above
     /// nothing changes, so the paper's ode23t/ode23tb settings are reproduced either way;
