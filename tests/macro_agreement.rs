@@ -765,6 +765,35 @@ averaged_case!(
 // Below order 2 there is no quartic term: `averaged` is accepted and changes nothing.
 averaged_case!(averaged_model2_is_model2, AveragedModel2, 2, true, 1);
 
+beam_system! {
+    /// Model 2 with the paper's membrane, beside `AveragedModel2`.
+    struct PaperModel2 {
+        elements: 2,
+        geometric_order: 1,
+        rotation: prescribed(wobble),
+    }
+}
+
+/// `averaged` changes nothing in model 2: the generated system is the paper's membrane's,
+/// force and Jacobian, to rounding. (`averaged_model2_is_model2` compares it with the numeric
+/// formalism's averaged model 2, which a wrong averaging on both sides would pass.)
+#[test]
+fn averaged_model2_equals_the_papers() {
+    let y: Vec<f64> = (0..12).map(|i| 0.05 * (i as f64 + 1.0).sin()).collect();
+    let (mut fa, mut fp) = (vec![0.0; 12], vec![0.0; 12]);
+    let (mut averaged, mut paper) = (AveragedModel2::default(), PaperModel2::default());
+    averaged.rhs(1.0, &y, &mut fa);
+    paper.rhs(1.0, &y, &mut fp);
+    let scale = inf(&fp);
+    for (a, p) in fa.iter().zip(&fp) {
+        assert!((a - p).abs() <= 1e-13 * scale, "{fa:?} {fp:?}");
+    }
+    let (mut ja, mut jp) = (DMatrix::zeros(12, 12), DMatrix::zeros(12, 12));
+    averaged.jacobian(1.0, &y, &mut ja);
+    paper.jacobian(1.0, &y, &mut jp);
+    assert!((&ja - &jp).amax() <= 1e-13 * jp.amax(), "{ja} {jp}");
+}
+
 /// The averaged and the paper's membrane differ in model 3 (only in the quartic term).
 #[test]
 fn averaged_membrane_changes_model3() {

@@ -92,7 +92,17 @@ fn fallback(decl: &crate::parse::SystemDecl) -> TokenStream {
     } else {
         quote::quote!(#rt::Assembly<#rt::NumericKernel>)
     };
+    // The declaration's derives (but `Default`, implemented below), so that code relying on
+    // them (a `{:?}` of the system) adds no error of its own.
+    let derives: Vec<syn::Path> = decl
+        .attrs
+        .iter()
+        .flat_map(crate::validate::derived)
+        .filter(|p| p.segments.last().is_none_or(|s| s.ident != "Default"))
+        .collect();
+    let derive = (!derives.is_empty()).then(|| quote::quote!(#[derive(#(#derives),*)]));
     quote::quote! {
+        #derive
         #vis struct #name;
         #[allow(dead_code, unused_variables, unused_mut)]
         impl #name {

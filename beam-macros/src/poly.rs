@@ -244,7 +244,7 @@ impl Poly {
                 .iter()
                 .map(|(m, &c)| {
                     let mut m = *m;
-                    m[v] += k;
+                    m[v] = m[v].checked_add(k).expect("exponent overflow");
                     (m, c)
                 })
                 .collect(),
@@ -267,7 +267,7 @@ impl Poly {
             let k = m[v];
             if k != 0 {
                 let mut m = *m;
-                m[v] -= 1;
+                m[v] = k.checked_sub(1).expect("exponent overflow");
                 r.add_term(m, c * Rat::int(k as i64));
             }
         }

@@ -20,8 +20,8 @@ pub struct Rat {
 }
 
 fn gcd(mut a: i128, mut b: i128) -> i128 {
-    a = a.abs();
-    b = b.abs();
+    a = ck(a.checked_abs());
+    b = ck(b.checked_abs());
     while b != 0 {
         let t = a % b;
         a = b;
@@ -163,14 +163,13 @@ impl PartialOrd for Rat {
 }
 
 impl Ord for Rat {
-    /// Numeric order (denominators are positive, so cross-multiplication keeps the sign).
+    /// Numeric order (denominators are positive, so cross-multiplication keeps the sign),
+    /// exact or the [`OVERFLOW`] panic: an order by rounded values could call two distinct
+    /// rationals equal, and the ordered maps of polynomials would merge their terms.
     fn cmp(&self, other: &Rat) -> Ordering {
-        let l = self.num.checked_mul(other.den);
-        let r = other.num.checked_mul(self.den);
-        match (l, r) {
-            (Some(l), Some(r)) => l.cmp(&r),
-            _ => self.to_f64().total_cmp(&other.to_f64()),
-        }
+        let l = ck(self.num.checked_mul(other.den));
+        let r = ck(other.num.checked_mul(self.den));
+        l.cmp(&r)
     }
 }
 

@@ -839,9 +839,17 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                         }
                     }
                 } else {
+                    // The word written, bare or called, for a suggestion.
+                    let written = word(v).or_else(|| call(v).map(|(w, _)| w));
+                    let near = written
+                        .and_then(|w| suggest(&w.to_string(), &["none", "rayleigh"]))
+                        .map(|s| format!("; did you mean `{s}`?"))
+                        .unwrap_or_default();
                     errs.at(
                         v,
-                        "`damping` must be `none` or `rayleigh(a, b)` (C = a M + b K0)",
+                        format!(
+                            "`damping` must be `none` or `rayleigh(a, b)` (C = a M + b K0){near}"
+                        ),
                     );
                 }
             }
@@ -893,7 +901,8 @@ pub fn validate(decl: &SystemDecl) -> Result<Config, syn::Error> {
                  invocation instead",
             );
         }
-        if attr.path().is_ident("repr") {
+        let applied = cfg_attr_metas(&attr.meta);
+        if attr.path().is_ident("repr") || applied.iter().any(|m| m.path().is_ident("repr")) {
             errs.at(
                 attr,
                 "a `repr` attribute cannot apply here: the struct holds the assembled beam, \
@@ -995,18 +1004,30 @@ fn derived_out_of_range(cfg: &Config) -> Option<String> {
     let g = value("shear_modulus").unwrap_or(e / (2.0 * (1.0 + nu)));
     let l = get("length") / cfg.elements as f64;
     let j4 = 1.8 * i * i / a;
+    let (kga, rho_i) = (kappa * g * a, rho_a / a * i);
     let derived = [
         ("the element length l", l),
         ("the default fourth moment 1.8 I^2 / A", j4),
+        ("E A", e * a),
+        ("E I", e * i),
+        ("kappa G A", kga),
+        ("rho I", rho_i),
+        ("E J4", e * j4),
         ("E A / l", e * a / l),
         ("E I / l^3", e * i / (l * l * l)),
-        ("kappa G A / l", kappa * g * a / l),
+        ("kappa G A / l", kga / l),
         ("kappa G I / l", kappa * g * i / l),
         ("rho A l", rho_a * l),
-        ("rho I / l", rho_a / a * i / l),
+        ("rho I / l", rho_i / l),
         ("E J4 / l^3", e * j4 / (l * l * l)),
     ];
-    let (what, v) = derived.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0))?;
+    // The shear parameter only needs to be finite: zero is the Euler-Bernoulli limit.
+    let phi = 12.0 * e * i / (kga * l * l);
+    let shear = [("the shear parameter 12 E I / (kappa G A l^2)", phi)];
+    let (what, v) = derived
+        .iter()
+        .find(|(_, v)| !(v.is_finite() && *v > 0.0))
+        .or_else(|| shear.iter().find(|(_, v)| !v.is_finite()))?;
     let declared: Vec<String> = cfg
         .overrides
         .iter()
@@ -1047,7 +1068,7 @@ fn cfg_attr_carries_cfg(attr: &Attribute) -> bool {
 }
 
 /// The paths a `#[derive(..)]` attribute names, or one a `cfg_attr` applies.
-fn derived(attr: &Attribute) -> Vec<syn::Path> {
+pub(crate) fn derived(attr: &Attribute) -> Vec<syn::Path> {
     let applied = cfg_attr_metas(&attr.meta);
     std::iter::once(attr.meta.clone())
         .chain(applied)
@@ -1123,6 +1144,13 @@ mod tests {
                 quote! { struct A { elements: 4, youngs_modulus: 1e300, second_moment: 1e5 } },
                 "E J4",
             ),
+            // Every stiffness positive (kappa G I / l a subnormal 6.7e-309), but the shear
+            // parameter 8e308 overflows: the run time refused it, and `Default` panicked.
+            (
+                quote! { struct A { elements: 4, shear_modulus: 1e-301 } },
+                "shear parameter",
+            ),
+            (quote! { struct A { elements: 4, area: 1e300 } }, "E A"),
         ] {
             let e = check(tokens).err().expect("refused");
             assert!(

@@ -144,7 +144,7 @@ impl BeamParams {
             (
                 "mass_per_length",
                 self.mass_per_length,
-                self.mass_per_length * i / a,
+                self.density() * i,
                 "gives a rotary inertia rho I out of the range of f64",
             ),
             (

@@ -853,6 +853,42 @@ fn finite_time_blow_up_ends_with_a_typed_error() {
     }
 }
 
+/// `y' = 10 y` with an analytic Jacobian.
+struct Growth;
+
+impl OdeSystem for Growth {
+    fn size(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = 10.0 * y[0];
+    }
+    fn has_jacobian(&self) -> bool {
+        true
+    }
+    fn jacobian(&mut self, _t: f64, _y: &[f64], j: &mut nalgebra::DMatrix<f64>) {
+        j[(0, 0)] = 10.0;
+    }
+}
+
+/// At a fixed step `h = 0.1` BDF's first iteration matrix `1 - h 10` is exactly zero: the
+/// error is the singular matrix, as at a variable step, not a Newton failure.
+#[test]
+fn a_fixed_step_on_a_singular_iteration_matrix_says_so() {
+    let e = integrate_fixed_step(
+        Method::Bdf,
+        &mut Growth,
+        0.0,
+        1.0,
+        &[1.0],
+        0.1,
+        &opts(1e-6, 1e-9),
+    )
+    .unwrap_err()
+    .into_cause();
+    assert!(matches!(e, Error::Singular { .. }), "{e:?}");
+}
+
 /// `y' = -sqrt(y)`, defined for `y >= 0` only (NaN below): `y = (1 - t/2)^2`. Counts the
 /// evaluations below zero.
 #[derive(Default)]

@@ -1,4 +1,5 @@
-// Damping is `none` or `rayleigh(a, b)`: a bare number, a wrong arity and negative factors.
+// Damping is `none` or `rayleigh(a, b)`: a bare number, a wrong arity, negative factors and
+// misspelt laws (with the nearer law suggested).
 flexbeam::beam_system! {
     struct Bare {
         elements: 4,
@@ -11,6 +12,14 @@ flexbeam::beam_system! {
     struct Negative {
         elements: 4,
         damping: rayleigh(0.01, -1e-4),
+    }
+    struct Misspelt {
+        elements: 4,
+        damping: raleigh(0.1, 0.0),
+    }
+    struct MisspeltNone {
+        elements: 4,
+        damping: non,
     }
 }
 

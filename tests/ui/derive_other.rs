@@ -1,6 +1,8 @@
 // The struct holds the assembled beam, which implements `Clone` and `Debug` only: another
 // derive is refused at its path rather than failing inside the generated code, and so is a
-// `repr` (a packed field cannot be borrowed). A primitive type's name is refused at the name.
+// `repr` (a packed field cannot be borrowed), also applied through `cfg_attr`. A primitive
+// type's name is refused at the name. The stand-in for a refused declaration keeps its derives:
+// printing it with `{:?}` adds no error.
 flexbeam::beam_system! {
     #[derive(Clone, Debug, PartialEq)]
     pub struct Blade {
@@ -14,8 +16,12 @@ flexbeam::beam_system! {
     pub struct Packed {
         elements: 2,
     }
+    #[cfg_attr(all(), repr(packed))]
+    pub struct CfgPacked {
+        elements: 2,
+    }
 }
 
 fn main() {
-    let _ = Blade::default();
+    println!("{:?}", Blade::default());
 }

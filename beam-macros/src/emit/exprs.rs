@@ -214,13 +214,20 @@ pub fn param_value(v: usize) -> TokenStream {
 mod tests {
     use super::*;
 
+    /// The symbol array of the coefficient functions is built from `var::PARAMS` by
+    /// `param_value`, so this is the whole contract between the derivation and the code:
+    /// every symbol has a value (`param_value` panics on one without), and no two share one
+    /// (an arm copied without its change).
     #[test]
-    fn every_parameter_symbol_has_a_run_time_value() {
-        // The symbol array of the coefficient functions is built from `var::PARAMS` by
-        // `param_value`, so this is the whole contract between the derivation and the code.
-        for &v in &var::PARAMS {
-            assert!(!param_value(v).is_empty());
+    fn every_parameter_symbol_has_a_run_time_value_of_its_own() {
+        let values: Vec<String> = var::PARAMS
+            .iter()
+            .map(|&v| param_value(v).to_string())
+            .collect();
+        for (i, a) in values.iter().enumerate() {
+            for (j, b) in values.iter().enumerate().skip(i + 1) {
+                assert_ne!(a, b, "{} and {}", var::PARAM_NAMES[i], var::PARAM_NAMES[j]);
+            }
         }
-        assert_eq!(var::PARAMS.len(), var::PARAM_NAMES.len());
     }
 }

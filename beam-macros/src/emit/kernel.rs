@@ -76,7 +76,10 @@ pub fn kernel_struct(cfg: &Config, prog: &Program, k: &KernelNames) -> TokenStre
         pattern_tokens(&prog.pattern_qd),
     );
     quote! {
+        // Named after the user's type: a name the user allowed against the naming lints
+        // (`my_blade`) must not bring the lint back on the kernel's.
         #[doc(hidden)]
+        #[allow(non_camel_case_types)]
         #[derive(::core::clone::Clone, ::core::fmt::Debug)]
         #vis struct #kernel {
             coef: ::std::vec::Vec<[f64; #nc]>,

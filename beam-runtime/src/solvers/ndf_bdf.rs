@@ -859,9 +859,7 @@ impl Scheme for Ndf {
                                 nconhk = 0;
                             }
                         }
-                    } else if fixed.is_some() {
-                        return Err(p.newton_failure(t, h));
-                    } else if absh <= hmin {
+                    } else if fixed.is_some() || absh <= hmin {
                         return Err(p.iteration_failure(lu_ok, t, h));
                     } else {
                         abshlast = absh;
