@@ -264,7 +264,7 @@ fn main() {
         eval_times(&mut Blade1024::default(), 1024, samples),
         eval_times(&mut Blade2048::default(), 2048, samples),
     ];
-    md.push_str("## Evaluation (median per call)\n\n| elements | DOF | RHS symb2 | RHS num | ratio | Jacobian symb2 (analytic, dense) | Jacobian symb2 (analytic, band form) | Jacobian num (finite differences) | ratio |\n|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("## Evaluation (median per call)\n\n| elements | DOF | RHS symb2 | RHS num | ratio | Jacobian symb2 (analytic, dense) | Jacobian symb2 (analytic, band form) | Jacobian num (finite differences, estimated: state size + 1 RHS num) | ratio |\n|---|---|---|---|---|---|---|---|---|\n");
     let opt = |x: Option<f64>| x.map_or("-".to_string(), fmt_time);
     for e in &evals {
         md.push_str(&format!(
@@ -348,7 +348,7 @@ fn main() {
             r.min(3),
         ));
     }
-    md.push_str("\n## Solve time (rtol 1e-3, atol 1e-6, output every 0.05 s)\n\n| elements | DOF | t span | method | median time | faster than real time | steps | failed | f-evals | Jacobians | LUs | solves |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("\n## Solve time (rtol 1e-3, atol 1e-6, output every 0.05 s)\n\n| elements | DOF | t span | method | median time | faster than real time | steps | failed | f-evals | Jacobians | LUs | solves |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in full_span.iter().chain(&rows) {
         md.push_str(&format!(
             "| {} | {} | [0, {}] | {} | {} | {:.0}x | {} | {} | {} | {} | {} | {} |\n",

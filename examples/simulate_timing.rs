@@ -35,8 +35,10 @@ fn time<B: BeamModel + Default>(repeats: usize) -> Result<(f64, f64, f64, usize)
     let mut ms = Vec::with_capacity(repeats);
     let mut steps = 0;
     for _ in 0..repeats {
+        // Built outside the timed solve, as the report's timings are.
+        let mut beam = B::default();
         let start = Instant::now();
-        steps = B::default().simulate(0.0..=15.2)?.stats().steps;
+        steps = beam.simulate(0.0..=15.2)?.stats().steps;
         ms.push(start.elapsed().as_secs_f64() * 1e3);
     }
     ms.sort_by(f64::total_cmp);

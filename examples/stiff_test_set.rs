@@ -7,8 +7,9 @@
 //! of `-log10` of the relative error against the test set's reference solution). Jacobians are
 //! finite differences, as MATLAB's default; pass `--analytic` to use the problems' own.
 //! A run is listed only where it finishes within 200,000 steps (Dormand-Prince, explicit, on
-//! HIRES alone; the trapezoidal rule, not L-stable, not on ROBER at rtol 1e-4 and 1e-8); any
-//! other failure is printed and makes the exit status 1.
+//! HIRES alone; the trapezoidal rule, not L-stable, not on ROBER at rtol 1e-4 and 1e-8; in the
+//! sweep the second-order one-step methods not everywhere below rtol 1e-8); any other failure,
+//! a step cap elsewhere included, is printed and makes the exit status 1.
 //!
 //! `--sweep` shows how much one figure of `scd` means: for each of the three tolerances it runs
 //! the 21 tolerances `rtol 10^(j/100)`, `j = -10..=10` (a tenth of a decade either side), and
@@ -55,11 +56,17 @@ fn main() {
     } else {
         println!("problem,solver,rtol,scd,steps,failed,fevals,jacobians,lus,solves,seconds");
     }
-    // Failures other than the step cap.
+    // Failures other than the step cap where it is expected: Dormand-Prince (explicit), the
+    // trapezoidal rule (not L-stable) on ROBER, and the second-order one-step methods below
+    // rtol 1e-8 in the sweep (on OREGO they take 158,000 and 183,000 steps at 1e-8).
     let mut unexpected = Vec::new();
-    let mut fail = |what: String, e: &Error| {
-        if !matches!(e.cause(), Error::MaxSteps { .. }) {
-            unexpected.push(format!("{what}: {e}"));
+    let mut fail = |problem: &str, method: Method, rtol: f64, e: &Error| {
+        let capped = matches!(e.cause(), Error::MaxSteps { .. });
+        let expected = method == Method::Dopri5
+            || (method == Method::Trapezoidal && problem == "rober")
+            || (matches!(method, Method::Trapezoidal | Method::TrBdf2) && rtol < 1e-8);
+        if !(capped && expected) {
+            unexpected.push(format!("{problem} {method} {rtol:e}: {e}"));
         }
     };
     for (mut system, reference) in stiff_test_set(analytic) {
@@ -70,7 +77,7 @@ fn main() {
                     for r in nearby_tolerances(rtol) {
                         match run(method, &mut *system, &reference, r) {
                             Ok(d) => digits.push(d.0),
-                            Err(e) => fail(format!("{} {method} {r:e}", reference.name), &e),
+                            Err(e) => fail(reference.name, method, r, &e),
                         }
                     }
                     if digits.is_empty() {
@@ -108,7 +115,7 @@ fn main() {
                     ),
                     Err(e) => {
                         eprintln!("{},{},{:e}: {}", reference.name, method, rtol, e);
-                        fail(format!("{} {method} {rtol:e}", reference.name), &e);
+                        fail(reference.name, method, rtol, &e);
                     }
                 }
             }

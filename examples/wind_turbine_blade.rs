@@ -199,8 +199,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             c.frequency / (2.0 * PI)
         );
     }
-    std::fs::create_dir_all("report")?;
-    campbell.write_csv(Path::new("report").join("wind_turbine_campbell.csv"))?;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("report");
+    std::fs::create_dir_all(&dir)?;
+    campbell.write_csv(dir.join("wind_turbine_campbell.csv"))?;
 
     // Start on the quasi-static path: the equilibrium at theta = 0 and its rate of change,
     // Omega dq*/dtheta (central differences of two more equilibria).
@@ -282,8 +283,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         100.0 * (amplitude / amplified - 1.0)
     );
 
-    let dir = Path::new("report");
-    std::fs::create_dir_all(dir)?;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("report");
+    std::fs::create_dir_all(&dir)?;
     let mut out =
         std::io::BufWriter::new(std::fs::File::create(dir.join("wind_turbine_blade.csv"))?);
     writeln!(out, "t,axial_n,shear_n,moment_nm,quasi_static_moment_nm")?;

@@ -392,9 +392,10 @@ fn free_hub_with_linear_tension_conserves_momentum_and_energy() {
     );
     // Measured: the term carries up to 3.1e-5 of the energy or the momentum, and they are kept
     // to 1.6e-13 (momentum) and 5.5e-13 (energy), so a wrong sign or factor in the hub's share
-    // would show by eight orders of magnitude.
+    // would show by eight orders of magnitude. The bound is the run's tolerance: an error of
+    // 3e-5 of the term's share would break it.
     assert!(share > 1e-6, "{share:e}");
-    assert!(dh < 1e-3 * share && de < 1e-3 * share, "{dh:e} {de:e}");
+    assert!(dh < 1e-9 && de < 1e-9, "{dh:e} {de:e}");
 }
 
 #[test]

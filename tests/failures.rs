@@ -429,12 +429,23 @@ fn parameters_out_of_range_together_are_refused() {
             "E I / l^3",
         ),
         (
+            // The density 1e298 and rho I in range, rho A l = 2.5e308 not.
+            BeamParams {
+                mass_per_length: 1e308,
+                area: 1e10,
+                ..BeamParams::default()
+            },
+            "rho A l",
+        ),
+        (
+            // Each field in range, the density 1e313 and so rho I not: refused by the
+            // parameters' own check, before the elements are built.
             BeamParams {
                 mass_per_length: 1e308,
                 area: 1e-5,
                 ..BeamParams::default()
             },
-            "rho A l",
+            "rho I",
         ),
     ] {
         let generated = Blade::new(params).err().expect("refused").to_string();

@@ -339,5 +339,9 @@ fn generated_and_numeric_agree_on_a_fine_mesh() {
     num.rhs(7.0, &y, &mut fnum);
     let err = relative_error(&fg[n..], &fnum[n..]);
     println!("256 elements at t = 7 s: generated against numeric {err:.1e} of the force");
-    assert!(err <= 1e-11, "{err:e}");
+    // Measured 9.3e-15 (42 eps): each formalism's force is within 200 eps of the exact one
+    // (above), and so are their accelerations of each other; the chord slopes' former
+    // rounding, 4.4e-13 here, would fail.
+    let bound = 200.0 * f64::EPSILON;
+    assert!(err <= bound, "{err:e} > {bound:e}");
 }

@@ -1,7 +1,7 @@
 //! The paper's benchmark scene (FORMULATION.md §5, Table III: 4 elements, model 3, spin-up to
 //! 6 rad/s in 15 s, t in [0, 15.2], NDF capped at order 2, rtol 1e-3, atol 1e-6) run with the
-//! generated system (symb2, analytic Jacobian) and with the numeric formalism: the tip histories
-//! agree to the integration tolerance; likewise with the averaged membrane strain
+//! generated system (symb2, analytic Jacobian) and with the numeric formalism: the same steps,
+//! and tip histories that agree to the forces' rounding carried through the run; likewise with the averaged membrane strain
 //! (`membrane: averaged` against `Membrane::Averaged`).
 
 use flexbeam::numeric::{Membrane, NumericBeam, NumericConfig};
@@ -28,6 +28,16 @@ fn largest_tip_difference(a: &Run, b: &Run) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The two formalisms' forces agree to rounding, so NDF takes the same steps on both (509 on
+/// the paper's membrane, 379 on the averaged one) and the tip histories differ only by that
+/// rounding carried through the Newton iterations: measured 1.7e-7 and 1.8e-8 of the peak
+/// (the bound, 1e-5, is a hundredth of the tolerance, which two runs on differing steps could
+/// differ by).
+fn assert_same_steps(run: &Run, reference: &Run) {
+    let (a, b) = (run.stats(), reference.stats());
+    assert_eq!((a.steps, a.failed), (b.steps, b.failed), "{a:?} {b:?}");
+}
+
 #[test]
 fn benchmark_tip_history_matches_numeric_formalism() {
     let run = scene::simulator(&mut Blade::default())
@@ -52,10 +62,8 @@ fn benchmark_tip_history_matches_numeric_formalism() {
         "largest tip difference {worst:.2e} m ({:.2e} of the peak)",
         worst / peak
     );
-    // Both integrations keep the local error below rtol 1e-3 of the solution; the global
-    // difference of two such runs stays within a few times that of the peak deflection.
-    assert!(worst <= 1e-3 * peak, "tip histories differ by {worst:e} m");
-    assert!((peak - peak_n).abs() <= 1e-2 * peak);
+    assert_same_steps(&run, &reference);
+    assert!(worst <= 1e-5 * peak, "tip histories differ by {worst:e} m");
     assert!(peak > 0.05 && peak < 2.0, "implausible peak {peak}");
     // The analytic Jacobian spares the finite-difference RHS evaluations: NDF evaluates F once
     // per Newton iteration and twice to start (the initial slope and the initial step's
@@ -78,7 +86,7 @@ beam_system! {
 
 /// The averaged membrane strain removes most of model 3's locking: the peak tip deflection of the
 /// 4-element benchmark is about 0.568 m (the paper's form gives about 0.331 m), and the generated
-/// system reproduces NumericBeam's averaged tip history to the integration tolerance.
+/// system reproduces NumericBeam's averaged tip history (see `assert_same_steps`).
 #[test]
 fn averaged_membrane_benchmark_matches_numeric_formalism() {
     let run = scene::simulator(&mut AveragedBlade::default())
@@ -110,8 +118,8 @@ fn averaged_membrane_benchmark_matches_numeric_formalism() {
         "largest tip difference {worst:.2e} m ({:.2e} of the peak)",
         worst / peak
     );
-    assert!(worst <= 1e-3 * peak, "tip histories differ by {worst:e} m");
-    assert!((peak - peak_n).abs() <= 1e-2 * peak);
+    assert_same_steps(&run, &reference);
+    assert!(worst <= 1e-5 * peak, "tip histories differ by {worst:e} m");
     assert!((peak - 0.568).abs() < 0.01, "peak {peak}");
 }
 

@@ -10,7 +10,8 @@
 //! profile gives the same counts): TR-BDF2 takes 10,986 steps at rtol 1e-6 and 57,997 at rtol
 //! 1e-8, where without the floor it reaches a 100,000-step cap before the end; the NDF (order
 //! <= 5) at rtol 1e-7 takes 6,936, Radau IIA at rtol 1e-9 469. With the floor the tips stay
-//! within 20 rtol of Radau IIA at rtol 1e-10: the floor costs no accuracy.
+//! within 20 rtol of Radau IIA at rtol 1e-10 without the floor (a reference the floor does not
+//! touch): the floor costs no accuracy.
 
 use flexbeam::prelude::*;
 use flexbeam::{integrate, AbsTol, Error, OdeSystem, Options, Solution};
@@ -43,7 +44,7 @@ fn tip(sol: &Solution) -> f64 {
 
 #[test]
 fn tight_tolerances_do_not_crawl_on_rounding_noise() {
-    let reference = tip(&run(Method::Radau5, 1e-10, true, 100_000).unwrap());
+    let reference = tip(&run(Method::Radau5, 1e-10, false, 100_000).unwrap());
     for (method, rtol, steps) in [
         (Method::TrBdf2, 1e-6, 12_000),
         (Method::Ndf, 1e-7, 8_000),

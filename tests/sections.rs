@@ -463,6 +463,7 @@ fn a_tapered_cantilever_sags_under_its_weight_as_its_moment_integral_says() {
     }
     let weight = v[0];
     let weight_moment = -moment[0];
+    let mut errors = Vec::new();
     for elements in [8, 16] {
         let mut beam = NumericBeam::new(NumericConfig {
             rotation: constant(0.0),
@@ -473,7 +474,14 @@ fn a_tapered_cantilever_sags_under_its_weight_as_its_moment_integral_says() {
         let tip_v = eq.q[eq.q.len() - 2];
         let err = (tip_v - sag).abs() / sag.abs();
         eprintln!("{elements} elements: sag {tip_v:e}, exact {sag:e}, error {err:e}");
-        assert!(err < 1e-5, "{elements} elements: {tip_v} {sag}");
+        errors.push(err);
+        if elements == 16 {
+            // The fourth order of the cubic elements on a smooth section: 6.4e-6 on 8
+            // elements, 4.1e-7 on 16, 15.4 times less.
+            let ratio = errors[0] / err;
+            assert!(err < 1e-6, "{elements} elements: {tip_v} {sag}");
+            assert!(ratio > 12.0 && ratio < 20.0, "{errors:?}");
+        }
         let root = beam
             .assembly()
             .root_loads(0.0, &[eq.q.clone(), vec![0.0; eq.q.len()]].concat())

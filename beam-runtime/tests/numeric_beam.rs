@@ -163,9 +163,18 @@ fn pseudo_random_state(n: usize, seed: u64, scale: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The rounding error of a central difference with step `h` of a quantity whose terms are of
+/// size `size`: `eps size / h`, times 64 for the sums over elements and Gauss points.
+fn difference_rounding(size: f64, h: f64) -> f64 {
+    64.0 * f64::EPSILON * size / h
+}
+
 /// The internal force is the gradient of the assembled strain energy, and the tangent stiffness
-/// its Jacobian (central differences; their error is O(h^2) times third derivatives of a cubic
-/// polynomial, far below the tolerances).
+/// its Jacobian, entry by entry to the central differences' error: their truncation, `O(h^2)`
+/// times third derivatives of polynomials of low degree, is below `1e-9` of an entry, so the
+/// bound is the differences' rounding (`difference_rounding`) plus `1e-9` of the entry. A
+/// common floor of a fraction of the largest entry instead (the axial ones, some 1e6 N at
+/// these states) checked the bending rows, some 1e3 N, only to 2e-3 of their size.
 #[test]
 fn internal_force_is_energy_gradient() {
     let variants = [
@@ -184,20 +193,31 @@ fn internal_force_is_energy_gradient() {
             b.internal_force(&q, &mut f);
             let kt = b.tangent_stiffness(&q);
             let fnorm = f.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            let energy = b.strain_energy(&q).abs();
+            let h = 1e-6;
             for j in 0..n {
-                let h = 1e-6;
                 let (mut qp, mut qm) = (q.clone(), q.clone());
                 qp[j] += h;
                 qm[j] -= h;
                 let grad = (b.strain_energy(&qp) - b.strain_energy(&qm)) / (2.0 * h);
-                assert_relative_eq!(f[j], grad, epsilon = 1e-6 * fnorm, max_relative = 1e-6);
+                let bound = difference_rounding(energy, h) + 1e-9 * f[j].abs();
+                assert!(
+                    (f[j] - grad).abs() <= bound,
+                    "order {order}, shear {shear}: f[{j}] = {} against {grad} (bound {bound:e})",
+                    f[j]
+                );
                 let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
                 b.internal_force(&qp, &mut fp);
                 b.internal_force(&qm, &mut fm);
-                let kmax = kt.amax();
                 for i in 0..n {
                     let d = (fp[i] - fm[i]) / (2.0 * h);
-                    assert_relative_eq!(kt[(i, j)], d, epsilon = 1e-7 * kmax, max_relative = 1e-6);
+                    let bound = difference_rounding(fnorm, h) + 1e-9 * kt[(i, j)].abs();
+                    assert!(
+                        (kt[(i, j)] - d).abs() <= bound,
+                        "order {order}, shear {shear}: K[{i}, {j}] = {} against {d} (bound \
+                         {bound:e})",
+                        kt[(i, j)]
+                    );
                 }
             }
             // The nonlinear terms are present exactly when the model keeps them.
@@ -447,14 +467,18 @@ fn shear_geometric_term_can_be_left_out() {
         assert_eq!(eb.0.strain_energy(&q), eb.1.strain_energy(&q));
         let mut f = vec![0.0; 9];
         without.internal_force(&q, &mut f);
-        let fnorm = f.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let (energy, h) = (without.strain_energy(&q).abs(), 1e-6);
         for j in 0..9 {
-            let h = 1e-6;
             let (mut qp, mut qm) = (q.clone(), q.clone());
             qp[j] += h;
             qm[j] -= h;
             let grad = (without.strain_energy(&qp) - without.strain_energy(&qm)) / (2.0 * h);
-            assert_relative_eq!(f[j], grad, epsilon = 1e-6 * fnorm, max_relative = 1e-6);
+            let bound = difference_rounding(energy, h) + 1e-9 * f[j].abs();
+            assert!(
+                (f[j] - grad).abs() <= bound,
+                "order {order}: f[{j}] = {} against {grad} (bound {bound:e})",
+                f[j]
+            );
         }
     }
 }

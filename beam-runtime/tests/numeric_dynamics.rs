@@ -6,9 +6,11 @@ use beam_runtime::rotation::constant;
 use beam_runtime::{Method, Simulate};
 
 /// At constant spin without damping the Jacobi integral `1/2 q'^T M q' + U - 1/2 w^2 ∫rho|s|^2`
-/// is conserved (FORMULATION.md §5). With Radau5 at rtol 1e-8 the states carry relative errors
-/// of about 1e-8, so the integral (dominated by the centrifugal potential) may drift by that
-/// fraction of its magnitude and no more.
+/// is conserved (FORMULATION.md §5). The integral (-7.2e3 J) is nearly all the rigid beam's
+/// centrifugal potential, which no integration error touches: the drift is measured against
+/// the energy the vibration exchanges (the largest strain energy, 1.75 J). With Radau5 at rtol
+/// 1e-8 it is 1.2e-6 J, 7e-7 of it, a global error of some 70 rtol after 10 s (about ten
+/// periods of the first mode); the bound is 1e-5 of it.
 #[test]
 fn jacobi_integral_is_conserved_at_constant_spin() {
     let omega = 6.0;
@@ -42,10 +44,13 @@ fn jacobi_integral_is_conserved_at_constant_spin() {
         "the beam must actually deform: U_max = {exchanged}"
     );
     let drift = h.iter().map(|v| (v - h[0]).abs()).fold(0.0, f64::max);
-    assert!(
-        drift < 1e-8 * h[0].abs(),
-        "Jacobi integral drift {drift:e} against |h| = {:e}",
+    println!(
+        "Jacobi integral drift {drift:.1e} J against |h| = {:.1e} J, {exchanged:.2e} J exchanged",
         h[0].abs()
+    );
+    assert!(
+        drift < 1e-5 * exchanged,
+        "Jacobi integral drift {drift:e} against {exchanged:e} J exchanged"
     );
 
     // With Rayleigh damping the integral decreases monotonically (up to integration error).

@@ -53,8 +53,9 @@ fn torque_free_hub_conserves_momentum_and_energy() {
     assert!(hub_rate.1 - hub_rate.0 > 1e-4 * hub_rate.1, "{hub_rate:?}");
 }
 
-/// The mass matrix of the free system is symmetric positive definite and its coupling column
-/// is `R0 + Gh q`; the elastic block equals the prescribed-rotation mass matrix.
+/// The mass matrix of the free system is symmetric positive definite, its coupling column is
+/// `R0 + Gh q` with `Gh` skew (linear in `q`, and `q^T (R(q) - R0) = 0`), and the elastic block
+/// equals the prescribed-rotation mass matrix.
 #[test]
 fn free_mass_matrix_is_spd() {
     let mut beam =
@@ -70,6 +71,23 @@ fn free_mass_matrix_is_spd() {
     assert!(m.clone().cholesky().is_some());
     let prescribed = beam.beam().mass_matrix();
     assert!((m.view((14, 14), (12, 12)) - &prescribed).amax() == 0.0);
+    // The coupling row at q, 2 q and 0: R(2q) - R0 = 2 (R(q) - R0), orthogonal to q.
+    let mut coupling = |scale: f64| {
+        let ys: Vec<f64> = y.iter().map(|v| scale * v).collect();
+        let mut m = DMatrix::zeros(size, size);
+        beam.mass(0.0, &ys, &mut m);
+        m.view((13, 14), (1, 12)).transpose()
+    };
+    let (r0, r1, r2) = (coupling(0.0), coupling(1.0), coupling(2.0));
+    let q = nalgebra::DVector::from_column_slice(&y[1..13]);
+    let (d1, d2) = (&r1 - &r0, &r2 - &r0);
+    assert!(d1.amax() > 1e-3 * r0.amax(), "{d1}");
+    assert!((&d2 - &d1 * 2.0).amax() <= 1e-13 * r0.amax(), "{d1} {d2}");
+    assert!(
+        q.dot(&d1).abs() <= 1e-13 * q.norm() * r0.norm(),
+        "{}",
+        q.dot(&d1)
+    );
 }
 
 /// Inverse dynamics round trip: the torque the prescribed spin-up needs, computed from the

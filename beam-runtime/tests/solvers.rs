@@ -290,8 +290,12 @@ fn mass_matrices_constant_and_state_dependent() {
             max_err(last(&b), &exact),
             max_err(last(&c), &exact),
         );
+        // Measured: the constant mass's error is the identity's (9.1e-7 to 1.4e-6 at rtol
+        // 1e-6 for the second-order and multistep methods, 1.1e-8 to 7.4e-8 for Radau IIA and
+        // Dormand-Prince), the state-dependent mass's 5.6e-7 to 1.1e-6 and 7.4e-8 to 1.8e-7.
+        println!("{method}: errors {ea:.1e} {eb:.1e} (identity: {ec:.1e})");
         assert!(
-            ea < 1e-4 && eb < 1e-4,
+            ea <= 2.0 * ec + 1e-9 && ea < 1e-5 && eb < 1e-5,
             "{method}: errors {ea:e} {eb:e} (identity: {ec:e})"
         );
         assert!(
@@ -453,8 +457,13 @@ fn statistics_add_up() {
     assert!(text.contains("successful steps") && text.contains("LU decompositions"));
 }
 
+/// NDF reaches the test set's references at rtol 1e-6 with the problems' analytic Jacobians
+/// and with finite differences alike (the Jacobians themselves are compared entry by entry in
+/// `problem.rs`, `differences_reproduce_the_analytic_jacobians`): a Jacobian only steers the
+/// Newton iteration, so both must give the accuracy the tolerance asks, the lowest of the
+/// eight runs 4.2 digits (OREGO).
 #[test]
-fn finite_difference_and_analytic_jacobians_agree() {
+fn finite_difference_and_analytic_jacobians_both_reach_the_reference() {
     for (mut a, r) in stiff_test_set(true) {
         let (mut b, _) = stiff_test_set(false)
             .into_iter()

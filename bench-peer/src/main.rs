@@ -10,8 +10,12 @@
 //! Jacobian-vector product, served from the generated Jacobian, evaluated once per state and
 //! cached (diffsol forms its Jacobian matrix from `n` such products at the same state), so both
 //! sides pay one analytic Jacobian per Jacobian update; the products run over the generated
-//! lists of structural non-zeros of the Jacobian and the mass (`O(non-zeros)` each). diffsol uses its dense nalgebra
-//! matrices and LU; flexbeam its default (reduced, dense at these sizes) Newton matrices.
+//! lists of structural non-zeros of the Jacobian and the mass (`O(non-zeros)` each). The linear
+//! algebra is each library's own and not alike: diffsol factors its dense nalgebra Newton
+//! matrix of the whole state (24 and 96 rows) and forms its Jacobian from `n` products;
+//! flexbeam factors its reduced Newton matrix of the coordinates (12 and 48 rows), dense at 4
+//! elements and in band form at 16. The comparison is of the libraries as a user gets them,
+//! not of one algorithm's two implementations.
 //!
 //! Each point is (achieved error, median time over repeats) measured in the same run; the error
 //! is the largest deviation of the tip displacement `(u_x, u_y)` on a 0.1 s grid from a Radau IIA
@@ -333,7 +337,11 @@ fn scene<B: BeamModel>(make: &dyn Fn() -> B, elements: usize, sweep: &Sweep, md:
                         b.secs * 1e3,
                         b.rtol
                     ),
-                    format!("more accurate, {:.1}x faster", b.secs / f.secs),
+                    if b.secs >= f.secs {
+                        format!("more accurate, {:.1}x faster", b.secs / f.secs)
+                    } else {
+                        format!("more accurate, {:.1}x slower", f.secs / b.secs)
+                    },
                 ),
                 (None, None, Some(b)) => (
                     format!(
@@ -389,7 +397,7 @@ fn main() {
         return;
     }
     let mut md = String::from(
-        "## Peer: diffsol (same generated RHS, analytic Jacobian, mass matrix)\n\nError: largest tip-displacement deviation on a 0.1 s grid from Radau IIA at rtol 1e-11, relative to the peak |u_y|; time: median wall time of the whole solve over repeats spanning at least 0.5 s (7 runs at least for 4 elements, 3 for 16; one for a solve over 1 s); ratio: diffsol's time at flexbeam's achieved error (log-log interpolation along diffsol's curve) over flexbeam's time; where flexbeam's error is below every error diffsol reaches, diffsol's most accurate run is quoted instead, and where no pair of neighbouring diffsol points brackets flexbeam's error (a failed tolerance in between), diffsol's fastest run at least as accurate.\n",
+        "## Peer: diffsol (same generated RHS, analytic Jacobian, mass matrix)\n\nError: largest tip-displacement deviation on a 0.1 s grid from Radau IIA at rtol 1e-11, relative to the peak |u_y|; time: median wall time of the whole solve over repeats spanning at least 0.5 s (7 runs at least for 4 elements, 3 for 16; one for a solve over 1 s); ratio: diffsol's time at flexbeam's achieved error (log-log interpolation along diffsol's curve) over flexbeam's time; where flexbeam's error is below every error diffsol reaches, diffsol's most accurate run is quoted instead, and where no pair of neighbouring diffsol points brackets flexbeam's error (a failed tolerance in between), diffsol's fastest run at least as accurate. Linear algebra: each library's own (diffsol a dense LU of the whole state's Newton matrix, 24 and 96 rows; flexbeam a reduced Newton matrix of the coordinates, 12 and 48 rows, dense at 4 elements and banded at 16); diffsol's time includes setting up its problem.\n",
     );
     // diffsol's BDF is more accurate than flexbeam's NDF at equal rtol, its TR-BDF2 less
     // accurate than flexbeam's (whose local tolerance is proportional): its sweeps reach

@@ -112,6 +112,10 @@ pub fn buckling<K: ElementKernel + Clone>(dir: &Path, png: bool, blade: &Assembl
             kind.to_string(),
         ]);
     }
+    // Euler's load of the cantilever against the section's shear stiffness.
+    let p = BeamParams::default();
+    let (ei, l, _) = section();
+    let slender = std::f64::consts::PI.powi(2) * ei / (4.0 * l * l) / (p.kappa_g() * p.area);
     let _ = writeln!(
         out,
         "The generated 16-element model 3 blade at rest as a cantilever column, linearised about \
@@ -119,7 +123,7 @@ pub fn buckling<K: ElementKernel + Clone>(dir: &Path, png: bool, blade: &Assembl
          prestress and their own stiffness in `K`, a follower load's non-symmetric). The \
          critical load is the least one at which a mode grows (bisection on the largest real \
          part); the instability is the kind of the fastest-growing mode just past it. The \
-         section is slender (`P_E / kappa G A = 4e-5`), so the differences are of that order \
+         section is slender (`P_E / kappa G A = {slender:.1e}`), so the differences are of that order \
          or come from the discretisation: the self-weight's axial force is the elements' mean, \
          a second-order error in the element length that `tests/loaded_modes.rs` extrapolates \
          away (7.83718 from 16 and 32 elements).\n\n{}",

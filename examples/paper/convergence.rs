@@ -93,7 +93,14 @@ pub fn convergence(
         &[2, 4, 6, 8, 16, 32, 64]
     };
     let segments: &[usize] = if quick { &[16, 32, 64] } else { &[32, 64, 128] };
-    let mut t = Table::new(&["elements", "membrane", "peak_uy_m", "t_peak_s", "seconds"]);
+    let mut t = Table::new(&[
+        "elements",
+        "membrane",
+        "peak_uy_m",
+        "t_peak_s",
+        "seconds",
+        "failure",
+    ]);
     let bar = crate::sections::progress(2 * elements.len() + segments.len(), "convergence");
     let mut curves: Vec<Series> = Vec::new();
     let mut peaks: Vec<(Membrane, usize, f64)> = Vec::new();
@@ -105,6 +112,7 @@ pub fn convergence(
         "peak_uy_m",
         "t_peak_s",
         "seconds",
+        "failure",
     ]);
     let mut without_nl12: Vec<String> = Vec::new();
     for membrane in [Membrane::Paper, Membrane::Averaged] {
@@ -119,6 +127,7 @@ pub fn convergence(
                         format!("{p:.6}"),
                         format!("{tp:.2}"),
                         format!("{s:.3}"),
+                        String::new(),
                     ]);
                     pts.push((n as f64, p));
                     peaks.push((membrane, n, p));
@@ -126,6 +135,7 @@ pub fn convergence(
                 Err(e) => t.push(vec![
                     n.to_string(),
                     name.into(),
+                    String::new(),
                     String::new(),
                     String::new(),
                     crate::common::describe(&e),
@@ -142,6 +152,7 @@ pub fn convergence(
                             format!("{p:.6}"),
                             format!("{tp:.2}"),
                             format!("{s:.3}"),
+                            String::new(),
                         ]);
                         if !shear_geometric && n >= 16 {
                             without_nl12.push(format!("{name} {n} el. {p:.4} m"));
@@ -152,6 +163,7 @@ pub fn convergence(
                             n.to_string(),
                             name.into(),
                             label.into(),
+                            String::new(),
                             String::new(),
                             String::new(),
                             crate::common::describe(&e),
@@ -185,12 +197,14 @@ pub fn convergence(
                     format!("{p:.6}"),
                     format!("{tp:.2}"),
                     format!("{s:.3}"),
+                    String::new(),
                 ]);
                 exact.push((n, p));
             }
             Err(e) => t.push(vec![
                 n.to_string(),
                 "exact".into(),
+                String::new(),
                 String::new(),
                 String::new(),
                 crate::common::describe(&e),
@@ -220,20 +234,31 @@ pub fn convergence(
         );
     }
     let exact_peak = match exact.as_slice() {
-        [.., (_, a), (_, b), (_, c)] => {
+        // Richardson's extrapolation needs three meshes each twice as fine as the last and
+        // differences that shrink; otherwise the finest mesh is the exact value.
+        [.., (na, a), (nb, b), (nc, c)]
+            if 2 * na == *nb && 2 * nb == *nc && (a - b) / (b - c) > 1.0 =>
+        {
             let ratio = (a - b) / (b - c);
-            let order = ratio.abs().log2();
             let extrapolated = c + (c - b) / (ratio - 1.0);
             let _ = writeln!(
                 summary,
-                "- geometrically exact elastica: peak |u_y| {:.4} m with {} segments; observed order {order:.2}, \
-                 Richardson extrapolation {extrapolated:.4} m (used as the exact value below)",
-                c,
-                exact.last().map(|e| e.0).unwrap_or(0)
+                "- geometrically exact elastica: peak |u_y| {c:.4} m with {nc} segments; observed \
+                 order {:.2}, Richardson extrapolation {extrapolated:.4} m (used as the exact value \
+                 below)",
+                ratio.log2()
             );
-            Some(if ratio > 1.0 { extrapolated } else { *c })
+            Some(extrapolated)
         }
-        [.., (_, c)] => Some(*c),
+        [.., (nc, c)] => {
+            let _ = writeln!(
+                summary,
+                "- geometrically exact elastica: peak |u_y| {c:.4} m with {nc} segments (used as \
+                 the exact value below: no three successively halved meshes with shrinking \
+                 differences to extrapolate from)"
+            );
+            Some(*c)
+        }
         [] => None,
     };
     if let Some(x) = exact_peak {
@@ -265,9 +290,9 @@ pub fn convergence(
             .filter(|p| p.0 == Membrane::Paper)
             .map(|p| (p.1, p.2))
             .collect();
-        if let [.., (_, a), (_, b), (_, c)] = paper.as_slice() {
+        if let [.., (na, a), (nb, b), (nc, c)] = paper.as_slice() {
             let ratio = (a - b) / (b - c);
-            if ratio > 1.0 {
+            if ratio > 1.0 && 2 * na == *nb && 2 * nb == *nc {
                 let extrapolated = c + (c - b) / (ratio - 1.0);
                 let _ = writeln!(
                     summary,

@@ -176,7 +176,7 @@ fn reading(f: &sections::Findings) -> String {
     if let Some(s) = f.ndf2_symb2 {
         let _ = writeln!(
             r,
-            "- What it costs: the benchmark (15.2 s simulated) solves in {} with symb2 and NDF2, {:.0} \
+            "- What it costs: the benchmark ({T_END} s simulated) solves in {} with symb2 and NDF2, {:.0} \
              times faster than real time.",
             common::secs(s),
             T_END / s
@@ -223,7 +223,8 @@ fn machine() -> String {
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let repeats = if quick { 1 } else { 5 };
-    let dir = PathBuf::from("report");
+    // Beside the benchmarks' `performance.md`, wherever the command is run from.
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("report");
     std::fs::create_dir_all(&dir).expect("cannot create report/");
     let png = plot::register_font();
     let start = Instant::now();
@@ -282,13 +283,17 @@ fn main() {
     let m1 = Scene::new("model 1", t_end, M1E4::default);
     let m2 = Scene::new("model 2", t_end, M2E4::default);
     let fig3 = sections::figure3(&dir, png, [&m1, &m2, &m3e4], &ref4, &mut findings);
+    // The clamped Euler-Bernoulli beam's first bending frequency `1.8751^2 sqrt(EI / rho A L^4)`.
+    let p = BeamParams::default();
+    let w1 = 1.875_104_068_711_961_f64.powi(2)
+        * (p.youngs_modulus * p.second_moment / (p.mass_per_length * p.length.powi(4))).sqrt();
     let _ = writeln!(
         index,
         "## Figure 3: models 1, 2, 3\n\n[`figure3.csv`](figure3.csv), \
          [`figure3.svg`](figure3.svg), [`figure3.png`](figure3.png): tip u_x and u_y, 4 elements, \
          NDF with Table III settings; each panel clips the curves at four times model 3's peak \
          of its component, and the legend says where a curve ends and why.\n\n{fig3}\nModel 1 (constant stiffness) has no centrifugal \
-         stiffening: once the rate passes its first bending frequency (3.80 rad/s) the \
+         stiffening: once the rate passes its first bending frequency ({w1:.2} rad/s) the \
          linearisation has w² = w₀² − Ω² < 0 and the tip diverges. Model 2's strain energy is \
          unbounded below (FORMULATION.md §3).\n"
     );

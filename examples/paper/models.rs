@@ -216,6 +216,7 @@ fn study(
         "relative_error",
         "relative_error_st_venant_kirchhoff",
         "seconds",
+        "failure",
     ]);
     let mut errors = Vec::new();
     let mut failures = Vec::new();
@@ -237,6 +238,7 @@ fn study(
                         format!("{err:.3e}"),
                         format!("{:.3e}", p.peak / exact_green_lagrange - 1.0),
                         format!("{seconds:.2}"),
+                        String::new(),
                     ]);
                     row.push((n, err));
                 }
@@ -247,9 +249,10 @@ fn study(
                         n.to_string(),
                         String::new(),
                         String::new(),
-                        why.clone(),
+                        String::new(),
                         String::new(),
                         format!("{seconds:.2}"),
+                        why.clone(),
                     ]);
                     failures.push(format!("{} at {n} elements: {why}", v.label));
                 }

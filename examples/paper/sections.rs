@@ -355,8 +355,11 @@ pub fn table2(
     let mut md =
         String::from("# Table II: num, symb1, symb2 (model 3, NDF, rtol 1e-3, atol 1e-6)\n\n");
     md.push_str(&t.markdown());
-    md.push_str(
-        "\nSolve-time ratios num : symb1 : symb2 (median of repeated runs in this process):\n\n",
+    let _ = write!(
+        md,
+        "\nSolve-time ratios num : symb1 : symb2 (the median of {repeats} run{} in this process, \
+         fewer where the runs passed 30 s):\n\n",
+        if repeats == 1 { "" } else { "s" }
     );
     let mut summary = String::new();
     for (dof, paper) in [(18, "71.4 : 3 : 1"), (48, "2377.3 : 2.3 : 1")] {
@@ -651,12 +654,17 @@ pub fn work_precision(
         .zip(&titles)
         .map(|((_, s), title)| Panel {
             title,
-            xlabel: "median solve time (s)",
+            xlabel: "solve time (s)",
             ylabel: "max |tip u_y - reference| (m)",
             series: s,
             axes: Axes::LogLog,
         })
         .collect();
+    let _ = writeln!(
+        summary,
+        "- Times: the median of {repeats} run{} of each point (fewer where the runs pass 5 s).",
+        if repeats == 1 { "" } else { "s" }
+    );
     if let Err(e) = plot(&dir.join("work_precision"), &panels, png) {
         let _ = writeln!(summary, "- (plot failed: {e})");
     }
@@ -744,13 +752,18 @@ pub fn stability(dir: &Path, scenes: &[StabilityScene]) -> String {
                         .as_ref()
                         .map(|r| max_tip_error(run, &r.tip))
                         .unwrap_or(f64::NAN);
+                    // Against the energy of the motion, `h` less that of the undeformed beam
+                    // at rest in the frame: nearly all of `h` is the rigid beam's centrifugal
+                    // potential (-7.2e3 J at 6 rad/s), which carries no integration error and
+                    // made a drift of half the vibration's energy read as 2e-9.
                     let drift = sc.jacobi.map(|j| {
                         let states = run.states();
                         let h0 = j(&states[0]);
+                        let rest = j(&vec![0.0; states[0].len()]);
                         let scale = states
                             .iter()
-                            .map(|y| j(y).abs())
-                            .fold(h0.abs(), f64::max)
+                            .map(|y| (j(y) - rest).abs())
+                            .fold(0.0, f64::max)
                             .max(1e-300);
                         states.iter().map(|y| (j(y) - h0).abs()).fold(0.0, f64::max) / scale
                     });
@@ -794,7 +807,7 @@ pub fn stability(dir: &Path, scenes: &[StabilityScene]) -> String {
             sc.scene.name, sc.description, sc.rtol, sc.atol
         );
     }
-    md.push_str("\nThe stiffness ratio is the largest over the smallest eigenvalue modulus of the linearisation at the scene's final rate. The Jacobi-integral drift (constant-spin scenes) is max |h(t) - h(0)| / max |h|. Step caps: 300,000 (100,000 for Dopri5) for 4 elements over 15.2 s, scaled inversely with elements and in proportion to the span (at most 4x), and at least 10,000.\n\n");
+    md.push_str("\nThe stiffness ratio is the largest over the smallest eigenvalue modulus of the linearisation at the scene's final rate. The Jacobi-integral drift (constant-spin scenes) is max |h(t) - h(0)| / max |h(t) - h_0|, `h_0` the integral of the undeformed beam at rest in the frame: the drift against the energy of the motion (the rigid beam's centrifugal potential, nearly all of `h`, carries no integration error). Step caps: 300,000 (100,000 for Dopri5) for 4 elements over 15.2 s, scaled inversely with elements and in proportion to the span (at most 4x), and at least 10,000.\n\n");
     md.push_str(&t.markdown());
     if !failures.is_empty() {
         md.push_str("\nFailures:\n\n");

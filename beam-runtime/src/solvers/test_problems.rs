@@ -52,8 +52,12 @@ impl Reference {
     }
 
     /// Significant correct digits at the final time: the minimum over components of
-    /// `-log10(|y_i - y_ref_i| / |y_ref_i|)` (capped at 16).
+    /// `-log10(|y_i - y_ref_i| / |y_ref_i|)` (capped at 16); `-inf` for a state that is not
+    /// finite (`f64::min` would pass over its NaN and score it 16).
     pub fn scd(&self, y: &[f64]) -> f64 {
+        if y.len() != self.y_ref.len() || y.iter().any(|v| !v.is_finite()) {
+            return f64::NEG_INFINITY;
+        }
         y.iter()
             .zip(&self.y_ref)
             .map(|(a, r)| {
@@ -623,5 +627,28 @@ impl OdeSystem for NanAfterOne {
     }
     fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
         f[0] = if t >= 1.0 { f64::NAN } else { -y[0] };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The digits of the reference itself are the cap, of a relative error of 1e-5 in one
+    /// component five, and of a state with a NaN none (they were the cap: `f64::min` passed
+    /// over the NaN).
+    #[test]
+    fn digits_of_exact_perturbed_and_undefined_states() {
+        let (_, reference) = stiff_test_set(true).swap_remove(0);
+        assert_eq!(reference.scd(&reference.y_ref), 16.0);
+        let mut y = reference.y_ref.clone();
+        y[0] *= 1.0 + 1e-5;
+        assert!(
+            (reference.scd(&y) - 5.0).abs() < 1e-9,
+            "{}",
+            reference.scd(&y)
+        );
+        y[0] = f64::NAN;
+        assert_eq!(reference.scd(&y), f64::NEG_INFINITY);
     }
 }
