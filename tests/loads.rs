@@ -956,18 +956,19 @@ fn a_free_hub_without_a_restoring_torque_has_no_determined_angle() {
     );
 }
 
-#[test]
-fn a_spring_hub_balances_the_weights_moment() {
-    // A stiff arm: its sag (about 1.7e-7 m) changes the weight's moment by a few 1e-8 of it.
+/// A stiff arm (its sag, about 1.7e-7 m, changes the weight's moment by a few 1e-8 of it) with
+/// a 1.5 kg tip mass, in gravity along -y, on a hub with the torque law `torque`; and the
+/// weight's largest moment about the hub, `W = g (rho A L^2 / 2 + m L)`.
+fn stiff_held_arm(torque: impl Fn(f64, &[f64]) -> f64 + Send + Sync + 'static) -> (Arm, f64) {
     let params = BeamParams {
         length: 2.0,
         youngs_modulus: 7e14,
         ..Arm::default_params()
     };
-    let (k, m) = (400.0, 1.5);
+    let m = 1.5;
     let mut arm = Arm::new(params).unwrap();
     arm.assembly_mut()
-        .set_hub(FreeHub::new(0.5, move |_t, y| -k * y[0]))
+        .set_hub(FreeHub::new(0.5, torque))
         .unwrap();
     arm.assembly_mut()
         .set_tip_body(TipBody::point_mass(m))
@@ -975,12 +976,19 @@ fn a_spring_hub_balances_the_weights_moment() {
     arm.assembly_mut()
         .set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
         .unwrap();
+    let moment = 9.81 * (params.mass_per_length * params.length.powi(2) / 2.0 + m * params.length);
+    (arm, moment)
+}
+
+#[test]
+fn a_spring_hub_balances_the_weights_moment() {
+    let k = 400.0;
+    let (arm, moment) = stiff_held_arm(move |_t, y| -k * y[0]);
     let eq = arm
         .assembly()
         .static_equilibrium(&StaticOptions::default())
         .unwrap();
-    // The rigid arm: k theta + g cos(theta) (rho A L^2 / 2 + m L) = 0, by bisection.
-    let moment = 9.81 * (params.mass_per_length * params.length.powi(2) / 2.0 + m * params.length);
+    // The rigid arm: k theta + W cos(theta) = 0, by bisection.
     let exact = bisect(|t| k * t + moment * t.cos(), -1.5, 0.0);
     let e = (eq.q[0] - exact).abs() / exact.abs();
     println!(
@@ -997,23 +1005,9 @@ fn a_spring_hub_balances_the_weights_moment() {
 /// factor 0.
 #[test]
 fn a_constant_torque_holds_the_arm_through_the_load_steps() {
-    // Stiff (the sag changes the weight's moment by a few 1e-8 of it, as the spring hub's).
-    let params = BeamParams {
-        length: 2.0,
-        youngs_modulus: 7e14,
-        ..Arm::default_params()
-    };
-    let m = 1.5;
-    let moment = 9.81 * (params.mass_per_length * params.length.powi(2) / 2.0 + m * params.length);
-    let mut arm = Arm::new(params).unwrap();
+    let (mut arm, moment) = stiff_held_arm(|_t, _y| 0.0);
     arm.assembly_mut()
         .set_hub(FreeHub::new(0.5, move |_t, _y| 0.7 * moment))
-        .unwrap();
-    arm.assembly_mut()
-        .set_tip_body(TipBody::point_mass(m))
-        .unwrap();
-    arm.assembly_mut()
-        .set_gravity(Gravity::from_angle(9.81, -std::f64::consts::FRAC_PI_2))
         .unwrap();
     let options = StaticOptions {
         theta: -0.3,
