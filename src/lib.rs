@@ -163,9 +163,9 @@ pub mod prelude {
     pub use beam_runtime::modal::ModalOptions;
     pub use beam_runtime::rotation::{constant, custom, spin_up};
     pub use beam_runtime::{
-        BeamModel, BeamParams, DistributedLoad, Error, Gravity, Kinematics, LoadFrame, Method,
-        OdeSystem, Options, PointMass, Rotation, Run, Section, Sections, Simulate, StaticOptions,
-        Stats, Stepper, TipBody, TipLoad,
+        BeamModel, BeamParams, Direction, DistributedLoad, Error, Event, Gravity, Kinematics,
+        LoadFrame, Method, OdeSystem, Options, PointMass, Rotation, Run, Section, Sections,
+        Simulate, StaticOptions, Stats, Stepper, TipBody, TipLoad,
     };
 }
 

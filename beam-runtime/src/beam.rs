@@ -21,7 +21,8 @@ use crate::solvers::{
 use crate::stats::Stats;
 use crate::system::OdeSystem;
 
-/// A planar beam in a floating frame, as an ODE system with state `[q, q']`.
+/// A planar beam in a floating frame, as an ODE system with state `[q, q']` (a prescribed
+/// rotation) or `[theta, q, theta', q']` (a free hub).
 pub trait BeamModel: OdeSystem {
     /// Number of finite elements.
     fn elements(&self) -> usize;
@@ -129,7 +130,7 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
-    /// Relative tolerance.
+    /// Relative tolerance (raised to `100 eps` if below it, as `ode15s` does).
     pub fn rtol(mut self, rtol: f64) -> Self {
         self.options.rtol = rtol;
         self
@@ -141,7 +142,8 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
-    /// Largest order of the NDF/BDF family (1..=5).
+    /// Largest order of the NDF/BDF family (1..=5; 2 by default, the paper's Table III setting,
+    /// where `Options::default` has 5). The other methods have a fixed order and ignore it.
     pub fn max_order(mut self, order: usize) -> Self {
         self.options.max_order = order;
         self
@@ -166,7 +168,8 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
-    /// A uniform output grid with spacing `dt` from the start of the span (the default is 0.05 s).
+    /// A uniform output grid with spacing `dt` from the start of the span (the default is 0.05 s),
+    /// of at most [`MAX_OUTPUT_POINTS`] points and 8 GB of states.
     pub fn output_step(mut self, dt: f64) -> Self {
         self.output_step = Some(dt);
         self.options.output_times = None;
@@ -180,7 +183,7 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
         self
     }
 
-    /// A non-default initial state `[q, q']`.
+    /// A non-default initial state: `[q, q']`, or `[theta, q, theta', q']` for a free hub.
     pub fn initial_state(mut self, y0: Vec<f64>) -> Self {
         self.initial_state = Some(y0);
         self
@@ -235,6 +238,21 @@ impl<'a, B: BeamModel> Simulator<'a, B> {
                     value: dt,
                     reason: "is below the resolution of the time over the span: consecutive \
                              output times would coincide",
+                });
+            }
+            let values = grid.len() as f64 * self.model.size() as f64;
+            if values > MAX_OUTPUT_VALUES {
+                return Err(Error::InvalidInput {
+                    field: "output_step",
+                    reason: format!(
+                        "{dt:e} s gives {} output points of {} states, {:.0} GB of output, more \
+                         than the {:.0} GB a run keeps: take a coarser step, or the times wanted \
+                         with `output_times`",
+                        grid.len(),
+                        self.model.size(),
+                        8.0 * values / 1e9,
+                        8.0 * MAX_OUTPUT_VALUES / 1e9
+                    ),
                 });
             }
             self.options.output_times = Some(grid);
@@ -318,6 +336,11 @@ fn check_span(span: &RangeInclusive<f64>) -> Result<(f64, f64), Error> {
 /// Largest number of points of a uniform output grid ([`Simulator::output_step`]).
 pub const MAX_OUTPUT_POINTS: usize = 10_000_000;
 
+/// Largest number of state values a uniform output grid may keep (8 GB): points times the
+/// state's size. A finer grid is refused before the run rather than aborting it when memory
+/// runs out.
+const MAX_OUTPUT_VALUES: f64 = 1e9;
+
 /// The grid `t0, t0 + dt, ...` up to `tf`, with `tf` itself always included: a point within
 /// a millionth of `dt` of `tf` is `tf` (a span that misses a multiple of `dt` by rounding
 /// gives no last interval of a fraction of a nanosecond), and the points are strictly
@@ -400,7 +423,7 @@ impl Run {
         &self.solution.t
     }
 
-    /// States `[q, q']` at the output times.
+    /// States at the output times: `[q, q']`, or `[theta, q, theta', q']` for a free hub.
     pub fn states(&self) -> &[Vec<f64>] {
         &self.solution.y
     }

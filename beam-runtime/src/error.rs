@@ -36,7 +36,7 @@ use crate::stats::Stats;
 #[derive(thiserror::Error)]
 pub enum Error {
     /// A physical parameter or configuration value is outside its meaningful range.
-    #[error("invalid parameter `{field}` = {value}: {reason}")]
+    #[error("invalid parameter `{field}` = {}: {reason}", Time(*value))]
     InvalidParameter {
         /// Name of the offending field.
         field: &'static str,
@@ -78,7 +78,7 @@ pub enum Error {
         stats: Stats,
     },
     /// The state, right-hand side or Jacobian became NaN or infinite.
-    #[error("non-finite {what} at t = {} (step {h:e})", Time(*t))]
+    #[error("non-finite {what} at t = {} ({})", Time(*t), TrialStep(*h))]
     NonFinite {
         /// Which quantity was non-finite (`"state"`, `"right-hand side"`, `"Jacobian"`, ...).
         what: &'static str,
@@ -86,7 +86,8 @@ pub enum Error {
         /// point's time, which can lie past the last accepted point (the end of the partial
         /// solution).
         t: f64,
-        /// Step size at failure.
+        /// Step size at failure; 0 for a value met outside a step (at the start, or where the
+        /// run re-evaluates after a change of the system).
         h: f64,
         /// Statistics so far.
         stats: Stats,
@@ -151,7 +152,8 @@ pub enum Error {
     /// last point reached, and the caller what it collected.
     #[error("{cause}; {diagnosis}")]
     Stopped {
-        /// The failure.
+        /// The failure (in the message itself, so not also a `source()`: an error chain's
+        /// report would print it twice).
         cause: Box<Error>,
         /// What the state history suggests happened.
         diagnosis: String,
@@ -164,9 +166,9 @@ pub enum Error {
     },
 }
 
-/// A time in a message: every digit, as `Display` writes an `f64`, where that is short, and
-/// in scientific notation far from 1 (`Display` never uses an exponent: `1e-104` would be
-/// written with 103 zeros).
+/// A time (or another value) in a message: every digit, as `Display` writes an `f64`, where
+/// that is short, and in scientific notation far from 1 (`Display` never uses an exponent:
+/// `1e-104` would be written with 103 zeros).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Time(pub f64);
 
@@ -191,6 +193,22 @@ impl fmt::Display for StepSize {
             write!(f, "0 (it underflowed)")
         } else {
             write!(f, "{:e}", self.0)
+        }
+    }
+}
+
+/// The step of a non-finite value: its size, or that there was none.
+pub(crate) struct TrialStep(pub f64);
+
+impl fmt::Display for TrialStep {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0 == 0.0 {
+            write!(
+                f,
+                "outside a step: at the start or after a change of the system"
+            )
+        } else {
+            write!(f, "step {:e}", self.0)
         }
     }
 }
@@ -254,9 +272,11 @@ impl Error {
         }
     }
 
-    /// The step size at failure, for solver errors that have one.
+    /// The step size at failure, for solver errors that have one (not for a non-finite value
+    /// met outside a step).
     pub fn step_size(&self) -> Option<f64> {
         match self.cause() {
+            Error::NonFinite { h, .. } if *h == 0.0 => None,
             Error::StepSizeTooSmall { h, .. }
             | Error::NewtonFailure { h, .. }
             | Error::NonFinite { h, .. }

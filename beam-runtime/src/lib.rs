@@ -37,7 +37,9 @@ pub use health::Warning;
 pub use params::BeamParams;
 pub use rotation::{Kinematics, Rotation};
 pub use section::{ElementSection, Section, SectionLaw, Sections};
-pub use solvers::{integrate, AbsTol, Method, Options, Solution, Stepper};
+pub use solvers::{
+    integrate, AbsTol, Direction, Event, EventHit, Method, Options, Solution, Stepper,
+};
 pub use stats::Stats;
 pub use system::{MassKind, OdeSystem, SecondOrder};
 

@@ -607,6 +607,41 @@ fn non_finite_right_hand_side_is_a_typed_error() {
     }
 }
 
+/// `F` not finite anywhere.
+struct NanEverywhere;
+
+impl OdeSystem for NanEverywhere {
+    fn size(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, _y: &[f64], f: &mut [f64]) {
+        f[0] = f64::NAN;
+    }
+}
+
+/// A right-hand side not finite at the initial point is met before any step: the message
+/// says so and the error has no step size (it said "step 0e0", a step never taken).
+#[test]
+fn a_non_finite_start_names_no_step() {
+    for method in Method::ALL {
+        let e = integrate(
+            method,
+            &mut NanEverywhere,
+            0.0,
+            1.0,
+            &[1.0],
+            &opts(1e-4, 1e-7),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e.cause(), Error::NonFinite { t, .. } if *t == 0.0),
+            "{method}: {e:?}"
+        );
+        assert!(e.to_string().contains("outside a step"), "{method}: {e}");
+        assert_eq!(e.step_size(), None, "{method}");
+    }
+}
+
 #[test]
 fn step_cap_is_a_typed_error() {
     for method in Method::ALL {

@@ -170,6 +170,17 @@ fn simulator_span_and_output_grid() {
         "output_step",
         "10,000,000",
     );
+    // Or one whose states could not be held: 100,001 points of 24,576 states, 20 GB.
+    let mut fine = NumericBeam::new(NumericConfig {
+        elements: 4096,
+        ..NumericConfig::default()
+    })
+    .unwrap();
+    rejects(
+        fine.simulator().output_step(1e-5).run(0.0..=1.0),
+        "output_step",
+        "20 GB of output",
+    );
     // An output step longer than the span gives both ends.
     let run = b.simulator().output_step(5.0).run(0.0..=0.1).unwrap();
     assert_eq!(run.times(), &[0.0, 0.1]);
@@ -232,10 +243,11 @@ fn simulator_tolerances_orders_and_steps() {
         );
     }
     for atol in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
+        // One number given: the message names no component of a vector the user never wrote.
         rejects(
             b.simulator().atol(atol).run(span.clone()),
             "atol",
-            &format!("{atol}"),
+            &format!("is {atol}, not"),
         );
     }
     for order in [0, 6, usize::MAX] {

@@ -131,9 +131,13 @@ pub(crate) fn validate(
         }
     };
     if let Some(i) = atol.iter().position(|a| !(a.is_finite() && *a > 0.0)) {
+        let which = match &options.atol {
+            AbsTol::Scalar(_) => String::new(),
+            AbsTol::Vector(_) => format!("component {i} "),
+        };
         return Err(invalid(
             "atol",
-            format!("component {i} is {}, not a positive finite number", atol[i]),
+            format!("{which}is {}, not a positive finite number", atol[i]),
         ));
     }
     let span = tf - t0;

@@ -82,7 +82,8 @@ impl AbsTol {
 /// Options of one integration (MATLAB `odeset` names where they exist).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Options {
-    /// Relative tolerance (`RelTol`). Default 1e-3.
+    /// Relative tolerance (`RelTol`). Default 1e-3; raised to `100 eps` if below it, as MATLAB
+    /// does.
     pub rtol: f64,
     /// Absolute tolerance (`AbsTol`). Default 1e-6.
     pub atol: AbsTol,
@@ -179,10 +180,13 @@ impl Default for Options {
     }
 }
 
-/// The result of a successful integration.
+/// The result of an integration: of a whole one, or, in [`Error::partial`](crate::Error::partial),
+/// of one up to its failure.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Solution {
-    /// Output times (the requested ones, or every step).
+    /// Output times: the requested ones (or every step), then, where a terminal event ended
+    /// the run, its crossing, and for a partial solution the last accepted step when it lies
+    /// beyond them.
     pub t: Vec<f64>,
     /// States at the output times.
     pub y: Vec<Vec<f64>>,
