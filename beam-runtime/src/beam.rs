@@ -8,7 +8,6 @@
 //! node order `[u, v, psi]` (axial, transverse, cross-section rotation); the hub node is clamped.
 
 use std::fmt;
-use std::io::Write;
 use std::ops::RangeInclusive;
 use std::path::Path;
 
@@ -499,10 +498,7 @@ impl<'a> TipHistory<'a> {
 
     /// Writes CSV with the header `t,ux,uy`.
     pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<(), Error> {
-        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-        write!(out, "{self}")?;
-        out.flush()?;
-        Ok(())
+        crate::error::write_file(path.as_ref(), |out| write!(out, "{self}"))
     }
 }
 

@@ -144,6 +144,14 @@ pub enum Error {
     /// Writing output failed.
     #[error("I/O error: {0}")]
     Io(#[from] std::io::Error),
+    /// Writing an output file failed (`write_csv` and the like): which file, and why.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
     /// An integration that stopped before the end of its span (`cause` says why), with what it
     /// computed up to there: [`partial`](Self::partial) and, from the beam simulator,
     /// [`partial_run`](Self::partial_run). Every failure of a run after its start comes
@@ -164,6 +172,20 @@ pub enum Error {
         /// [`Simulator::run`](crate::Simulator::run).
         run: Option<Box<Run>>,
     },
+}
+
+/// Writes the file at `path` through `write` (buffered, flushed), an error naming the file.
+pub(crate) fn write_file(
+    path: &std::path::Path,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), Error> {
+    let named = |source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path).map_err(named)?);
+    write(&mut out).map_err(named)?;
+    std::io::Write::flush(&mut out).map_err(named)
 }
 
 /// A time (or another value) in a message: every digit, as `Display` writes an `f64`, where
@@ -316,6 +338,26 @@ mod tests {
         assert_eq!(shown(1e11), "100000000000");
         assert_eq!(shown(1.7e12), "1.7e12");
         assert_eq!(shown(1.1555044467941426e-104), "1.1555044467941426e-104");
+    }
+
+    /// A file that cannot be created is named in the error (the operating system's message
+    /// alone, "No such file or directory", said not which).
+    #[test]
+    fn a_failed_write_names_its_file() {
+        let path = std::env::temp_dir()
+            .join("flexbeam-no-such-directory")
+            .join("tip.csv");
+        let e = write_file(&path, |out| writeln!(out, "t")).unwrap_err();
+        assert!(
+            matches!(&e, Error::Write { path: p, .. } if *p == path),
+            "{e}"
+        );
+        assert!(e.to_string().contains("tip.csv"), "{e}");
+        // And a file that can be is written whole.
+        let ok = std::env::temp_dir().join("flexbeam-write-file.csv");
+        write_file(&ok, |out| writeln!(out, "t,ux")).unwrap();
+        assert_eq!(std::fs::read_to_string(&ok).unwrap(), "t,ux\n");
+        let _ = std::fs::remove_file(ok);
     }
 
     #[test]

@@ -533,14 +533,13 @@ pub(super) fn sections<K: ElementKernel>(
 
 /// Writes the root loads as CSV with the header `t,axial_n,shear_n,moment_nm`.
 pub fn write_csv(loads: &[RootLoads], path: impl AsRef<std::path::Path>) -> Result<(), Error> {
-    use std::io::Write;
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(out, "t,axial_n,shear_n,moment_nm")?;
-    for l in loads {
-        writeln!(out, "{},{:e},{:e},{:e}", l.t, l.axial, l.shear, l.moment)?;
-    }
-    out.flush()?;
-    Ok(())
+    crate::error::write_file(path.as_ref(), |out| {
+        writeln!(out, "t,axial_n,shear_n,moment_nm")?;
+        for l in loads {
+            writeln!(out, "{},{:e},{:e},{:e}", l.t, l.axial, l.shear, l.moment)?;
+        }
+        Ok(())
+    })
 }
 
 /// Writes a history of section loads ([`Assembly::section_history`] with the run's times) as
@@ -550,24 +549,23 @@ pub fn write_sections_csv(
     history: &[Vec<SectionLoads>],
     path: impl AsRef<std::path::Path>,
 ) -> Result<(), Error> {
-    use std::io::Write;
     if times.len() != history.len() {
         return Err(Error::InvalidInput {
             field: "history",
             reason: format!("has {} entries for {} times", history.len(), times.len()),
         });
     }
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(out, "t,x_m,axial_n,shear_n,moment_nm")?;
-    for (t, sections) in times.iter().zip(history) {
-        for s in sections {
-            writeln!(
-                out,
-                "{t},{},{:e},{:e},{:e}",
-                s.x, s.axial, s.shear, s.moment
-            )?;
+    crate::error::write_file(path.as_ref(), |out| {
+        writeln!(out, "t,x_m,axial_n,shear_n,moment_nm")?;
+        for (t, sections) in times.iter().zip(history) {
+            for s in sections {
+                writeln!(
+                    out,
+                    "{t},{},{:e},{:e},{:e}",
+                    s.x, s.axial, s.shear, s.moment
+                )?;
+            }
         }
-    }
-    out.flush()?;
-    Ok(())
+        Ok(())
+    })
 }

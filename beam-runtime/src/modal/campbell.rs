@@ -10,7 +10,6 @@
 //! through a veering), the interval is halved and the shapes carried across the intermediate
 //! rate, down to [`MAX_DEPTH`] halvings.
 
-use std::io::Write;
 use std::path::Path;
 
 use nalgebra::{Complex, DMatrix, DVector};
@@ -77,15 +76,15 @@ impl Campbell {
                 ),
             });
         }
-        let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-        writeln!(out, "omega_rad_s,mode,frequency_rad_s")?;
-        for (i, &rate) in self.rates.iter().enumerate() {
-            for (m, track) in self.tracks.iter().enumerate() {
-                writeln!(out, "{rate},{},{:.9e}", m + 1, track.frequencies[i])?;
+        crate::error::write_file(path.as_ref(), |out| {
+            writeln!(out, "omega_rad_s,mode,frequency_rad_s")?;
+            for (i, &rate) in self.rates.iter().enumerate() {
+                for (m, track) in self.tracks.iter().enumerate() {
+                    writeln!(out, "{rate},{},{:.9e}", m + 1, track.frequencies[i])?;
+                }
             }
-        }
-        out.flush()?;
-        Ok(())
+            Ok(())
+        })
     }
 
     /// The crossings of every track with the engine orders `orders` (`k Omega`), located by
