@@ -283,8 +283,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         100.0 * (amplitude / amplified - 1.0)
     );
 
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("report");
-    std::fs::create_dir_all(&dir)?;
     let mut out =
         std::io::BufWriter::new(std::fs::File::create(dir.join("wind_turbine_blade.csv"))?);
     writeln!(out, "t,axial_n,shear_n,moment_nm,quasi_static_moment_nm")?;

@@ -1023,11 +1023,10 @@ fn derived_out_of_range(cfg: &Config) -> Option<String> {
     ];
     // The shear parameter only needs to be finite: zero is the Euler-Bernoulli limit.
     let phi = 12.0 * e * i / (kga * l * l);
-    let shear = [("the shear parameter 12 E I / (kappa G A l^2)", phi)];
     let (what, v) = derived
-        .iter()
+        .into_iter()
         .find(|(_, v)| !(v.is_finite() && *v > 0.0))
-        .or_else(|| shear.iter().find(|(_, v)| !v.is_finite()))?;
+        .or((!phi.is_finite()).then_some(("the shear parameter 12 E I / (kappa G A l^2)", phi)))?;
     let declared: Vec<String> = cfg
         .overrides
         .iter()

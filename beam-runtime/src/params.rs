@@ -94,19 +94,6 @@ impl BeamParams {
                 reason: "must be finite and non-negative",
             });
         }
-        // Model 4 and tapered sections use `J4` and `E J4`: a default `J4 = 1.8 I^2 / A` that
-        // underflows to zero (an `I` of 1e-170) or overflows is no section's, and later read
-        // as a section that changes too abruptly.
-        let j4 = self.fourth_moment_or_default();
-        if self.fourth_moment.is_none() && !(j4 > 0.0 && (self.youngs_modulus * j4).is_finite()) {
-            return Err(Error::InvalidParameter {
-                field: "second_moment",
-                value: self.second_moment,
-                reason:
-                    "gives a fourth moment 1.8 I^2 / A (and E J4) that is not a positive finite \
-                         number: I and A are out of the range of f64 together",
-            });
-        }
         if let Some(j4) = self.fourth_moment {
             // Cauchy-Schwarz: (∫y^2 dA)^2 <= ∫1 dA ∫y^4 dA for every section.
             let least = self.second_moment * self.second_moment / self.area;
@@ -122,6 +109,23 @@ impl BeamParams {
         // give an infinite or vanishing stiffness or inertia (an area of 1e300 with steel's
         // E), which would show only as a run that is not finite.
         let (e, a, i) = (self.youngs_modulus, self.area, self.second_moment);
+        // Model 4 and tapered sections use `J4` and `E J4`: a default `J4 = 1.8 I^2 / A` that
+        // underflows to zero (an `I` of 1e-170) or overflows is no section's, and later read
+        // as a section that changes too abruptly. It is the second moment's fault.
+        let j4 = self.fourth_moment_or_default();
+        let (j4_field, j4_value, j4_reason) = match self.fourth_moment {
+            Some(j4) => (
+                "fourth_moment",
+                j4,
+                "gives a stiffness E J4 out of the range of f64",
+            ),
+            None => (
+                "second_moment",
+                i,
+                "gives a fourth moment 1.8 I^2 / A (and E J4) that is not a positive finite \
+                 number: I and A are out of the range of f64 together",
+            ),
+        };
         let products: [(&'static str, f64, f64, &'static str); 5] = [
             (
                 "area",
@@ -147,12 +151,7 @@ impl BeamParams {
                 self.density() * i,
                 "gives a rotary inertia rho I out of the range of f64",
             ),
-            (
-                "fourth_moment",
-                j4,
-                e * j4,
-                "gives a stiffness E J4 out of the range of f64",
-            ),
+            (j4_field, j4_value, e * j4, j4_reason),
         ];
         for (field, value, product, reason) in products {
             if !(product.is_finite() && product > 0.0) {

@@ -115,7 +115,7 @@ pub fn buckling<K: ElementKernel + Clone>(dir: &Path, png: bool, blade: &Assembl
     // Euler's load of the cantilever against the section's shear stiffness.
     let p = BeamParams::default();
     let (ei, l, _) = section();
-    let slender = std::f64::consts::PI.powi(2) * ei / (4.0 * l * l) / (p.kappa_g() * p.area);
+    let slender = euler * ei / (l * l) / (p.kappa_g() * p.area);
     let _ = writeln!(
         out,
         "The generated 16-element model 3 blade at rest as a cantilever column, linearised about \

@@ -9,6 +9,7 @@ use std::time::Instant;
 use flexbeam::numeric::modal::modes;
 use flexbeam::numeric::{Membrane, NumericBeam, NumericConfig};
 use flexbeam::{BeamModel, BeamParams, Method, Simulate};
+use flexbeam_testkit::reissner::{observed_order, richardson};
 use flexbeam_testkit::scene;
 
 use crate::common::{write, Table};
@@ -233,24 +234,17 @@ pub fn convergence(
             without_nl12.join(", ")
         );
     }
-    let exact_peak = match exact.as_slice() {
-        // Richardson's extrapolation needs three meshes each twice as fine as the last and
-        // differences that shrink; otherwise the finest mesh is the exact value.
-        [.., (na, a), (nb, b), (nc, c)]
-            if 2 * na == *nb && 2 * nb == *nc && (a - b) / (b - c) > 1.0 =>
-        {
-            let ratio = (a - b) / (b - c);
-            let extrapolated = c + (c - b) / (ratio - 1.0);
+    let exact_peak = match (extrapolate(&exact), exact.last()) {
+        (Some((order, extrapolated)), Some((nc, c))) => {
             let _ = writeln!(
                 summary,
                 "- geometrically exact elastica: peak |u_y| {c:.4} m with {nc} segments; observed \
-                 order {:.2}, Richardson extrapolation {extrapolated:.4} m (used as the exact value \
-                 below)",
-                ratio.log2()
+                 order {order:.2}, Richardson extrapolation {extrapolated:.4} m (used as the exact \
+                 value below)"
             );
             Some(extrapolated)
         }
-        [.., (nc, c)] => {
+        (None, Some((nc, c))) => {
             let _ = writeln!(
                 summary,
                 "- geometrically exact elastica: peak |u_y| {c:.4} m with {nc} segments (used as \
@@ -259,7 +253,7 @@ pub fn convergence(
             );
             Some(*c)
         }
-        [] => None,
+        (_, None) => None,
     };
     if let Some(x) = exact_peak {
         let at4 = |m: Membrane| peaks.iter().find(|p| p.0 == m && p.1 == 4).map(|p| p.2);
@@ -284,23 +278,18 @@ pub fn convergence(
             summary.push_str(&line);
             summary.push('\n');
         }
-        // Extrapolate the paper's form from its two finest meshes, assuming its observed order.
+        // Extrapolate the paper's form from its three finest meshes, at its observed order.
         let paper: Vec<(usize, f64)> = peaks
             .iter()
             .filter(|p| p.0 == Membrane::Paper)
             .map(|p| (p.1, p.2))
             .collect();
-        if let [.., (na, a), (nb, b), (nc, c)] = paper.as_slice() {
-            let ratio = (a - b) / (b - c);
-            if ratio > 1.0 && 2 * na == *nb && 2 * nb == *nc {
-                let extrapolated = c + (c - b) / (ratio - 1.0);
-                let _ = writeln!(
-                    summary,
-                    "- paper membrane, Richardson extrapolation from its three finest meshes (observed order {:.2}): {extrapolated:.4} m ({:+.1} % against exact)",
-                    ratio.log2(),
-                    100.0 * (extrapolated - x) / x
-                );
-            }
+        if let Some((order, extrapolated)) = extrapolate(&paper) {
+            let _ = writeln!(
+                summary,
+                "- paper membrane, Richardson extrapolation from its three finest meshes (observed order {order:.2}): {extrapolated:.4} m ({:+.1} % against exact)",
+                100.0 * (extrapolated - x) / x
+            );
         }
     }
     if let Err(e) = line_plot(
@@ -315,4 +304,18 @@ pub fn convergence(
         let _ = writeln!(summary, "- (plot failed: {e})");
     }
     summary
+}
+
+/// Richardson's extrapolation from the three finest of `results` (`(mesh, value)`, meshes
+/// increasing): the observed order and the extrapolated value, where the meshes are each
+/// twice as fine as the last and the differences shrink (`None` otherwise).
+fn extrapolate(results: &[(usize, f64)]) -> Option<(f64, f64)> {
+    let [.., (na, a), (nb, b), (nc, c)] = results else {
+        return None;
+    };
+    let halved = 2 * na == *nb && 2 * nb == *nc;
+    (halved && (a - b) / (b - c) > 1.0).then(|| {
+        let order = observed_order(*a, *b, *c);
+        (order, richardson(*b, *c, order))
+    })
 }

@@ -27,6 +27,7 @@ use std::time::Instant;
 use flexbeam::numeric::{NumericBeam, NumericConfig};
 use flexbeam::prelude::*;
 use flexbeam::rotation::constant;
+use flexbeam_testkit::reissner::bending_time_scale;
 use flexbeam_testkit::scene::{ATOL, RTOL, T_END};
 
 use common::{write, Scene};
@@ -284,9 +285,7 @@ fn main() {
     let m2 = Scene::new("model 2", t_end, M2E4::default);
     let fig3 = sections::figure3(&dir, png, [&m1, &m2, &m3e4], &ref4, &mut findings);
     // The clamped Euler-Bernoulli beam's first bending frequency `1.8751^2 sqrt(EI / rho A L^4)`.
-    let p = BeamParams::default();
-    let w1 = 1.875_104_068_711_961_f64.powi(2)
-        * (p.youngs_modulus * p.second_moment / (p.mass_per_length * p.length.powi(4))).sqrt();
+    let w1 = 1.875_104_068_711_961_f64.powi(2) / bending_time_scale(&BeamParams::default());
     let _ = writeln!(
         index,
         "## Figure 3: models 1, 2, 3\n\n[`figure3.csv`](figure3.csv), \

@@ -306,6 +306,10 @@ fn run_row(label: Vec<String>, res: &Result<Run, flexbeam::Error>, seconds: f64)
     row
 }
 
+/// The time Table II's repeats of one formalism may take together (s); past it the median is
+/// of fewer runs.
+const TABLE2_REPEATS_S: f64 = 30.0;
+
 /// Paper Table II: num, symb1, symb2 at 18 and 48 DOF; `derivation` is the symbolic stage's
 /// measured time per system (None for num).
 pub fn table2(
@@ -330,7 +334,7 @@ pub fn table2(
     let bar = progress(cases.len(), "Table II");
     let mut times = Vec::new();
     for (formalism, dof, scene, derivation) in cases {
-        let (res, seconds) = scene.timed(Settings::table3(Method::Ndf), repeats, 30.0);
+        let (res, seconds) = scene.timed(Settings::table3(Method::Ndf), repeats, TABLE2_REPEATS_S);
         let mut row = run_row(
             vec![
                 formalism.to_string(),
@@ -358,7 +362,7 @@ pub fn table2(
     let _ = write!(
         md,
         "\nSolve-time ratios num : symb1 : symb2 (the median of {repeats} run{} in this process, \
-         fewer where the runs passed 30 s):\n\n",
+         fewer where the runs passed {TABLE2_REPEATS_S} s):\n\n",
         if repeats == 1 { "" } else { "s" }
     );
     let mut summary = String::new();
@@ -478,6 +482,10 @@ pub fn work_precision_solvers() -> Vec<(Method, usize)> {
 /// A run of the error-against-run-time sweep longer than this ends its solver's sweep.
 const RUN_BUDGET_S: f64 = 2.0;
 
+/// The time the repeats of one work-precision point may take together (s); past it the
+/// median is of fewer runs.
+const POINT_REPEATS_S: f64 = 5.0;
+
 /// Error against run time: every solver over rtol 1e-2 ... 1e-10 (atol = 1e-3 rtol).
 pub fn work_precision(
     dir: &Path,
@@ -566,7 +574,7 @@ pub fn work_precision(
                     ));
                     continue;
                 }
-                let (res, seconds) = scene.timed(settings, repeats, 5.0);
+                let (res, seconds) = scene.timed(settings, repeats, POINT_REPEATS_S);
                 if seconds > RUN_BUDGET_S {
                     stopped = Some(format!("rtol {rtol:e} took {seconds:.1} s"));
                 }
@@ -662,7 +670,8 @@ pub fn work_precision(
         .collect();
     let _ = writeln!(
         summary,
-        "- Times: the median of {repeats} run{} of each point (fewer where the runs pass 5 s).",
+        "- Times: the median of {repeats} run{} of each point (fewer where the runs pass \
+         {POINT_REPEATS_S} s).",
         if repeats == 1 { "" } else { "s" }
     );
     if let Err(e) = plot(&dir.join("work_precision"), &panels, png) {

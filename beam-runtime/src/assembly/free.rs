@@ -31,7 +31,7 @@ use crate::beam::BeamModel;
 use crate::error::Error;
 use crate::params::BeamParams;
 use crate::rotation::Kinematics;
-use crate::solvers::{BandLu, BorderedLu};
+use crate::solvers::BorderedLu;
 use crate::system::{MassKind, OdeSystem, SecondOrder};
 
 /// A hub torque law `tau(t, y)` (N m), `y` the full state `[theta, q, w, q']`.
@@ -578,21 +578,14 @@ impl<K: HubKernel> FreeAssembly<K> {
         let g = self.elastic_force(t, (kin.theta, kin.omega), q, qd, &mut f);
         let m_tt = self.hub_coupling(q, &mut r);
         // `M(q) q'' = f - alpha R` in the band of `M`, in time proportional to the mesh.
-        let mq = self.lever_mass(q);
-        let (kl, ku) = mq.widths();
-        let mut lu = BandLu::new(n, kl, ku);
-        for i in 0..n {
-            for j in mq.row_columns(i) {
-                lu.set(i, j, mq.get(i, j));
-            }
-        }
-        if !lu.factor() {
+        let Some(lu) = super::prescribed::factor_mass(&self.mass, &self.attachments, Some(q))
+        else {
             return Err(Error::Singular {
                 what: "mass matrix",
                 t,
                 stats: Default::default(),
             });
-        }
+        };
         let mut qdd: Vec<f64> = f.iter().zip(&r).map(|(f, r)| f - r * kin.alpha).collect();
         lu.solve(&mut qdd);
         let rq: f64 = r.iter().zip(&qdd).map(|(a, b)| a * b).sum();

@@ -201,6 +201,26 @@ fn check_rotation<K: ElementKernel>(kernel: &K, rotation: &Rotation) -> Result<(
     Ok(())
 }
 
+/// The band LU of the constant mass `m`, with a tip body's lever at `q` when given (its mass
+/// turns with the tip); `None` when singular.
+pub(super) fn factor_mass(
+    m: &BandMatrix,
+    attachments: &Attachments,
+    lever: Option<&[f64]>,
+) -> Option<BandLu<f64>> {
+    let (kl, ku) = m.widths();
+    let mut lu = BandLu::new(m.size(), kl, ku);
+    for i in 0..m.size() {
+        for j in m.row_columns(i) {
+            lu.set(i, j, m.get(i, j));
+        }
+    }
+    if let Some(q) = lever {
+        attachments.add_lever_mass(q, |i, j, v| lu.set(i, j, m.get(i, j) + v));
+    }
+    lu.factor().then_some(lu)
+}
+
 impl<K: ElementKernel> Assembly<K> {
     /// Assembles the beam of `kernel` with physical parameters `params` (those the kernel was
     /// built from), driven by `rotation`, with `damping`. An error for invalid parameters and
@@ -298,21 +318,7 @@ impl<K: ElementKernel> Assembly<K> {
     /// (with a tip body's lever, whose mass turns with the tip, of `M(q)` each time);
     /// `false` when `M` is singular.
     pub(super) fn solve_mass(&self, q: &[f64], b: &mut [f64]) -> bool {
-        let factor = |lever: bool| {
-            let m = &self.mass;
-            let (kl, ku) = m.widths();
-            let mut lu = BandLu::new(m.size(), kl, ku);
-            for i in 0..m.size() {
-                for j in m.row_columns(i) {
-                    lu.set(i, j, m.get(i, j));
-                }
-            }
-            if lever {
-                self.attachments
-                    .add_lever_mass(q, |i, j, v| lu.set(i, j, m.get(i, j) + v));
-            }
-            lu.factor().then_some(lu)
-        };
+        let factor = |lever: bool| factor_mass(&self.mass, &self.attachments, lever.then_some(q));
         if self.attachments.has_lever() {
             return match factor(true) {
                 Some(lu) => {

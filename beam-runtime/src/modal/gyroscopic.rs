@@ -116,9 +116,8 @@ pub fn quadratic_modes(
         })
         .collect();
     modes.sort_by(|a, b| {
-        order_key(a)
-            .partial_cmp(&order_key(b))
-            .expect("finite keys")
+        let ((ka, va), (kb, vb)) = (order_key(a), order_key(b));
+        ka.cmp(&kb).then(va.total_cmp(&vb))
     });
     Ok(modes)
 }
